@@ -1,0 +1,406 @@
+//! `collisions.csv`: one row per analysed impact, the file `analyse frames`, `records` and
+//! `simulate` all write and every reader accepts (DESIGN.md, "Files the tools exchange").
+//!
+//! The header begins with exactly [`BASE_COLUMNS`]; a tool may append more columns after them
+//! (e.g. the DEM's 3-D values or a rejection reason). Readers take the base columns by name and keep
+//! the rest as text.
+//!
+//! Units: velocities m/s, angles degrees, omega2 in 1/s as omega/(2 pi), cv as fractions,
+//! qualified 0/1. Normal components (`v1n`, `v2n`) are magnitudes; tangential ones (`v1t`, `v2t`)
+//! are signed along the camera's x axis (to the right), so their mean and CV read as Table 4's.
+
+use std::io::{Read, Write};
+use std::path::Path;
+
+use thiserror::Error;
+
+/// The columns every `collisions.csv` begins with, in this order.
+pub const BASE_COLUMNS: [&str; 18] = [
+    "track",
+    "impact_frame",
+    "e",
+    "en",
+    "et",
+    "omega2",
+    "theta1",
+    "theta2",
+    "dtheta",
+    "v1",
+    "v1n",
+    "v1t",
+    "v2",
+    "v2n",
+    "v2t",
+    "area_cv",
+    "aspect_cv",
+    "qualified",
+];
+
+/// One impact, in the units of the module docs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CollisionRow {
+    pub track: u64,
+    pub impact_frame: u64,
+    pub e: f64,
+    pub en: f64,
+    pub et: f64,
+    pub omega2: f64,
+    pub theta1: f64,
+    pub theta2: f64,
+    pub dtheta: f64,
+    pub v1: f64,
+    pub v1n: f64,
+    pub v1t: f64,
+    pub v2: f64,
+    pub v2n: f64,
+    pub v2t: f64,
+    pub area_cv: f64,
+    pub aspect_cv: f64,
+    pub qualified: bool,
+}
+
+impl CollisionRow {
+    /// The value of a numeric observable by its column name (`None` for an unknown name).
+    pub fn get(&self, name: &str) -> Option<f64> {
+        Some(match name {
+            "track" => self.track as f64,
+            "impact_frame" => self.impact_frame as f64,
+            "e" => self.e,
+            "en" => self.en,
+            "et" => self.et,
+            "omega2" => self.omega2,
+            "theta1" => self.theta1,
+            "theta2" => self.theta2,
+            "dtheta" => self.dtheta,
+            "v1" => self.v1,
+            "v1n" => self.v1n,
+            "v1t" => self.v1t,
+            "v2" => self.v2,
+            "v2n" => self.v2n,
+            "v2t" => self.v2t,
+            "area_cv" => self.area_cv,
+            "aspect_cv" => self.aspect_cv,
+            "qualified" => f64::from(u8::from(self.qualified)),
+            _ => return None,
+        })
+    }
+
+    fn base_fields(&self) -> [String; 18] {
+        let f = |x: f64| format_value(x);
+        [
+            self.track.to_string(),
+            self.impact_frame.to_string(),
+            f(self.e),
+            f(self.en),
+            f(self.et),
+            f(self.omega2),
+            f(self.theta1),
+            f(self.theta2),
+            f(self.dtheta),
+            f(self.v1),
+            f(self.v1n),
+            f(self.v1t),
+            f(self.v2),
+            f(self.v2n),
+            f(self.v2t),
+            f(self.area_cv),
+            f(self.aspect_cv),
+            u8::from(self.qualified).to_string(),
+        ]
+    }
+}
+
+/// Shortest text that reads back to the same f64; NaN (undefined, e.g. et with v1t = 0) as `NaN`.
+pub fn format_value(x: f64) -> String {
+    if x.is_nan() {
+        "NaN".to_string()
+    } else {
+        format!("{x}")
+    }
+}
+
+/// A whole `collisions.csv`: the rows and any columns after the base ones.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CollisionTable {
+    pub rows: Vec<CollisionRow>,
+    /// Names of the columns after [`BASE_COLUMNS`].
+    pub extra_columns: Vec<String>,
+    /// Per row, the text of each extra column (same length as `extra_columns`).
+    pub extra: Vec<Vec<String>>,
+}
+
+#[derive(Debug, Error)]
+pub enum CollisionsError {
+    #[error("{path}: {source}")]
+    Io {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{path}: {source}")]
+    Csv {
+        path: String,
+        #[source]
+        source: csv::Error,
+    },
+    #[error("{path}: missing column `{column}` (a collisions.csv begins with {expected})")]
+    MissingColumn {
+        path: String,
+        column: &'static str,
+        expected: String,
+    },
+    #[error("{path}: line {line}, column `{column}`: cannot read `{text}` as a number")]
+    BadValue {
+        path: String,
+        line: u64,
+        column: String,
+        text: String,
+    },
+    #[error("extra columns: {0}")]
+    Shape(String),
+}
+
+impl CollisionTable {
+    pub fn from_rows(rows: Vec<CollisionRow>) -> Self {
+        let extra = vec![Vec::new(); rows.len()];
+        Self {
+            rows,
+            extra_columns: Vec::new(),
+            extra,
+        }
+    }
+
+    /// Add an extra column (one text per row).
+    pub fn push_column(&mut self, name: &str, values: Vec<String>) -> Result<(), CollisionsError> {
+        if values.len() != self.rows.len() {
+            return Err(CollisionsError::Shape(format!(
+                "column `{name}` has {} values for {} rows",
+                values.len(),
+                self.rows.len()
+            )));
+        }
+        if BASE_COLUMNS.contains(&name) || self.extra_columns.iter().any(|c| c == name) {
+            return Err(CollisionsError::Shape(format!(
+                "column `{name}` exists already"
+            )));
+        }
+        self.extra_columns.push(name.to_string());
+        for (row, v) in self.extra.iter_mut().zip(values) {
+            row.push(v);
+        }
+        Ok(())
+    }
+
+    /// Values of an extra column by name, parsed as numbers (`NaN` where unreadable).
+    pub fn extra_f64(&self, name: &str) -> Option<Vec<f64>> {
+        let i = self.extra_columns.iter().position(|c| c == name)?;
+        Some(
+            self.extra
+                .iter()
+                .map(|r| r[i].parse::<f64>().unwrap_or(f64::NAN))
+                .collect(),
+        )
+    }
+
+    pub fn write_to(&self, w: impl Write) -> Result<(), csv::Error> {
+        let mut out = csv::Writer::from_writer(w);
+        let header: Vec<&str> = BASE_COLUMNS
+            .iter()
+            .copied()
+            .chain(self.extra_columns.iter().map(String::as_str))
+            .collect();
+        out.write_record(&header)?;
+        for (row, extra) in self.rows.iter().zip(&self.extra) {
+            let base = row.base_fields();
+            out.write_record(
+                base.iter()
+                    .map(String::as_str)
+                    .chain(extra.iter().map(String::as_str)),
+            )?;
+        }
+        out.flush()?;
+        Ok(())
+    }
+
+    pub fn write(&self, path: &Path) -> Result<(), CollisionsError> {
+        let file = std::fs::File::create(path).map_err(|source| CollisionsError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        self.write_to(std::io::BufWriter::new(file))
+            .map_err(|source| CollisionsError::Csv {
+                path: path.display().to_string(),
+                source,
+            })
+    }
+
+    /// Read a table; `name` is used in error messages.
+    pub fn read_from(r: impl Read, name: &str) -> Result<Self, CollisionsError> {
+        let csv_err = |source| CollisionsError::Csv {
+            path: name.to_string(),
+            source,
+        };
+        let mut rdr = csv::ReaderBuilder::new()
+            .trim(csv::Trim::All)
+            .from_reader(r);
+        let header = rdr.headers().map_err(csv_err)?.clone();
+        let mut index = [0usize; 18];
+        for (slot, col) in index.iter_mut().zip(BASE_COLUMNS) {
+            *slot = header.iter().position(|h| h == col).ok_or_else(|| {
+                CollisionsError::MissingColumn {
+                    path: name.to_string(),
+                    column: col,
+                    expected: BASE_COLUMNS.join(","),
+                }
+            })?;
+        }
+        let extra_idx: Vec<usize> = (0..header.len()).filter(|i| !index.contains(i)).collect();
+        let mut table = CollisionTable {
+            extra_columns: extra_idx.iter().map(|&i| header[i].to_string()).collect(),
+            ..Default::default()
+        };
+        for rec in rdr.records() {
+            let rec = rec.map_err(csv_err)?;
+            let line = rec.position().map_or(0, |p| p.line());
+            let num = |k: usize| -> Result<f64, CollisionsError> {
+                let text = rec.get(index[k]).unwrap_or("");
+                text.parse::<f64>().map_err(|_| CollisionsError::BadValue {
+                    path: name.to_string(),
+                    line,
+                    column: BASE_COLUMNS[k].to_string(),
+                    text: text.to_string(),
+                })
+            };
+            let int = |k: usize| -> Result<u64, CollisionsError> {
+                let x = num(k)?;
+                if x >= 0.0 && x.fract() == 0.0 && x < 1.8e19 {
+                    Ok(x as u64)
+                } else {
+                    Err(CollisionsError::BadValue {
+                        path: name.to_string(),
+                        line,
+                        column: BASE_COLUMNS[k].to_string(),
+                        text: rec.get(index[k]).unwrap_or("").to_string(),
+                    })
+                }
+            };
+            let qualified = match int(17)? {
+                0 => false,
+                1 => true,
+                _ => {
+                    return Err(CollisionsError::BadValue {
+                        path: name.to_string(),
+                        line,
+                        column: "qualified".into(),
+                        text: rec.get(index[17]).unwrap_or("").to_string(),
+                    });
+                }
+            };
+            table.rows.push(CollisionRow {
+                track: int(0)?,
+                impact_frame: int(1)?,
+                e: num(2)?,
+                en: num(3)?,
+                et: num(4)?,
+                omega2: num(5)?,
+                theta1: num(6)?,
+                theta2: num(7)?,
+                dtheta: num(8)?,
+                v1: num(9)?,
+                v1n: num(10)?,
+                v1t: num(11)?,
+                v2: num(12)?,
+                v2n: num(13)?,
+                v2t: num(14)?,
+                area_cv: num(15)?,
+                aspect_cv: num(16)?,
+                qualified,
+            });
+            table.extra.push(
+                extra_idx
+                    .iter()
+                    .map(|&i| rec.get(i).unwrap_or("").to_string())
+                    .collect(),
+            );
+        }
+        Ok(table)
+    }
+
+    pub fn read(path: &Path) -> Result<Self, CollisionsError> {
+        let file = std::fs::File::open(path).map_err(|source| CollisionsError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::read_from(std::io::BufReader::new(file), &path.display().to_string())
+    }
+
+    /// The qualified rows only (the seed's statistics are over qualified impacts).
+    pub fn qualified(&self) -> impl Iterator<Item = &CollisionRow> {
+        self.rows.iter().filter(|r| r.qualified)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(track: u64, e: f64, q: bool) -> CollisionRow {
+        CollisionRow {
+            track,
+            impact_frame: 40,
+            e,
+            en: 0.4,
+            et: f64::NAN,
+            omega2: 250.0,
+            theta1: 5.0,
+            theta2: 30.5,
+            dtheta: 25.5,
+            v1: 0.64,
+            v1n: 0.635,
+            v1t: -0.078,
+            v2: 0.33,
+            v2n: 0.27,
+            v2t: 0.19,
+            area_cv: 0.0316,
+            aspect_cv: 0.0178,
+            qualified: q,
+        }
+    }
+
+    #[test]
+    fn round_trip_with_extra_columns() {
+        let mut t = CollisionTable::from_rows(vec![row(1, 0.512, true), row(7, 0.6, false)]);
+        t.push_column("reject_reason", vec!["".into(), "area_cv".into()])
+            .unwrap();
+        let mut buf = Vec::new();
+        t.write_to(&mut buf).unwrap();
+        let text = String::from_utf8(buf.clone()).unwrap();
+        assert!(text.starts_with(&BASE_COLUMNS.join(",")));
+        let back = CollisionTable::read_from(&buf[..], "mem").unwrap();
+        // NaN != NaN, so compare through the text form.
+        let mut again = Vec::new();
+        back.write_to(&mut again).unwrap();
+        assert_eq!(buf, again);
+        assert_eq!(back.qualified().count(), 1);
+        assert_eq!(back.extra_columns, vec!["reject_reason".to_string()]);
+    }
+
+    #[test]
+    fn missing_column_and_bad_value_are_named() {
+        let err = CollisionTable::read_from("track,e\n1,0.5\n".as_bytes(), "x.csv").unwrap_err();
+        assert!(
+            err.to_string().contains("missing column `impact_frame`"),
+            "{err}"
+        );
+        let mut buf = Vec::new();
+        CollisionTable::from_rows(vec![row(1, 0.5, true)])
+            .write_to(&mut buf)
+            .unwrap();
+        let text = String::from_utf8(buf).unwrap().replace(",0.5,", ",zero,");
+        let err = CollisionTable::read_from(text.as_bytes(), "y.csv").unwrap_err();
+        assert!(
+            err.to_string().contains("`e`") && err.to_string().contains("zero"),
+            "{err}"
+        );
+    }
+}

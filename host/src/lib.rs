@@ -1,0 +1,8 @@
+//! # rebound-host
+//!
+//! The host side of rebound: everything the `analyse` command does lives here as a library (one
+//! module per capability); the binary in `src/bin/analyse/` only parses arguments and prints.
+//! Physics is in SI units inside; conversions happen only at I/O.
+
+pub mod collisions;
+pub mod stats;

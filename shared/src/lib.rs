@@ -1,0 +1,12 @@
+//! # rebound-shared
+//!
+//! The exact integer reference model of the rebound on-line analyser: the same code runs beside the
+//! camera (the `firmware` crate) and inside the host tool (`analyse frames`), so a number measured on
+//! the bench and a number measured in CI come from the same lines.
+//!
+//! Rules this crate keeps: `#![no_std]`, no `alloc`, capacities in the types (const generics), full
+//! tables return errors or are counted, time is passed in, no floats per pixel.
+#![no_std]
+#![forbid(unsafe_code)]
+
+pub mod blob;
