@@ -1,0 +1,205 @@
+//! The 3-D body the spheres are grown in (steps 1-3 of the seed's Section 3.2.1, or a CT voxel body
+//! for step 4 directly), held as the field of inscribed-sphere radii: for every voxel centre, the
+//! radius of the largest sphere centred there that stays inside the body.
+//!
+//! Radii are in voxel units. A voxel's centre lies at (i + 0.5, j + 0.5, k + 0.5); the body's
+//! boundary is taken half-way between an inside and an outside voxel centre, so the radius at a voxel
+//! is its exact Euclidean distance to the nearest outside voxel centre minus 0.5.
+
+use super::ShapeError;
+use super::edt::squared_edt;
+use super::mask::Mask;
+
+/// A sphere in voxel units of its body's grid.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VoxSphere {
+    pub centre: [f64; 3],
+    pub radius: f64,
+}
+
+/// The voxel body: grid size, inscribed radius per voxel (negative outside), particle volume.
+#[derive(Clone, Debug)]
+pub struct Body {
+    pub dims: [usize; 3],
+    pub radius: Vec<f32>,
+    /// Particle volume V_P in voxel units (area x depth for an extruded silhouette).
+    pub volume: f64,
+    /// S1, the first sphere (step 2-3 for a silhouette; the largest inscribed sphere for CT).
+    pub first: VoxSphere,
+    /// Position of voxel (0, 0, 0)'s corner in the source grid (pixels/voxels), to map back.
+    pub origin: [f64; 3],
+    /// The body's depth d(S1) for an extruded silhouette, in voxels; the z extent for CT.
+    pub depth: f64,
+}
+
+const OUTSIDE: f32 = -1.0;
+
+impl Body {
+    /// Steps 1-3: the largest inscribed circle S1 of the silhouette (exact EDT), extrusion to depth
+    /// d(S1), S1 moved to the mid-plane z = d(S1)/2. The body is a prism, so the distance from a voxel
+    /// to its boundary is exactly the smaller of the in-plane distance and the distance to the two
+    /// faces, which gives the same field as a 3-D transform of the extruded voxels, without it.
+    pub fn extrude(mask: &Mask) -> Result<Body, ShapeError> {
+        let (x0, y0, x1, y1) = bounding_box(mask)?;
+        // One background pixel around the crop, so the grid edge counts as outside.
+        let (w, h) = (x1 - x0 + 3, y1 - y0 + 3);
+        let local: Vec<bool> = (0..w * h)
+            .map(|i| {
+                let (x, y) = ((i % w) as i64, (i / w) as i64);
+                mask.get(x + x0 as i64 - 1, y + y0 as i64 - 1)
+            })
+            .collect();
+        let area = local.iter().filter(|&&b| b).count() as f64;
+        let d2 = squared_edt(&local, &[w, h]);
+        let (best, best_d2) =
+            d2.iter().enumerate().fold(
+                (0usize, 0.0f32),
+                |acc, (i, &d)| if d > acc.1 { (i, d) } else { acc },
+            );
+        let r1 = f64::from(best_d2).sqrt() - 0.5;
+        if r1 <= 0.0 {
+            return Err(ShapeError::Invalid(
+                "the silhouette is thinner than a pixel".into(),
+            ));
+        }
+        let depth = 2.0 * r1;
+        let nz = (depth.round() as usize).max(1);
+        let mut radius = vec![OUTSIDE; w * h * nz];
+        for k in 0..nz {
+            let zc = k as f64 + 0.5;
+            let dz = zc.min(depth - zc);
+            let plane = &mut radius[k * w * h..(k + 1) * w * h];
+            for (cell, &d) in plane.iter_mut().zip(&d2) {
+                if d > 0.0 {
+                    let r = (f64::from(d).sqrt() - 0.5).min(dz);
+                    *cell = if r > 0.0 { r as f32 } else { 0.0 };
+                }
+            }
+        }
+        Ok(Body {
+            dims: [w, h, nz],
+            radius,
+            volume: area * depth,
+            first: VoxSphere {
+                centre: [
+                    (best % w) as f64 + 0.5,
+                    (best / w) as f64 + 0.5,
+                    depth / 2.0,
+                ],
+                radius: r1,
+            },
+            origin: [x0 as f64 - 1.0, y0 as f64 - 1.0, 0.0],
+            depth,
+        })
+    }
+
+    /// Step 4 directly, for a 3-D voxel body (a stack of binary CT slices, x fastest, then y, then
+    /// slice z): exact 3-D EDT, S1 the largest inscribed sphere.
+    pub fn from_voxels(inside: &[bool], dims: [usize; 3]) -> Result<Body, ShapeError> {
+        let [nx, ny, nz] = dims;
+        if nx == 0 || ny == 0 || nz == 0 || inside.len() != nx * ny * nz {
+            return Err(ShapeError::Invalid(format!(
+                "voxel stack of {nx} x {ny} x {nz} with {} values",
+                inside.len()
+            )));
+        }
+        let (w, h, d) = (nx + 2, ny + 2, nz + 2);
+        let mut padded = vec![false; w * h * d];
+        for k in 0..nz {
+            for j in 0..ny {
+                for i in 0..nx {
+                    padded[(k + 1) * w * h + (j + 1) * w + i + 1] =
+                        inside[k * nx * ny + j * nx + i];
+                }
+            }
+        }
+        let volume = padded.iter().filter(|&&b| b).count() as f64;
+        if volume == 0.0 {
+            return Err(ShapeError::Invalid(
+                "the voxel stack holds no particle voxels".into(),
+            ));
+        }
+        let d2 = squared_edt(&padded, &[w, h, d]);
+        let radius: Vec<f32> = d2
+            .iter()
+            .map(|&q| {
+                if q > 0.0 {
+                    (f64::from(q).sqrt() - 0.5) as f32
+                } else {
+                    OUTSIDE
+                }
+            })
+            .collect();
+        let (best, r1) = radius
+            .iter()
+            .enumerate()
+            .fold(
+                (0usize, f32::MIN),
+                |acc, (i, &r)| if r > acc.1 { (i, r) } else { acc },
+            );
+        let centre = [
+            (best % w) as f64 + 0.5,
+            ((best / w) % h) as f64 + 0.5,
+            (best / (w * h)) as f64 + 0.5,
+        ];
+        Ok(Body {
+            dims: [w, h, d],
+            radius,
+            volume,
+            first: VoxSphere {
+                centre,
+                radius: f64::from(r1),
+            },
+            origin: [-1.0, -1.0, -1.0],
+            depth: nz as f64,
+        })
+    }
+}
+
+/// Inclusive bounding box (x0, y0, x1, y1) of the `true` pixels.
+pub fn bounding_box(mask: &Mask) -> Result<(usize, usize, usize, usize), ShapeError> {
+    let mut bb: Option<(usize, usize, usize, usize)> = None;
+    for (i, _) in mask.data.iter().enumerate().filter(|(_, b)| **b) {
+        let (x, y) = (i % mask.width, i / mask.width);
+        bb = Some(match bb {
+            None => (x, y, x, y),
+            Some((a, b, c, d)) => (a.min(x), b.min(y), c.max(x), d.max(y)),
+        });
+    }
+    bb.ok_or_else(|| ShapeError::Invalid("the silhouette is empty".into()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn prism_field_equals_3d_transform_of_the_extruded_voxels() {
+        let mask = Mask::from_fn(30, 24, |x, y| {
+            let e = ((x - 15.0) / 12.0).powi(2) + ((y - 12.0) / 8.0).powi(2) < 1.0;
+            e && !(x > 18.0 && y < 9.0)
+        });
+        let body = Body::extrude(&mask).unwrap();
+        let [w, h, nz] = body.dims;
+        // The extruded voxels: the transforms agree up to the rounding of the depth to whole voxels.
+        let inside: Vec<bool> = body.radius.iter().map(|&r| r >= 0.0).collect();
+        let vox = Body::from_voxels(&inside, [w, h, nz]).unwrap();
+        let tol = (nz as f64 - body.depth).abs() as f32 + 1e-4;
+        for k in 0..nz {
+            for j in 0..h {
+                for i in 0..w {
+                    let a = body.radius[k * w * h + j * w + i];
+                    let b = vox.radius[(k + 1) * (w + 2) * (h + 2) + (j + 1) * (w + 2) + i + 1];
+                    if a >= 0.0 {
+                        assert!((a - b).abs() <= tol, "{a} vs {b} at {i},{j},{k}");
+                    }
+                }
+            }
+        }
+        assert!(
+            (body.first.radius - 7.5).abs() < 1.0,
+            "S1 radius {}",
+            body.first.radius
+        );
+    }
+}

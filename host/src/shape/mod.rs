@@ -1,0 +1,31 @@
+//! Particle shapes from images: the seed's clustering method (multi-sphere clumps, Section 3.2.1)
+//! and the moment fit of an ellipsoid/superquadric (Section 3.2.2), built-in shapes P1-P3 and sets.
+// Tensor and grid code reads better with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
+pub mod body;
+pub mod cluster;
+pub mod contour;
+pub mod edt;
+pub mod mask;
+pub mod mass;
+pub mod metrics;
+pub mod voxel_inertia;
+
+/// Errors of the shape capability.
+#[derive(Debug, thiserror::Error)]
+pub enum ShapeError {
+    #[error("invalid shape input: {0}")]
+    Invalid(String),
+    #[error("{path}: {message}")]
+    File { path: String, message: String },
+    #[error("unknown built-in shape {0:?} (P1, P2 or P3)")]
+    UnknownBuiltin(String),
+}
+
+/// One sphere of a clump: centre and radius in metres (clump frame).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SphereSpec {
+    pub centre: [f64; 3],
+    pub radius: f64,
+}
