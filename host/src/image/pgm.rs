@@ -1,0 +1,441 @@
+//! PGM (netpbm grey map): binary P5 and ASCII P2. Samples are one byte when maxval < 256 and two
+//! bytes, most significant first, otherwise (as the format says); maxval gives the bit depth.
+
+use std::fs::File;
+use std::io::{BufRead, BufReader, BufWriter, Read, Write};
+use std::path::Path;
+
+use super::{GrayImage, ImageError, depth_for_max, io_err, max_for_depth};
+
+/// Largest accepted side and pixel count: a malformed header must not make us allocate gigabytes.
+const MAX_SIDE: u64 = 1 << 16;
+const MAX_PIXELS: u64 = 1 << 28;
+
+/// A PGM whose header has been read; the pixels are read row by row into the caller's buffer.
+#[derive(Debug)]
+pub struct PgmReader<R> {
+    input: R,
+    name: String,
+    pub width: u32,
+    pub height: u32,
+    pub maxval: u16,
+    ascii: bool,
+    next_row: u32,
+    bytes: Vec<u8>,
+}
+
+impl PgmReader<BufReader<File>> {
+    pub fn open(path: &Path) -> Result<Self, ImageError> {
+        let file = File::open(path).map_err(io_err(path))?;
+        Self::new(
+            BufReader::with_capacity(1 << 16, file),
+            &path.display().to_string(),
+        )
+    }
+}
+
+impl<R: BufRead> PgmReader<R> {
+    /// Parse the header; `name` is used in error messages.
+    pub fn new(mut input: R, name: &str) -> Result<Self, ImageError> {
+        let bad = |what: String| ImageError::BadHeader {
+            path: name.to_string(),
+            what,
+        };
+        let io = |source| ImageError::Io {
+            path: name.to_string(),
+            source,
+        };
+        let mut magic = [0u8; 2];
+        let got = read_full(&mut input, &mut magic).map_err(io)?;
+        let ascii = match &magic[..got] {
+            b"P5" => false,
+            b"P2" => true,
+            other => {
+                return Err(bad(format!(
+                    "magic number is {:?}, expected \"P5\" or \"P2\"",
+                    String::from_utf8_lossy(other)
+                )));
+            }
+        };
+        let mut field = |what: &str| -> Result<u64, ImageError> {
+            header_number(&mut input)
+                .map_err(io)?
+                .ok_or_else(|| bad(format!("missing or non-numeric {what}")))
+        };
+        let width = field("width")?;
+        let height = field("height")?;
+        let maxval = field("maxval")?;
+        if width == 0 || height == 0 || width > MAX_SIDE || height > MAX_SIDE {
+            return Err(bad(format!(
+                "size {width}x{height} (each side must be 1..={MAX_SIDE})"
+            )));
+        }
+        if width * height > MAX_PIXELS {
+            return Err(bad(format!("size {width}x{height} is too large")));
+        }
+        if maxval == 0 || maxval > 65535 {
+            return Err(ImageError::BadMaxval {
+                path: name.to_string(),
+                maxval,
+            });
+        }
+        // header_number consumed exactly the one whitespace byte that ends the header.
+        Ok(Self {
+            input,
+            name: name.to_string(),
+            width: width as u32,
+            height: height as u32,
+            maxval: maxval as u16,
+            ascii,
+            next_row: 0,
+            bytes: Vec::new(),
+        })
+    }
+
+    pub fn bit_depth(&self) -> u8 {
+        depth_for_max(self.maxval)
+    }
+
+    /// Read the next row into `row` (`width` long). `Ok(false)` after the last row.
+    pub fn read_row(&mut self, row: &mut [u16]) -> Result<bool, ImageError> {
+        if self.next_row >= self.height {
+            return Ok(false);
+        }
+        let w = self.width as usize;
+        let Some(row) = row.get_mut(..w) else {
+            return Err(ImageError::Unsupported {
+                path: self.name.clone(),
+                what: format!("row buffer of {} for width {w}", row.len()),
+            });
+        };
+        let y = self.next_row;
+        if self.ascii {
+            self.read_ascii_row(row, y)?;
+        } else {
+            self.read_binary_row(row, y)?;
+        }
+        self.next_row += 1;
+        Ok(true)
+    }
+
+    fn read_binary_row(&mut self, row: &mut [u16], y: u32) -> Result<(), ImageError> {
+        let wide = self.maxval > 255;
+        let n = row.len() * if wide { 2 } else { 1 };
+        self.bytes.resize(n, 0);
+        let got = read_full(&mut self.input, &mut self.bytes).map_err(|source| ImageError::Io {
+            path: self.name.clone(),
+            source,
+        })?;
+        if got < n {
+            return Err(ImageError::Truncated {
+                path: self.name.clone(),
+                what: format!(
+                    "pixel data ends in row {y} of {} ({got} of {n} bytes of that row)",
+                    self.height
+                ),
+            });
+        }
+        let maxval = self.maxval;
+        let mut above = None;
+        if wide {
+            for (x, (p, b)) in row.iter_mut().zip(self.bytes.chunks_exact(2)).enumerate() {
+                *p = u16::from_be_bytes([b[0], b[1]]);
+                if *p > maxval && above.is_none() {
+                    above = Some((x, *p));
+                }
+            }
+        } else {
+            for (x, (p, &b)) in row.iter_mut().zip(&self.bytes).enumerate() {
+                *p = u16::from(b);
+                if *p > maxval && above.is_none() {
+                    above = Some((x, *p));
+                }
+            }
+        }
+        match above {
+            None => Ok(()),
+            Some((x, value)) => Err(ImageError::AboveMaxval {
+                path: self.name.clone(),
+                x: x as u32,
+                y,
+                value,
+                maxval,
+            }),
+        }
+    }
+
+    fn read_ascii_row(&mut self, row: &mut [u16], y: u32) -> Result<(), ImageError> {
+        for (x, p) in row.iter_mut().enumerate() {
+            let v = header_number(&mut self.input).map_err(|source| ImageError::Io {
+                path: self.name.clone(),
+                source,
+            })?;
+            let Some(v) = v else {
+                return Err(ImageError::Truncated {
+                    path: self.name.clone(),
+                    what: format!("missing or non-numeric sample at ({x}, {y})"),
+                });
+            };
+            if v > u64::from(self.maxval) {
+                return Err(ImageError::AboveMaxval {
+                    path: self.name.clone(),
+                    x: x as u32,
+                    y,
+                    value: v.min(65535) as u16,
+                    maxval: self.maxval,
+                });
+            }
+            *p = v as u16;
+        }
+        Ok(())
+    }
+
+    /// Read all remaining rows into `img`, resizing it to this file's format.
+    pub fn read_into(&mut self, img: &mut GrayImage) -> Result<(), ImageError> {
+        img.width = self.width;
+        img.height = self.height;
+        img.bit_depth = self.bit_depth();
+        img.pixels
+            .resize(self.width as usize * self.height as usize, 0);
+        let w = self.width as usize;
+        let start = self.next_row as usize;
+        for row in img.pixels.chunks_exact_mut(w).skip(start) {
+            self.read_row(row)?;
+        }
+        Ok(())
+    }
+}
+
+/// Read as much of `buf` as the input has; the count read.
+fn read_full(input: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
+    let mut got = 0;
+    while got < buf.len() {
+        match input.read(&mut buf[got..]) {
+            Ok(0) => break,
+            Ok(k) => got += k,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(got)
+}
+
+/// Skip whitespace and `#` comments, then read a decimal number and the one byte that ends it.
+/// `None` when the input ends or the next token is not a number (or overflows).
+fn header_number(input: &mut impl BufRead) -> std::io::Result<Option<u64>> {
+    let mut byte = [0u8; 1];
+    // Skip separators.
+    let first = loop {
+        if input.read(&mut byte)? == 0 {
+            return Ok(None);
+        }
+        match byte[0] {
+            b'#' => {
+                let mut comment = Vec::new();
+                input.read_until(b'\n', &mut comment)?;
+            }
+            b if b.is_ascii_whitespace() => {}
+            b => break b,
+        }
+    };
+    if !first.is_ascii_digit() {
+        return Ok(None);
+    }
+    let mut value = u64::from(first - b'0');
+    loop {
+        if input.read(&mut byte)? == 0 {
+            return Ok(Some(value));
+        }
+        match byte[0] {
+            b if b.is_ascii_digit() => {
+                value = match value
+                    .checked_mul(10)
+                    .and_then(|v| v.checked_add(u64::from(b - b'0')))
+                {
+                    Some(v) => v,
+                    None => return Ok(None),
+                };
+            }
+            b if b.is_ascii_whitespace() => return Ok(Some(value)),
+            b'#' => {
+                let mut comment = Vec::new();
+                input.read_until(b'\n', &mut comment)?;
+                return Ok(Some(value));
+            }
+            _ => return Ok(None),
+        }
+    }
+}
+
+/// Read a PGM file.
+pub fn read_pgm(path: &Path) -> Result<GrayImage, ImageError> {
+    let mut r = PgmReader::open(path)?;
+    let mut img = GrayImage::new(0, 0, 0);
+    r.read_into(&mut img)?;
+    Ok(img)
+}
+
+/// Read a PGM from any reader; `name` is used in error messages.
+pub fn read_pgm_from(input: impl BufRead, name: &str) -> Result<GrayImage, ImageError> {
+    let mut r = PgmReader::new(input, name)?;
+    let mut img = GrayImage::new(0, 0, 0);
+    r.read_into(&mut img)?;
+    Ok(img)
+}
+
+/// Write `img` as binary P5 with maxval `2^bit_depth - 1` (two bytes per sample, big-endian, for
+/// depths above 8 bits, as the format says).
+pub fn write_pgm_to(img: &GrayImage, mut out: impl Write, name: &str) -> Result<(), ImageError> {
+    let io = |source| ImageError::Io {
+        path: name.to_string(),
+        source,
+    };
+    if !(1..=16).contains(&img.bit_depth)
+        || img.pixels.len() != img.width as usize * img.height as usize
+        || img.width == 0
+        || img.height == 0
+    {
+        return Err(ImageError::Unsupported {
+            path: name.to_string(),
+            what: format!(
+                "cannot write a {}x{} {}-bit image of {} pixels",
+                img.width,
+                img.height,
+                img.bit_depth,
+                img.pixels.len()
+            ),
+        });
+    }
+    let maxval = max_for_depth(img.bit_depth);
+    if let Some(i) = img.pixels.iter().position(|&p| p > maxval) {
+        let w = img.width as usize;
+        return Err(ImageError::AboveMaxval {
+            path: name.to_string(),
+            x: (i % w) as u32,
+            y: (i / w) as u32,
+            value: img.pixels[i],
+            maxval,
+        });
+    }
+    write!(out, "P5\n{} {}\n{}\n", img.width, img.height, maxval).map_err(io)?;
+    let bytes: Vec<u8> = if maxval > 255 {
+        img.pixels.iter().flat_map(|p| p.to_be_bytes()).collect()
+    } else {
+        img.pixels.iter().map(|&p| p as u8).collect()
+    };
+    out.write_all(&bytes).map_err(io)?;
+    out.flush().map_err(io)
+}
+
+/// Write `img` to a PGM file (see [`write_pgm_to`]).
+pub fn write_pgm(img: &GrayImage, path: &Path) -> Result<(), ImageError> {
+    let file = File::create(path).map_err(io_err(path))?;
+    write_pgm_to(img, BufWriter::new(file), &path.display().to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ramp(w: u32, h: u32, depth: u8) -> GrayImage {
+        let mut img = GrayImage::new(w, h, depth);
+        let max = u32::from(max_for_depth(depth));
+        for (i, p) in img.pixels.iter_mut().enumerate() {
+            *p = ((i as u32 * 37) % (max + 1)) as u16;
+        }
+        img
+    }
+
+    fn round_trip(img: &GrayImage) -> GrayImage {
+        let mut buf = Vec::new();
+        write_pgm_to(img, &mut buf, "mem").unwrap();
+        read_pgm_from(&buf[..], "mem").unwrap()
+    }
+
+    #[test]
+    fn p5_round_trips_8_10_16_bit() {
+        for depth in [8, 10, 16] {
+            let img = ramp(7, 5, depth);
+            assert_eq!(round_trip(&img), img, "{depth}-bit");
+        }
+    }
+
+    #[test]
+    fn p5_16_bit_is_big_endian_and_maxval_sets_depth() {
+        let mut data = b"P5\n# a comment\n2 1\n1023\n".to_vec();
+        data.extend_from_slice(&[0x03, 0xFF, 0x01, 0x02]);
+        let img = read_pgm_from(&data[..], "be.pgm").unwrap();
+        assert_eq!(img.bit_depth, 10);
+        assert_eq!(img.pixels, vec![1023, 0x0102]);
+    }
+
+    #[test]
+    fn p2_ascii_is_read() {
+        let text = b"P2 3 2 255\n# c\n0 1 2\n253 254 255\n";
+        let img = read_pgm_from(&text[..], "a.pgm").unwrap();
+        assert_eq!((img.width, img.height, img.bit_depth), (3, 2, 8));
+        assert_eq!(img.pixels, vec![0, 1, 2, 253, 254, 255]);
+    }
+
+    #[test]
+    fn truncated_data_names_file_and_row() {
+        let mut buf = Vec::new();
+        write_pgm_to(&ramp(4, 3, 16), &mut buf, "x").unwrap();
+        buf.truncate(buf.len() - 3);
+        let err = read_pgm_from(&buf[..], "cut.pgm").unwrap_err();
+        let msg = err.to_string();
+        assert!(matches!(err, ImageError::Truncated { .. }), "{msg}");
+        assert!(
+            msg.contains("cut.pgm") && msg.contains("row 2 of 3"),
+            "{msg}"
+        );
+        let err = read_pgm_from(&b"P2 2 1 255 7"[..], "cut2.pgm").unwrap_err();
+        assert!(matches!(err, ImageError::Truncated { .. }), "{err}");
+    }
+
+    #[test]
+    fn bad_headers_and_maxvals_are_errors() {
+        for (data, want) in [
+            (&b"P6 2 2 255\n"[..], "magic"),
+            (&b"P5 2\n"[..], "height"),
+            (&b"P5 0 2 255\n"[..], "size"),
+            (&b"P5 2 x 255\n"[..], "height"),
+            (&b""[..], "magic"),
+            (&b"P5 99999999999999999999999 2 255\n"[..], "width"),
+        ] {
+            let err = read_pgm_from(data, "h.pgm").unwrap_err();
+            assert!(
+                matches!(err, ImageError::BadHeader { .. }) && err.to_string().contains(want),
+                "{err}"
+            );
+        }
+        for maxval in ["0", "65536", "100000"] {
+            let data = format!("P5 1 1 {maxval}\n\0\0");
+            let err = read_pgm_from(data.as_bytes(), "m.pgm").unwrap_err();
+            assert!(matches!(err, ImageError::BadMaxval { .. }), "{err}");
+            assert!(err.to_string().contains(maxval), "{err}");
+        }
+    }
+
+    #[test]
+    fn sample_above_maxval_is_an_error() {
+        let mut data = b"P5 2 1 1023\n".to_vec();
+        data.extend_from_slice(&[0x00, 0x01, 0x04, 0x00]);
+        let err = read_pgm_from(&data[..], "hi.pgm").unwrap_err();
+        assert!(
+            matches!(
+                err,
+                ImageError::AboveMaxval {
+                    x: 1,
+                    y: 0,
+                    value: 1024,
+                    ..
+                }
+            ),
+            "{err}"
+        );
+        let mut img = GrayImage::new(1, 1, 10);
+        img.pixels[0] = 2000;
+        assert!(write_pgm_to(&img, Vec::new(), "w").is_err());
+    }
+}

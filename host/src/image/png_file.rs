@@ -1,0 +1,142 @@
+//! PNG grey images (1-16 bit; depths below 8 are expanded to 8 bit by the decoder). Colour and
+//! palette PNGs are refused: a camera frame is grey, and silently converting colour would hide a
+//! wrong input.
+
+use std::fs::File;
+use std::io::BufReader;
+use std::path::Path;
+
+use super::{GrayImage, ImageError, io_err};
+
+pub fn read_png(path: &Path) -> Result<GrayImage, ImageError> {
+    let name = path.display().to_string();
+    let png_err = |source| ImageError::Png {
+        path: name.clone(),
+        source,
+    };
+    let file = File::open(path).map_err(io_err(path))?;
+    let mut decoder = png::Decoder::new(BufReader::new(file));
+    decoder.set_transformations(png::Transformations::EXPAND);
+    let mut reader = decoder.read_info().map_err(png_err)?;
+    let color = reader.info().color_type;
+    if color != png::ColorType::Grayscale {
+        return Err(ImageError::Unsupported {
+            path: name,
+            what: format!("PNG colour type {color:?} (only grey PNGs are frames)"),
+        });
+    }
+    let size = reader
+        .output_buffer_size()
+        .ok_or_else(|| ImageError::Unsupported {
+            path: name.clone(),
+            what: "PNG too large".into(),
+        })?;
+    let mut buf = vec![0u8; size];
+    let out = reader.next_frame(&mut buf).map_err(png_err)?;
+    let (w, h) = (out.width as usize, out.height as usize);
+    let bytes = buf.get(..out.buffer_size()).unwrap_or(&buf);
+    let (depth, pixels): (u8, Vec<u16>) = match out.bit_depth {
+        png::BitDepth::Sixteen => (
+            16,
+            bytes
+                .chunks_exact(out.line_size)
+                .flat_map(|line| line.chunks_exact(2).take(w))
+                .map(|b| u16::from_be_bytes([b[0], b[1]]))
+                .collect(),
+        ),
+        _ => (
+            8,
+            bytes
+                .chunks_exact(out.line_size)
+                .flat_map(|line| line.iter().take(w))
+                .map(|&b| u16::from(b))
+                .collect(),
+        ),
+    };
+    if pixels.len() != w * h {
+        return Err(ImageError::Truncated {
+            path: name,
+            what: format!("{} of {} pixels decoded", pixels.len(), w * h),
+        });
+    }
+    Ok(GrayImage {
+        width: out.width,
+        height: out.height,
+        bit_depth: depth,
+        pixels,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn write_png(
+        path: &Path,
+        w: u32,
+        h: u32,
+        depth: png::BitDepth,
+        color: png::ColorType,
+        data: &[u8],
+    ) {
+        let file = File::create(path).unwrap();
+        let mut enc = png::Encoder::new(std::io::BufWriter::new(file), w, h);
+        enc.set_color(color);
+        enc.set_depth(depth);
+        let mut wr = enc.write_header().unwrap();
+        wr.write_image_data(data).unwrap();
+    }
+
+    #[test]
+    fn grey_8_and_16_bit_and_colour_refused() {
+        let dir = std::env::temp_dir().join(format!("rebound-png-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p8 = dir.join("g8.png");
+        write_png(
+            &p8,
+            3,
+            1,
+            png::BitDepth::Eight,
+            png::ColorType::Grayscale,
+            &[0, 128, 255],
+        );
+        let img = read_png(&p8).unwrap();
+        assert_eq!((img.width, img.height, img.bit_depth), (3, 1, 8));
+        assert_eq!(img.pixels, vec![0, 128, 255]);
+
+        let p16 = dir.join("g16.png");
+        write_png(
+            &p16,
+            2,
+            2,
+            png::BitDepth::Sixteen,
+            png::ColorType::Grayscale,
+            &[1, 2, 0, 5, 255, 255, 0, 0],
+        );
+        let img = read_png(&p16).unwrap();
+        assert_eq!(img.bit_depth, 16);
+        assert_eq!(img.pixels, vec![0x0102, 5, 65535, 0]);
+
+        let rgb = dir.join("rgb.png");
+        write_png(
+            &rgb,
+            1,
+            1,
+            png::BitDepth::Eight,
+            png::ColorType::Rgb,
+            &[1, 2, 3],
+        );
+        let err = read_png(&rgb).unwrap_err();
+        assert!(
+            matches!(err, ImageError::Unsupported { .. }) && err.to_string().contains("rgb.png"),
+            "{err}"
+        );
+
+        let bad = dir.join("bad.png");
+        let full = std::fs::read(&p16).unwrap();
+        std::fs::write(&bad, &full[..full.len() / 2]).unwrap();
+        let err = read_png(&bad).unwrap_err();
+        assert!(err.to_string().contains("bad.png"), "{err}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}

@@ -1,0 +1,224 @@
+//! TIFF grey images, single or multi-page, 8 or 16 bit unsigned (any compression the `tiff` crate
+//! decodes). Pages are read one at a time, so a long multi-page recording is never held whole.
+
+use std::fs::File;
+use std::io::{BufReader, BufWriter, Read, Seek, Write};
+use std::path::Path;
+
+use tiff::ColorType;
+use tiff::decoder::{Decoder, DecodingResult};
+
+use super::{GrayImage, ImageError, io_err};
+
+/// The pages of one TIFF file, decoded on demand.
+#[derive(Debug)]
+pub struct TiffPages<R: Read + Seek> {
+    decoder: Decoder<R>,
+    name: String,
+    started: bool,
+    done: bool,
+    /// Index of the page the next call returns.
+    page: usize,
+}
+
+/// Open a TIFF file for reading page by page.
+pub fn read_tiff_pages(path: &Path) -> Result<TiffPages<BufReader<File>>, ImageError> {
+    let file = File::open(path).map_err(io_err(path))?;
+    TiffPages::new(
+        BufReader::with_capacity(1 << 16, file),
+        &path.display().to_string(),
+    )
+}
+
+impl<R: Read + Seek> TiffPages<R> {
+    /// `name` is used in error messages.
+    pub fn new(input: R, name: &str) -> Result<Self, ImageError> {
+        let decoder = Decoder::new(input).map_err(|source| ImageError::Tiff {
+            path: name.to_string(),
+            source,
+        })?;
+        Ok(Self {
+            decoder,
+            name: name.to_string(),
+            started: false,
+            done: false,
+            page: 0,
+        })
+    }
+
+    fn tiff_err(&self, page: usize) -> impl Fn(tiff::TiffError) -> ImageError + '_ {
+        move |source| ImageError::Tiff {
+            path: format!("{} (page {page})", self.name),
+            source,
+        }
+    }
+
+    /// The next page, `None` after the last one.
+    pub fn next_page(&mut self) -> Result<Option<GrayImage>, ImageError> {
+        let mut img = GrayImage::new(0, 0, 0);
+        Ok(self.next_page_into(&mut img)?.then_some(img))
+    }
+
+    /// Decode the next page into `img` (reusing its buffer); `false` after the last one.
+    pub fn next_page_into(&mut self, img: &mut GrayImage) -> Result<bool, ImageError> {
+        if self.done {
+            return Ok(false);
+        }
+        let page = self.page;
+        if self.started {
+            if !self.decoder.more_images() {
+                self.done = true;
+                return Ok(false);
+            }
+            self.decoder.next_image().map_err(self.tiff_err(page))?;
+        }
+        self.started = true;
+        self.page += 1;
+        let (w, h) = self.decoder.dimensions().map_err(self.tiff_err(page))?;
+        let color = self.decoder.colortype().map_err(self.tiff_err(page))?;
+        let depth = match color {
+            ColorType::Gray(8) => 8,
+            ColorType::Gray(16) => 16,
+            other => {
+                self.done = true;
+                return Err(ImageError::Unsupported {
+                    path: format!("{} (page {page})", self.name),
+                    what: format!(
+                        "TIFF layout {other:?} (frames must be one grey sample of 8 or 16 bit)"
+                    ),
+                });
+            }
+        };
+        let data = match self.decoder.read_image() {
+            Ok(d) => d,
+            Err(e) => {
+                self.done = true;
+                return Err(self.tiff_err(page)(e));
+            }
+        };
+        img.width = w;
+        img.height = h;
+        img.bit_depth = depth;
+        img.pixels.clear();
+        match data {
+            DecodingResult::U8(v) => img.pixels.extend(v.iter().map(|&b| u16::from(b))),
+            DecodingResult::U16(v) => img.pixels = v,
+            _ => {
+                self.done = true;
+                return Err(ImageError::Unsupported {
+                    path: format!("{} (page {page})", self.name),
+                    what: "TIFF sample format (frames must be unsigned integers)".into(),
+                });
+            }
+        }
+        if img.pixels.len() != w as usize * h as usize {
+            self.done = true;
+            return Err(ImageError::Truncated {
+                path: format!("{} (page {page})", self.name),
+                what: format!(
+                    "{} of {} pixels decoded",
+                    img.pixels.len(),
+                    w as u64 * h as u64
+                ),
+            });
+        }
+        Ok(true)
+    }
+}
+
+/// Write grey 16-bit pages (uncompressed) into one TIFF: one page per image.
+pub fn write_tiff_gray16_to<W: Write + Seek>(
+    pages: &[GrayImage],
+    out: W,
+    name: &str,
+) -> Result<(), ImageError> {
+    let err = |source| ImageError::Tiff {
+        path: name.to_string(),
+        source,
+    };
+    let mut enc = tiff::encoder::TiffEncoder::new(out).map_err(err)?;
+    for p in pages {
+        enc.write_image::<tiff::encoder::colortype::Gray16>(p.width, p.height, &p.pixels)
+            .map_err(err)?;
+    }
+    Ok(())
+}
+
+/// Write grey 16-bit pages to a TIFF file.
+pub fn write_tiff_gray16(pages: &[GrayImage], path: &Path) -> Result<(), ImageError> {
+    let file = File::create(path).map_err(io_err(path))?;
+    write_tiff_gray16_to(pages, BufWriter::new(file), &path.display().to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use std::io::Cursor;
+
+    use super::*;
+
+    fn page(w: u32, h: u32, seed: u16) -> GrayImage {
+        let mut img = GrayImage::new(w, h, 16);
+        for (i, p) in img.pixels.iter_mut().enumerate() {
+            *p = (i as u16).wrapping_mul(977).wrapping_add(seed);
+        }
+        img
+    }
+
+    #[test]
+    fn multi_page_16_bit_round_trips() {
+        let pages = [page(5, 4, 1), page(5, 4, 2), page(5, 4, 3)];
+        let mut buf = Cursor::new(Vec::new());
+        write_tiff_gray16_to(&pages, &mut buf, "mem").unwrap();
+        buf.set_position(0);
+        let mut r = TiffPages::new(buf, "mem.tif").unwrap();
+        for want in &pages {
+            assert_eq!(&r.next_page().unwrap().unwrap(), want);
+        }
+        assert!(r.next_page().unwrap().is_none());
+        assert!(r.next_page().unwrap().is_none());
+    }
+
+    #[test]
+    fn eight_bit_grey_is_read() {
+        let mut buf = Cursor::new(Vec::new());
+        let mut enc = tiff::encoder::TiffEncoder::new(&mut buf).unwrap();
+        enc.write_image::<tiff::encoder::colortype::Gray8>(3, 1, &[0, 100, 255])
+            .unwrap();
+        buf.set_position(0);
+        let img = TiffPages::new(buf, "g8.tif")
+            .unwrap()
+            .next_page()
+            .unwrap()
+            .unwrap();
+        assert_eq!(img.bit_depth, 8);
+        assert_eq!(img.pixels, vec![0, 100, 255]);
+    }
+
+    #[test]
+    fn colour_and_truncated_tiffs_are_named_errors() {
+        let mut buf = Cursor::new(Vec::new());
+        let mut enc = tiff::encoder::TiffEncoder::new(&mut buf).unwrap();
+        enc.write_image::<tiff::encoder::colortype::RGB8>(2, 1, &[1, 2, 3, 4, 5, 6])
+            .unwrap();
+        buf.set_position(0);
+        let err = TiffPages::new(buf, "rgb.tif")
+            .unwrap()
+            .next_page()
+            .unwrap_err();
+        assert!(matches!(err, ImageError::Unsupported { .. }), "{err}");
+        assert!(err.to_string().contains("rgb.tif"), "{err}");
+
+        let mut buf = Cursor::new(Vec::new());
+        write_tiff_gray16_to(&[page(64, 64, 0)], &mut buf, "mem").unwrap();
+        let bytes = buf.into_inner();
+        for cut in [4, 16, bytes.len() / 2, bytes.len() - 10] {
+            let data = Cursor::new(bytes[..cut].to_vec());
+            let res = TiffPages::new(data, "cut.tif").and_then(|mut r| r.next_page());
+            let err = match res {
+                Err(e) => e,
+                Ok(p) => panic!("cut at {cut} read as {:?}", p.map(|p| p.format())),
+            };
+            assert!(err.to_string().contains("cut.tif"), "{err}");
+        }
+    }
+}
