@@ -4,16 +4,19 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod body;
+pub mod builtin;
 pub mod cluster;
 pub mod contour;
 pub mod edt;
 pub mod mask;
 pub mod mass;
 pub mod metrics;
+pub mod pipeline;
+pub mod superquadric;
 pub mod voxel_inertia;
 
 /// Errors of the shape capability.
-#[derive(Debug, thiserror::Error)]
+#[derive(Clone, Debug, thiserror::Error)]
 pub enum ShapeError {
     #[error("invalid shape input: {0}")]
     Invalid(String),

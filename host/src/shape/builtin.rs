@@ -1,0 +1,135 @@
+//! Built-in shapes P1, P2, P3: silhouettes generated here to reproduce the seed's Figure 3
+//! (axes, aspect ratio, sphericity; irregular, non-convex outlines), then put through the same
+//! clustering as an image. Deterministic; computed once per process and cached.
+//!
+//! Outline (star-shaped, polar about the centre): r(phi) = s * e_q(phi) * (1 + g * h(phi)) * notches,
+//! with e_q the ellipse of axis ratio q, h a fixed sum of harmonics 3..12 with amplitudes ~ 1/k and
+//! phases from a seeded generator, and two Gaussian notches. A short fixed-point search sets the scale
+//! s, the ratio q and the roughness g so that the full moment axes and the sphericity
+//! (see `metrics`) of the rasterised silhouette match Figure 3.
+
+use super::mask::Mask;
+use super::metrics::Outline;
+use super::pipeline::{ShapeModel, ShapeParams, from_silhouette};
+use super::superquadric::Superquadric;
+use super::{ShapeError, SphereSpec};
+use rand::{RngExt, SeedableRng};
+use std::sync::OnceLock;
+
+/// Pixel size of the generated silhouettes.
+pub const UM_PER_PX: f64 = 1.0;
+
+/// Figure 3 of the seed for one shape.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Target {
+    pub name: &'static str,
+    pub major_um: f64,
+    pub minor_um: f64,
+    pub sphericity: f64,
+    pub n_spheres: usize,
+    pub dmin_over_dmax: f64,
+    /// Seed of the harmonic phases and notch angles (fixed: the shape is part of the tool).
+    phase_seed: u64,
+}
+
+pub const TARGETS: [Target; 3] = [
+    Target { name: "P1", major_um: 199.0, minor_um: 148.0, sphericity: 0.75, n_spheres: 51, dmin_over_dmax: 0.092, phase_seed: 1 },
+    Target { name: "P2", major_um: 150.0, minor_um: 98.0, sphericity: 0.82, n_spheres: 48, dmin_over_dmax: 0.117, phase_seed: 2 },
+    Target { name: "P3", major_um: 119.0, minor_um: 98.0, sphericity: 0.77, n_spheres: 33, dmin_over_dmax: 0.154, phase_seed: 3 },
+];
+
+pub fn target(name: &str) -> Result<&'static Target, ShapeError> {
+    TARGETS
+        .iter()
+        .find(|t| t.name.eq_ignore_ascii_case(name))
+        .ok_or_else(|| ShapeError::UnknownBuiltin(name.to_string()))
+}
+
+struct Outline2 {
+    harmonics: Vec<(f64, f64, f64)>,
+    notches: [(f64, f64, f64); 2],
+}
+
+impl Outline2 {
+    fn new(seed: u64) -> Self {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+        let harmonics = (3..=12)
+            .map(|k| {
+                let amp = rng.random_range(0.5..1.0) / k as f64;
+                (k as f64, amp, rng.random_range(0.0..std::f64::consts::TAU))
+            })
+            .collect();
+        // Two notches on the flanks (about the minor axis), depth as a fraction of the radius.
+        let a = std::f64::consts::FRAC_PI_2 + rng.random_range(-0.6..0.6);
+        let b = -std::f64::consts::FRAC_PI_2 + rng.random_range(-0.6..0.6);
+        Self {
+            harmonics,
+            notches: [(a, 0.16, 0.28), (b, 0.12, 0.18)],
+        }
+    }
+
+    fn radius(&self, phi: f64, q: f64, g: f64) -> f64 {
+        let e = 1.0 / (phi.cos().powi(2) + (q * phi.sin()).powi(2)).sqrt();
+        let h: f64 = self.harmonics.iter().map(|(k, a, p)| a * (k * phi + p).cos()).sum();
+        let notch: f64 = self
+            .notches
+            .iter()
+            .map(|&(c, w, depth)| {
+                let d = (phi - c + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+                1.0 - depth * (-(d / w).powi(2)).exp()
+            })
+            .product();
+        e * (1.0 + g * h).max(0.2) * notch
+    }
+
+    fn raster(&self, s: f64, q: f64, g: f64) -> Mask {
+        let size = (2.0 * s * 1.6).ceil() as usize + 8;
+        let c = size as f64 / 2.0;
+        Mask::from_fn(size, size, |x, y| {
+            let (u, v) = (x - c, y - c);
+            (u * u + v * v).sqrt() < s * self.radius(v.atan2(u), q, g)
+        })
+    }
+}
+
+/// The silhouette of a built-in shape (pixels of `UM_PER_PX`), by the fixed-point search.
+pub fn silhouette(name: &str) -> Result<Mask, ShapeError> {
+    let t = target(name)?;
+    let shape = Outline2::new(t.phase_seed);
+    let (mut s, mut q, mut g) = (t.major_um / 2.0 / UM_PER_PX, t.major_um / t.minor_um, 0.5);
+    let mut mask = shape.raster(s, q, g);
+    for _ in 0..40 {
+        let o = Outline::of(&mask);
+        s *= t.major_um / (o.major_px * UM_PER_PX);
+        q *= (t.major_um / t.minor_um) / o.aspect();
+        // Rougher lowers the sphericity; damped so the rasterisation's jitter does not oscillate.
+        g = (g * (1.0 + 3.0 * (o.sphericity() - t.sphericity))).clamp(0.0, 3.0);
+        mask = shape.raster(s, q, g);
+    }
+    mask.largest_blob()
+}
+
+fn cache(name: &str) -> Result<&'static ShapeModel, ShapeError> {
+    static MODELS: [OnceLock<Result<ShapeModel, ShapeError>>; 3] = [const { OnceLock::new() }; 3];
+    let t = target(name)?;
+    let idx = TARGETS.iter().position(|x| x.name == t.name).unwrap_or(0);
+    MODELS[idx]
+        .get_or_init(|| from_silhouette(&silhouette(t.name)?, UM_PER_PX, &ShapeParams::default(), t.name))
+        .as_ref()
+        .map_err(Clone::clone)
+}
+
+/// The shape model of P1, P2 or P3 with the default parameters (cached).
+pub fn model(name: &str) -> Result<&'static ShapeModel, ShapeError> {
+    cache(name)
+}
+
+/// The clump of P1, P2 or P3: spheres in metres about the centre of mass (cached).
+pub fn clump_spheres(name: &str) -> Result<Vec<SphereSpec>, ShapeError> {
+    Ok(cache(name)?.spheres.clone())
+}
+
+/// The ellipsoid (n1 = n2 = 2) of P1, P2 or P3 (cached).
+pub fn superquadric(name: &str) -> Result<Superquadric, ShapeError> {
+    Ok(cache(name)?.superquadric)
+}
