@@ -10,3 +10,13 @@
 #![forbid(unsafe_code)]
 
 pub mod blob;
+pub mod features;
+pub mod frontend;
+mod labeller;
+mod runs;
+pub mod threshold;
+
+pub use blob::{BBox, Blob, BlobFeatures, BlobFlags, RawMoments};
+pub use features::CentralMoments;
+pub use frontend::{ConfigError, FrameSummary, FrontEnd, FrontEndConfig, RowError};
+pub use threshold::{InitialThreshold, Polarity, PolarityMode, iterative_threshold};

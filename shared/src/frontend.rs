@@ -1,0 +1,339 @@
+//! The streaming front end: rows in, blobs out, one frame summary per frame. No frame buffer:
+//! the state is one histogram, two rows of runs and the label table (O(W + B)).
+//!
+//! Per pixel it does only what is necessary: one histogram increment (the threshold of the *next*
+//! frame) and one compare into a 32-pixel bit mask (the runs of *this* frame); a vectorised
+//! maximum per row checks the pixel range. Everything else happens per run or per blob.
+//!
+//! Thresholds: frame k is segmented with the threshold (and, under [`PolarityMode::Auto`], the
+//! polarity) computed from the histogram of the last finished frame before it, because a camera
+//! cannot wait for the end of a frame. The first frame uses [`FrontEndConfig::first_threshold`]
+//! (with the configured polarity, or dark-on-bright under `Auto`); without one it is a *bootstrap
+//! frame*: histogram only, no blobs, flagged [`FrameSummary::BOOTSTRAP`] (at 5000 fps it costs
+//! 0.2 ms of recording). A frame whose histogram yields no threshold (fewer than two grey levels)
+//! leaves the threshold as it was ([`FrameSummary::NO_NEW_THRESHOLD`]).
+
+use crate::blob::{Blob, BlobFlags};
+use crate::labeller::{Frame, Labeller, NO_LABEL, Run};
+use crate::runs::extract_runs;
+use crate::threshold::{Histogram, InitialThreshold, Polarity, PolarityMode};
+
+/// Configuration of a [`FrontEnd`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct FrontEndConfig {
+    /// Pixels per row, 1..=W.
+    pub width: u16,
+    /// Rows per frame, >= 1.
+    pub height: u16,
+    /// Bits per pixel, 1..=16; values above 2^bit_depth - 1 are counted as bad pixels.
+    pub bit_depth: u8,
+    pub polarity: PolarityMode,
+    pub initial: InitialThreshold,
+    /// Threshold of the first frame (low class `I <= T`); `None` makes it a bootstrap frame.
+    pub first_threshold: Option<u16>,
+    /// Blobs with fewer pixels are not emitted (counted in [`FrameSummary::small_blobs`]).
+    pub min_area: u32,
+}
+
+impl FrontEndConfig {
+    /// The seed's camera (Table 1): 384 x 384, 10 bit, polarity from the data, mid-range T0,
+    /// bootstrapped first frame, and blobs of at least 3 px (the particles are 3-7 px across at
+    /// 28.4 px/mm, a lone noise pixel is not one).
+    pub fn seed_camera() -> Self {
+        FrontEndConfig {
+            width: 384,
+            height: 384,
+            bit_depth: 10,
+            polarity: PolarityMode::Auto,
+            initial: InitialThreshold::MidRange,
+            first_threshold: None,
+            min_area: 3,
+        }
+    }
+
+    /// Largest valid pixel value, 2^bit_depth - 1.
+    pub fn max_value(&self) -> u16 {
+        (((1u32 << self.bit_depth.clamp(1, 16)) - 1) & 0xffff) as u16
+    }
+}
+
+/// Invalid configuration or capacities.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum ConfigError {
+    /// Width is 0 or above the row capacity W.
+    Width,
+    /// Height is 0.
+    Height,
+    /// Bit depth outside 1..=16.
+    BitDepth,
+    /// First threshold above 2^bit_depth - 1.
+    FirstThreshold,
+    /// W above 65535, or B zero or above 65534.
+    Capacity,
+}
+
+/// A row that was not accepted (the frame goes on; the summary counts it).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum RowError {
+    /// No `begin_frame` before this row.
+    NoFrame,
+    /// The row's length is not the configured width.
+    WrongWidth { expected: u16, got: usize },
+    /// The frame already has `height` rows.
+    TooManyRows,
+}
+
+/// What happened in one frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct FrameSummary {
+    pub frame: u32,
+    /// Threshold this frame was segmented with (0 in a bootstrap frame).
+    pub threshold: u16,
+    pub polarity: Polarity,
+    /// Blobs emitted.
+    pub blobs: u32,
+    /// Foreground runs whose pixels were lost because the label table was full.
+    pub runs_dropped: u32,
+    /// Blobs that could not be opened because the label table was full.
+    pub blobs_dropped: u32,
+    /// Rows accepted.
+    pub rows: u16,
+    /// `FrameSummary::TRUNCATED` etc.
+    pub flags: u8,
+    /// Blobs below `min_area`, not emitted.
+    pub small_blobs: u32,
+    /// Pixels above 2^bit_depth - 1 (histogrammed as the top value; background for dark-on-bright).
+    pub bad_pixels: u32,
+    /// Rows refused (wrong width, too many rows).
+    pub rejected_rows: u32,
+    /// Blobs of an unfinished previous frame discarded by this frame's `begin_frame`.
+    pub abandoned_blobs: u32,
+    /// Threshold and polarity this frame's histogram sets for the next frame.
+    pub next_threshold: Option<(u16, Polarity)>,
+}
+
+impl FrameSummary {
+    /// Fewer than `height` rows arrived; the blobs on the last row are marked INCOMPLETE.
+    pub const TRUNCATED: u8 = 1 << 0;
+    /// Rows beyond `height` were refused.
+    pub const EXTRA_ROWS: u8 = 1 << 1;
+    /// Rows of the wrong width were refused.
+    pub const BAD_WIDTH: u8 = 1 << 2;
+    /// Pixel values above the bit depth occurred.
+    pub const BAD_PIXELS: u8 = 1 << 3;
+    /// No threshold yet: histogram only, no blobs.
+    pub const BOOTSTRAP: u8 = 1 << 4;
+    /// `begin_frame` came before the previous frame's `end_frame`.
+    pub const ABANDONED_PREVIOUS: u8 = 1 << 5;
+    /// `end_frame` without `begin_frame` (an empty summary).
+    pub const NOT_STARTED: u8 = 1 << 6;
+    /// This frame's histogram gave no threshold; the next frame keeps the current one.
+    pub const NO_NEW_THRESHOLD: u8 = 1 << 7;
+}
+
+/// The streaming front end for rows of at most `W` pixels and at most `B` open blobs.
+#[derive(Clone, Debug)]
+pub struct FrontEnd<const W: usize, const B: usize> {
+    cfg: FrontEndConfig,
+    max_value: u16,
+    hist: Histogram,
+    labeller: Labeller<B>,
+    /// Runs of the previous and the current row; `prev` indexes the previous one.
+    runs: [[Run; W]; 2],
+    n_runs: [usize; 2],
+    prev: usize,
+    /// Threshold and polarity for the next `begin_frame`.
+    threshold: Option<(u16, Polarity)>,
+    /// Those of the open frame.
+    active: Option<(u16, Polarity)>,
+    open: bool,
+    summary: FrameSummary,
+}
+
+impl<const W: usize, const B: usize> FrontEnd<W, B> {
+    pub fn new(cfg: FrontEndConfig) -> Result<Self, ConfigError> {
+        if W > usize::from(u16::MAX) || B == 0 || B >= usize::from(NO_LABEL) {
+            return Err(ConfigError::Capacity);
+        }
+        if cfg.width == 0 || usize::from(cfg.width) > W {
+            return Err(ConfigError::Width);
+        }
+        if cfg.height == 0 {
+            return Err(ConfigError::Height);
+        }
+        if !(1..=16).contains(&cfg.bit_depth) {
+            return Err(ConfigError::BitDepth);
+        }
+        if cfg.first_threshold.is_some_and(|t| t > cfg.max_value()) {
+            return Err(ConfigError::FirstThreshold);
+        }
+        let first_polarity = match cfg.polarity {
+            PolarityMode::Fixed(p) => p,
+            PolarityMode::Auto => Polarity::DarkOnBright,
+        };
+        Ok(FrontEnd {
+            cfg,
+            max_value: cfg.max_value(),
+            hist: Histogram::new(cfg.bit_depth),
+            labeller: Labeller::new(),
+            runs: [[Run::default(); W]; 2],
+            n_runs: [0; 2],
+            prev: 0,
+            threshold: cfg.first_threshold.map(|t| (t, first_polarity)),
+            active: None,
+            open: false,
+            summary: FrameSummary::default(),
+        })
+    }
+
+    pub fn config(&self) -> &FrontEndConfig {
+        &self.cfg
+    }
+
+    /// The histogram of the open (or last) frame.
+    pub fn histogram(&self) -> &Histogram {
+        &self.hist
+    }
+
+    /// Threshold and polarity the next frame will use (`None`: it will be a bootstrap frame).
+    pub fn next_threshold(&self) -> Option<(u16, Polarity)> {
+        self.threshold
+    }
+
+    /// Starts frame `frame`. An unfinished previous frame is discarded (its open blobs are counted
+    /// in `abandoned_blobs`, its histogram is not used).
+    pub fn begin_frame(&mut self, frame: u32) {
+        let mut flags = 0;
+        let abandoned = self.labeller.reset();
+        if self.open {
+            flags |= FrameSummary::ABANDONED_PREVIOUS;
+        }
+        self.hist.clear();
+        self.n_runs = [0; 2];
+        self.active = self.threshold;
+        if self.active.is_none() {
+            flags |= FrameSummary::BOOTSTRAP;
+        }
+        let (threshold, polarity) = self.active.unwrap_or((0, Polarity::DarkOnBright));
+        self.summary = FrameSummary {
+            frame,
+            threshold,
+            polarity,
+            flags,
+            abandoned_blobs: if self.open { abandoned } else { 0 },
+            ..FrameSummary::default()
+        };
+        self.open = true;
+    }
+
+    /// Feeds the next row of the open frame; blobs the row no longer touches go to `sink`.
+    pub fn push_row(&mut self, row: &[u16], sink: &mut impl FnMut(Blob)) -> Result<(), RowError> {
+        if !self.open {
+            return Err(RowError::NoFrame);
+        }
+        let s = &mut self.summary;
+        if row.len() != usize::from(self.cfg.width) {
+            s.rejected_rows += 1;
+            s.flags |= FrameSummary::BAD_WIDTH;
+            return Err(RowError::WrongWidth {
+                expected: self.cfg.width,
+                got: row.len(),
+            });
+        }
+        if s.rows >= self.cfg.height {
+            s.rejected_rows += 1;
+            s.flags |= FrameSummary::EXTRA_ROWS;
+            return Err(RowError::TooManyRows);
+        }
+        let y = s.rows;
+        s.rows += 1;
+        if row.iter().copied().max().unwrap_or(0) > self.max_value {
+            let bad = row.iter().filter(|&&v| v > self.max_value).count() as u32;
+            s.bad_pixels += bad;
+            s.flags |= FrameSummary::BAD_PIXELS;
+            for &v in row {
+                self.hist.add_row(&[v.min(self.max_value)]);
+            }
+        } else {
+            self.hist.add_row(row);
+        }
+        let Some((t, polarity)) = self.active else {
+            return Ok(());
+        };
+        let frame = self.frame_info();
+        let [r0, r1] = &mut self.runs;
+        let (prev, cur) = if self.prev == 0 {
+            (&*r0, r1)
+        } else {
+            (&*r1, r0)
+        };
+        let (n, dropped) = match polarity {
+            Polarity::DarkOnBright => extract_runs::<true>(row, t, cur),
+            Polarity::BrightOnDark => extract_runs::<false>(row, t, cur),
+        };
+        self.labeller.stats.runs_dropped += dropped;
+        let n_prev = self.n_runs[self.prev];
+        self.labeller.row(
+            prev.get(..n_prev).unwrap_or(&[]),
+            cur.get_mut(..n).unwrap_or(&mut []),
+            y,
+            &frame,
+            sink,
+        );
+        self.prev ^= 1;
+        self.n_runs[self.prev] = n;
+        Ok(())
+    }
+
+    /// Ends the open frame: emits the remaining blobs, sets the next frame's threshold from this
+    /// frame's histogram, and returns the summary.
+    pub fn end_frame(&mut self, sink: &mut impl FnMut(Blob)) -> FrameSummary {
+        if !self.open {
+            let frame = self.summary.frame;
+            return FrameSummary {
+                frame,
+                flags: FrameSummary::NOT_STARTED,
+                ..FrameSummary::default()
+            };
+        }
+        self.open = false;
+        let truncated = self.summary.rows < self.cfg.height;
+        let frame = self.frame_info();
+        let last = self.runs[self.prev]
+            .get(..self.n_runs[self.prev])
+            .unwrap_or(&[]);
+        let extra = if truncated { BlobFlags::INCOMPLETE } else { 0 };
+        self.labeller.finish(last, &frame, extra, sink);
+        let s = &mut self.summary;
+        if truncated {
+            s.flags |= FrameSummary::TRUNCATED;
+        }
+        let st = self.labeller.stats;
+        s.blobs = st.blobs;
+        s.small_blobs = st.small_blobs;
+        s.runs_dropped = st.runs_dropped;
+        s.blobs_dropped = st.blobs_dropped;
+        match self.hist.threshold(self.cfg.initial, self.cfg.polarity) {
+            Some(next) => self.threshold = Some(next),
+            None => s.flags |= FrameSummary::NO_NEW_THRESHOLD,
+        }
+        s.next_threshold = self.threshold;
+        *s
+    }
+
+    fn frame_info(&self) -> Frame {
+        Frame {
+            number: self.summary.frame,
+            width: self.cfg.width,
+            height: self.cfg.height,
+            min_area: self.cfg.min_area,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,326 @@
+//! Histogram and the seed's iterative threshold (Section 2.3.1, Eq. 1-3), in exact integer
+//! arithmetic.
+//!
+//! The rule: the pixels split at a threshold T into a low class (I <= T, the seed's p_b) and a high
+//! class (I > T, the seed's p_p); T(n+1) = (m_low(T(n)) + m_high(T(n))) / 2 with the class means m;
+//! stop when |T(n+1) - T(n)| / T(n) < 5 %. The result is T(n+1) of the stopping step.
+//!
+//! Exactness: every T(n) is kept as an exact fraction (u128 numerator and denominator), the class
+//! split uses floor(T) (for integer I, `I <= T` is `I <= floor(T)`), and the 5 % test is evaluated
+//! exactly by cross-multiplication in 256 bits. The returned threshold is floor(T): a pixel is in
+//! the low class iff `I <= threshold`. No floating point anywhere.
+//!
+//! The seed prints T0 = (Imax - Imin)/2 ([`InitialThreshold::HalfRange`]), which is a half *width*,
+//! not a grey level: for a bright back-light (Imin = 700, Imax = 1000) it lies below every pixel.
+//! Most likely the mid-range (Imax + Imin)/2 ([`InitialThreshold::MidRange`], the default) is meant.
+//! Both are implemented; integer division floors. A T0 outside [Imin, Imax - 1] would leave a class
+//! empty (its mean undefined), so T0 is clamped into that interval; from there on both classes stay
+//! non-empty by construction (m_low >= Imin and m_high <= Imax, so Imin < T(n+1) < Imax).
+//! Degenerate cases: an empty histogram or a single grey level gives `None`. When T(n) = 0 the 5 %
+//! test can never hold, so the iteration also stops at a fixed point T(n+1) = T(n), and after
+//! [`MAX_ITERATIONS`] steps in any case (it converges in a handful on real frames).
+
+/// Number of histogram bins the front end keeps (10 bits, the seed's camera). Deeper pixels are
+/// binned by their top 10 bits, see [`Histogram`].
+pub const HIST_BINS: usize = 1024;
+
+/// Upper bound on iterations of [`iterative_threshold`] (the 5 % rule normally stops it in < 10).
+pub const MAX_ITERATIONS: usize = 64;
+
+/// Which side of the threshold is a particle.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Polarity {
+    #[default]
+    /// Dark particles on a bright back-light (the seed's set-up): a particle pixel has `I <= T`.
+    DarkOnBright,
+    /// Bright particles on a dark background: a particle pixel has `I > T`.
+    BrightOnDark,
+}
+
+/// How the front end chooses the polarity.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum PolarityMode {
+    /// From the data: the particles are the minority side of the threshold (ties: dark on bright).
+    Auto,
+    Fixed(Polarity),
+}
+
+/// The initial threshold T0 of the iteration.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum InitialThreshold {
+    /// T0 = (Imax + Imin) / 2, the mid-range (what the seed most likely means).
+    MidRange,
+    /// T0 = (Imax - Imin) / 2, as printed in the seed (clamped to [Imin, Imax - 1]).
+    HalfRange,
+}
+
+/// The seed's iterative threshold on a histogram (`hist[i]` = number of pixels of grey level `i`).
+///
+/// Returns floor(T) of the converged threshold (low class: `I <= T`), or `None` if the histogram
+/// holds fewer than two distinct grey levels. Bins beyond 65535 are ignored.
+pub fn iterative_threshold(hist: &[u32], initial: InitialThreshold) -> Option<u16> {
+    let hist = hist.get(..hist.len().min(1 << 16)).unwrap_or(hist);
+    let imin = hist.iter().position(|&c| c > 0)?;
+    let imax = hist.iter().rposition(|&c| c > 0)?;
+    if imin == imax {
+        return None;
+    }
+    let t0 = match initial {
+        InitialThreshold::MidRange => (imin + imax) / 2,
+        InitialThreshold::HalfRange => (imax - imin) / 2,
+    }
+    .clamp(imin, imax - 1);
+    let mut t = Ratio {
+        num: t0 as u128,
+        den: 1,
+    };
+    for _ in 0..MAX_ITERATIONS {
+        let split = t.floor();
+        let (n_low, s_low) = class_sums(hist, imin, split);
+        let (n_high, s_high) = class_sums(hist, split + 1, imax);
+        // Both classes are non-empty here (see module docs), so the denominators are positive.
+        if n_low == 0 || n_high == 0 {
+            return None;
+        }
+        // T' = (s_low/n_low + s_high/n_high) / 2 = (s_low n_high + s_high n_low) / (2 n_low n_high)
+        let next = Ratio {
+            num: s_low * n_high + s_high * n_low,
+            den: 2 * n_low * n_high,
+        };
+        if next.same_as(t) || next.within_5_percent_of(t) {
+            return u16::try_from(next.floor()).ok();
+        }
+        t = next;
+    }
+    u16::try_from(t.floor()).ok()
+}
+
+/// Pixel count and grey-level sum of `hist[lo..=hi]`.
+fn class_sums(hist: &[u32], lo: usize, hi: usize) -> (u128, u128) {
+    let bins = hist.get(lo..=hi).unwrap_or(&[]);
+    bins.iter().enumerate().fold((0, 0), |(n, s), (i, &c)| {
+        (n + u128::from(c), s + u128::from(c) * (lo + i) as u128)
+    })
+}
+
+/// A non-negative fraction; numerators < 2^113, denominators < 2^98 for u32 histograms.
+#[derive(Clone, Copy, Debug)]
+struct Ratio {
+    num: u128,
+    den: u128,
+}
+
+impl Ratio {
+    fn floor(self) -> usize {
+        usize::try_from(self.num / self.den).unwrap_or(usize::MAX)
+    }
+    fn same_as(self, other: Ratio) -> bool {
+        U256::mul(self.num, other.den) == U256::mul(other.num, self.den)
+    }
+    /// |self - prev| / prev < 1/20, i.e. 20 |a d - c b| < c b for self = a/b, prev = c/d.
+    fn within_5_percent_of(self, prev: Ratio) -> bool {
+        let lhs = U256::mul(self.num, prev.den);
+        let rhs = U256::mul(prev.num, self.den);
+        let diff = if lhs >= rhs {
+            lhs.sub(rhs)
+        } else {
+            rhs.sub(lhs)
+        };
+        diff.mul_small(20) < rhs
+    }
+}
+
+/// Just enough 256-bit unsigned arithmetic for the exact 5 % test: (high, low) halves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+struct U256(u128, u128);
+
+impl U256 {
+    fn mul(a: u128, b: u128) -> U256 {
+        const M: u128 = u64::MAX as u128;
+        let (a1, a0) = (a >> 64, a & M);
+        let (b1, b0) = (b >> 64, b & M);
+        let (p00, p01, p10, p11) = (a0 * b0, a0 * b1, a1 * b0, a1 * b1);
+        let mid = (p00 >> 64) + (p01 & M) + (p10 & M);
+        let lo = (p00 & M) | (mid << 64);
+        let hi = p11 + (p01 >> 64) + (p10 >> 64) + (mid >> 64);
+        U256(hi, lo)
+    }
+    /// self - other for self >= other.
+    fn sub(self, other: U256) -> U256 {
+        let (lo, borrow) = self.1.overflowing_sub(other.1);
+        U256(
+            self.0
+                .wrapping_sub(other.0)
+                .wrapping_sub(u128::from(borrow)),
+            lo,
+        )
+    }
+    /// self * k; exact while the product fits (our operands are < 2^211).
+    fn mul_small(self, k: u64) -> U256 {
+        let lo = U256::mul(self.1, u128::from(k));
+        U256(self.0.wrapping_mul(u128::from(k)).wrapping_add(lo.0), lo.1)
+    }
+}
+
+/// The front end's grey-level histogram of one frame.
+///
+/// Pixels deeper than 10 bits are binned by their top 10 bits (`shift = bit_depth - 10`), so for
+/// them the threshold has a resolution of 2^shift grey levels; up to 10 bits it is exact.
+#[derive(Clone, Debug)]
+pub struct Histogram {
+    bins: [u32; HIST_BINS],
+    shift: u8,
+}
+
+impl Histogram {
+    /// A histogram for pixels of `bit_depth` bits (1..=16).
+    pub fn new(bit_depth: u8) -> Self {
+        Histogram {
+            bins: [0; HIST_BINS],
+            shift: bit_depth.saturating_sub(10),
+        }
+    }
+    pub fn clear(&mut self) {
+        self.bins = [0; HIST_BINS];
+    }
+    /// The bins: `bins()[b]` counts pixels with `value >> shift == b`.
+    pub fn bins(&self) -> &[u32; HIST_BINS] {
+        &self.bins
+    }
+    pub fn shift(&self) -> u8 {
+        self.shift
+    }
+    /// Adds a row whose values are all at most `2^bit_depth - 1` (the front end checks). The hot
+    /// loop: one load, one increment per pixel; the mask only removes the bounds check.
+    #[inline]
+    pub fn add_row(&mut self, row: &[u16]) {
+        let shift = u32::from(self.shift);
+        for &v in row {
+            let bin = &mut self.bins[usize::from(v >> shift) & (HIST_BINS - 1)];
+            *bin = bin.wrapping_add(1);
+        }
+    }
+    /// Total number of pixels counted.
+    pub fn total(&self) -> u64 {
+        self.bins.iter().map(|&c| u64::from(c)).sum()
+    }
+    /// The threshold of these pixels in grey levels (`I <= T` is the low class) and the polarity
+    /// under `mode`, or `None` if there are fewer than two distinct bins.
+    pub fn threshold(
+        &self,
+        initial: InitialThreshold,
+        mode: PolarityMode,
+    ) -> Option<(u16, Polarity)> {
+        let t_bin = iterative_threshold(&self.bins, initial)?;
+        let low: u64 = self
+            .bins
+            .iter()
+            .take(usize::from(t_bin) + 1)
+            .map(|&c| u64::from(c))
+            .sum();
+        let high = self.total() - low;
+        let polarity = match mode {
+            PolarityMode::Fixed(p) => p,
+            PolarityMode::Auto if low <= high => Polarity::DarkOnBright,
+            PolarityMode::Auto => Polarity::BrightOnDark,
+        };
+        // Back from bins to grey levels: v >> shift <= t_bin  <=>  v <= ((t_bin + 1) << shift) - 1.
+        let t = ((u32::from(t_bin) + 1) << self.shift) - 1;
+        Some((u16::try_from(t).unwrap_or(u16::MAX), polarity))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn hist_of(values: &[usize], len: usize) -> [u32; 64] {
+        let mut h = [0u32; 64];
+        for &v in values {
+            h[v.min(len - 1)] += 1;
+        }
+        h
+    }
+
+    #[test]
+    fn two_levels_split_between_them() {
+        let h = hist_of(&[10, 10, 10, 50, 50], 64);
+        // T0 = 30; means 10 and 50 -> T1 = 30, fixed point.
+        assert_eq!(
+            iterative_threshold(&h, InitialThreshold::MidRange),
+            Some(30)
+        );
+        // T0 = 20 -> split at 20 -> same classes -> T1 = 30; |30-20|/20 = 50 % -> once more -> 30.
+        assert_eq!(
+            iterative_threshold(&h, InitialThreshold::HalfRange),
+            Some(30)
+        );
+    }
+
+    #[test]
+    fn half_range_below_all_pixels_is_clamped() {
+        let h = hist_of(&[40, 41, 60, 61, 62], 64);
+        // (62 - 40) / 2 = 11 < Imin: clamped to 40, then iterates like any other start.
+        let t = iterative_threshold(&h, InitialThreshold::HalfRange).unwrap();
+        assert!((40..61).contains(&t), "{t}");
+    }
+
+    #[test]
+    fn degenerate_histograms() {
+        assert_eq!(
+            iterative_threshold(&[0; 16], InitialThreshold::MidRange),
+            None
+        );
+        assert_eq!(
+            iterative_threshold(&hist_of(&[7, 7], 64), InitialThreshold::MidRange),
+            None
+        );
+        assert_eq!(iterative_threshold(&[], InitialThreshold::HalfRange), None);
+        // Two adjacent levels starting at 0: T0 = 0, fixed point at 0.
+        assert_eq!(
+            iterative_threshold(&hist_of(&[0, 1], 64), InitialThreshold::HalfRange),
+            Some(0)
+        );
+    }
+
+    #[test]
+    fn huge_counts_do_not_overflow() {
+        let mut h = [0u32; 1024];
+        h[0] = u32::MAX;
+        h[1023] = u32::MAX;
+        h[500] = u32::MAX;
+        let t = iterative_threshold(&h, InitialThreshold::MidRange).unwrap();
+        assert!((250..=761).contains(&t), "{t}");
+    }
+
+    #[test]
+    fn wide_arithmetic() {
+        let a = U256::mul(u128::MAX, u128::MAX);
+        assert_eq!(a, U256(u128::MAX - 1, 1));
+        assert_eq!(U256::mul(1 << 100, 1 << 100), U256(1 << 72, 0));
+        assert_eq!(U256(1, 0).sub(U256(0, 1)), U256(0, u128::MAX));
+        assert_eq!(U256(0, u128::MAX).mul_small(20), U256(19, u128::MAX - 19));
+    }
+
+    #[test]
+    fn histogram_bins_deep_pixels_and_picks_minority_polarity() {
+        let mut h = Histogram::new(12);
+        h.add_row(&[4095, 4095, 4094, 4000, 100, 101]);
+        assert_eq!(h.bins()[1023], 3);
+        assert_eq!(h.bins()[25], 2);
+        let (t, p) = h
+            .threshold(InitialThreshold::MidRange, PolarityMode::Auto)
+            .unwrap();
+        assert_eq!(p, Polarity::DarkOnBright);
+        assert!((101..4000).contains(&t) && t % 4 == 3, "{t}");
+        let mut h = Histogram::new(10);
+        h.add_row(&[900, 100, 100, 101]);
+        let (_, p) = h
+            .threshold(InitialThreshold::MidRange, PolarityMode::Auto)
+            .unwrap();
+        assert_eq!(p, Polarity::BrightOnDark);
+    }
+}
