@@ -9,6 +9,7 @@
 use super::ShapeError;
 use super::edt::squared_edt;
 use super::mask::Mask;
+use rayon::prelude::*;
 
 /// A sphere in voxel units of its body's grid.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -64,18 +65,30 @@ impl Body {
         }
         let depth = 2.0 * r1;
         let nz = (depth.round() as usize).max(1);
-        let mut radius = vec![OUTSIDE; w * h * nz];
-        for k in 0..nz {
-            let zc = k as f64 + 0.5;
-            let dz = zc.min(depth - zc);
-            let plane = &mut radius[k * w * h..(k + 1) * w * h];
-            for (cell, &d) in plane.iter_mut().zip(&d2) {
+        // In-plane radius once per pixel; each plane is its minimum with the distance to the faces.
+        let planar: Vec<f32> = d2
+            .iter()
+            .map(|&d| {
                 if d > 0.0 {
-                    let r = (f64::from(d).sqrt() - 0.5).min(dz);
-                    *cell = if r > 0.0 { r as f32 } else { 0.0 };
+                    (f64::from(d).sqrt() - 0.5) as f32
+                } else {
+                    OUTSIDE
                 }
-            }
-        }
+            })
+            .collect();
+        let mut radius = vec![OUTSIDE; w * h * nz];
+        radius
+            .par_chunks_mut(w * h)
+            .enumerate()
+            .for_each(|(k, plane)| {
+                let zc = k as f64 + 0.5;
+                let dz = (zc.min(depth - zc)).max(0.0) as f32;
+                for (cell, &r) in plane.iter_mut().zip(&planar) {
+                    if r >= 0.0 {
+                        *cell = r.min(dz);
+                    }
+                }
+            });
         Ok(Body {
             dims: [w, h, nz],
             radius,

@@ -33,9 +33,33 @@ pub struct Target {
 }
 
 pub const TARGETS: [Target; 3] = [
-    Target { name: "P1", major_um: 199.0, minor_um: 148.0, sphericity: 0.75, n_spheres: 51, dmin_over_dmax: 0.092, phase_seed: 1 },
-    Target { name: "P2", major_um: 150.0, minor_um: 98.0, sphericity: 0.82, n_spheres: 48, dmin_over_dmax: 0.117, phase_seed: 2 },
-    Target { name: "P3", major_um: 119.0, minor_um: 98.0, sphericity: 0.77, n_spheres: 33, dmin_over_dmax: 0.154, phase_seed: 3 },
+    Target {
+        name: "P1",
+        major_um: 199.0,
+        minor_um: 148.0,
+        sphericity: 0.75,
+        n_spheres: 51,
+        dmin_over_dmax: 0.092,
+        phase_seed: 1,
+    },
+    Target {
+        name: "P2",
+        major_um: 150.0,
+        minor_um: 98.0,
+        sphericity: 0.82,
+        n_spheres: 48,
+        dmin_over_dmax: 0.117,
+        phase_seed: 2,
+    },
+    Target {
+        name: "P3",
+        major_um: 119.0,
+        minor_um: 98.0,
+        sphericity: 0.77,
+        n_spheres: 33,
+        dmin_over_dmax: 0.154,
+        phase_seed: 3,
+    },
 ];
 
 pub fn target(name: &str) -> Result<&'static Target, ShapeError> {
@@ -70,12 +94,17 @@ impl Outline2 {
 
     fn radius(&self, phi: f64, q: f64, g: f64) -> f64 {
         let e = 1.0 / (phi.cos().powi(2) + (q * phi.sin()).powi(2)).sqrt();
-        let h: f64 = self.harmonics.iter().map(|(k, a, p)| a * (k * phi + p).cos()).sum();
+        let h: f64 = self
+            .harmonics
+            .iter()
+            .map(|(k, a, p)| a * (k * phi + p).cos())
+            .sum();
         let notch: f64 = self
             .notches
             .iter()
             .map(|&(c, w, depth)| {
-                let d = (phi - c + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+                let d = (phi - c + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                    - std::f64::consts::PI;
                 1.0 - depth * (-(d / w).powi(2)).exp()
             })
             .product();
@@ -114,7 +143,14 @@ fn cache(name: &str) -> Result<&'static ShapeModel, ShapeError> {
     let t = target(name)?;
     let idx = TARGETS.iter().position(|x| x.name == t.name).unwrap_or(0);
     MODELS[idx]
-        .get_or_init(|| from_silhouette(&silhouette(t.name)?, UM_PER_PX, &ShapeParams::default(), t.name))
+        .get_or_init(|| {
+            from_silhouette(
+                &silhouette(t.name)?,
+                UM_PER_PX,
+                &ShapeParams::default(),
+                t.name,
+            )
+        })
         .as_ref()
         .map_err(Clone::clone)
 }

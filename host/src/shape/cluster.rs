@@ -9,6 +9,7 @@
 //! r_new + max F of its centre change. Per-row maxima make the arg-max a scan of rows, not voxels.
 
 use super::body::{Body, VoxSphere};
+use rayon::prelude::*;
 
 /// Parameters of the clustering. Defaults: the seed's maltodextrin fill rho_p / rho_solid = 900/1500.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -146,43 +147,48 @@ impl Field {
             let hi = ((c + half - 0.5).ceil().max(-1.0) as i64 + 1).clamp(0, n as i64) as usize;
             lo..hi.max(lo)
         };
-        for k in range(cz, reach, d) {
-            let dz = k as f64 + 0.5 - cz;
-            let rem_z = reach * reach - dz * dz;
-            if rem_z < 0.0 {
-                continue;
-            }
-            for j in range(cy, rem_z.sqrt(), h) {
-                let dy = j as f64 + 0.5 - cy;
-                let rem_y = rem_z - dy * dy;
-                if rem_y < 0.0 {
-                    continue;
+        let ks = range(cz, reach, d);
+        let (k0, k1) = (ks.start, ks.end);
+        // Planes are disjoint, so they are carved in parallel; the result does not depend on the
+        // thread count.
+        self.f[k0 * w * h..k1 * w * h]
+            .par_chunks_mut(w * h)
+            .zip(self.row_max[k0 * h..k1 * h].par_chunks_mut(h))
+            .enumerate()
+            .for_each(|(dk, (plane, plane_max))| {
+                let k = k0 + dk;
+                let dz = k as f64 + 0.5 - cz;
+                let rem_z = reach * reach - dz * dz;
+                if rem_z < 0.0 {
+                    return;
                 }
-                let row = k * h + j;
-                let base = row * w;
-                let dyz = (dy * dy + dz * dz) as f32;
-                let mut touched = false;
-                for i in range(cx, rem_y.sqrt(), w) {
-                    let v = self.f[base + i];
-                    if v <= 0.0 {
+                for j in range(cy, rem_z.sqrt(), h) {
+                    let dy = j as f64 + 0.5 - cy;
+                    let rem_y = rem_z - dy * dy;
+                    if rem_y < 0.0 {
                         continue;
                     }
-                    let dx = (i as f64 + 0.5 - cx) as f32;
-                    let d2 = dx * dx + dyz;
-                    let lim = v + r;
-                    if d2 < lim * lim {
-                        self.f[base + i] = d2.sqrt() - r;
-                        touched = true;
+                    let row = &mut plane[j * w..(j + 1) * w];
+                    let dyz = (dy * dy + dz * dz) as f32;
+                    let mut touched = false;
+                    for i in range(cx, rem_y.sqrt(), w) {
+                        let v = row[i];
+                        if v <= 0.0 {
+                            continue;
+                        }
+                        let dx = (i as f64 + 0.5 - cx) as f32;
+                        let d2 = dx * dx + dyz;
+                        let lim = v + r;
+                        if d2 < lim * lim {
+                            row[i] = d2.sqrt() - r;
+                            touched = true;
+                        }
+                    }
+                    if touched {
+                        plane_max[j] = row.iter().copied().fold(f32::MIN, f32::max);
                     }
                 }
-                if touched {
-                    self.row_max[row] = self.f[base..base + w]
-                        .iter()
-                        .copied()
-                        .fold(f32::MIN, f32::max);
-                }
-            }
-        }
+            });
     }
 }
 

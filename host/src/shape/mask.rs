@@ -191,6 +191,23 @@ pub fn silhouette_from_grey(
     particle.largest_blob()
 }
 
+/// The particle of a grey (or already binary) image: the seed's iterative threshold (Section 2.3.1,
+/// mid-range start) on the image's histogram, then `silhouette_from_grey`.
+pub fn silhouette_from_image(img: &crate::image::GrayImage) -> Result<Mask, ShapeError> {
+    let mut hist = vec![0u32; usize::from(img.max_value()) + 1];
+    for &p in &img.pixels {
+        if let Some(bin) = hist.get_mut(usize::from(p)) {
+            *bin = bin.saturating_add(1);
+        }
+    }
+    let t = rebound_shared::threshold::iterative_threshold(
+        &hist,
+        rebound_shared::threshold::InitialThreshold::MidRange,
+    )
+    .ok_or_else(|| ShapeError::Invalid("the image has a single grey level: no particle".into()))?;
+    silhouette_from_grey(img.width as usize, img.height as usize, &img.pixels, t)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -11,7 +11,9 @@ pub mod edt;
 pub mod mask;
 pub mod mass;
 pub mod metrics;
+pub mod output;
 pub mod pipeline;
+pub mod set;
 pub mod superquadric;
 pub mod voxel_inertia;
 

@@ -97,7 +97,13 @@ pub fn from_voxels(
     let projection = (0..nx * ny)
         .map(|p| (0..nz).any(|k| inside[k * nx * ny + p]))
         .collect();
-    finish(&body, Mask::new(nx, ny, projection)?, um_per_voxel, params, source)
+    finish(
+        &body,
+        Mask::new(nx, ny, projection)?,
+        um_per_voxel,
+        params,
+        source,
+    )
 }
 
 fn check(scale: f64, params: &ShapeParams) -> Result<(), ShapeError> {
@@ -105,10 +111,15 @@ fn check(scale: f64, params: &ShapeParams) -> Result<(), ShapeError> {
         return Err(ShapeError::Invalid(format!("pixel size {scale} um")));
     }
     if !(params.fill > 0.0 && params.fill <= 1.0) {
-        return Err(ShapeError::Invalid(format!("fill {} (0 < fill <= 1)", params.fill)));
+        return Err(ShapeError::Invalid(format!(
+            "fill {} (0 < fill <= 1)",
+            params.fill
+        )));
     }
-    if params.max_spheres == 0 || !(params.min_radius >= 0.0) {
-        return Err(ShapeError::Invalid("max spheres >= 1 and min radius >= 0".into()));
+    if params.max_spheres == 0 || params.min_radius.is_nan() || params.min_radius < 0.0 {
+        return Err(ShapeError::Invalid(
+            "max spheres >= 1 and min radius >= 0".into(),
+        ));
     }
     Ok(())
 }
@@ -153,7 +164,11 @@ fn finish(
     let spheres: Vec<SphereSpec> = image_m
         .iter()
         .map(|s| SphereSpec {
-            centre: [s.centre[0] - com[0], com[1] - s.centre[1], s.centre[2] - com[2]],
+            centre: [
+                s.centre[0] - com[0],
+                com[1] - s.centre[1],
+                s.centre[2] - com[2],
+            ],
             radius: s.radius,
         })
         .collect();
@@ -163,7 +178,13 @@ fn finish(
     let s1 = image_m[0].centre;
     let offset = (0..3).map(|a| (s1[a] - com[a]).powi(2)).sum::<f64>().sqrt();
     let d_max = 2.0 * clump.spheres.iter().map(|s| s.radius).fold(0.0, f64::max) * um;
-    let d_min = 2.0 * clump.spheres.iter().map(|s| s.radius).fold(f64::INFINITY, f64::min) * um;
+    let d_min = 2.0
+        * clump
+            .spheres
+            .iter()
+            .map(|s| s.radius)
+            .fold(f64::INFINITY, f64::min)
+        * um;
     let report = ShapeReport {
         source: source.to_string(),
         um_per_px: um,

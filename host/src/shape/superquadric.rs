@@ -29,7 +29,9 @@ impl Superquadric {
         }
         if !(n1 >= 2.0 && n2 >= 2.0 && n1.is_finite() && n2.is_finite()) {
             // Below 2 the surface is not convex, which the superquadric contact model assumes.
-            return Err(ShapeError::Invalid(format!("blockiness {n1},{n2}: both must be >= 2")));
+            return Err(ShapeError::Invalid(format!(
+                "blockiness {n1},{n2}: both must be >= 2"
+            )));
         }
         Ok(Self {
             a: minor / 2.0,

@@ -1,6 +1,9 @@
 //! `analyse`: the rebound command line. One module per subcommand; each parses its flags, calls the
 //! library, and prints.
 
+mod bench;
+mod shape;
+
 use clap::{Parser, Subcommand};
 
 #[derive(Debug, Parser)]
@@ -15,9 +18,20 @@ struct Cli {
 }
 
 #[derive(Debug, Subcommand)]
-enum Command {}
+enum Command {
+    /// Silhouette (image, CT stack or built-in P1-P3) -> multi-sphere clump and superquadric.
+    Shape(shape::ShapeArgs),
+    /// Benchmarks (last output line: JSON with the figures).
+    Bench {
+        /// Which: shape.
+        name: String,
+    },
+}
 
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
-    match cli.command {}
+    match cli.command {
+        Command::Shape(args) => shape::run(args),
+        Command::Bench { name } => bench::run(&name),
+    }
 }

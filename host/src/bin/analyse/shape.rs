@@ -1,0 +1,105 @@
+//! `analyse shape`: a particle image (or CT stack, or a built-in shape) to a multi-sphere clump and
+//! a superquadric, with the seed's Figure 3 figures.
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use rebound_host::image::{FrameSequence, GrayImage, read_image};
+use rebound_host::shape::builtin;
+use rebound_host::shape::mask::silhouette_from_image;
+use rebound_host::shape::output::{report_md, write_all};
+use rebound_host::shape::pipeline::{ShapeModel, ShapeParams, from_silhouette, from_voxels};
+use std::path::PathBuf;
+
+#[derive(Debug, Args)]
+pub struct ShapeArgs {
+    /// Grey or binary image of one particle (PGM, PNG, TIFF).
+    pub image: Option<PathBuf>,
+    /// Stack of binary slices (multi-page TIFF or a folder of slices): starts at step 4.
+    #[arg(long, conflicts_with_all = ["image", "builtin"])]
+    pub ct: Option<PathBuf>,
+    /// Built-in shape P1, P2 or P3 (Figure 3 of the seed).
+    #[arg(long, conflicts_with = "image")]
+    pub builtin: Option<String>,
+    /// Output folder.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Pixel size of IMAGE, micrometres (required for images).
+    #[arg(long)]
+    pub um_per_px: Option<f64>,
+    /// Voxel size of the CT stack, micrometres (required with --ct).
+    #[arg(long)]
+    pub um_per_voxel: Option<f64>,
+    /// Stop at this sum V_spheres / V_particle (rho_p / rho_solid; 900/1500 for maltodextrin).
+    #[arg(long, default_value_t = 0.6)]
+    pub fill: f64,
+    /// Maximum number of spheres.
+    #[arg(long, default_value_t = rebound_host::shape::cluster::DEFAULT_MAX_SPHERES)]
+    pub max_spheres: usize,
+    /// Smallest sphere radius, micrometres (default: the grid's resolution, half a pixel).
+    #[arg(long, default_value_t = 0.0)]
+    pub min_radius_um: f64,
+    /// Superquadric blockiness n1,n2 (2,2: the seed's ellipsoid).
+    #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [2.0, 2.0])]
+    pub blockiness: Vec<f64>,
+}
+
+pub fn run(args: ShapeArgs) -> Result<()> {
+    let params = ShapeParams {
+        fill: args.fill,
+        max_spheres: args.max_spheres,
+        min_radius: args.min_radius_um * 1e-6,
+        blockiness: [args.blockiness[0], args.blockiness[1]],
+    };
+    let mut reference = None;
+    let model: ShapeModel = if let Some(name) = &args.builtin {
+        let t = builtin::target(name)?;
+        reference = Some(t);
+        let mask = builtin::silhouette(t.name)?;
+        from_silhouette(&mask, builtin::UM_PER_PX, &params, t.name)?
+    } else if let Some(stack) = &args.ct {
+        let um = args.um_per_voxel.context("--ct needs --um-per-voxel")?;
+        let (inside, dims) = read_stack(stack)?;
+        from_voxels(&inside, dims, um, &params, &stack.display().to_string())?
+    } else if let Some(image) = &args.image {
+        let um = args.um_per_px.context(
+            "--um-per-px is required for an image (nothing is assumed about the pixel size)",
+        )?;
+        let img = read_image(image)?;
+        let mask = silhouette_from_image(&img).with_context(|| image.display().to_string())?;
+        from_silhouette(&mask, um, &params, &image.display().to_string())?
+    } else {
+        bail!("give an IMAGE, --ct STACK or --builtin P1|P2|P3");
+    };
+    write_all(&model, &args.out, reference)?;
+    print!("{}", report_md(&model, reference));
+    println!("{}", serde_json::to_string(&model.report)?);
+    Ok(())
+}
+
+/// Binary slices (non-zero = particle) from a multi-page TIFF or a folder of slice images.
+fn read_stack(path: &PathBuf) -> Result<(Vec<bool>, [usize; 3])> {
+    let mut seq = FrameSequence::open(std::slice::from_ref(path))?;
+    let mut img = GrayImage::new(0, 0, 8);
+    let mut inside = Vec::new();
+    let mut size: Option<(u32, u32)> = None;
+    let mut slices = 0usize;
+    while seq.next_into(&mut img)?.is_some() {
+        match size {
+            None => size = Some((img.width, img.height)),
+            Some(s) if s != (img.width, img.height) => {
+                bail!(
+                    "slice {slices} is {}x{}, the first was {}x{}",
+                    img.width,
+                    img.height,
+                    s.0,
+                    s.1
+                )
+            }
+            _ => {}
+        }
+        inside.extend(img.pixels.iter().map(|&p| p > 0));
+        slices += 1;
+    }
+    let (w, h) = size.context("the stack holds no slices")?;
+    Ok((inside, [w as usize, h as usize, slices]))
+}
