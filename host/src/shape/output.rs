@@ -88,7 +88,7 @@ pub fn report_md(model: &ShapeModel, reference: Option<&super::builtin::Target>)
         r.source, r.um_per_px
     );
     for (name, value, seed) in rows {
-        let seed = seed.map_or(String::new(), |v| format!("{v:.3}"));
+        let seed = seed.unwrap_or_default();
         s.push_str(&format!("| {name} | {value} | {seed} |\n"));
     }
     let q = &model.superquadric;

@@ -2,6 +2,7 @@
 //! library, and prints.
 
 mod bench;
+mod bench_shape;
 mod shape;
 
 use clap::{Parser, Subcommand};
@@ -22,16 +23,13 @@ enum Command {
     /// Silhouette (image, CT stack or built-in P1-P3) -> multi-sphere clump and superquadric.
     Shape(shape::ShapeArgs),
     /// Benchmarks (last output line: JSON with the figures).
-    Bench {
-        /// Which: shape.
-        name: String,
-    },
+    Bench(bench::Args),
 }
 
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::Shape(args) => shape::run(args),
-        Command::Bench { name } => bench::run(&name),
+        Command::Bench(args) => bench::run(args),
     }
 }
