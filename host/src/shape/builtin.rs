@@ -28,7 +28,9 @@ pub struct Target {
     pub sphericity: f64,
     pub n_spheres: usize,
     pub dmin_over_dmax: f64,
-    /// Seed of the harmonic phases and notch angles (fixed: the shape is part of the tool).
+    /// Seed of the harmonic phases and notch angles (fixed: the shape is part of the tool). Chosen
+    /// among 1..=12 by `cargo run --release --example shape_phase_search`: the sphere count closest
+    /// to the seed's with a centroid offset S1 - G_c under 10 % of Lmajor.
     phase_seed: u64,
 }
 
@@ -40,7 +42,7 @@ pub const TARGETS: [Target; 3] = [
         sphericity: 0.75,
         n_spheres: 51,
         dmin_over_dmax: 0.092,
-        phase_seed: 1,
+        phase_seed: 8,
     },
     Target {
         name: "P2",
@@ -49,7 +51,7 @@ pub const TARGETS: [Target; 3] = [
         sphericity: 0.82,
         n_spheres: 48,
         dmin_over_dmax: 0.117,
-        phase_seed: 2,
+        phase_seed: 9,
     },
     Target {
         name: "P3",
@@ -58,7 +60,7 @@ pub const TARGETS: [Target; 3] = [
         sphericity: 0.77,
         n_spheres: 33,
         dmin_over_dmax: 0.154,
-        phase_seed: 3,
+        phase_seed: 8,
     },
 ];
 
@@ -124,7 +126,12 @@ impl Outline2 {
 /// The silhouette of a built-in shape (pixels of `UM_PER_PX`), by the fixed-point search.
 pub fn silhouette(name: &str) -> Result<Mask, ShapeError> {
     let t = target(name)?;
-    let shape = Outline2::new(t.phase_seed);
+    silhouette_with_phases(t, t.phase_seed)
+}
+
+/// The silhouette fitted to `t`'s figures with another phase seed (to compare outlines).
+pub fn silhouette_with_phases(t: &Target, phase_seed: u64) -> Result<Mask, ShapeError> {
+    let shape = Outline2::new(phase_seed);
     let (mut s, mut q, mut g) = (t.major_um / 2.0 / UM_PER_PX, t.major_um / t.minor_um, 0.5);
     let mut mask = shape.raster(s, q, g);
     for _ in 0..40 {
@@ -135,7 +142,7 @@ pub fn silhouette(name: &str) -> Result<Mask, ShapeError> {
         g = (g * (1.0 + 3.0 * (o.sphericity() - t.sphericity))).clamp(0.0, 3.0);
         mask = shape.raster(s, q, g);
     }
-    mask.largest_blob()
+    mask.largest_blob()?.cropped(10)
 }
 
 fn cache(name: &str) -> Result<&'static ShapeModel, ShapeError> {

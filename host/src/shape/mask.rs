@@ -143,6 +143,17 @@ impl Mask {
         border.iter().filter(|&&i| self.data[i]).count() as f64 / border.len() as f64
     }
 
+    /// The bounding box of the `true` pixels with `margin` background pixels around it.
+    pub fn cropped(&self, margin: usize) -> Result<Mask, ShapeError> {
+        let (x0, y0, x1, y1) = super::body::bounding_box(self)?;
+        let (w, h) = (x1 - x0 + 1 + 2 * margin, y1 - y0 + 1 + 2 * margin);
+        let (ox, oy) = (x0 as i64 - margin as i64, y0 as i64 - margin as i64);
+        let data = (0..w * h)
+            .map(|i| self.get((i % w) as i64 + ox, (i / w) as i64 + oy))
+            .collect();
+        Mask::new(w, h, data)
+    }
+
     pub fn invert(&self) -> Mask {
         Mask {
             width: self.width,
