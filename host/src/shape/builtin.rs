@@ -14,6 +14,7 @@ use super::pipeline::{ShapeModel, ShapeParams, from_silhouette};
 use super::superquadric::Superquadric;
 use super::{ShapeError, SphereSpec};
 use rand::{RngExt, SeedableRng};
+use rayon::prelude::*;
 use std::sync::OnceLock;
 
 /// Pixel size of the generated silhouettes.
@@ -116,10 +117,18 @@ impl Outline2 {
     fn raster(&self, s: f64, q: f64, g: f64) -> Mask {
         let size = (2.0 * s * 1.6).ceil() as usize + 8;
         let c = size as f64 / 2.0;
-        Mask::from_fn(size, size, |x, y| {
-            let (u, v) = (x - c, y - c);
-            (u * u + v * v).sqrt() < s * self.radius(v.atan2(u), q, g)
-        })
+        let data = (0..size * size)
+            .into_par_iter()
+            .map(|i| {
+                let (u, v) = ((i % size) as f64 + 0.5 - c, (i / size) as f64 + 0.5 - c);
+                (u * u + v * v).sqrt() < s * self.radius(v.atan2(u), q, g)
+            })
+            .collect();
+        Mask {
+            width: size,
+            height: size,
+            data,
+        }
     }
 }
 
@@ -136,10 +145,17 @@ pub fn silhouette_with_phases(t: &Target, phase_seed: u64) -> Result<Mask, Shape
     let mut mask = shape.raster(s, q, g);
     for _ in 0..40 {
         let o = Outline::of(&mask);
-        s *= t.major_um / (o.major_px * UM_PER_PX);
-        q *= (t.major_um / t.minor_um) / o.aspect();
+        let major_err = t.major_um / (o.major_px * UM_PER_PX);
+        let aspect_err = (t.major_um / t.minor_um) / o.aspect();
+        let sph_err = o.sphericity() - t.sphericity;
+        if (major_err - 1.0).abs() < 1e-4 && (aspect_err - 1.0).abs() < 1e-4 && sph_err.abs() < 1e-3
+        {
+            break;
+        }
+        s *= major_err;
+        q *= aspect_err;
         // Rougher lowers the sphericity; damped so the rasterisation's jitter does not oscillate.
-        g = (g * (1.0 + 3.0 * (o.sphericity() - t.sphericity))).clamp(0.0, 3.0);
+        g = (g * (1.0 + 3.0 * sph_err)).clamp(0.0, 3.0);
         mask = shape.raster(s, q, g);
     }
     mask.largest_blob()?.cropped(10)
