@@ -5,4 +5,5 @@
 //! Physics is in SI units inside; conversions happen only at I/O.
 
 pub mod collisions;
+pub mod dem;
 pub mod stats;

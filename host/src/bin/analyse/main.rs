@@ -1,6 +1,13 @@
 //! `analyse`: the rebound command line. One module per subcommand; each parses its flags, calls the
 //! library, and prints.
 
+mod bench;
+mod bench_dem;
+mod demo;
+mod demo_dem;
+mod merge;
+mod simulate;
+
 use clap::{Parser, Subcommand};
 
 #[derive(Debug, Parser)]
@@ -15,9 +22,23 @@ struct Cli {
 }
 
 #[derive(Debug, Subcommand)]
-enum Command {}
+enum Command {
+    /// The whole chain on built-in defaults.
+    Demo(demo::Args),
+    /// Benchmarks; the last line of output is JSON with the figures.
+    Bench(bench::Args),
+    /// DEM batch of the seed's drop experiment: writes collisions.csv and summary.json.
+    Simulate(simulate::Args),
+    /// Join the outputs of `simulate --shard K/N` runs into what one run would have written.
+    Merge(merge::Args),
+}
 
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
-    match cli.command {}
+    match cli.command {
+        Command::Demo(a) => demo::run(a),
+        Command::Bench(a) => bench::run(a),
+        Command::Simulate(a) => simulate::run(a),
+        Command::Merge(a) => merge::run(a),
+    }
 }

@@ -1,0 +1,52 @@
+//! `analyse bench dem`: 1000 impacts of the 51-sphere clump (P1) and of the P1 superquadric, on
+//! all cores (rayon), with the seed's material and Table 4 velocities.
+
+use std::time::Instant;
+
+use rebound_host::dem::drop::{Impactor, VN_DEFAULT, VT_DEFAULT, run_batch};
+use rebound_host::dem::material::ContactMaterial;
+use rebound_host::dem::shape::{Model, builtin};
+use serde_json::json;
+
+const IMPACTS: u64 = 1000;
+
+pub fn run() -> anyhow::Result<()> {
+    let threads = rayon::current_num_threads();
+    let mut figures = serde_json::Map::new();
+    for model in [Model::MultiSphere, Model::Superquadric] {
+        let shape = builtin("P1", model)?;
+        let parts = shape.parts();
+        let imp = Impactor::new(shape, ContactMaterial::default()).map_err(anyhow::Error::msg)?;
+        let start = Instant::now();
+        let results = run_batch(&imp, 1, 0..IMPACTS, VN_DEFAULT, VT_DEFAULT, &|| {});
+        let wall = start.elapsed().as_secs_f64();
+        let n = results.len() as f64;
+        let dt = results.iter().map(|r| r.2.dt).sum::<f64>() / n;
+        let steps = results.iter().map(|r| r.2.steps as f64).sum::<f64>() / n;
+        let unfinished = results.iter().filter(|r| !r.2.finished).count();
+        let rate = n / wall;
+        println!(
+            "{} P1 ({parts} part(s)): {IMPACTS} impacts in {wall:.3} s on {threads} thread(s) = \
+             {rate:.0} impacts/s; mean time step {:.3} us ({:.0} steps/impact), {unfinished} unfinished",
+            model.name(),
+            dt * 1e6,
+            steps
+        );
+        figures.insert(
+            model.name().to_string(),
+            json!({
+                "impacts": IMPACTS,
+                "parts": parts,
+                "wall_s": wall,
+                "impacts_per_s": rate,
+                "mean_dt_s": dt,
+                "mean_steps_per_impact": steps,
+                "unfinished": unfinished,
+            }),
+        );
+    }
+    figures.insert("threads".into(), json!(threads));
+    figures.insert("bench".into(), json!("dem"));
+    println!("{}", serde_json::Value::Object(figures));
+    Ok(())
+}

@@ -1,0 +1,28 @@
+//! `analyse merge`: join sharded `simulate` outputs.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use rebound_host::dem::output::{merge, write};
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Output directories of `simulate --shard K/N`, all N of them, any order.
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    #[arg(long)]
+    out: PathBuf,
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let dirs: Vec<&std::path::Path> = a.dirs.iter().map(PathBuf::as_path).collect();
+    let (table, summary) = merge(&dirs)?;
+    write(&a.out, &table, &summary).with_context(|| format!("writing {}", a.out.display()))?;
+    println!(
+        "merged {} shard(s): {} impacts -> {}",
+        dirs.len(),
+        summary.impacts,
+        a.out.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,155 @@
+//! `analyse simulate`: a DEM batch of the seed's drop experiment.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+use rebound_host::dem::batch::{Batch, resolve_shape};
+use rebound_host::dem::drop::{Spread, VN_DEFAULT, VT_DEFAULT};
+use rebound_host::dem::material::{ContactMaterial, NormalForce};
+use rebound_host::dem::output::{Shard, write};
+use rebound_host::dem::shape::Model;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Shape representation: multi-sphere or superquadric.
+    #[arg(long, value_enum)]
+    model: ModelArg,
+    /// P1, P2, P3 (Figure 3) or a clump CSV file `x,y,z,r` in metres (multi-sphere).
+    #[arg(long)]
+    shape: String,
+    /// Particles in the batch.
+    #[arg(long, default_value_t = 1000)]
+    n: u64,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Output directory (collisions.csv, summary.json).
+    #[arg(long)]
+    out: PathBuf,
+    /// Normal impact velocity MEAN,SD in m/s [default: Table 4, 0.635,0.0211]
+    #[arg(long, value_parser = parse_spread)]
+    vn: Option<Spread>,
+    /// Tangential impact velocity (along x, signed) MEAN,SD in m/s [default: Table 4, 0.078,0.0975]
+    #[arg(long, value_parser = parse_spread)]
+    vt: Option<Spread>,
+    /// Normal force where the dashpot pulls: tensile (LIGGGHTS default, sphere e = input e),
+    /// clamped (Eq. A.3 as printed), clamped-corrected (clamped, damping remapped to the input e).
+    #[arg(long, value_enum, default_value_t = NormalForceArg::Tensile)]
+    normal_force: NormalForceArg,
+    /// Input coefficient of restitution of the contact law [default: Table 1, 0.536]
+    #[arg(long)]
+    cor: Option<f64>,
+    /// Particle-wall friction coefficient [default: Table 1, 0.5]
+    #[arg(long)]
+    friction: Option<f64>,
+    /// Run only the K-th of N slices of the batch (1-based), for job arrays; join with `merge`.
+    #[arg(long, value_parser = parse_shard)]
+    shard: Option<Shard>,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum ModelArg {
+    Ms,
+    Sq,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum NormalForceArg {
+    Tensile,
+    Clamped,
+    ClampedCorrected,
+}
+
+fn parse_spread(s: &str) -> Result<Spread, String> {
+    let (m, sd) = s
+        .split_once(',')
+        .ok_or_else(|| format!("expected MEAN,SD in m/s, got `{s}`"))?;
+    let mean: f64 = m.trim().parse().map_err(|_| format!("bad mean `{m}`"))?;
+    let sd: f64 = sd.trim().parse().map_err(|_| format!("bad SD `{sd}`"))?;
+    if !(mean.is_finite() && sd >= 0.0 && sd.is_finite()) {
+        return Err(format!("MEAN must be finite and SD >= 0, got `{s}`"));
+    }
+    Ok(Spread { mean, sd })
+}
+
+fn parse_shard(s: &str) -> Result<Shard, String> {
+    let (k, n) = s
+        .split_once('/')
+        .ok_or_else(|| format!("expected K/N, got `{s}`"))?;
+    let k: u64 = k.trim().parse().map_err(|_| format!("bad K in `{s}`"))?;
+    let of: u64 = n.trim().parse().map_err(|_| format!("bad N in `{s}`"))?;
+    if k == 0 || k > of {
+        return Err(format!("need 1 <= K <= N, got `{s}`"));
+    }
+    Ok(Shard { k, of })
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let model = match a.model {
+        ModelArg::Ms => Model::MultiSphere,
+        ModelArg::Sq => Model::Superquadric,
+    };
+    let (shape, shape_note) = resolve_shape(&a.shape, model)?;
+    let defaults = ContactMaterial::default();
+    let material = ContactMaterial {
+        normal_force: match a.normal_force {
+            NormalForceArg::Tensile => NormalForce::Tensile,
+            NormalForceArg::Clamped => NormalForce::Clamped,
+            NormalForceArg::ClampedCorrected => NormalForce::ClampedCorrected,
+        },
+        cor: a.cor.unwrap_or(defaults.cor),
+        friction: a.friction.unwrap_or(defaults.friction),
+        ..defaults
+    };
+    if let Err(e) = material.validate() {
+        bail!("{e}");
+    }
+    if a.n == 0 {
+        bail!("--n must be at least 1");
+    }
+    let batch = Batch {
+        model,
+        shape_name: a.shape.clone(),
+        shape,
+        shape_note,
+        material,
+        seed: a.seed,
+        n: a.n,
+        vn: a.vn.unwrap_or(VN_DEFAULT),
+        vt: a.vt.unwrap_or(VT_DEFAULT),
+        shard: a.shard,
+    };
+    if let Some(note) = &batch.shape_note {
+        eprintln!("note: {note}");
+    }
+    let count = a.shard.map_or(a.n, |s| {
+        let r = s.range(a.n);
+        r.end - r.start
+    });
+    let bar = ProgressBar::new(count);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} impacts  {elapsed} (eta {eta})")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let (table, summary) = batch.run(&|| bar.inc(1)).map_err(anyhow::Error::msg)?;
+    bar.finish_and_clear();
+    write(&a.out, &table, &summary).with_context(|| format!("writing {}", a.out.display()))?;
+    println!(
+        "{} impacts ({} finished) of {} {} in {:.2} s -> {}",
+        summary.impacts,
+        summary.finished,
+        batch.model.name(),
+        a.shape,
+        summary.wall_time_s,
+        a.out.display()
+    );
+    for name in ["e", "en", "omega2", "dtheta"] {
+        if let Some(Some(d)) = summary.observables.get(name) {
+            println!(
+                "  {name:7} mean {:9.4}  cv {:6.2} %  x50 {:9.4}  span {:6.3}",
+                d.mean, d.cv, d.x50, d.span
+            );
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,15 @@
+//! DEM of particle-wall impacts (the seed's Section 3 and Appendix A): Hertzian spring-dashpot
+//! contact, rigid multi-sphere and superquadric bodies, the seed's drop experiment and its
+//! camera-plane observables.
+//!
+//! World axes (DESIGN.md): x horizontal in the camera plane, y vertical up, z along the camera
+//! axis; the wall is the plane y = 0.
+
+pub mod batch;
+pub mod body;
+pub mod contact;
+pub mod drop;
+pub mod material;
+pub mod observe;
+pub mod output;
+pub mod shape;

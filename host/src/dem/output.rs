@@ -1,0 +1,251 @@
+//! What `analyse simulate` writes (`collisions.csv`, `summary.json`) and `analyse merge` joins.
+//! The summary is a function of the table and the run description only (plus the wall time), so
+//! merged shards give exactly the files one run writes.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use super::drop::{ImpactOutcome, ImpactStart, Spread};
+use super::material::ContactMaterial;
+use super::observe::{EXTRA_COLUMNS, observe};
+use crate::collisions::{CollisionTable, CollisionsError};
+use crate::stats::{Describe, describe};
+
+/// Everything that defines a batch (identical in all its shards).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunInfo {
+    pub model: String,
+    pub shape: String,
+    /// Set when the shape is a stand-in (see `shape::STAND_IN_NOTE`).
+    pub shape_note: Option<String>,
+    pub seed: u64,
+    /// Particles in the whole batch (all shards).
+    pub n: u64,
+    pub vn: Spread,
+    pub vt: Spread,
+    pub material: ContactMaterial,
+    pub steps_per_contact: f64,
+    pub time_step_rule: String,
+}
+
+/// A shard: the K-th (1-based) of N contiguous slices of the batch.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    pub k: u64,
+    pub of: u64,
+}
+
+impl Shard {
+    /// Particle indices of this shard among `n`.
+    pub fn range(self, n: u64) -> std::ops::Range<u64> {
+        let at = |k: u64| (u128::from(k) * u128::from(n) / u128::from(self.of)) as u64;
+        at(self.k - 1)..at(self.k)
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    pub tool: String,
+    pub run: RunInfo,
+    pub shard: Option<Shard>,
+    pub impacts: usize,
+    pub finished: usize,
+    pub unfinished: usize,
+    /// Table 4/5/7 statistics over the finished impacts.
+    pub observables: BTreeMap<String, Option<Describe>>,
+    /// Table 6: ns_c (parts touching per impact), rs_c_um (radii of those parts, pooled).
+    pub contacts: BTreeMap<String, Option<Describe>>,
+    pub wall_time_s: f64,
+}
+
+#[derive(Debug, Error)]
+pub enum OutputError {
+    #[error(transparent)]
+    Collisions(#[from] CollisionsError),
+    #[error("{0}: {1}")]
+    Io(String, #[source] std::io::Error),
+    #[error("{0}: {1}")]
+    Json(String, #[source] serde_json::Error),
+    #[error("cannot merge: {0}")]
+    Merge(String),
+}
+
+/// The table of a batch's results (rows in particle order).
+pub fn table(results: &[(u64, ImpactStart, ImpactOutcome)]) -> CollisionTable {
+    let (rows, extra): (Vec<_>, Vec<_>) = results.iter().map(|(i, s, o)| observe(*i, s, o)).unzip();
+    CollisionTable {
+        rows,
+        extra_columns: EXTRA_COLUMNS.iter().map(|s| s.to_string()).collect(),
+        extra,
+    }
+}
+
+const OBSERVABLES: [&str; 12] = [
+    "e", "en", "et", "omega2", "theta1", "theta2", "dtheta", "v1", "v1n", "v1t", "v2", "v2n",
+];
+
+/// The summary of `table` for `run`.
+pub fn summarise(
+    table: &CollisionTable,
+    run: &RunInfo,
+    shard: Option<Shard>,
+    wall_time_s: f64,
+) -> Summary {
+    let keep: Vec<bool> = table.rows.iter().map(|r| r.qualified).collect();
+    let finished = keep.iter().filter(|k| **k).count();
+    let mut observables = BTreeMap::new();
+    for name in OBSERVABLES.iter().chain(&["v2t"]) {
+        let v = table.qualified().filter_map(|r| r.get(name));
+        observables.insert(name.to_string(), describe(v));
+    }
+    let extra_stat = |name: &str| {
+        table.extra_f64(name).and_then(|v| {
+            describe(
+                v.into_iter()
+                    .zip(&keep)
+                    .filter(|(_, k)| **k)
+                    .map(|(x, _)| x),
+            )
+        })
+    };
+    for name in ["e_3d", "spin_3d"] {
+        observables.insert(name.to_string(), extra_stat(name));
+    }
+    let mut contacts = BTreeMap::new();
+    contacts.insert("ns_c".to_string(), extra_stat("contact_spheres"));
+    contacts.insert(
+        "max_simultaneous".to_string(),
+        extra_stat("max_simultaneous"),
+    );
+    contacts.insert("episodes".to_string(), extra_stat("contact_episodes"));
+    contacts.insert("contact_time_us".to_string(), extra_stat("contact_time_us"));
+    contacts.insert("dt_us".to_string(), extra_stat("dt_us"));
+    let radii_col = table
+        .extra_columns
+        .iter()
+        .position(|c| c == "contact_radii_um");
+    let radii = radii_col.map(|i| {
+        table
+            .extra
+            .iter()
+            .zip(&keep)
+            .filter(|(_, k)| **k)
+            .flat_map(|(row, _)| {
+                row[i]
+                    .split(';')
+                    .filter(|s| !s.is_empty())
+                    .map(|s| s.parse::<f64>().unwrap_or(f64::NAN))
+                    .collect::<Vec<_>>()
+            })
+            .collect::<Vec<f64>>()
+    });
+    contacts.insert("rs_c_um".to_string(), radii.and_then(describe));
+    Summary {
+        tool: "analyse simulate".into(),
+        run: run.clone(),
+        shard,
+        impacts: table.rows.len(),
+        finished,
+        unfinished: table.rows.len() - finished,
+        observables,
+        contacts,
+        wall_time_s,
+    }
+}
+
+/// Write `collisions.csv` and `summary.json` into `dir` (created if missing).
+pub fn write(dir: &Path, table: &CollisionTable, summary: &Summary) -> Result<(), OutputError> {
+    std::fs::create_dir_all(dir).map_err(|e| OutputError::Io(dir.display().to_string(), e))?;
+    table.write(&dir.join("collisions.csv"))?;
+    let path = dir.join("summary.json");
+    let text = serde_json::to_string_pretty(summary)
+        .map_err(|e| OutputError::Json(path.display().to_string(), e))?;
+    std::fs::write(&path, text + "\n").map_err(|e| OutputError::Io(path.display().to_string(), e))
+}
+
+/// Read the output of one run or shard.
+pub fn read(dir: &Path) -> Result<(CollisionTable, Summary), OutputError> {
+    let path = dir.join("summary.json");
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| OutputError::Io(path.display().to_string(), e))?;
+    let summary: Summary = serde_json::from_str(&text)
+        .map_err(|e| OutputError::Json(path.display().to_string(), e))?;
+    let table = CollisionTable::read(&dir.join("collisions.csv"))?;
+    Ok((table, summary))
+}
+
+/// Join shard outputs into what one run would have written; the wall time is the shards' sum.
+pub fn merge(dirs: &[&Path]) -> Result<(CollisionTable, Summary), OutputError> {
+    let parts: Vec<(CollisionTable, Summary)> =
+        dirs.iter().map(|d| read(d)).collect::<Result<_, _>>()?;
+    let Some(first) = parts.first() else {
+        return Err(OutputError::Merge("no directories given".into()));
+    };
+    let run = first.1.run.clone();
+    let of = first.1.shard.map_or(1, |s| s.of);
+    let mut seen = vec![false; of as usize];
+    for ((t, s), d) in parts.iter().zip(dirs) {
+        if s.run != run {
+            return Err(OutputError::Merge(format!(
+                "{} belongs to a different batch (model, shape, seed, n or parameters differ)",
+                d.display()
+            )));
+        }
+        let shard = s.shard.unwrap_or(Shard { k: 1, of: 1 });
+        if shard.of != of || shard.k == 0 || shard.k > of {
+            return Err(OutputError::Merge(format!(
+                "{}: shard {}/{} does not fit a batch of {of} shards",
+                d.display(),
+                shard.k,
+                shard.of
+            )));
+        }
+        if std::mem::replace(&mut seen[(shard.k - 1) as usize], true) {
+            return Err(OutputError::Merge(format!(
+                "shard {}/{of} given twice",
+                shard.k
+            )));
+        }
+        if t.extra_columns != first.0.extra_columns {
+            return Err(OutputError::Merge(format!(
+                "{}: different columns",
+                d.display()
+            )));
+        }
+    }
+    if let Some(k) = seen.iter().position(|s| !s) {
+        return Err(OutputError::Merge(format!(
+            "shard {}/{of} is missing",
+            k + 1
+        )));
+    }
+    let mut rows: Vec<_> = parts
+        .iter()
+        .flat_map(|(t, _)| t.rows.iter().cloned().zip(t.extra.iter().cloned()))
+        .collect();
+    rows.sort_by_key(|(r, _)| r.track);
+    if rows.len() as u64 != run.n
+        || rows
+            .iter()
+            .enumerate()
+            .any(|(i, (r, _))| r.track != i as u64)
+    {
+        return Err(OutputError::Merge(format!(
+            "the shards hold {} rows, not particles 0..{} once each",
+            rows.len(),
+            run.n
+        )));
+    }
+    let (rows, extra) = rows.into_iter().unzip();
+    let table = CollisionTable {
+        rows,
+        extra_columns: first.0.extra_columns.clone(),
+        extra,
+    };
+    let wall: f64 = parts.iter().map(|(_, s)| s.wall_time_s).sum();
+    let summary = summarise(&table, &run, None, wall);
+    Ok((table, summary))
+}

@@ -1,0 +1,223 @@
+//! Multi-sphere particle (Section 3.2.1): rigidly joined spheres of one density. Mass, centroid and
+//! inertia by Eq. 20-22 (sums over the member spheres, overlaps counted as the seed counts them),
+//! then stored in the principal frame: centroid at the origin, axes the principal axes.
+
+use std::io::Read;
+use std::path::Path;
+
+use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+
+use super::{MassProps, ShapeError, ShapeGeometry, WallContact};
+use crate::dem::contact::wall_sphere;
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Clump {
+    /// Member centres in the principal frame.
+    pub centers: Vec<Vector3<f64>>,
+    pub radii: Vec<f64>,
+    /// Principal moments per unit density (Eq. 22 diagonalised).
+    inertia_per_density: Vector3<f64>,
+    volume: f64,
+    bounding: f64,
+    max_radius: f64,
+}
+
+impl Clump {
+    /// A clump from spheres `(centre, radius)` in any frame.
+    pub fn new(spheres: &[(Vector3<f64>, f64)]) -> Result<Self, ShapeError> {
+        if spheres.is_empty() {
+            return Err(ShapeError::Invalid(
+                "a clump needs at least one sphere".into(),
+            ));
+        }
+        for (i, (c, r)) in spheres.iter().enumerate() {
+            if !(*r > 0.0 && r.is_finite() && c.iter().all(|v| v.is_finite())) {
+                return Err(ShapeError::Invalid(format!(
+                    "sphere {}: centre {:?} radius {r} (radius must be > 0, all finite)",
+                    i + 1,
+                    c.as_slice()
+                )));
+            }
+        }
+        let vol = |r: f64| 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
+        let volume: f64 = spheres.iter().map(|s| vol(s.1)).sum(); // Eq. 20 / density
+        let centroid = spheres.iter().map(|s| s.0 * vol(s.1)).sum::<Vector3<f64>>() / volume; // Eq. 21
+        let mut tensor = Matrix3::zeros(); // Eq. 22: own inertia + parallel axis, per density
+        for (c, r) in spheres {
+            let d = c - centroid;
+            let m = vol(*r);
+            tensor += Matrix3::identity() * (0.4 * m * r * r)
+                + (Matrix3::identity() * d.norm_squared() - d * d.transpose()) * m;
+        }
+        let eig = SymmetricEigen::new(tensor);
+        let mut axes = eig.eigenvectors;
+        if axes.determinant() < 0.0 {
+            let flipped = -axes.column(2);
+            axes.set_column(2, &flipped);
+        }
+        let centers: Vec<Vector3<f64>> = spheres
+            .iter()
+            .map(|s| axes.transpose() * (s.0 - centroid))
+            .collect();
+        let radii: Vec<f64> = spheres.iter().map(|s| s.1).collect();
+        let bounding = centers
+            .iter()
+            .zip(&radii)
+            .map(|(c, r)| c.norm() + r)
+            .fold(0.0, f64::max);
+        let max_radius = radii.iter().copied().fold(0.0, f64::max);
+        Ok(Self {
+            centers,
+            radii,
+            inertia_per_density: eig.eigenvalues,
+            volume,
+            bounding,
+            max_radius,
+        })
+    }
+
+    pub fn len(&self) -> usize {
+        self.radii.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.radii.is_empty()
+    }
+
+    /// Sum of the member volumes (Eq. 20 divided by the density).
+    pub fn volume(&self) -> f64 {
+        self.volume
+    }
+
+    /// Read `x,y,z,r` rows in metres (a header line `x,y,z,r` is optional; `#` starts a comment).
+    pub fn read_csv(path: &Path) -> Result<Self, ShapeError> {
+        let name = path.display().to_string();
+        let file = std::fs::File::open(path).map_err(|e| ShapeError::Io(name.clone(), e))?;
+        Self::from_csv(file, &name)
+    }
+
+    pub fn from_csv(r: impl Read, name: &str) -> Result<Self, ShapeError> {
+        let mut rdr = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .trim(csv::Trim::All)
+            .comment(Some(b'#'))
+            .flexible(true)
+            .from_reader(r);
+        let mut spheres = Vec::new();
+        for (k, rec) in rdr.records().enumerate() {
+            let rec = rec.map_err(|e| ShapeError::Csv(name.to_string(), e.to_string()))?;
+            let line = rec.position().map_or(k as u64 + 1, |p| p.line());
+            let fields: Vec<&str> = rec.iter().collect();
+            if k == 0 && fields == ["x", "y", "z", "r"] {
+                continue;
+            }
+            if fields.len() != 4 {
+                return Err(ShapeError::Csv(
+                    name.to_string(),
+                    format!(
+                        "line {line}: expected 4 fields x,y,z,r, found {}",
+                        fields.len()
+                    ),
+                ));
+            }
+            let mut v = [0.0; 4];
+            for (slot, text) in v.iter_mut().zip(&fields) {
+                *slot = text.parse().map_err(|_| {
+                    ShapeError::Csv(
+                        name.to_string(),
+                        format!("line {line}: cannot read `{text}` as a number (metres)"),
+                    )
+                })?;
+            }
+            spheres.push((Vector3::new(v[0], v[1], v[2]), v[3]));
+        }
+        if spheres.is_empty() {
+            return Err(ShapeError::Csv(
+                name.to_string(),
+                "no spheres in the file".into(),
+            ));
+        }
+        Self::new(&spheres).map_err(|e| ShapeError::Csv(name.to_string(), e.to_string()))
+    }
+}
+
+impl ShapeGeometry for Clump {
+    fn mass_properties(&self, density: f64) -> MassProps {
+        MassProps {
+            mass: density * self.volume,
+            inertia: self.inertia_per_density * density,
+        }
+    }
+    fn bounding_radius(&self) -> f64 {
+        self.bounding
+    }
+    fn max_contact_radius(&self) -> f64 {
+        self.max_radius
+    }
+    fn lowest_offset(&self, rot: &Matrix3<f64>) -> f64 {
+        let up = rot.row(1);
+        self.centers
+            .iter()
+            .zip(&self.radii)
+            .map(|(c, r)| up.dot(&c.transpose()) - r)
+            .fold(f64::INFINITY, f64::min)
+    }
+    fn wall_contacts(&self, height: f64, rot: &Matrix3<f64>, out: &mut Vec<WallContact>) {
+        // Cull by the bounding sphere, then by each member's height (one row of the rotation).
+        if height >= self.bounding {
+            return;
+        }
+        let up = rot.row(1);
+        for (i, (c, r)) in self.centers.iter().zip(&self.radii).enumerate() {
+            let y = up[0] * c.x + up[1] * c.y + up[2] * c.z;
+            if height + y < *r {
+                let offset = rot * c;
+                if let Some(contact) = wall_sphere::contact(i, height, &offset, *r) {
+                    out.push(contact);
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn two_spheres_mass_centroid_and_principal_inertia() {
+        let s = [
+            (Vector3::new(1.0, 1.0, 0.0), 1.0),
+            (Vector3::new(3.0, 1.0, 0.0), 1.0),
+        ];
+        let c = Clump::new(&s).unwrap();
+        let m = c.mass_properties(2.0);
+        let mi = 2.0 * 4.0 / 3.0 * std::f64::consts::PI;
+        assert!((m.mass - 2.0 * mi).abs() < 1e-12);
+        // Centroid at the origin of the principal frame, members at distance 1 from it.
+        assert!((c.centers[0] + c.centers[1]).norm() < 1e-12);
+        assert!((c.centers[0].norm() - 1.0).abs() < 1e-12);
+        let mut i: Vec<f64> = m.inertia.iter().copied().collect();
+        i.sort_by(f64::total_cmp);
+        let own = 0.4 * mi;
+        assert!((i[0] - 2.0 * own).abs() < 1e-9);
+        assert!((i[1] - (2.0 * own + 2.0 * mi)).abs() < 1e-9);
+        assert_eq!(c.bounding_radius(), 2.0);
+    }
+
+    #[test]
+    fn csv_reader_accepts_header_and_names_bad_lines() {
+        let ok = "x,y,z,r\n0,0,0,1e-5\n# comment\n2e-5,0,0,1e-5\n";
+        assert_eq!(Clump::from_csv(ok.as_bytes(), "a.csv").unwrap().len(), 2);
+        let err = Clump::from_csv("0,0,0,1e-5\n0,0,zero,1e-5\n".as_bytes(), "b.csv").unwrap_err();
+        assert!(
+            err.to_string().contains("line 2") && err.to_string().contains("zero"),
+            "{err}"
+        );
+        let err = Clump::from_csv("0,0,0\n".as_bytes(), "c.csv").unwrap_err();
+        assert!(err.to_string().contains("4 fields"), "{err}");
+        let err = Clump::from_csv("0,0,0,-1\n".as_bytes(), "d.csv").unwrap_err();
+        assert!(err.to_string().contains("radius"), "{err}");
+        assert!(Clump::from_csv("".as_bytes(), "e.csv").is_err());
+    }
+}

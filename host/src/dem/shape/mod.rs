@@ -1,0 +1,113 @@
+//! Particle shapes: a trait for what the DEM needs of a shape, and an enum for static dispatch.
+
+pub mod clump;
+pub mod sphere;
+mod standin;
+pub mod superquadric;
+
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+pub use crate::dem::contact::WallContact;
+pub use clump::Clump;
+pub use sphere::Sphere;
+pub use standin::{STAND_IN_NOTE, builtin};
+pub use superquadric::Superquadric;
+
+/// Mass and principal moments of inertia.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MassProps {
+    pub mass: f64,
+    pub inertia: Vector3<f64>,
+}
+
+/// What the DEM needs of a shape given in its principal frame (centroid at the origin).
+pub trait ShapeGeometry {
+    fn mass_properties(&self, density: f64) -> MassProps;
+    /// Radius of a sphere about the centroid that contains the body.
+    fn bounding_radius(&self) -> f64;
+    /// The largest R* a wall contact can have (for the time-step rule).
+    fn max_contact_radius(&self) -> f64;
+    /// World-y offset of the body's lowest point from the centroid, for body-to-world `rot`.
+    fn lowest_offset(&self, rot: &Matrix3<f64>) -> f64;
+    /// Append the wall contacts of the body with centroid at `height` and orientation `rot`.
+    fn wall_contacts(&self, height: f64, rot: &Matrix3<f64>, out: &mut Vec<WallContact>);
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shape {
+    Sphere(Sphere),
+    Clump(Clump),
+    Superquadric(Superquadric),
+}
+
+macro_rules! dispatch {
+    ($self:ident, $s:ident => $e:expr) => {
+        match $self {
+            Shape::Sphere($s) => $e,
+            Shape::Clump($s) => $e,
+            Shape::Superquadric($s) => $e,
+        }
+    };
+}
+
+impl ShapeGeometry for Shape {
+    fn mass_properties(&self, density: f64) -> MassProps {
+        dispatch!(self, s => s.mass_properties(density))
+    }
+    fn bounding_radius(&self) -> f64 {
+        dispatch!(self, s => s.bounding_radius())
+    }
+    fn max_contact_radius(&self) -> f64 {
+        dispatch!(self, s => s.max_contact_radius())
+    }
+    fn lowest_offset(&self, rot: &Matrix3<f64>) -> f64 {
+        dispatch!(self, s => s.lowest_offset(rot))
+    }
+    fn wall_contacts(&self, height: f64, rot: &Matrix3<f64>, out: &mut Vec<WallContact>) {
+        dispatch!(self, s => s.wall_contacts(height, rot, out))
+    }
+}
+
+impl Shape {
+    /// Number of parts that can touch the wall separately (member spheres; 1 otherwise).
+    pub fn parts(&self) -> usize {
+        match self {
+            Shape::Clump(c) => c.len(),
+            _ => 1,
+        }
+    }
+}
+
+/// The shape representation of the seed (Section 3.2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Model {
+    /// Multi-sphere (`ms`).
+    #[serde(rename = "ms")]
+    MultiSphere,
+    /// Superquadric (`sq`).
+    #[serde(rename = "sq")]
+    Superquadric,
+}
+
+impl Model {
+    pub fn name(self) -> &'static str {
+        match self {
+            Model::MultiSphere => "ms",
+            Model::Superquadric => "sq",
+        }
+    }
+}
+
+#[derive(Debug, Error)]
+pub enum ShapeError {
+    #[error("invalid shape: {0}")]
+    Invalid(String),
+    #[error("{0}: {1}")]
+    Io(String, #[source] std::io::Error),
+    #[error("{0}: {1}")]
+    Csv(String, String),
+    #[error("unknown built-in shape `{0}` (P1, P2 or P3, or a clump CSV file x,y,z,r in metres)")]
+    Unknown(String),
+}

@@ -1,0 +1,35 @@
+//! A solid sphere: the reference body of the verification tests.
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::{MassProps, ShapeGeometry, WallContact};
+use crate::dem::contact::wall_sphere;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sphere {
+    pub radius: f64,
+}
+
+impl ShapeGeometry for Sphere {
+    fn mass_properties(&self, density: f64) -> MassProps {
+        let m = density * 4.0 / 3.0 * std::f64::consts::PI * self.radius.powi(3);
+        MassProps {
+            mass: m,
+            inertia: Vector3::repeat(0.4 * m * self.radius * self.radius),
+        }
+    }
+    fn bounding_radius(&self) -> f64 {
+        self.radius
+    }
+    fn max_contact_radius(&self) -> f64 {
+        self.radius
+    }
+    fn lowest_offset(&self, _rot: &Matrix3<f64>) -> f64 {
+        -self.radius
+    }
+    fn wall_contacts(&self, height: f64, _rot: &Matrix3<f64>, out: &mut Vec<WallContact>) {
+        if let Some(c) = wall_sphere::contact(0, height, &Vector3::zeros(), self.radius) {
+            out.push(c);
+        }
+    }
+}
