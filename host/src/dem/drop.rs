@@ -38,6 +38,8 @@ pub struct Impactor {
     pub inertia: Vector3<f64>,
     /// The time-step rule's divisor (default STEPS_PER_CONTACT; tests raise it).
     pub steps_per_contact: f64,
+    /// A fixed time step instead of the rule (benchmarks against codes run at a given step).
+    pub fixed_dt: Option<f64>,
 }
 
 impl Impactor {
@@ -49,6 +51,7 @@ impl Impactor {
             mass: mp.mass,
             inertia: mp.inertia,
             steps_per_contact: STEPS_PER_CONTACT,
+            fixed_dt: None,
             shape,
             material,
         })
@@ -56,6 +59,9 @@ impl Impactor {
 
     /// The time step for an impact at speed `speed` (module docs).
     pub fn time_step(&self, speed: f64) -> f64 {
+        if let Some(dt) = self.fixed_dt {
+            return dt;
+        }
         let tc = hertz::contact_time(
             self.mass,
             self.shape.max_contact_radius(),

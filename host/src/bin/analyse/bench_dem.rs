@@ -1,5 +1,6 @@
 //! `analyse bench dem`: 1000 impacts of the 51-sphere clump (P1) and of the P1 superquadric, on
-//! all cores (rayon), with the seed's material and Table 4 velocities.
+//! all cores (rayon), with the seed's material and Table 4 velocities; once with the time-step
+//! rule and once with the fixed 2e-8 s step of the YADE/LIGGGHTS comparison timings.
 
 use std::time::Instant;
 
@@ -13,10 +14,18 @@ const IMPACTS: u64 = 1000;
 pub fn run() -> anyhow::Result<()> {
     let threads = rayon::current_num_threads();
     let mut figures = serde_json::Map::new();
-    for model in [Model::MultiSphere, Model::Superquadric] {
+    // The rule's step, then the 2e-8 s step the YADE and LIGGGHTS timings were taken with.
+    for (model, fixed_dt, key) in [
+        (Model::MultiSphere, None, "ms"),
+        (Model::Superquadric, None, "sq"),
+        (Model::MultiSphere, Some(2e-8), "ms_dt2e-8"),
+        (Model::Superquadric, Some(2e-8), "sq_dt2e-8"),
+    ] {
         let shape = builtin("P1", model)?;
         let parts = shape.parts();
-        let imp = Impactor::new(shape, ContactMaterial::default()).map_err(anyhow::Error::msg)?;
+        let mut imp =
+            Impactor::new(shape, ContactMaterial::default()).map_err(anyhow::Error::msg)?;
+        imp.fixed_dt = fixed_dt;
         let start = Instant::now();
         let results = run_batch(&imp, 1, 0..IMPACTS, VN_DEFAULT, VT_DEFAULT, &|| {});
         let wall = start.elapsed().as_secs_f64();
@@ -26,14 +35,13 @@ pub fn run() -> anyhow::Result<()> {
         let unfinished = results.iter().filter(|r| !r.2.finished).count();
         let rate = n / wall;
         println!(
-            "{} P1 ({parts} part(s)): {IMPACTS} impacts in {wall:.3} s on {threads} thread(s) = \
+            "{key} P1 ({parts} part(s)): {IMPACTS} impacts in {wall:.3} s on {threads} thread(s) = \
              {rate:.0} impacts/s; mean time step {:.3} us ({:.0} steps/impact), {unfinished} unfinished",
-            model.name(),
             dt * 1e6,
             steps
         );
         figures.insert(
-            model.name().to_string(),
+            key.to_string(),
             json!({
                 "impacts": IMPACTS,
                 "parts": parts,

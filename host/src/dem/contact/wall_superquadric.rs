@@ -19,6 +19,11 @@ use crate::dem::shape::superquadric::Superquadric;
 /// t^n1 (P^(n1/n2) + r^m1 P^(n1 (n1-n2)/(n2 (n1-1)))) = 1.
 pub fn support(s: &Superquadric, d: &Vector3<f64>) -> Vector3<f64> {
     let (n1, n2) = (s.n1, s.n2);
+    if n1 == 2.0 && n2 == 2.0 {
+        // Ellipsoid (the seed's case): the same formula without powers.
+        let w = Vector3::new(s.a * s.a * d.x, s.b * s.b * d.y, s.c * s.c * d.z);
+        return w / w.dot(d).sqrt();
+    }
     let p = (d.x * s.a).abs();
     let q = (d.y * s.b).abs();
     let r = (d.z * s.c).abs();
@@ -48,6 +53,12 @@ pub fn support(s: &Superquadric, d: &Vector3<f64>) -> Vector3<f64> {
 /// K = g^T adj(H) g / |g|^4 with the gradient g and Hessian H of f.
 pub fn gaussian_curvature(s: &Superquadric, x: &Vector3<f64>) -> f64 {
     let (n1, n2) = (s.n1, s.n2);
+    if n1 == 2.0 && n2 == 2.0 {
+        // Ellipsoid: K = 1 / (a^2 b^2 c^2 (x^2/a^4 + y^2/b^4 + z^2/c^4)^2).
+        let (a2, b2, c2) = (s.a * s.a, s.b * s.b, s.c * s.c);
+        let q = x.x * x.x / (a2 * a2) + x.y * x.y / (b2 * b2) + x.z * x.z / (c2 * c2);
+        return 1.0 / (a2 * b2 * c2 * q * q);
+    }
     let pw = n1 / n2;
     let u = (x.x / s.a).abs();
     let v = (x.y / s.b).abs();
@@ -146,9 +157,15 @@ mod tests {
             scaled / (d.x * d.x * s.a * s.a + d.y * d.y * s.b * s.b + d.z * d.z * s.c * s.c).sqrt();
         assert!((x - expect).norm() < 1e-15);
         let k = gaussian_curvature(&s, &x);
+        // The general Hessian path agrees with the closed form as n -> 2.
+        let s_gen = Superquadric::new(s.a, s.b, s.c, 2.0 + 1e-9, 2.0 + 1e-9).unwrap();
+        let k_gen = gaussian_curvature(&s_gen, &support(&s_gen, &d));
         let q = x.x * x.x / s.a.powi(4) + x.y * x.y / s.b.powi(4) + x.z * x.z / s.c.powi(4);
         let k_ref = 1.0 / ((s.a * s.b * s.c).powi(2) * q * q);
         assert!((k / k_ref - 1.0).abs() < 1e-9, "{k} {k_ref}");
+        assert!((k_gen / k_ref - 1.0).abs() < 1e-6, "{k_gen} {k_ref}");
+        let x_gen = support(&s_gen, &d);
+        assert!((x_gen - expect).norm() < 1e-6 * s.c);
         // At the tip of the long axis the radius is a^2/c.
         let tip = support(&s, &Vector3::z());
         assert!((contact_radius(&s, &tip) - s.a * s.a / s.c).abs() < 1e-12);
