@@ -5,6 +5,7 @@
 //! Physics is in SI units inside; conversions happen only at I/O.
 
 pub mod collisions;
+pub mod dem;
 pub mod image;
 pub mod shape;
 pub mod stats;

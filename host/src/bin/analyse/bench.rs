@@ -9,12 +9,15 @@ pub struct Args {
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
 enum Name {
+    /// 1000 impacts of the 51-sphere clump and of the superquadric.
+    Dem,
     /// A 400 x 400 px silhouette to a 50-sphere clump.
     Shape,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     match args.name {
+        Name::Dem => super::bench_dem::run(),
         Name::Shape => super::bench_shape::run(),
     }
 }

@@ -2,8 +2,13 @@
 //! library, and prints.
 
 mod bench;
+mod bench_dem;
 mod bench_shape;
+mod demo;
+mod demo_dem;
+mod merge;
 mod shape;
+mod simulate;
 
 use clap::{Parser, Subcommand};
 
@@ -20,16 +25,25 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// The whole chain on built-in defaults.
+    Demo(demo::Args),
+    /// Benchmarks; the last line of output is JSON with the figures.
+    Bench(bench::Args),
+    /// DEM batch of the seed's drop experiment: writes collisions.csv and summary.json.
+    Simulate(simulate::Args),
+    /// Join the outputs of `simulate --shard K/N` runs into what one run would have written.
+    Merge(merge::Args),
     /// Silhouette (image, CT stack or built-in P1-P3) -> multi-sphere clump and superquadric.
     Shape(shape::ShapeArgs),
-    /// Benchmarks (last output line: JSON with the figures).
-    Bench(bench::Args),
 }
 
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
-        Command::Shape(args) => shape::run(args),
-        Command::Bench(args) => bench::run(args),
+        Command::Demo(a) => demo::run(a),
+        Command::Bench(a) => bench::run(a),
+        Command::Simulate(a) => simulate::run(a),
+        Command::Merge(a) => merge::run(a),
+        Command::Shape(a) => shape::run(a),
     }
 }
