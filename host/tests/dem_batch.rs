@@ -142,7 +142,8 @@ fn merged_shards_equal_one_run() {
     let csv = |d: &Path| std::fs::read(d.join("collisions.csv")).unwrap();
     assert_eq!(csv(&whole), csv(&merged));
     assert_eq!(without_wall_time(&whole), without_wall_time(&merged));
-    assert!(without_wall_time(&whole).contains("stand-in"));
+    // The built-in clump is the clustering method's (shape::builtin), and the output says so.
+    assert!(without_wall_time(&whole).contains("clustering method"));
     // A missing shard is an error, not a silently short table.
     let out = Command::new(env!("CARGO_BIN_EXE_analyse"))
         .args([

@@ -159,3 +159,79 @@ fn builtin_p3_writes_the_seed_comparison() {
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("| spheres |") && md.contains("| 33 |"), "{md}");
 }
+
+#[test]
+fn simulate_draws_shapes_from_a_set_and_uses_the_built_in_clumps() {
+    let set = tmp("sim-set");
+    let big = "x,y,z,r\n-3e-5,0,0,4e-5\n5e-5,0,0,2e-5\n";
+    let small = "x,y,z,r\n0,0,0,3e-5\n0,4.5e-5,0,1.5e-5\n0,-4.5e-5,0,1.5e-5\n";
+    std::fs::write(set.join("a.csv"), big).unwrap();
+    std::fs::write(set.join("b.csv"), small).unwrap();
+    let out = set.join("out");
+    let run = analyse(&[
+        "simulate",
+        "--model",
+        "ms",
+        "--shape-set",
+        set.to_str().unwrap(),
+        "--n",
+        "20",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert!(
+        summary["run"]["shape"]
+            .as_str()
+            .unwrap()
+            .starts_with("set:"),
+        "{summary}"
+    );
+    assert_eq!(summary["impacts"].as_u64(), Some(20));
+    let sq = analyse(&[
+        "simulate",
+        "--model",
+        "sq",
+        "--shape-set",
+        set.to_str().unwrap(),
+        "--n",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!sq.status.success(), "a clump set is multi-sphere only");
+
+    // The built-in P3 clump the DEM simulates is the clustering's clump.
+    let out3 = set.join("p3");
+    let run = analyse(&[
+        "simulate",
+        "--model",
+        "ms",
+        "--shape",
+        "P3",
+        "--n",
+        "4",
+        "--out",
+        out3.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out3.join("summary.json")).unwrap()).unwrap();
+    assert!(
+        summary["run"]["shape_note"]
+            .as_str()
+            .unwrap()
+            .contains("clustering"),
+        "{summary}"
+    );
+}

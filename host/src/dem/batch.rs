@@ -7,24 +7,43 @@ use std::time::Instant;
 use super::drop::{Impactor, STEPS_PER_CONTACT, Spread, run_batch};
 use super::material::ContactMaterial;
 use super::output::{RunInfo, Shard, Summary, summarise, table};
-use super::shape::{Clump, Model, STAND_IN_NOTE, Shape, ShapeError, builtin};
+use super::shape::{Clump, Model, Shape, ShapeError, builtin};
 use crate::collisions::CollisionTable;
 
+/// What the output says about the built-in multi-sphere shapes P1-P3.
+pub const BUILTIN_CLUMP_NOTE: &str = "built-in multi-sphere P1-P3: clumps of the seed's clustering \
+method (shape::builtin) on generated silhouettes fitted to Figure 3's axes and sphericity, not the \
+seed's SEM silhouettes";
+
 /// The shape named on the command line: a built-in P1-P3, or a clump CSV file (multi-sphere only).
-/// Returns the shape and, for stand-ins, the note the output carries.
+/// Built-in multi-sphere shapes are the clumps of `shape::builtin`; the superquadric is the seed's
+/// ellipsoid of Figure 3's axes. Returns the shape and the note the output carries.
 pub fn resolve_shape(name: &str, model: Model) -> Result<(Shape, Option<String>), ShapeError> {
-    match builtin(name, model) {
-        Ok(s) => {
-            let note = (model == Model::MultiSphere).then(|| STAND_IN_NOTE.to_string());
-            Ok((s, note))
-        }
-        Err(ShapeError::Unknown(_)) if Path::new(name).is_file() => match model {
-            Model::MultiSphere => Ok((Shape::Clump(Clump::read_csv(Path::new(name))?), None)),
-            Model::Superquadric => Err(ShapeError::Invalid(format!(
-                "{name}: a clump file describes a multi-sphere body; use --model ms, or P1-P3 for sq"
-            ))),
-        },
-        Err(e) => Err(e),
+    if crate::shape::builtin::target(name).is_ok() {
+        return match model {
+            Model::MultiSphere => {
+                let spheres: Vec<(nalgebra::Vector3<f64>, f64)> =
+                    crate::shape::builtin::clump_spheres(name)
+                        .map_err(|e| ShapeError::Invalid(e.to_string()))?
+                        .iter()
+                        .map(|s| (nalgebra::Vector3::from(s.centre), s.radius))
+                        .collect();
+                Ok((
+                    Shape::Clump(Clump::new(&spheres)?),
+                    Some(BUILTIN_CLUMP_NOTE.to_string()),
+                ))
+            }
+            Model::Superquadric => Ok((builtin(name, model)?, None)),
+        };
+    }
+    if !Path::new(name).is_file() {
+        return Err(ShapeError::Unknown(name.to_string()));
+    }
+    match model {
+        Model::MultiSphere => Ok((Shape::Clump(Clump::read_csv(Path::new(name))?), None)),
+        Model::Superquadric => Err(ShapeError::Invalid(format!(
+            "{name}: a clump file describes a multi-sphere body; use --model ms, or P1-P3 for sq"
+        ))),
     }
 }
 

@@ -12,4 +12,5 @@ pub mod drop;
 pub mod material;
 pub mod observe;
 pub mod output;
+pub mod set_batch;
 pub mod shape;

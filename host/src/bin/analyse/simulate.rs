@@ -8,7 +8,9 @@ use rebound_host::dem::batch::{Batch, resolve_shape};
 use rebound_host::dem::drop::{Spread, VN_DEFAULT, VT_DEFAULT};
 use rebound_host::dem::material::{ContactMaterial, NormalForce};
 use rebound_host::dem::output::{Shard, write};
+use rebound_host::dem::set_batch::{clumps_of, run_set};
 use rebound_host::dem::shape::Model;
+use rebound_host::shape::set::load_dir;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -16,8 +18,16 @@ pub struct Args {
     #[arg(long, value_enum)]
     model: ModelArg,
     /// P1, P2, P3 (Figure 3) or a clump CSV file `x,y,z,r` in metres (multi-sphere).
+    #[arg(
+        long,
+        required_unless_present = "shape_set",
+        conflicts_with = "shape_set"
+    )]
+    shape: Option<String>,
+    /// A folder of clump CSV files (`x,y,z,r`, metres): each particle draws its shape from the set
+    /// (multi-sphere only).
     #[arg(long)]
-    shape: String,
+    shape_set: Option<PathBuf>,
     /// Particles in the batch.
     #[arg(long, default_value_t = 1000)]
     n: u64,
@@ -89,7 +99,22 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         ModelArg::Ms => Model::MultiSphere,
         ModelArg::Sq => Model::Superquadric,
     };
-    let (shape, shape_note) = resolve_shape(&a.shape, model)?;
+    let (shape_name, shape, shape_note, set) = match (&a.shape, &a.shape_set) {
+        (_, Some(dir)) => {
+            if model != Model::MultiSphere {
+                bail!("--shape-set holds clumps: use --model ms");
+            }
+            let set = load_dir(dir)?;
+            let shapes = clumps_of(&set)?;
+            let first = shapes.first().cloned().context("empty shape set")?;
+            (dir.display().to_string(), first, None, Some(shapes))
+        }
+        (Some(name), None) => {
+            let (shape, note) = resolve_shape(name, model)?;
+            (name.clone(), shape, note, None)
+        }
+        (None, None) => bail!("give --shape or --shape-set"),
+    };
     let defaults = ContactMaterial::default();
     let material = ContactMaterial {
         normal_force: match a.normal_force {
@@ -109,7 +134,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     let batch = Batch {
         model,
-        shape_name: a.shape.clone(),
+        shape_name: shape_name.clone(),
         shape,
         shape_note,
         material,
@@ -131,7 +156,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         ProgressStyle::with_template("{bar:40} {pos}/{len} impacts  {elapsed} (eta {eta})")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let (table, summary) = batch.run(&|| bar.inc(1)).map_err(anyhow::Error::msg)?;
+    let (table, summary) = match &set {
+        Some(shapes) => run_set(&batch, &shape_name, shapes, &|| bar.inc(1)),
+        None => batch.run(&|| bar.inc(1)),
+    }
+    .map_err(anyhow::Error::msg)?;
     bar.finish_and_clear();
     write(&a.out, &table, &summary).with_context(|| format!("writing {}", a.out.display()))?;
     println!(
@@ -139,7 +168,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         summary.impacts,
         summary.finished,
         batch.model.name(),
-        a.shape,
+        shape_name,
         summary.wall_time_s,
         a.out.display()
     );
