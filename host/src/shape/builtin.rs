@@ -29,6 +29,10 @@ pub struct Target {
     pub sphericity: f64,
     pub n_spheres: usize,
     pub dmin_over_dmax: f64,
+    /// "Porosity in MS" of Figure 3.
+    pub porosity: f64,
+    /// Table 6: mean radius of the spheres touching the wall in the seed's DEM, um.
+    pub rs_c_mean_um: f64,
     /// Seed of the harmonic phases and notch angles (fixed: the shape is part of the tool). Chosen
     /// among 1..=12 by `cargo run --release --example shape_phase_search`: the sphere count closest
     /// to the seed's with a centroid offset S1 - G_c under 10 % of Lmajor.
@@ -43,6 +47,8 @@ pub const TARGETS: [Target; 3] = [
         sphericity: 0.75,
         n_spheres: 51,
         dmin_over_dmax: 0.092,
+        porosity: 0.395,
+        rs_c_mean_um: 21.6,
         phase_seed: 8,
     },
     Target {
@@ -52,6 +58,8 @@ pub const TARGETS: [Target; 3] = [
         sphericity: 0.82,
         n_spheres: 48,
         dmin_over_dmax: 0.117,
+        porosity: 0.398,
+        rs_c_mean_um: 11.8,
         phase_seed: 9,
     },
     Target {
@@ -61,6 +69,8 @@ pub const TARGETS: [Target; 3] = [
         sphericity: 0.77,
         n_spheres: 33,
         dmin_over_dmax: 0.154,
+        porosity: 0.396,
+        rs_c_mean_um: 11.5,
         phase_seed: 8,
     },
 ];

@@ -33,55 +33,63 @@ pub fn clump_csv(model: &ShapeModel) -> String {
 /// Markdown report with the seed's Figure 3 figures; `reference` adds the seed's values beside.
 pub fn report_md(model: &ShapeModel, reference: Option<&super::builtin::Target>) -> String {
     let r = &model.report;
-    let mut rows = vec![
+    let seed = |f: &dyn Fn(&super::builtin::Target) -> String| reference.map(f);
+    let rows: Vec<(&str, String, Option<String>)> = vec![
         (
             "major axis (um)",
             format!("{:.1}", r.major_um),
-            reference.map(|t| t.major_um),
+            seed(&|t| format!("{:.1}", t.major_um)),
         ),
         (
             "minor axis (um)",
             format!("{:.1}", r.minor_um),
-            reference.map(|t| t.minor_um),
+            seed(&|t| format!("{:.1}", t.minor_um)),
         ),
         (
             "aspect ratio",
             format!("{:.3}", r.aspect),
-            reference.map(|t| t.major_um / t.minor_um),
+            seed(&|t| format!("{:.3}", t.major_um / t.minor_um)),
         ),
         (
             "sphericity 4 pi A / C^2",
             format!("{:.3}", r.sphericity),
-            reference.map(|t| t.sphericity),
+            seed(&|t| format!("{:.2}", t.sphericity)),
         ),
         (
             "spheres",
             r.n_spheres.to_string(),
-            reference.map(|t| t.n_spheres as f64),
+            seed(&|t| t.n_spheres.to_string()),
         ),
         (
             "d_min / d_max",
             format!("{:.3}", r.dmin_over_dmax),
-            reference.map(|t| t.dmin_over_dmax),
+            seed(&|t| format!("{:.3}", t.dmin_over_dmax)),
         ),
         (
             "porosity of the clump",
             format!("{:.3}", r.porosity),
-            reference.map(|_| 1.0 - 0.6),
+            seed(&|t| format!("{:.3}", t.porosity)),
         ),
+        (
+            "sphere radius mean (um; seed: Table 6 r_s,c of wall contacts)",
+            r.radius_um.map_or(String::new(), |d| {
+                format!("{:.1} (cv {:.0} %)", d.mean, d.cv)
+            }),
+            seed(&|t| format!("{:.1}", t.rs_c_mean_um)),
+        ),
+        (
+            "d_min, d_max (um)",
+            format!("{:.1}, {:.1}", r.d_min_um, r.d_max_um),
+            None,
+        ),
+        ("depth d(S1) (um)", format!("{:.1}", r.depth_um), None),
+        (
+            "centroid offset S1 - G_c / Lmajor",
+            format!("{:.3}", r.centroid_offset_rel),
+            seed(&|_| "< 0.05".to_string()),
+        ),
+        ("stop", format!("{:?}", r.stop), None),
     ];
-    rows.push((
-        "d_min, d_max (um)",
-        format!("{:.1}, {:.1}", r.d_min_um, r.d_max_um),
-        None,
-    ));
-    rows.push(("depth d(S1) (um)", format!("{:.1}", r.depth_um), None));
-    rows.push((
-        "centroid offset S1 - G_c / Lmajor",
-        format!("{:.3}", r.centroid_offset_rel),
-        None,
-    ));
-    rows.push(("stop", format!("{:?}", r.stop), None));
     let mut s = format!(
         "# Shape {}\n\nPixel size {} um. Axes are full axes (twice Eq. 8-9); perimeter by the \
          Vossepoel-Smeulders chain length + pi px.\n\n| figure | this | seed |\n|---|---|---|\n",

@@ -56,6 +56,9 @@ pub struct ShapeReport {
     pub sphericity: f64,
     /// |G_c - centre of S1| / Lmajor (Eq. 21; the seed: under 5 %).
     pub centroid_offset_rel: f64,
+    /// Radii of the clump's spheres in um (mean, cv %, x50, span): to set beside Table 6's radii of
+    /// the spheres touching the wall.
+    pub radius_um: Option<crate::stats::Describe>,
     pub voxels: usize,
 }
 
@@ -203,6 +206,7 @@ fn finish(
         perimeter_um: outline.perimeter_px * um,
         sphericity: outline.sphericity(),
         centroid_offset_rel: offset / (major * 1e-6),
+        radius_um: crate::stats::describe(clump.spheres.iter().map(|s| s.radius * um)),
         voxels: body.radius.len(),
     };
     Ok(ShapeModel {
