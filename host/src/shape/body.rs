@@ -35,6 +35,19 @@ pub struct Body {
 
 const OUTSIDE: f32 = -1.0;
 
+/// Largest voxel body accepted (4 bytes a voxel for the field, twice during the growth: ~1 GB).
+pub const MAX_VOXELS: usize = 120_000_000;
+
+fn check_size(voxels: usize) -> Result<(), ShapeError> {
+    if voxels > MAX_VOXELS {
+        return Err(ShapeError::Invalid(format!(
+            "the voxel body would have {voxels} voxels (limit {MAX_VOXELS}); bin the image \
+             (--bin K) so the particle spans fewer pixels"
+        )));
+    }
+    Ok(())
+}
+
 impl Body {
     /// Steps 1-3: the largest inscribed circle S1 of the silhouette (exact EDT), extrusion to depth
     /// d(S1), S1 moved to the mid-plane z = d(S1)/2. The body is a prism, so the distance from a voxel
@@ -65,6 +78,7 @@ impl Body {
         }
         let depth = 2.0 * r1;
         let nz = (depth.round() as usize).max(1);
+        check_size(w * h * nz)?;
         // In-plane radius once per pixel; each plane is its minimum with the distance to the faces.
         let planar: Vec<f32> = d2
             .iter()
@@ -117,6 +131,7 @@ impl Body {
             )));
         }
         let (w, h, d) = (nx + 2, ny + 2, nz + 2);
+        check_size(w * h * d)?;
         let mut padded = vec![false; w * h * d];
         for k in 0..nz {
             for j in 0..ny {
@@ -185,6 +200,16 @@ pub fn bounding_box(mask: &Mask) -> Result<(usize, usize, usize, usize), ShapeEr
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn oversized_body_is_an_error_not_an_allocation() {
+        let mask = Mask::from_fn(1000, 1000, |x, y| {
+            (x - 500.0).powi(2) + (y - 500.0).powi(2) < 490.0 * 490.0
+        });
+        let e = Body::extrude(&mask).unwrap_err().to_string();
+        assert!(e.contains("--bin"), "{e}");
+        assert!(Body::extrude(&mask.binned(4).unwrap()).is_ok());
+    }
 
     #[test]
     fn prism_field_equals_3d_transform_of_the_extruded_voxels() {

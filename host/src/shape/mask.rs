@@ -154,6 +154,25 @@ impl Mask {
         Mask::new(w, h, data)
     }
 
+    /// Bin by `k` x `k` pixels: a binned pixel is particle when at least half its pixels are.
+    pub fn binned(&self, k: usize) -> Result<Mask, ShapeError> {
+        if k == 0 {
+            return Err(ShapeError::Invalid("bin factor 0".into()));
+        }
+        let (w, h) = (self.width.div_ceil(k), self.height.div_ceil(k));
+        let data = (0..w * h)
+            .map(|i| {
+                let (bx, by) = ((i % w) as i64 * k as i64, (i / w) as i64 * k as i64);
+                let n = (0..k as i64)
+                    .flat_map(|dy| (0..k as i64).map(move |dx| (dx, dy)))
+                    .filter(|&(dx, dy)| self.get(bx + dx, by + dy))
+                    .count();
+                2 * n >= k * k
+            })
+            .collect();
+        Mask::new(w, h, data)
+    }
+
     pub fn invert(&self) -> Mask {
         Mask {
             width: self.width,
@@ -253,6 +272,18 @@ mod tests {
         let m = silhouette_from_grey(w, h, &pixels, 500).unwrap();
         assert_eq!(m.count(), 12 * 10);
         assert!(m.get(10, 10));
+    }
+
+    #[test]
+    fn binning_keeps_the_area() {
+        let m = Mask::from_fn(64, 64, |x, y| {
+            (x - 32.0).powi(2) + (y - 32.0).powi(2) < 400.0
+        });
+        let b = m.binned(4).unwrap();
+        assert_eq!((b.width, b.height), (16, 16));
+        let ratio = (b.count() * 16) as f64 / m.count() as f64;
+        assert!((ratio - 1.0).abs() < 0.1, "{ratio}");
+        assert!(m.binned(0).is_err());
     }
 
     #[test]

@@ -38,6 +38,10 @@ pub struct ShapeArgs {
     /// Smallest sphere radius, micrometres (default: the grid's resolution, half a pixel).
     #[arg(long, default_value_t = 0.0)]
     pub min_radius_um: f64,
+    /// Bin the silhouette by K x K pixels first (pixel size x K): for images where the particle spans
+    /// many hundreds of pixels.
+    #[arg(long, default_value_t = 1)]
+    pub bin: usize,
     /// Superquadric blockiness n1,n2 (2,2: the seed's ellipsoid).
     #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [2.0, 2.0])]
     pub blockiness: Vec<f64>,
@@ -66,7 +70,17 @@ pub fn run(args: ShapeArgs) -> Result<()> {
         )?;
         let img = read_image(image)?;
         let mask = silhouette_from_image(&img).with_context(|| image.display().to_string())?;
-        from_silhouette(&mask, um, &params, &image.display().to_string())?
+        let mask = if args.bin > 1 {
+            mask.binned(args.bin)?.largest_blob()?
+        } else {
+            mask
+        };
+        from_silhouette(
+            &mask,
+            um * args.bin as f64,
+            &params,
+            &image.display().to_string(),
+        )?
     } else {
         bail!("give an IMAGE, --ct STACK or --builtin P1|P2|P3");
     };
