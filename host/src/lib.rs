@@ -5,4 +5,6 @@
 //! Physics is in SI units inside; conversions happen only at I/O.
 
 pub mod collisions;
+pub mod frontend;
 pub mod stats;
+pub mod synthetic;

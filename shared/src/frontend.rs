@@ -15,7 +15,7 @@
 
 use crate::blob::{Blob, BlobFlags};
 use crate::labeller::{Frame, Labeller, NO_LABEL, Run};
-use crate::runs::extract_runs;
+use crate::runs::scan_row;
 use crate::threshold::{Histogram, InitialThreshold, Polarity, PolarityMode};
 
 /// Configuration of a [`FrontEnd`].
@@ -235,6 +235,7 @@ impl<const W: usize, const B: usize> FrontEnd<W, B> {
         if !self.open {
             return Err(RowError::NoFrame);
         }
+        let frame = self.frame_info();
         let s = &mut self.summary;
         if row.len() != usize::from(self.cfg.width) {
             s.rejected_rows += 1;
@@ -251,41 +252,39 @@ impl<const W: usize, const B: usize> FrontEnd<W, B> {
         }
         let y = s.rows;
         s.rows += 1;
-        if row.iter().copied().max().unwrap_or(0) > self.max_value {
-            let bad = row.iter().filter(|&&v| v > self.max_value).count() as u32;
-            s.bad_pixels += bad;
-            s.flags |= FrameSummary::BAD_PIXELS;
-            for &v in row {
-                self.hist.add_row(&[v.min(self.max_value)]);
-            }
-        } else {
-            self.hist.add_row(row);
-        }
-        let Some((t, polarity)) = self.active else {
-            return Ok(());
+        let (t, polarity, segment) = match self.active {
+            Some((t, p)) => (t, p, true),
+            None => (0, Polarity::DarkOnBright, false),
         };
-        let frame = self.frame_info();
         let [r0, r1] = &mut self.runs;
         let (prev, cur) = if self.prev == 0 {
             (&*r0, r1)
         } else {
             (&*r1, r0)
         };
-        let (n, dropped) = match polarity {
-            Polarity::DarkOnBright => extract_runs::<true>(row, t, cur),
-            Polarity::BrightOnDark => extract_runs::<false>(row, t, cur),
+        let (mv, hist) = (self.max_value, &mut self.hist);
+        let scan = match polarity {
+            Polarity::DarkOnBright => scan_row::<true>(row, t, segment, mv, hist, cur),
+            Polarity::BrightOnDark => scan_row::<false>(row, t, segment, mv, hist, cur),
         };
-        self.labeller.stats.runs_dropped += dropped;
+        if scan.bad_pixels > 0 {
+            s.bad_pixels += scan.bad_pixels;
+            s.flags |= FrameSummary::BAD_PIXELS;
+        }
+        if !segment {
+            return Ok(());
+        }
+        self.labeller.stats.runs_dropped += scan.runs_dropped;
         let n_prev = self.n_runs[self.prev];
         self.labeller.row(
             prev.get(..n_prev).unwrap_or(&[]),
-            cur.get_mut(..n).unwrap_or(&mut []),
+            cur.get_mut(..scan.runs).unwrap_or(&mut []),
             y,
             &frame,
             sink,
         );
         self.prev ^= 1;
-        self.n_runs[self.prev] = n;
+        self.n_runs[self.prev] = scan.runs;
         Ok(())
     }
 

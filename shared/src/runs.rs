@@ -4,6 +4,7 @@
 //! test per 32 pixels.
 
 use crate::labeller::Run;
+use crate::threshold::Histogram;
 
 const CHUNK: usize = 32;
 
@@ -71,6 +72,7 @@ impl RunWriter<'_> {
 
 /// Writes the runs of `row` (width <= 65535) into `out` in increasing x; returns (runs written,
 /// runs that did not fit). `DARK`: particle pixels are `v <= t`, else `v > t`.
+#[cfg(test)]
 pub(crate) fn extract_runs<const DARK: bool>(row: &[u16], t: u16, out: &mut [Run]) -> (usize, u32) {
     let mut w = RunWriter {
         out,
@@ -90,6 +92,112 @@ pub(crate) fn extract_runs<const DARK: bool>(row: &[u16], t: u16, out: &mut [Run
         w.push(start, row.len() as u32 - 1);
     }
     (w.n, w.dropped)
+}
+
+/// What [`scan_row`] found in a row.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct RowScan {
+    pub runs: usize,
+    pub runs_dropped: u32,
+    pub bad_pixels: u32,
+}
+
+/// Whether a 32-pixel chunk holds a particle pixel: lane-wise min (max) over its four 8-lane
+/// quarters, then one compare per lane, so no horizontal reduction per chunk.
+#[inline(always)]
+fn any_particle<const DARK: bool>(c: &[u16; CHUNK], t: u16) -> bool {
+    let pick = |a: u16, b: u16| if DARK { a.min(b) } else { a.max(b) };
+    let acc: [u16; 8] =
+        core::array::from_fn(|j| pick(pick(c[j], c[j + 8]), pick(c[j + 16], c[j + 24])));
+    acc.iter().fold(0u16, |any, &a| {
+        any | u16::from(if DARK { a <= t } else { a > t })
+    }) != 0
+}
+
+/// The per-pixel work of the front end, in three tight passes over the row while it is in L1:
+/// a bitwise OR checks the range (pixels above `max_value` = 2^bits - 1 are counted and treated
+/// as `max_value`, on a slow path), the histogram (one load and one increment per pixel), and the
+/// segmentation: a cheap "any particle pixel?" test per 32 pixels, and only for chunks that have
+/// one (or continue a run) the bit mask and its runs. Separate passes keep each loop free of the
+/// others' work. `segment = false` only histograms (bootstrap frame).
+pub(crate) fn scan_row<const DARK: bool>(
+    row: &[u16],
+    t: u16,
+    segment: bool,
+    max_value: u16,
+    hist: &mut Histogram,
+    out: &mut [Run],
+) -> RowScan {
+    let mut w = RunWriter {
+        out,
+        n: 0,
+        dropped: 0,
+        open: None,
+    };
+    if row.iter().fold(0u16, |a, &v| a | v) > max_value {
+        return scan_row_clamped::<DARK>(row, t, segment, max_value, hist, w);
+    }
+    hist.add_row(row);
+    if segment {
+        let mut chunks = row.chunks_exact(CHUNK);
+        let mut base = 0u32;
+        for c in &mut chunks {
+            let Ok(c) = <&[u16; CHUNK]>::try_from(c) else {
+                continue;
+            };
+            if any_particle::<DARK>(c, t) {
+                w.chunk(mask::<DARK>(c, t), CHUNK as u32, base);
+            } else if w.open.is_some() {
+                w.chunk(0, CHUNK as u32, base);
+            }
+            base += CHUNK as u32;
+        }
+        let rem = chunks.remainder();
+        w.chunk(mask::<DARK>(rem, t), rem.len() as u32, base);
+        if let Some(start) = w.open {
+            w.push(start, row.len() as u32 - 1);
+        }
+    }
+    RowScan {
+        runs: w.n,
+        runs_dropped: w.dropped,
+        bad_pixels: 0,
+    }
+}
+
+/// The rare row with out-of-range pixels: clamp chunk by chunk, count them.
+#[cold]
+fn scan_row_clamped<const DARK: bool>(
+    row: &[u16],
+    t: u16,
+    segment: bool,
+    max_value: u16,
+    hist: &mut Histogram,
+    mut w: RunWriter<'_>,
+) -> RowScan {
+    let mut bad = 0;
+    let mut base = 0u32;
+    for c in row.chunks(CHUNK) {
+        let mut clamped = [0u16; CHUNK];
+        for (d, &v) in clamped.iter_mut().zip(c) {
+            bad += u32::from(v > max_value);
+            *d = v.min(max_value);
+        }
+        let c = clamped.get(..c.len()).unwrap_or(&[]);
+        hist.add_row(c);
+        if segment {
+            w.chunk(mask::<DARK>(c, t), c.len() as u32, base);
+        }
+        base += CHUNK as u32;
+    }
+    if let Some(start) = w.open {
+        w.push(start, row.len() as u32 - 1);
+    }
+    RowScan {
+        runs: w.n,
+        runs_dropped: w.dropped,
+        bad_pixels: bad,
+    }
 }
 
 #[cfg(test)]

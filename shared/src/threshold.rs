@@ -77,10 +77,12 @@ pub fn iterative_threshold(hist: &[u32], initial: InitialThreshold) -> Option<u1
         num: t0 as u128,
         den: 1,
     };
+    // Class sums are kept incrementally: totals once, then only the bins the split moves over.
+    let (n_all, s_all) = class_sums(hist, imin, imax);
+    let mut split = t.floor();
+    let (mut n_low, mut s_low) = class_sums(hist, imin, split);
     for _ in 0..MAX_ITERATIONS {
-        let split = t.floor();
-        let (n_low, s_low) = class_sums(hist, imin, split);
-        let (n_high, s_high) = class_sums(hist, split + 1, imax);
+        let (n_high, s_high) = (n_all - n_low, s_all - s_low);
         // Both classes are non-empty here (see module docs), so the denominators are positive.
         if n_low == 0 || n_high == 0 {
             return None;
@@ -94,15 +96,28 @@ pub fn iterative_threshold(hist: &[u32], initial: InitialThreshold) -> Option<u1
             return u16::try_from(next.floor()).ok();
         }
         t = next;
+        let new_split = t.floor();
+        if new_split > split {
+            let (n, s) = class_sums(hist, split + 1, new_split);
+            (n_low, s_low) = (n_low + n, s_low + s);
+        } else if new_split < split {
+            let (n, s) = class_sums(hist, new_split + 1, split);
+            (n_low, s_low) = (n_low - n, s_low - s);
+        }
+        split = new_split;
     }
     u16::try_from(t.floor()).ok()
 }
 
-/// Pixel count and grey-level sum of `hist[lo..=hi]`.
+/// Pixel count and grey-level sum of `hist[lo..=hi]` (empty if lo > hi).
 fn class_sums(hist: &[u32], lo: usize, hi: usize) -> (u128, u128) {
     let bins = hist.get(lo..=hi).unwrap_or(&[]);
+    // Per bin c * i < 2^48 fits u64; only the sums need u128.
     bins.iter().enumerate().fold((0, 0), |(n, s), (i, &c)| {
-        (n + u128::from(c), s + u128::from(c) * (lo + i) as u128)
+        (
+            n + u128::from(c),
+            s + u128::from(u64::from(c) * (lo + i) as u64),
+        )
     })
 }
 
@@ -193,14 +208,30 @@ impl Histogram {
     pub fn shift(&self) -> u8 {
         self.shift
     }
-    /// Adds a row whose values are all at most `2^bit_depth - 1` (the front end checks). The hot
-    /// loop: one load, one increment per pixel; the mask only removes the bounds check.
-    #[inline]
+    /// Adds pixels whose values are all at most `2^bit_depth - 1` (the front end checks). The hot
+    /// loop: one load and one increment per pixel; the mask only removes the bounds check, and
+    /// the common case of at most 10 bits has no shift.
+    #[inline(always)]
     pub fn add_row(&mut self, row: &[u16]) {
-        let shift = u32::from(self.shift);
-        for &v in row {
-            let bin = &mut self.bins[usize::from(v >> shift) & (HIST_BINS - 1)];
-            *bin = bin.wrapping_add(1);
+        if self.shift == 0 {
+            // Unrolled by 8: the loop overhead is a third of the work otherwise.
+            let mut chunks = row.chunks_exact(8);
+            for c in &mut chunks {
+                for &v in c {
+                    let bin = &mut self.bins[usize::from(v) & (HIST_BINS - 1)];
+                    *bin = bin.wrapping_add(1);
+                }
+            }
+            for &v in chunks.remainder() {
+                let bin = &mut self.bins[usize::from(v) & (HIST_BINS - 1)];
+                *bin = bin.wrapping_add(1);
+            }
+        } else {
+            let shift = u32::from(self.shift);
+            for &v in row {
+                let bin = &mut self.bins[usize::from(v >> shift) & (HIST_BINS - 1)];
+                *bin = bin.wrapping_add(1);
+            }
         }
     }
     /// Total number of pixels counted.

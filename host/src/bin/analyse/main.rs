@@ -1,6 +1,9 @@
 //! `analyse`: the rebound command line. One module per subcommand; each parses its flags, calls the
 //! library, and prints.
 
+mod bench;
+mod demo;
+
 use clap::{Parser, Subcommand};
 
 #[derive(Debug, Parser)]
@@ -15,9 +18,20 @@ struct Cli {
 }
 
 #[derive(Debug, Subcommand)]
-enum Command {}
+enum Command {
+    /// The whole chain on built-in defaults (grows with each capability).
+    Demo,
+    /// Benchmarks; the last line of output is JSON with the figures.
+    Bench {
+        #[command(subcommand)]
+        which: bench::Which,
+    },
+}
 
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
-    match cli.command {}
+    match cli.command {
+        Command::Demo => demo::run(),
+        Command::Bench { which } => bench::run(which),
+    }
 }

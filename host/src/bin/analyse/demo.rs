@@ -1,0 +1,82 @@
+//! `analyse demo`: the chain on built-in defaults, one printed section per capability.
+
+use rebound_host::frontend::{compare_with_truth, run_frames};
+use rebound_host::synthetic::{SyntheticScene, render_frame};
+use rebound_shared::{FrameSummary, FrontEnd, FrontEndConfig};
+
+pub fn run() -> anyhow::Result<()> {
+    front_end()?;
+    Ok(())
+}
+
+/// Frames the demo streams through the front end.
+const DEMO_FRAMES: u32 = 5;
+
+fn front_end() -> anyhow::Result<()> {
+    println!(
+        "== front end: threshold, labelling, moments (synthetic 384x384 10-bit frames, 50 particles)"
+    );
+    let scene = SyntheticScene::default();
+    let frames = (0..DEMO_FRAMES)
+        .map(|i| render_frame(&scene, i))
+        .collect::<Result<Vec<_>, _>>()?;
+    let cfg = FrontEndConfig::seed_camera();
+    let mut fe = FrontEnd::<384, 64>::new(cfg).map_err(|e| anyhow::anyhow!("{e:?}"))?;
+    let results = run_frames(&mut fe, &frames, 0);
+    println!("frame  threshold  polarity      blobs  exact/drawn  dropped  flags");
+    for (r, f) in results.iter().zip(&frames) {
+        let s = &r.summary;
+        let m = compare_with_truth(&r.blobs, &f.truth);
+        let note = if s.flags & FrameSummary::BOOTSTRAP != 0 {
+            "bootstrap (histogram only)"
+        } else {
+            ""
+        };
+        println!(
+            "{:>5}  {:>9}  {:<12}  {:>5}  {:>5}/{:<5}  {:>7}  {:#04x} {note}",
+            s.frame,
+            s.threshold,
+            format!("{:?}", s.polarity),
+            s.blobs,
+            m.exact,
+            f.truth.len(),
+            s.blobs_dropped + s.runs_dropped,
+            s.flags
+        );
+    }
+    let (Some(last), Some(frame)) = (results.last(), frames.last()) else {
+        return Ok(());
+    };
+    println!(
+        "a few blobs of frame {} (found vs drawn):",
+        last.summary.frame
+    );
+    println!("   area   centroid x,y (px)      major/minor (px)   orient (deg)  aspect");
+    for b in last.blobs.iter().take(5) {
+        let f = b.features();
+        println!(
+            "  {:>5}   {:>7.2},{:>7.2}      {:>6.2}/{:<6.2}     {:>8.2}    {:>6.3}  found",
+            f.area,
+            f.cx(),
+            f.cy(),
+            f.major(),
+            f.minor(),
+            f.orientation_deg(),
+            f.aspect()
+        );
+        if let Some(t) = frame.truth.iter().find(|t| t.bbox == b.bbox) {
+            let f = t.features();
+            println!(
+                "  {:>5}   {:>7.2},{:>7.2}      {:>6.2}/{:<6.2}     {:>8.2}    {:>6.3}  drawn",
+                f.area,
+                f.cx(),
+                f.cy(),
+                f.major(),
+                f.minor(),
+                f.orientation_deg(),
+                f.aspect()
+            );
+        }
+    }
+    Ok(())
+}
