@@ -1,0 +1,117 @@
+//! The iterative threshold against a straightforward implementation of the seed's rule on the
+//! pixel list (both readings of T0), and the frame-to-frame hand-over inside the front end.
+
+mod reference;
+
+use proptest::prelude::*;
+use rebound_shared::{
+    FrontEnd, FrontEndConfig, InitialThreshold, Polarity, PolarityMode, iterative_threshold,
+};
+use reference::seed_threshold;
+
+fn histogram(pixels: &[u16]) -> Vec<u32> {
+    let mut h = vec![0u32; 1024];
+    for &p in pixels {
+        h[usize::from(p)] += 1;
+    }
+    h
+}
+
+/// Pixels from two or three normal-ish populations (the back-lit case) or uniform noise.
+fn pixels() -> impl Strategy<Value = Vec<u16>> {
+    let population = (0u16..1024, 0u16..80, 1usize..400);
+    let mixture = proptest::collection::vec(population, 1..4).prop_flat_map(|pops| {
+        let parts: Vec<_> = pops
+            .into_iter()
+            .map(|(mean, spread, n)| {
+                proptest::collection::vec(-i32::from(spread)..=i32::from(spread), n).prop_map(
+                    move |d| {
+                        d.into_iter()
+                            .map(|d| (i32::from(mean) + d).clamp(0, 1023) as u16)
+                            .collect::<Vec<_>>()
+                    },
+                )
+            })
+            .collect();
+        parts.prop_map(|p| p.concat())
+    });
+    prop_oneof![mixture, proptest::collection::vec(0u16..1024, 1..600)]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+
+    #[test]
+    fn equals_the_seed_rule_on_pixels(px in pixels()) {
+        let h = histogram(&px);
+        prop_assert_eq!(iterative_threshold(&h, InitialThreshold::MidRange), seed_threshold(&px, false));
+        prop_assert_eq!(iterative_threshold(&h, InitialThreshold::HalfRange), seed_threshold(&px, true));
+    }
+
+    /// The threshold of frame k is the one frame k + 1 is segmented with.
+    #[test]
+    fn frame_k_sets_frame_k_plus_1(px in proptest::collection::vec(0u16..1024, 64)) {
+        let cfg = FrontEndConfig { width: 8, height: 8, first_threshold: Some(300), ..FrontEndConfig::seed_camera() };
+        let mut fe = FrontEnd::<8, 16>::new(cfg).unwrap();
+        let sink = &mut |_b| {};
+        fe.begin_frame(0);
+        for row in px.chunks(8) {
+            fe.push_row(row, sink).unwrap();
+        }
+        let s0 = fe.end_frame(sink);
+        prop_assert_eq!(s0.threshold, 300);
+        let want = iterative_threshold(&histogram(&px), InitialThreshold::MidRange);
+        prop_assert_eq!(s0.next_threshold.map(|t| t.0), want.or(Some(300)));
+        if let Some(t) = want {
+            let low = px.iter().filter(|&&v| v <= t).count();
+            let p = if low <= 32 { Polarity::DarkOnBright } else { Polarity::BrightOnDark };
+            prop_assert_eq!(s0.next_threshold.map(|t| t.1), Some(p));
+            fe.begin_frame(1);
+            let s1 = fe.end_frame(sink);
+            prop_assert_eq!((s1.threshold, s1.polarity), (t, p));
+        }
+    }
+}
+
+#[test]
+fn the_two_readings_of_t0_on_a_back_lit_histogram() {
+    // 900 background pixels around 800, 100 particle pixels around 150.
+    let mut px: Vec<u16> = (0..900).map(|i| 780 + (i % 41) as u16).collect();
+    px.extend((0..100).map(|i| 140 + (i % 21) as u16));
+    let h = histogram(&px);
+    let mid = iterative_threshold(&h, InitialThreshold::MidRange).unwrap();
+    let half = iterative_threshold(&h, InitialThreshold::HalfRange).unwrap();
+    // Mid-range starts between the classes and stays; the printed (Imax - Imin)/2 = 330 also
+    // lies between them here, so both split the classes (the means are 150 and 800).
+    let mean = |v: &[u16]| v.iter().map(|&x| f64::from(x)).sum::<f64>() / v.len() as f64;
+    let (bg, fg) = px.split_at(900);
+    assert_eq!(f64::from(mid), ((mean(bg) + mean(fg)) / 2.0).floor());
+    assert!((160..780).contains(&half), "{half}");
+    // A narrow bright histogram: (Imax - Imin)/2 falls below Imin and is clamped to it.
+    let px: Vec<u16> = (0..200).map(|i| 700 + (i % 101) as u16).collect();
+    let h = histogram(&px);
+    assert_eq!(
+        iterative_threshold(&h, InitialThreshold::HalfRange),
+        seed_threshold(&px, true)
+    );
+    assert!(iterative_threshold(&h, InitialThreshold::HalfRange).unwrap() >= 700);
+}
+
+#[test]
+fn polarity_fixed_is_kept_and_bit_depth_12_is_binned() {
+    let cfg = FrontEndConfig {
+        width: 4,
+        height: 1,
+        bit_depth: 12,
+        polarity: PolarityMode::Fixed(Polarity::DarkOnBright),
+        ..FrontEndConfig::seed_camera()
+    };
+    let mut fe = FrontEnd::<4, 4>::new(cfg).unwrap();
+    let sink = &mut |_b| {};
+    fe.begin_frame(0);
+    fe.push_row(&[4000, 4001, 4002, 100], sink).unwrap();
+    let s = fe.end_frame(sink);
+    let (t, p) = s.next_threshold.unwrap();
+    assert_eq!(p, Polarity::DarkOnBright);
+    assert!((100..4000).contains(&t) && t % 4 == 3, "{t}");
+}
