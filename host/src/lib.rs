@@ -6,4 +6,6 @@
 
 pub mod collisions;
 pub mod dem;
+pub mod frontend;
 pub mod stats;
+pub mod synthetic;
