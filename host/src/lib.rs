@@ -5,4 +5,5 @@
 //! Physics is in SI units inside; conversions happen only at I/O.
 
 pub mod collisions;
+pub mod records;
 pub mod stats;

@@ -10,3 +10,4 @@
 #![forbid(unsafe_code)]
 
 pub mod blob;
+pub mod record;

@@ -1,0 +1,341 @@
+//! Decoded analyser records (`rebound_shared::record`) as host rows in SI and paper units.
+//!
+//! The shared analyser works in pixels and frames (fixed point); here they become m/s, degrees and
+//! rev/s with the scale (px/mm) and frame rate given once in [`Units`]. The derived values of an
+//! impact (e, en, et, theta1, theta2, dtheta) are taken as the analyser computed them, with the
+//! estimator it was configured for; the other estimator's e and en are added as extra columns.
+
+use std::io::Write;
+
+use rebound_shared::record::{
+    Estimator, FrameRecord, ImpactRecord, RATIO_UNDEFINED, Record, Reject, TrackPoint, Velocities,
+};
+use serde::Serialize;
+
+use crate::collisions::{CollisionRow, CollisionTable, CollisionsError};
+
+/// Camera scale and frame rate (defaults: Table 1 of the seed).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Units {
+    pub scale_px_per_mm: f64,
+    pub frame_rate_hz: f64,
+}
+
+impl Default for Units {
+    fn default() -> Self {
+        Self {
+            scale_px_per_mm: 28.4,
+            frame_rate_hz: 5000.0,
+        }
+    }
+}
+
+impl Units {
+    /// Speed in m/s of a q16 pixel-per-frame value.
+    pub fn speed_m_s(&self, q16_px_per_frame: f64) -> f64 {
+        q16_px_per_frame / 65536.0 * self.frame_rate_hz / (self.scale_px_per_mm * 1000.0)
+    }
+    /// Rotational frequency omega/(2 pi) in 1/s of a rate in 1/256 milli-degree per frame.
+    pub fn rev_per_s(&self, q8_mdeg_per_frame: f64) -> f64 {
+        q8_mdeg_per_frame / 256.0 / 1000.0 * self.frame_rate_hz / 360.0
+    }
+    /// Gravity in q16 pixel per frame^2 for the shared tracker (9.81 m/s^2).
+    pub fn gravity_q16(&self) -> i32 {
+        let px_per_frame2 = 9.81 * self.scale_px_per_mm * 1000.0 / self.frame_rate_hz.powi(2);
+        (px_per_frame2 * 65536.0).round() as i32
+    }
+}
+
+fn ratio(q16: u32) -> f64 {
+    if q16 == RATIO_UNDEFINED {
+        f64::NAN
+    } else {
+        f64::from(q16) / 65536.0
+    }
+}
+
+/// The impact's velocities of one estimator in m/s: (v1, v1n, v1t, v2, v2n, v2t) with n = |vy| and
+/// t = vx signed along x (to the right).
+pub fn velocities_si(v: &Velocities, u: &Units) -> [f64; 6] {
+    let s = |q: i32| u.speed_m_s(f64::from(q));
+    let (v1x, v1y, v2x, v2y) = (s(v.v1x_q16), s(v.v1y_q16), s(v.v2x_q16), s(v.v2y_q16));
+    [
+        v1x.hypot(v1y),
+        v1y.abs(),
+        v1x,
+        v2x.hypot(v2y),
+        v2y.abs(),
+        v2x,
+    ]
+}
+
+/// e and en of one estimator's velocities (NaN when v1 is zero).
+pub fn e_en(v: &Velocities, u: &Units) -> (f64, f64) {
+    let [v1, v1n, _, v2, v2n, _] = velocities_si(v, u);
+    let div = |a: f64, b: f64| if b > 0.0 { a / b } else { f64::NAN };
+    (div(v2, v1), div(v2n, v1n))
+}
+
+/// The rejection reasons of an impact as `name;name` (empty when qualified).
+pub fn reject_reasons(r: Reject) -> String {
+    Reject::NAMES
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| r.contains(1 << i))
+        .map(|(_, n)| *n)
+        .collect::<Vec<_>>()
+        .join(";")
+}
+
+pub fn estimator_name(e: Estimator) -> &'static str {
+    match e {
+        Estimator::WindowMean => "mean",
+        Estimator::Fit => "fit",
+    }
+}
+
+/// One `collisions.csv` row of an impact record.
+pub fn collision_row(r: &ImpactRecord, u: &Units) -> CollisionRow {
+    let chosen = match r.estimator {
+        Estimator::WindowMean => &r.mean,
+        Estimator::Fit => &r.fit,
+    };
+    let [v1, v1n, v1t, v2, v2n, v2t] = velocities_si(chosen, u);
+    let deg = |m: i32| f64::from(m) / 1000.0;
+    CollisionRow {
+        track: u64::from(r.track),
+        impact_frame: u64::from(r.impact_frame),
+        e: ratio(r.e_q16),
+        en: ratio(r.en_q16),
+        et: ratio(r.et_q16),
+        omega2: u.rev_per_s(f64::from(r.omega2_q8)),
+        theta1: deg(r.theta1_mdeg),
+        theta2: deg(r.theta2_mdeg),
+        dtheta: deg(r.dtheta_mdeg),
+        v1,
+        v1n,
+        v1t,
+        v2,
+        v2n,
+        v2t,
+        area_cv: ratio(r.area_cv_q16),
+        aspect_cv: ratio(r.aspect_cv_q16),
+        qualified: r.reject.is_qualified(),
+    }
+}
+
+/// Extra columns [`collision_table`] appends after the base ones.
+pub const COLLISION_EXTRA_COLUMNS: [&str; 9] = [
+    "reject_reason",
+    "estimator",
+    "e_mean",
+    "en_mean",
+    "e_fit",
+    "en_fit",
+    "omega1_net",
+    "area_px",
+    "aspect",
+];
+
+/// A `collisions.csv` table of impact records, with [`COLLISION_EXTRA_COLUMNS`]: the reasons of a
+/// rejection, the estimator used, both estimators' e and en, the net spin before impact (rev/s,
+/// signed), the mean area (px) and mean aspect ratio over the track.
+pub fn collision_table(
+    impacts: &[ImpactRecord],
+    u: &Units,
+) -> Result<CollisionTable, CollisionsError> {
+    let mut t = CollisionTable::from_rows(impacts.iter().map(|r| collision_row(r, u)).collect());
+    let col = |f: &dyn Fn(&ImpactRecord) -> String| impacts.iter().map(f).collect::<Vec<_>>();
+    let fmt = crate::collisions::format_value;
+    let columns: [Vec<String>; 9] = [
+        col(&|r| reject_reasons(r.reject)),
+        col(&|r| estimator_name(r.estimator).to_string()),
+        col(&|r| fmt(e_en(&r.mean, u).0)),
+        col(&|r| fmt(e_en(&r.mean, u).1)),
+        col(&|r| fmt(e_en(&r.fit, u).0)),
+        col(&|r| fmt(e_en(&r.fit, u).1)),
+        col(&|r| fmt(u.rev_per_s(f64::from(r.spin_pre_net_q8)))),
+        col(&|r| fmt(f64::from(r.area_mean_q8) / 256.0)),
+        col(&|r| fmt(f64::from(r.aspect_mean_q16) / 65536.0)),
+    ];
+    for (name, values) in COLLISION_EXTRA_COLUMNS.iter().zip(columns) {
+        t.push_column(name, values)?;
+    }
+    Ok(t)
+}
+
+/// One row of `tracks.csv`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct TrackRow {
+    pub track: u64,
+    pub frame: u64,
+    pub x_px: f64,
+    pub y_px: f64,
+    pub area_px: f64,
+    pub aspect: f64,
+    pub orientation_deg: f64,
+}
+
+/// Header of `tracks.csv` (DESIGN.md).
+pub const TRACK_COLUMNS: [&str; 7] = [
+    "track",
+    "frame",
+    "x_px",
+    "y_px",
+    "area_px",
+    "aspect",
+    "orientation_deg",
+];
+
+impl From<&TrackPoint> for TrackRow {
+    fn from(p: &TrackPoint) -> Self {
+        Self {
+            track: u64::from(p.track),
+            frame: u64::from(p.frame),
+            x_px: f64::from(p.cx_q8) / 256.0,
+            y_px: f64::from(p.cy_q8) / 256.0,
+            area_px: f64::from(p.area),
+            aspect: f64::from(p.aspect_q16) / 65536.0,
+            orientation_deg: f64::from(p.orientation_mdeg) / 1000.0,
+        }
+    }
+}
+
+/// Write `tracks.csv` (header [`TRACK_COLUMNS`]).
+pub fn write_tracks(rows: &[TrackRow], w: impl Write) -> Result<(), csv::Error> {
+    let mut out = csv::Writer::from_writer(w);
+    out.write_record(TRACK_COLUMNS)?;
+    let f = crate::collisions::format_value;
+    for r in rows {
+        out.write_record([
+            r.track.to_string(),
+            r.frame.to_string(),
+            f(r.x_px),
+            f(r.y_px),
+            f(r.area_px),
+            f(r.aspect),
+            f(r.orientation_deg),
+        ])?;
+    }
+    out.flush()?;
+    Ok(())
+}
+
+/// A frame summary for reports (counters as the analyser gave them).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct FrameRow {
+    pub frame: u64,
+    pub threshold: u16,
+    /// "bright" or "dark" particles.
+    pub polarity: &'static str,
+    pub blobs: u32,
+    pub runs_dropped: u32,
+    pub blobs_dropped: u32,
+    pub blobs_unprocessed: u32,
+    pub tracks_live: u32,
+    pub births: u32,
+    pub deaths: u32,
+    pub births_dropped: u32,
+    pub ambiguous: u32,
+    pub merges: u32,
+    pub group_overflow: u32,
+    pub impacts: u32,
+}
+
+impl From<&FrameRecord> for FrameRow {
+    fn from(f: &FrameRecord) -> Self {
+        Self {
+            frame: u64::from(f.frame),
+            threshold: f.threshold,
+            polarity: if f.polarity == 0 { "bright" } else { "dark" },
+            blobs: u32::from(f.blobs),
+            runs_dropped: f.runs_dropped,
+            blobs_dropped: f.blobs_dropped,
+            blobs_unprocessed: f.blobs_unprocessed,
+            tracks_live: u32::from(f.tracks_live),
+            births: u32::from(f.births),
+            deaths: u32::from(f.deaths),
+            births_dropped: u32::from(f.births_dropped),
+            ambiguous: u32::from(f.ambiguous),
+            merges: u32::from(f.merges),
+            group_overflow: u32::from(f.group_overflow),
+            impacts: u32::from(f.impacts),
+        }
+    }
+}
+
+/// Totals over frame summaries (for `summary.json`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct FrameTotals {
+    pub frames: u64,
+    pub blobs: u64,
+    pub runs_dropped: u64,
+    pub blobs_dropped: u64,
+    pub blobs_unprocessed: u64,
+    pub births: u64,
+    pub deaths: u64,
+    pub births_dropped: u64,
+    pub ambiguous: u64,
+    pub merges: u64,
+    pub group_overflow: u64,
+    pub impacts: u64,
+}
+
+impl FrameTotals {
+    pub fn add(&mut self, f: &FrameRow) {
+        self.frames += 1;
+        self.blobs += u64::from(f.blobs);
+        self.runs_dropped += u64::from(f.runs_dropped);
+        self.blobs_dropped += u64::from(f.blobs_dropped);
+        self.blobs_unprocessed += u64::from(f.blobs_unprocessed);
+        self.births += u64::from(f.births);
+        self.deaths += u64::from(f.deaths);
+        self.births_dropped += u64::from(f.births_dropped);
+        self.ambiguous += u64::from(f.ambiguous);
+        self.merges += u64::from(f.merges);
+        self.group_overflow += u64::from(f.group_overflow);
+        self.impacts += u64::from(f.impacts);
+    }
+}
+
+/// Records sorted by kind, in arrival order; feed it every decoded or emitted record.
+#[derive(Clone, Debug, Default)]
+pub struct RecordRows {
+    pub impacts: Vec<ImpactRecord>,
+    pub tracks: Vec<TrackRow>,
+    pub frames: Vec<FrameRow>,
+    pub totals: FrameTotals,
+}
+
+impl RecordRows {
+    pub fn push(&mut self, r: &Record) {
+        match r {
+            Record::Frame(f) => {
+                let row = FrameRow::from(f);
+                self.totals.add(&row);
+                self.frames.push(row);
+            }
+            Record::TrackPoint(p) => self.tracks.push(TrackRow::from(p)),
+            Record::Impact(i) => self.impacts.push(*i),
+        }
+    }
+
+    /// Rejected impacts counted by reason name (an impact with two reasons counts in both).
+    pub fn rejected_by_reason(&self) -> Vec<(&'static str, u64)> {
+        Reject::NAMES
+            .iter()
+            .enumerate()
+            .map(|(i, name)| {
+                let n = self.impacts.iter().filter(|r| r.reject.contains(1 << i));
+                (*name, n.count() as u64)
+            })
+            .collect()
+    }
+
+    pub fn collision_table(&self, u: &Units) -> Result<CollisionTable, CollisionsError> {
+        collision_table(&self.impacts, u)
+    }
+}
+
+#[cfg(test)]
+mod tests;

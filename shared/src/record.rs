@@ -1,0 +1,490 @@
+//! Records: what the analyser reports, in a versioned little-endian fixed layout.
+//!
+//! Every record travels as one frame on the wire (see [`wire`]):
+//!
+//! ```text
+//! 0x00 | COBS( tag:u8 | version:u8 | body (fixed length per tag, little-endian) | crc32:u32 LE ) | 0x00
+//! ```
+//!
+//! The CRC is CRC-32/ISO-HDLC over tag, version and body. Both delimiters belong to the record, so
+//! damage inside one record's bytes never costs a neighbour. A decoder accepts a frame only if the
+//! COBS decoding, the CRC, the tag, the version and the body length for that tag all check.
+//!
+//! Body layouts (offsets in bytes, all little-endian; `q8` = 1/256, `q16` = 1/65536):
+//!
+//! * tag 1, [`FrameRecord`], 40 bytes: frame u32 @0, threshold u16 @4, polarity u8 @6, flags u8 @7,
+//!   rows u16 @8, blobs u16 @10, runs_dropped u32 @12, blobs_dropped u32 @16, tracks_live u16 @20,
+//!   births u16 @22, deaths u16 @24, births_dropped u16 @26, ambiguous u16 @28, merges u16 @30,
+//!   group_overflow u16 @32, impacts u16 @34, blobs_unprocessed u32 @36.
+//! * tag 2, [`TrackPoint`], 29 bytes: track u32 @0, frame u32 @4, cx_q8 i32 @8, cy_q8 i32 @12,
+//!   area u32 @16, aspect_q16 u32 @20, orientation_mdeg i32 @24, flags u8 @28.
+//! * tag 3, [`ImpactRecord`], 112 bytes: track u32 @0, impact_frame u32 @4, estimator u8 @8,
+//!   window u8 @9, reject u16 @10, substrate_y_q8 i32 @12, mean velocities 4 x i32 @16,
+//!   fit velocities 4 x i32 @32, e_q16 u32 @48, en_q16 u32 @52, et_q16 u32 @56,
+//!   theta1_mdeg i32 @60, theta2_mdeg i32 @64, dtheta_mdeg i32 @68, omega2_q8 u32 @72,
+//!   spin_pre_abs_q8 u32 @76, spin_pre_net_q8 i32 @80, area_mean_q8 u32 @84, area_cv_q16 u32 @88,
+//!   aspect_mean_q16 u32 @92, aspect_cv_q16 u32 @96, samples u32 @100, guard u8 @104,
+//!   pad 3 x u8 @105 (zero), fit_points u32 @108 (before in the low u16, after in the high u16).
+
+pub mod wire;
+
+pub use wire::{DecodeStats, Decoder, EncodeError, MAX_ENCODED_LEN, encode};
+
+/// Layout version of every record type (bumped on any change of a body).
+pub const VERSION: u8 = 1;
+
+/// Type tags.
+pub const TAG_FRAME: u8 = 1;
+pub const TAG_TRACK_POINT: u8 = 2;
+pub const TAG_IMPACT: u8 = 3;
+
+pub const FRAME_BODY_LEN: usize = 40;
+pub const TRACK_POINT_BODY_LEN: usize = 29;
+pub const IMPACT_BODY_LEN: usize = 112;
+/// Largest body of any record.
+pub const MAX_BODY_LEN: usize = IMPACT_BODY_LEN;
+
+/// One record of the stream.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Record {
+    Frame(FrameRecord),
+    TrackPoint(TrackPoint),
+    Impact(ImpactRecord),
+}
+
+/// Per-frame summary: front end (threshold, blob count, overflow counters) and tracker counters.
+/// Counters are per frame (not cumulative), so a dropped record loses only its own frame's counts.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct FrameRecord {
+    pub frame: u32,
+    /// Threshold applied to this frame (raw grey level).
+    pub threshold: u16,
+    /// 0 = bright particles on a dark background, 1 = dark particles on a bright background.
+    pub polarity: u8,
+    /// Front-end flags of the frame (as the front end's frame summary gives them).
+    pub flags: u8,
+    pub rows: u16,
+    /// Blobs the front end finished in this frame.
+    pub blobs: u16,
+    pub runs_dropped: u32,
+    pub blobs_dropped: u32,
+    /// Tracks alive after this frame (matched or coasting).
+    pub tracks_live: u16,
+    pub births: u16,
+    pub deaths: u16,
+    /// Unmatched blobs that found no free track slot.
+    pub births_dropped: u16,
+    /// Connected candidate groups with more than one track or more than one blob.
+    pub ambiguous: u16,
+    /// Tracks that lost their blob to another track whose blob looks like the union of both.
+    pub merges: u16,
+    /// Groups too large for the exact assignment, matched greedily instead.
+    pub group_overflow: u16,
+    /// Impact records emitted in this frame.
+    pub impacts: u16,
+    /// Blobs the analyser could not hand to the tracker (its per-frame blob table was full).
+    pub blobs_unprocessed: u32,
+}
+
+/// One measured point of a track (coasted frames have none).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct TrackPoint {
+    pub track: u32,
+    pub frame: u32,
+    pub cx_q8: i32,
+    pub cy_q8: i32,
+    pub area: u32,
+    pub aspect_q16: u32,
+    pub orientation_mdeg: i32,
+    /// The blob's [`crate::blob::BlobFlags`].
+    pub flags: u8,
+}
+
+/// Which velocity estimator gave the derived values of an [`ImpactRecord`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Estimator {
+    /// The seed's: mean velocity over the window before and after impact.
+    #[default]
+    WindowMean = 0,
+    /// Least-squares fit of position with constant acceleration (gravity + drag) in each window,
+    /// extrapolated to the impact frame.
+    Fit = 1,
+}
+
+impl Estimator {
+    pub const fn from_u8(v: u8) -> Option<Self> {
+        match v {
+            0 => Some(Self::WindowMean),
+            1 => Some(Self::Fit),
+            _ => None,
+        }
+    }
+}
+
+/// Impact and rebound velocity in image axes (x right, y down), q16 pixel per frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Velocities {
+    pub v1x_q16: i32,
+    pub v1y_q16: i32,
+    pub v2x_q16: i32,
+    pub v2y_q16: i32,
+}
+
+/// Reasons an impact is not qualified (bits of [`ImpactRecord::reject`]; 0 = qualified).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Reject(pub u16);
+
+impl Reject {
+    /// cv(area) over the track at or above the limit (out-of-plane motion).
+    pub const AREA_CV: u16 = 1 << 0;
+    /// cv(aspect ratio) over the track at or above the limit (rotation about x or y).
+    pub const ASPECT_CV: u16 = 1 << 1;
+    /// Net rotation before impact above the limit.
+    pub const PRE_ROTATION: u16 = 1 << 2;
+    /// Not enough measured frames before the impact (track too young or ring overwritten).
+    pub const SHORT_BEFORE: u16 = 1 << 3;
+    /// The track ended before the window after the impact was complete.
+    pub const SHORT_AFTER: u16 = 1 << 4;
+    /// A window end point was coasted (no measurement).
+    pub const GAP: u16 = 1 << 5;
+    /// A blob in a window touched the image border or was cut by an overflow.
+    pub const BORDER: u16 = 1 << 6;
+    /// The track was part of a merge or an ambiguous assignment inside a window.
+    pub const AMBIGUOUS: u16 = 1 << 7;
+    /// Turning point too far above the substrate line (a collision in the air).
+    pub const ABOVE_SUBSTRATE: u16 = 1 << 8;
+    /// Velocities undefined (zero impact velocity) or the fit was singular.
+    pub const DEGENERATE: u16 = 1 << 9;
+
+    /// Names of the bits, in bit order (used by host tables).
+    pub const NAMES: [&'static str; 10] = [
+        "area_cv",
+        "aspect_cv",
+        "pre_rotation",
+        "short_before",
+        "short_after",
+        "gap",
+        "border",
+        "ambiguous",
+        "above_substrate",
+        "degenerate",
+    ];
+
+    pub const fn is_qualified(self) -> bool {
+        self.0 == 0
+    }
+    pub const fn contains(self, bit: u16) -> bool {
+        self.0 & bit != 0
+    }
+}
+
+/// Result of one impact, emitted when its track ends (so cv covers the whole track) or when the
+/// same track impacts again.
+///
+/// `e_q16`, `en_q16`, `et_q16` are ratios in 1/65536 (`u32::MAX` = undefined, e.g. et with
+/// v1t = 0); angles in milli-degrees; spin rates (`*_q8`) in 1/256 milli-degree per frame: rev/s
+/// = q8 / 256 / 1000 * frame_rate / 360. `spin_pre_net_q8` is signed (the unwrapped orientation
+/// change over the window before impact divided by its length), the others are means of the
+/// magnitudes of Eq. 15.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct ImpactRecord {
+    pub track: u32,
+    /// Frame of the turning point (largest y, i.e. lowest in the image).
+    pub impact_frame: u32,
+    /// Estimator of the derived values (e .. dtheta).
+    pub estimator: Estimator,
+    /// Window length in frames (velocity segments) before and after.
+    pub window: u8,
+    /// Segments next to the impact frame left out on each side (>= 1).
+    pub guard: u8,
+    pub reject: Reject,
+    /// Substrate line used for the near-substrate test (q8 px, image y).
+    pub substrate_y_q8: i32,
+    pub mean: Velocities,
+    pub fit: Velocities,
+    pub e_q16: u32,
+    pub en_q16: u32,
+    pub et_q16: u32,
+    pub theta1_mdeg: i32,
+    pub theta2_mdeg: i32,
+    pub dtheta_mdeg: i32,
+    /// Mean |Eq. 15| over the window after impact.
+    pub omega2_q8: u32,
+    /// Mean |Eq. 15| over the window before impact (includes orientation jitter).
+    pub spin_pre_abs_q8: u32,
+    /// Net (signed, unwrapped) rotation rate over the window before impact.
+    pub spin_pre_net_q8: i32,
+    pub area_mean_q8: u32,
+    pub area_cv_q16: u32,
+    pub aspect_mean_q16: u32,
+    pub aspect_cv_q16: u32,
+    /// Track points in the area/aspect sums (border-touching points excluded).
+    pub samples: u32,
+    /// Points used by the fits before (low u16) and after (high u16) impact.
+    pub fit_points: u32,
+}
+
+/// Undefined ratio marker.
+pub const RATIO_UNDEFINED: u32 = u32::MAX;
+
+pub(crate) struct Put<'a> {
+    buf: &'a mut [u8],
+    pos: usize,
+}
+
+impl<'a> Put<'a> {
+    pub(crate) fn new(buf: &'a mut [u8]) -> Self {
+        Self { buf, pos: 0 }
+    }
+    fn bytes<const N: usize>(&mut self, b: [u8; N]) {
+        if let Some(dst) = self.buf.get_mut(self.pos..self.pos + N) {
+            dst.copy_from_slice(&b);
+        }
+        self.pos += N;
+    }
+    pub(crate) fn u8(&mut self, v: u8) {
+        self.bytes([v]);
+    }
+    fn u16(&mut self, v: u16) {
+        self.bytes(v.to_le_bytes());
+    }
+    fn u32(&mut self, v: u32) {
+        self.bytes(v.to_le_bytes());
+    }
+    fn i32(&mut self, v: i32) {
+        self.bytes(v.to_le_bytes());
+    }
+    pub(crate) fn len(&self) -> usize {
+        self.pos
+    }
+}
+
+struct Get<'a> {
+    buf: &'a [u8],
+    pos: usize,
+}
+
+impl<'a> Get<'a> {
+    fn bytes<const N: usize>(&mut self) -> [u8; N] {
+        let mut out = [0u8; N];
+        if let Some(src) = self.buf.get(self.pos..self.pos + N) {
+            out.copy_from_slice(src);
+        }
+        self.pos += N;
+        out
+    }
+    fn u8(&mut self) -> u8 {
+        self.bytes::<1>()[0]
+    }
+    fn u16(&mut self) -> u16 {
+        u16::from_le_bytes(self.bytes())
+    }
+    fn u32(&mut self) -> u32 {
+        u32::from_le_bytes(self.bytes())
+    }
+    fn i32(&mut self) -> i32 {
+        i32::from_le_bytes(self.bytes())
+    }
+}
+
+impl Record {
+    pub const fn tag(&self) -> u8 {
+        match self {
+            Self::Frame(_) => TAG_FRAME,
+            Self::TrackPoint(_) => TAG_TRACK_POINT,
+            Self::Impact(_) => TAG_IMPACT,
+        }
+    }
+
+    /// Write tag, version and body; returns the length (the buffer must hold
+    /// `2 + MAX_BODY_LEN` bytes).
+    pub(crate) fn write_payload(&self, buf: &mut [u8]) -> usize {
+        let mut p = Put::new(buf);
+        p.u8(self.tag());
+        p.u8(VERSION);
+        match self {
+            Self::Frame(f) => {
+                p.u32(f.frame);
+                p.u16(f.threshold);
+                p.u8(f.polarity);
+                p.u8(f.flags);
+                p.u16(f.rows);
+                p.u16(f.blobs);
+                p.u32(f.runs_dropped);
+                p.u32(f.blobs_dropped);
+                for v in [
+                    f.tracks_live,
+                    f.births,
+                    f.deaths,
+                    f.births_dropped,
+                    f.ambiguous,
+                    f.merges,
+                    f.group_overflow,
+                    f.impacts,
+                ] {
+                    p.u16(v);
+                }
+                p.u32(f.blobs_unprocessed);
+            }
+            Self::TrackPoint(t) => {
+                p.u32(t.track);
+                p.u32(t.frame);
+                p.i32(t.cx_q8);
+                p.i32(t.cy_q8);
+                p.u32(t.area);
+                p.u32(t.aspect_q16);
+                p.i32(t.orientation_mdeg);
+                p.u8(t.flags);
+            }
+            Self::Impact(r) => {
+                p.u32(r.track);
+                p.u32(r.impact_frame);
+                p.u8(r.estimator as u8);
+                p.u8(r.window);
+                p.u16(r.reject.0);
+                p.i32(r.substrate_y_q8);
+                for v in [r.mean, r.fit] {
+                    p.i32(v.v1x_q16);
+                    p.i32(v.v1y_q16);
+                    p.i32(v.v2x_q16);
+                    p.i32(v.v2y_q16);
+                }
+                p.u32(r.e_q16);
+                p.u32(r.en_q16);
+                p.u32(r.et_q16);
+                p.i32(r.theta1_mdeg);
+                p.i32(r.theta2_mdeg);
+                p.i32(r.dtheta_mdeg);
+                p.u32(r.omega2_q8);
+                p.u32(r.spin_pre_abs_q8);
+                p.i32(r.spin_pre_net_q8);
+                p.u32(r.area_mean_q8);
+                p.u32(r.area_cv_q16);
+                p.u32(r.aspect_mean_q16);
+                p.u32(r.aspect_cv_q16);
+                p.u32(r.samples);
+                p.u8(r.guard);
+                p.bytes([0u8; 3]);
+                p.u32(r.fit_points);
+            }
+        }
+        p.len()
+    }
+
+    /// Parse tag, version and body (CRC already checked and removed).
+    pub(crate) fn read_payload(payload: &[u8]) -> Result<Self, PayloadError> {
+        let (&tag, rest) = payload.split_first().ok_or(PayloadError::Length)?;
+        let (&version, body) = rest.split_first().ok_or(PayloadError::Length)?;
+        if version != VERSION {
+            return Err(PayloadError::Version);
+        }
+        let want = match tag {
+            TAG_FRAME => FRAME_BODY_LEN,
+            TAG_TRACK_POINT => TRACK_POINT_BODY_LEN,
+            TAG_IMPACT => IMPACT_BODY_LEN,
+            _ => return Err(PayloadError::Tag),
+        };
+        if body.len() != want {
+            return Err(PayloadError::Length);
+        }
+        let mut g = Get { buf: body, pos: 0 };
+        Ok(match tag {
+            TAG_FRAME => Self::Frame(FrameRecord {
+                frame: g.u32(),
+                threshold: g.u16(),
+                polarity: g.u8(),
+                flags: g.u8(),
+                rows: g.u16(),
+                blobs: g.u16(),
+                runs_dropped: g.u32(),
+                blobs_dropped: g.u32(),
+                tracks_live: g.u16(),
+                births: g.u16(),
+                deaths: g.u16(),
+                births_dropped: g.u16(),
+                ambiguous: g.u16(),
+                merges: g.u16(),
+                group_overflow: g.u16(),
+                impacts: g.u16(),
+                blobs_unprocessed: g.u32(),
+            }),
+            TAG_TRACK_POINT => Self::TrackPoint(TrackPoint {
+                track: g.u32(),
+                frame: g.u32(),
+                cx_q8: g.i32(),
+                cy_q8: g.i32(),
+                area: g.u32(),
+                aspect_q16: g.u32(),
+                orientation_mdeg: g.i32(),
+                flags: g.u8(),
+            }),
+            _ => {
+                let track = g.u32();
+                let impact_frame = g.u32();
+                let estimator = Estimator::from_u8(g.u8()).ok_or(PayloadError::Field)?;
+                let window = g.u8();
+                let reject = Reject(g.u16());
+                let substrate_y_q8 = g.i32();
+                let mut vel = || Velocities {
+                    v1x_q16: g.i32(),
+                    v1y_q16: g.i32(),
+                    v2x_q16: g.i32(),
+                    v2y_q16: g.i32(),
+                };
+                let mean = vel();
+                let fit = vel();
+                let mut r = ImpactRecord {
+                    track,
+                    impact_frame,
+                    estimator,
+                    window,
+                    reject,
+                    substrate_y_q8,
+                    mean,
+                    fit,
+                    ..ImpactRecord::default()
+                };
+                r.e_q16 = g.u32();
+                r.en_q16 = g.u32();
+                r.et_q16 = g.u32();
+                r.theta1_mdeg = g.i32();
+                r.theta2_mdeg = g.i32();
+                r.dtheta_mdeg = g.i32();
+                r.omega2_q8 = g.u32();
+                r.spin_pre_abs_q8 = g.u32();
+                r.spin_pre_net_q8 = g.i32();
+                r.area_mean_q8 = g.u32();
+                r.area_cv_q16 = g.u32();
+                r.aspect_mean_q16 = g.u32();
+                r.aspect_cv_q16 = g.u32();
+                r.samples = g.u32();
+                r.guard = g.u8();
+                if g.bytes::<3>() != [0; 3] {
+                    return Err(PayloadError::Field);
+                }
+                r.fit_points = g.u32();
+                Self::Impact(r)
+            }
+        })
+    }
+}
+
+/// Why a CRC-valid payload was still refused.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub(crate) enum PayloadError {
+    Tag,
+    Version,
+    Length,
+    Field,
+}
+
+#[cfg(test)]
+mod tests;
