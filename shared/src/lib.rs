@@ -11,3 +11,4 @@
 
 pub mod blob;
 pub mod record;
+pub mod track;

@@ -1,0 +1,132 @@
+extern crate std;
+use std::vec::Vec;
+
+use super::*;
+
+/// A blob of `area` px at (x, y) px.
+pub(crate) fn obs(x: f64, y: f64, area: u32) -> Observation {
+    Observation {
+        features: BlobFeatures {
+            area,
+            cx_q8: (x * 256.0).round() as i32,
+            cy_q8: (y * 256.0).round() as i32,
+            major_q8: 4 * 256,
+            minor_q8: 3 * 256,
+            orientation_mdeg: 0,
+            aspect_q16: 65536 * 4 / 3,
+        },
+        flags: BlobFlags::default(),
+    }
+}
+
+/// Run frames of observations; returns per track id the (frame, x_q8) of its points, and stats.
+type Points = std::collections::BTreeMap<u32, Vec<(u32, i32)>>;
+
+fn run(frames: &[Vec<Observation>]) -> (Points, Vec<StepStats>) {
+    let mut tr = Tracker::<8>::new(TrackerConfig::seed_camera());
+    let mut pts = Points::default();
+    let mut stats = Vec::new();
+    for (k, blobs) in frames.iter().enumerate() {
+        stats.push(tr.step(k as u32, blobs, &mut |e| {
+            if let TrackEvent::Point { id, frame, obs, .. } = e {
+                pts.entry(id).or_default().push((frame, obs.features.cx_q8));
+            }
+        }));
+    }
+    (pts, stats)
+}
+
+const G: f64 = 730.0 / 65536.0;
+
+#[test]
+fn free_fall_is_one_track() {
+    // From rest to ~3.6 px/frame, then out of the view: gravity in the prediction keeps it.
+    let frames: Vec<Vec<Observation>> = (0..330)
+        .map(|k| {
+            let k = f64::from(k);
+            let y = 5.0 + 0.5 * G * k * k;
+            if y < 380.0 {
+                std::vec![obs(100.0 + 0.1 * k, y, 50)]
+            } else {
+                Vec::new()
+            }
+        })
+        .collect();
+    let (pts, stats) = run(&frames);
+    assert_eq!(pts.len(), 1, "{:?}", pts.keys());
+    let n = pts.values().next().map_or(0, Vec::len);
+    assert_eq!(n, frames.iter().filter(|f| !f.is_empty()).count());
+    assert_eq!(stats.iter().map(|s| s.deaths).sum::<u16>(), 1);
+    assert_eq!(stats.iter().map(|s| s.ambiguous).sum::<u16>(), 0);
+}
+
+#[test]
+fn a_missed_frame_coasts_and_a_long_gap_kills() {
+    let mut frames: Vec<Vec<Observation>> = (0..40)
+        .map(|k| std::vec![obs(50.0, 10.0 + 3.0 * f64::from(k), 40)])
+        .collect();
+    frames[20].clear();
+    for f in &mut frames[30..34] {
+        f.clear();
+    }
+    let (pts, stats) = run(&frames);
+    // Gap of one frame: same track. Gap of four (> max_coast 2): a new one.
+    assert_eq!(pts.len(), 2);
+    let first = &pts[&0];
+    assert_eq!(first.len(), 29);
+    assert_eq!(stats.iter().map(|s| s.births).sum::<u16>(), 2);
+}
+
+#[test]
+fn crossing_particles_keep_their_identity() {
+    // A moves right, B moves left, both falling; they pass 3 px apart vertically.
+    let frames: Vec<Vec<Observation>> = (0..60)
+        .map(|k| {
+            let k = f64::from(k);
+            std::vec![
+                obs(20.0 + 2.0 * k, 50.0 + 2.0 * k, 40),
+                obs(140.0 - 2.0 * k, 53.0 + 2.0 * k, 40),
+            ]
+        })
+        .collect();
+    let (pts, stats) = run(&frames);
+    assert_eq!(pts.len(), 2);
+    for track in pts.values() {
+        assert_eq!(track.len(), 60);
+        let dir = (track[59].1 - track[0].1).signum();
+        assert!(track.windows(2).all(|w| (w[1].1 - w[0].1).signum() == dir));
+    }
+    assert!(stats.iter().map(|s| s.ambiguous).sum::<u16>() > 0);
+}
+
+#[test]
+fn merged_blob_is_counted() {
+    // Two particles fall side by side, 4 px apart, and overlap into one blob for a few frames.
+    let frames: Vec<Vec<Observation>> = (0..30)
+        .map(|k| {
+            let y = 20.0 + 3.0 * f64::from(k);
+            if (10..12).contains(&k) {
+                std::vec![obs(62.0, y, 78)]
+            } else {
+                std::vec![obs(60.0, y, 40), obs(64.0, y, 40)]
+            }
+        })
+        .collect();
+    let (pts, stats) = run(&frames);
+    assert!(stats.iter().map(|s| s.merges).sum::<u16>() >= 1);
+    // Both come back as the same two tracks (the coasting one re-acquires).
+    assert_eq!(pts.len(), 2, "{:?}", pts.keys());
+}
+
+#[test]
+fn full_table_counts_dropped_births() {
+    let blobs: Vec<Observation> = (0..12)
+        .map(|i| obs(30.0 * f64::from(i), 10.0, 30))
+        .collect();
+    let mut tr = Tracker::<8>::new(TrackerConfig::seed_camera());
+    let s = tr.step(0, &blobs, &mut |_| {});
+    assert_eq!((s.births, s.blobs_unprocessed, s.live), (8, 4, 8));
+    let mut died = 0;
+    tr.finish(&mut |e| died += u32::from(matches!(e, TrackEvent::Died { .. })));
+    assert_eq!(died, 8);
+}
