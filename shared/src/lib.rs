@@ -10,5 +10,6 @@
 #![forbid(unsafe_code)]
 
 pub mod blob;
+pub mod impact;
 pub mod record;
 pub mod track;
