@@ -226,12 +226,15 @@ pub fn write_tracks(rows: &[TrackRow], w: impl Write) -> Result<(), csv::Error> 
 pub struct FrameRow {
     pub frame: u64,
     pub threshold: u16,
-    /// "bright" or "dark" particles.
+    /// "dark" (on a bright back-light, the seed's) or "bright" particles.
     pub polarity: &'static str,
     pub blobs: u32,
     pub runs_dropped: u32,
     pub blobs_dropped: u32,
     pub blobs_unprocessed: u32,
+    pub bad_pixels: u32,
+    pub rejected_rows: u32,
+    pub abandoned_blobs: u32,
     pub tracks_live: u32,
     pub births: u32,
     pub deaths: u32,
@@ -247,11 +250,14 @@ impl From<&FrameRecord> for FrameRow {
         Self {
             frame: u64::from(f.frame),
             threshold: f.threshold,
-            polarity: if f.polarity == 0 { "bright" } else { "dark" },
+            polarity: if f.polarity == 0 { "dark" } else { "bright" },
             blobs: u32::from(f.blobs),
             runs_dropped: f.runs_dropped,
             blobs_dropped: f.blobs_dropped,
             blobs_unprocessed: f.blobs_unprocessed,
+            bad_pixels: f.bad_pixels,
+            rejected_rows: u32::from(f.rejected_rows),
+            abandoned_blobs: u32::from(f.abandoned_blobs),
             tracks_live: u32::from(f.tracks_live),
             births: u32::from(f.births),
             deaths: u32::from(f.deaths),
@@ -272,6 +278,9 @@ pub struct FrameTotals {
     pub runs_dropped: u64,
     pub blobs_dropped: u64,
     pub blobs_unprocessed: u64,
+    pub bad_pixels: u64,
+    pub rejected_rows: u64,
+    pub abandoned_blobs: u64,
     pub births: u64,
     pub deaths: u64,
     pub births_dropped: u64,
@@ -288,6 +297,9 @@ impl FrameTotals {
         self.runs_dropped += u64::from(f.runs_dropped);
         self.blobs_dropped += u64::from(f.blobs_dropped);
         self.blobs_unprocessed += u64::from(f.blobs_unprocessed);
+        self.bad_pixels += u64::from(f.bad_pixels);
+        self.rejected_rows += u64::from(f.rejected_rows);
+        self.abandoned_blobs += u64::from(f.abandoned_blobs);
         self.births += u64::from(f.births);
         self.deaths += u64::from(f.deaths);
         self.births_dropped += u64::from(f.births_dropped);

@@ -23,3 +23,4 @@ pub use blob::{BBox, Blob, BlobFeatures, BlobFlags, RawMoments};
 pub use features::CentralMoments;
 pub use frontend::{ConfigError, FrameSummary, FrontEnd, FrontEndConfig, RowError};
 pub use threshold::{InitialThreshold, Polarity, PolarityMode, iterative_threshold};
+pub mod analyser;

@@ -12,10 +12,11 @@
 //!
 //! Body layouts (offsets in bytes, all little-endian; `q8` = 1/256, `q16` = 1/65536):
 //!
-//! * tag 1, [`FrameRecord`], 40 bytes: frame u32 @0, threshold u16 @4, polarity u8 @6, flags u8 @7,
+//! * tag 1, [`FrameRecord`], 48 bytes: frame u32 @0, threshold u16 @4, polarity u8 @6, flags u8 @7,
 //!   rows u16 @8, blobs u16 @10, runs_dropped u32 @12, blobs_dropped u32 @16, tracks_live u16 @20,
 //!   births u16 @22, deaths u16 @24, births_dropped u16 @26, ambiguous u16 @28, merges u16 @30,
-//!   group_overflow u16 @32, impacts u16 @34, blobs_unprocessed u32 @36.
+//!   group_overflow u16 @32, impacts u16 @34, blobs_unprocessed u32 @36, bad_pixels u32 @40,
+//!   rejected_rows u16 @44, abandoned_blobs u16 @46.
 //! * tag 2, [`TrackPoint`], 29 bytes: track u32 @0, frame u32 @4, cx_q8 i32 @8, cy_q8 i32 @12,
 //!   area u32 @16, aspect_q16 u32 @20, orientation_mdeg i32 @24, flags u8 @28.
 //! * tag 3, [`ImpactRecord`], 112 bytes: track u32 @0, impact_frame u32 @4, estimator u8 @8,
@@ -38,7 +39,7 @@ pub const TAG_FRAME: u8 = 1;
 pub const TAG_TRACK_POINT: u8 = 2;
 pub const TAG_IMPACT: u8 = 3;
 
-pub const FRAME_BODY_LEN: usize = 40;
+pub const FRAME_BODY_LEN: usize = 48;
 pub const TRACK_POINT_BODY_LEN: usize = 29;
 pub const IMPACT_BODY_LEN: usize = 112;
 /// Largest body of any record.
@@ -61,9 +62,9 @@ pub struct FrameRecord {
     pub frame: u32,
     /// Threshold applied to this frame (raw grey level).
     pub threshold: u16,
-    /// 0 = bright particles on a dark background, 1 = dark particles on a bright background.
+    /// 0 = dark particles on a bright background (the seed's), 1 = bright on dark.
     pub polarity: u8,
-    /// Front-end flags of the frame (as the front end's frame summary gives them).
+    /// Front-end flags of the frame ([`crate::frontend::FrameSummary`]`::TRUNCATED` etc.).
     pub flags: u8,
     pub rows: u16,
     /// Blobs the front end finished in this frame.
@@ -86,6 +87,12 @@ pub struct FrameRecord {
     pub impacts: u16,
     /// Blobs the analyser could not hand to the tracker (its per-frame blob table was full).
     pub blobs_unprocessed: u32,
+    /// Pixels above the bit depth.
+    pub bad_pixels: u32,
+    /// Rows refused (wrong width, too many rows).
+    pub rejected_rows: u16,
+    /// Blobs of an unfinished previous frame discarded.
+    pub abandoned_blobs: u16,
 }
 
 /// One measured point of a track (coasted frames have none).
@@ -332,6 +339,9 @@ impl Record {
                     p.u16(v);
                 }
                 p.u32(f.blobs_unprocessed);
+                p.u32(f.bad_pixels);
+                p.u16(f.rejected_rows);
+                p.u16(f.abandoned_blobs);
             }
             Self::TrackPoint(t) => {
                 p.u32(t.track);
@@ -414,6 +424,9 @@ impl Record {
                 group_overflow: g.u16(),
                 impacts: g.u16(),
                 blobs_unprocessed: g.u32(),
+                bad_pixels: g.u32(),
+                rejected_rows: g.u16(),
+                abandoned_blobs: g.u16(),
             }),
             TAG_TRACK_POINT => Self::TrackPoint(TrackPoint {
                 track: g.u32(),

@@ -21,22 +21,28 @@ pub const AMBIGUOUS: u8 = 1 << 2;
 
 const HALF_TURN_MDEG: i32 = 180_000;
 
-/// One frame of a track as the ring keeps it (12 bytes).
+/// Orientation step of the ring: 25 mdeg (0.025 deg; 0.35 rev/s of spin at 5000 fps).
+const ORIENT_STEP_MDEG: i32 = 25;
+
+/// One frame of a track as the ring keeps it: 10 bytes, so that 64 rings of 32 frames take 20 KiB.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[repr(C, packed(2))]
 pub struct Entry {
-    pub x_q8: i32,
-    pub y_q8: i32,
-    /// Orientation in milli-degrees in the high 24 bits, flags in the low 8.
-    packed: i32,
+    x_q8: i32,
+    y_q8: i32,
+    /// Orientation in steps of [`ORIENT_STEP_MDEG`] in the high 13 bits, flags in the low 3.
+    packed: i16,
 }
 
 impl Entry {
     pub fn new(x_q8: i32, y_q8: i32, orientation_mdeg: i32, flags: u8) -> Self {
-        let o = orientation_mdeg.clamp(-(1 << 23), (1 << 23) - 1);
+        let half = ORIENT_STEP_MDEG / 2;
+        let steps =
+            (orientation_mdeg.clamp(-90_000, 90_000) + 90_000 + half) / ORIENT_STEP_MDEG - 3600;
         Self {
             x_q8,
             y_q8,
-            packed: (o << 8) | i32::from(flags),
+            packed: ((steps << 3) | i32::from(flags & 0x7)) as i16,
         }
     }
     pub const fn missing() -> Self {
@@ -46,11 +52,17 @@ impl Entry {
             packed: 0,
         }
     }
+    pub fn x_q8(&self) -> i32 {
+        self.x_q8
+    }
+    pub fn y_q8(&self) -> i32 {
+        self.y_q8
+    }
     pub fn orientation_mdeg(&self) -> i32 {
-        self.packed >> 8
+        i32::from(self.packed >> 3) * ORIENT_STEP_MDEG
     }
     pub fn flags(&self) -> u8 {
-        (self.packed & 0xff) as u8
+        (self.packed & 0x7) as u8
     }
     pub fn measured(&self) -> bool {
         self.flags() & MEASURED != 0
@@ -73,21 +85,21 @@ pub fn axial_delta_mdeg(from: i32, to: i32) -> i32 {
 pub struct WindowSums {
     pub t_start: i32,
     pub t_end: i32,
-    /// sum of t^k over measured points, k = 0..4.
-    s: [i64; 5],
+    /// sum of t^k over measured points, k = 0..4 (|t| <= RING, so i32 holds it).
+    s: [i32; 5],
     /// sum of t^k x and t^k y, k = 0..2.
     sx: [i64; 3],
     sy: [i64; 3],
     start: Option<(i32, i32)>,
     end: Option<(i32, i32)>,
     prev: Option<(i32, i32)>,
-    pub spin_abs_sum: i64,
-    pub spin_net_sum: i64,
-    pub pairs: u32,
+    pub spin_abs_sum: i32,
+    pub spin_net_sum: i32,
+    pub pairs: u16,
     /// OR of the flags of every frame in the window.
     pub flags: u8,
     /// Frames added (measured or not).
-    pub frames: u32,
+    pub frames: u16,
     last_t: Option<i32>,
 }
 
@@ -121,7 +133,7 @@ impl WindowSums {
             return;
         }
         self.last_t = Some(t);
-        self.frames += 1;
+        self.frames = self.frames.saturating_add(1);
         self.flags |= e.flags();
         if !e.measured() {
             self.prev = None;
@@ -130,27 +142,27 @@ impl WindowSums {
         let tt = i64::from(t);
         let mut p = 1i64;
         for k in 0..5 {
-            self.s[k] += p;
+            self.s[k] = self.s[k].saturating_add(i32::try_from(p).unwrap_or(i32::MAX));
             if k < 3 {
-                self.sx[k] += p * i64::from(e.x_q8);
-                self.sy[k] += p * i64::from(e.y_q8);
+                self.sx[k] += p * i64::from(e.x_q8());
+                self.sy[k] += p * i64::from(e.y_q8());
             }
-            p *= tt;
+            p = p.saturating_mul(tt);
         }
         if t == self.t_start {
-            self.start = Some((e.x_q8, e.y_q8));
+            self.start = Some((e.x_q8(), e.y_q8()));
         }
         if t == self.t_end {
-            self.end = Some((e.x_q8, e.y_q8));
+            self.end = Some((e.x_q8(), e.y_q8()));
         }
         let o = e.orientation_mdeg();
         if let Some((pt, po)) = self.prev
             && pt == t - 1
         {
             let d = axial_delta_mdeg(po, o);
-            self.spin_abs_sum += i64::from(d.abs());
-            self.spin_net_sum += i64::from(d);
-            self.pairs += 1;
+            self.spin_abs_sum = self.spin_abs_sum.saturating_add(d.abs());
+            self.spin_net_sum = self.spin_net_sum.saturating_add(d);
+            self.pairs = self.pairs.saturating_add(1);
         }
         self.prev = Some((t, o));
     }
@@ -198,7 +210,8 @@ impl WindowSums {
         if self.pairs == 0 {
             return 0;
         }
-        (self.spin_abs_sum * 256 / i64::from(self.pairs)).clamp(0, i64::from(u32::MAX)) as u32
+        (i64::from(self.spin_abs_sum) * 256 / i64::from(self.pairs)).clamp(0, i64::from(u32::MAX))
+            as u32
     }
 
     /// Net signed rotation rate over the window, 1/256 mdeg per frame.
@@ -206,7 +219,7 @@ impl WindowSums {
         if self.pairs == 0 {
             return 0;
         }
-        clamp(self.spin_net_sum * 256 / i64::from(self.pairs))
+        clamp(i64::from(self.spin_net_sum) * 256 / i64::from(self.pairs))
     }
 }
 

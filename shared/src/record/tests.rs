@@ -16,7 +16,7 @@ fn arb_velocities() -> impl Strategy<Value = Velocities> {
 }
 
 fn arb_record() -> impl Strategy<Value = Record> {
-    let frame = (any::<[u32; 4]>(), any::<[u16; 12]>(), any::<[u8; 2]>()).prop_map(|(w, h, b)| {
+    let frame = (any::<[u32; 5]>(), any::<[u16; 12]>(), any::<[u8; 2]>()).prop_map(|(w, h, b)| {
         Record::Frame(FrameRecord {
             frame: w[0],
             threshold: h[0],
@@ -35,6 +35,9 @@ fn arb_record() -> impl Strategy<Value = Record> {
             group_overflow: h[9],
             impacts: h[10],
             blobs_unprocessed: w[3],
+            bad_pixels: w[4],
+            rejected_rows: h[11],
+            abandoned_blobs: h[0] ^ h[1],
         })
     });
     let point = (any::<[u32; 4]>(), any::<[i32; 3]>(), any::<u8>()).prop_map(|(u, i, f)| {

@@ -43,11 +43,30 @@ pub fn distance_q8(p: &Prediction, x_q8: i32, y_q8: i32) -> Option<u32> {
     (d2 <= r * r).then(|| d2.isqrt() as u32)
 }
 
+/// A candidate: blob index in the low 8 bits, distance (1/256 px, saturated at 2^24 - 1) above.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Cand(u32);
+
+impl Cand {
+    fn new(blob: u8, dist_q8: u32) -> Self {
+        Self((dist_q8.min((1 << 24) - 1) << 8) | u32::from(blob))
+    }
+    pub fn blob(self) -> u8 {
+        (self.0 & 0xff) as u8
+    }
+    pub fn dist_q8(self) -> u32 {
+        self.0 >> 8
+    }
+    fn pair(&self) -> (u8, u32) {
+        (self.blob(), self.dist_q8())
+    }
+}
+
 /// Working memory of [`Assigner::assign`] (kept in the tracker so the stack stays small).
 #[derive(Debug)]
 pub struct Assigner<const T: usize> {
     /// Per track: (blob, distance) candidates, nearest kept.
-    cand: [Vec<(u8, u32), CANDIDATES>; T],
+    cand: [Vec<Cand, CANDIDATES>; T],
     parent: [u8; T],
     blob_owner: [u8; T],
     /// Track matched to each blob (NONE if unmatched), after `assign`.
@@ -74,7 +93,7 @@ impl<const T: usize> Assigner<T> {
     }
 
     /// Candidate blobs of track `t` from the last `assign` (blob index, distance q8).
-    pub fn candidates(&self, t: usize) -> &[(u8, u32)] {
+    pub fn candidates(&self, t: usize) -> &[Cand] {
         self.cand.get(t).map_or(&[], |c| c.as_slice())
     }
 
@@ -105,21 +124,23 @@ impl<const T: usize> Assigner<T> {
         for o in out.iter_mut() {
             *o = None;
         }
+        for c in self.cand.iter_mut() {
+            c.clear();
+        }
         for t in 0..nt {
             let c = &mut self.cand[t];
-            c.clear();
             if let Some(Some(p)) = tracks.get(t) {
                 for (b, &(x, y)) in blobs.iter().take(nb).enumerate() {
                     let Some(d) = distance_q8(p, x, y) else {
                         continue;
                     };
-                    if c.push((b as u8, d)).is_err() {
+                    if c.push(Cand::new(b as u8, d)).is_err() {
                         stats.overflow = stats.overflow.saturating_add(1);
                         // Keep the nearest: replace the farthest if this one is nearer.
-                        if let Some(far) = c.iter_mut().max_by_key(|e| e.1)
-                            && far.1 > d
+                        if let Some(far) = c.iter_mut().max_by_key(|e| e.dist_q8())
+                            && far.dist_q8() > d
                         {
-                            *far = (b as u8, d);
+                            *far = Cand::new(b as u8, d);
                         }
                     }
                 }
@@ -129,7 +150,7 @@ impl<const T: usize> Assigner<T> {
         // Union tracks that share a blob.
         for t in 0..nt {
             for k in 0..self.cand[t].len() {
-                let b = usize::from(self.cand[t][k].0);
+                let b = usize::from(self.cand[t][k].blob());
                 let owner = self.blob_owner[b];
                 if owner == NONE {
                     self.blob_owner[b] = t as u8;
@@ -157,7 +178,7 @@ impl<const T: usize> Assigner<T> {
                     continue;
                 }
                 fits &= gt.push(t as u8).is_ok();
-                for &(b, _) in self.cand[t].iter() {
+                for b in self.cand[t].iter().map(|c| c.blob()) {
                     if !gb.contains(&b) {
                         fits &= gb.push(b).is_ok();
                     }
@@ -209,7 +230,7 @@ impl<const T: usize> Assigner<T> {
                     next[mask] = here;
                     choice[i][mask] = NONE;
                 }
-                for &(b, d) in self.cand[usize::from(t)].iter() {
+                for (b, d) in self.cand[usize::from(t)].iter().map(Cand::pair) {
                     let Some(j) = gb.iter().position(|&x| x == b) else {
                         continue;
                     };
@@ -255,7 +276,7 @@ impl<const T: usize> Assigner<T> {
                 if self.find(t as u8) != root || out.get(t).is_none_or(|o| o.is_some()) {
                     continue;
                 }
-                for &(b, d) in self.cand[t].iter() {
+                for (b, d) in self.cand[t].iter().map(Cand::pair) {
                     if self.blob_track[usize::from(b)] == NONE && best.is_none_or(|x| d < x.2) {
                         best = Some((t as u8, b, d));
                     }

@@ -215,7 +215,7 @@ impl<const T: usize> Tracker<T> {
         // about as large as both tracks' blobs together.
         let mut claims = [0u8; T];
         for t in 0..T {
-            for &(b, _) in self.assigner.candidates(t) {
+            for b in self.assigner.candidates(t).iter().map(|c| c.blob()) {
                 if let Some(c) = claims.get_mut(usize::from(b)) {
                     *c = c.saturating_add(1);
                 }
@@ -231,7 +231,7 @@ impl<const T: usize> Tracker<T> {
                     || claims.get(usize::from(b)).is_some_and(|&c| c > 1);
                 continue;
             }
-            for &(b, _) in self.assigner.candidates(t) {
+            for b in self.assigner.candidates(t).iter().map(|c| c.blob()) {
                 let owner = usize::from(self.assigner.blob_track[usize::from(b)]);
                 let (Some(other), Some(obs)) = (
                     self.tracks.get(owner).copied().flatten(),
