@@ -34,13 +34,13 @@ pub struct TrackerConfig {
 }
 
 impl TrackerConfig {
-    /// 28.4 px/mm, 5000 fps; particles of ~0.64 m/s move ~3.6 px per frame. The radius of 6 px
-    /// holds the jump of the velocity at an impact (v1 + v2 below 6 px/frame); at most 50
-    /// particles in 384 x 384 px are ~50 px apart, far more than the radius.
+    /// 28.4 px/mm, 5000 fps; particles of ~0.64 m/s move ~3.6 px per frame. At an impact the
+    /// prediction (still falling) misses by up to |v1| + |v2| (< 8 px/frame for v1 < 0.8 m/s),
+    /// hence the radius of 8 px; at most 50 particles in 384 x 384 px are ~50 px apart.
     pub const fn seed_camera() -> Self {
         Self {
             gravity_q16: 730,
-            search_radius_q8: 6 * 256,
+            search_radius_q8: 8 * 256,
             birth_radius_q8: 10 * 256,
             max_coast: 2,
             merge_area_ratio_q8: 192,

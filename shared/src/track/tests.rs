@@ -130,3 +130,18 @@ fn full_table_counts_dropped_births() {
     tr.finish(&mut |e| died += u32::from(matches!(e, TrackEvent::Died { .. })));
     assert_eq!(died, 8);
 }
+
+#[test]
+fn a_hard_bounce_stays_one_track() {
+    // 0.66 m/s down, e = 0.8: the velocity jumps by ~6.8 px/frame at the impact frame.
+    let frames: Vec<Vec<Observation>> = (0..80)
+        .map(|k| {
+            let s = f64::from(k) - 40.05;
+            let (vx, vy) = if s <= 0.0 { (0.0, 3.75) } else { (1.0, -2.8) };
+            std::vec![obs(100.0 + vx * s, 300.0 + vy * s + 0.5 * G * s * s, 50)]
+        })
+        .collect();
+    let (pts, _) = run(&frames);
+    assert_eq!(pts.len(), 1);
+    assert_eq!(pts[&0].len(), 80);
+}
