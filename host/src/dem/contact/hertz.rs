@@ -26,7 +26,7 @@ pub fn alpha(e: f64) -> f64 {
 /// ratio `a`. The Hertz law with eta ~ sqrt(k_n m*) is scale-free, so e depends on `a` alone:
 /// integrate the dimensionless x'' = -max(0, 4/3 x^1.5 + a sqrt(4/3) x^0.25 x') once.
 pub fn e_clamped(a: f64) -> f64 {
-    let steps = 20_000.0;
+    let steps = 5_000.0;
     let dt = 3.0 / steps;
     let (mut x, mut v) = (0.0f64, 1.0f64); // x = overlap, v = dx/dt
     for _ in 0..1_000_000 {
