@@ -5,7 +5,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use super::drop::{Impactor, STEPS_PER_CONTACT, Spread, run_batch};
-use super::material::ContactMaterial;
+use super::material::{ContactMaterial, MaterialError};
 use super::output::{RunInfo, Shard, Summary, summarise, table};
 use super::shape::{Clump, Model, STAND_IN_NOTE, Shape, ShapeError, builtin};
 use crate::collisions::CollisionTable;
@@ -65,7 +65,10 @@ impl Batch {
     }
 
     /// Run the batch (or its shard); `done` is called once per particle.
-    pub fn run(&self, done: &(dyn Fn() + Sync)) -> Result<(CollisionTable, Summary), String> {
+    pub fn run(
+        &self,
+        done: &(dyn Fn() + Sync),
+    ) -> Result<(CollisionTable, Summary), MaterialError> {
         let start = Instant::now();
         let imp = Impactor::new(self.shape.clone(), self.material)?;
         let range = self.shard.map_or(0..self.n, |s| s.range(self.n));

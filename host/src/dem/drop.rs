@@ -20,7 +20,7 @@ use rayon::prelude::*;
 use super::body::RigidBody;
 use super::contact::WallContact;
 use super::contact::hertz::{self, HertzLaw};
-use super::material::ContactMaterial;
+use super::material::{ContactMaterial, MaterialError};
 use super::shape::{Shape, ShapeGeometry};
 
 /// Steps per shortest Hertz contact (the time-step rule in the module docs).
@@ -43,7 +43,7 @@ pub struct Impactor {
 }
 
 impl Impactor {
-    pub fn new(shape: Shape, material: ContactMaterial) -> Result<Self, String> {
+    pub fn new(shape: Shape, material: ContactMaterial) -> Result<Self, MaterialError> {
         material.validate()?;
         let mp = shape.mass_properties(material.density);
         Ok(Self {

@@ -2,6 +2,12 @@
 //! particle-wall equivalent properties as LIGGGHTS defines them.
 
 use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// A parameter the contact law cannot use, with what was wrong.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[error("invalid material: {0}")]
+pub struct MaterialError(pub String);
 
 /// Elastic solid: Young's modulus (Pa) and Poisson ratio. `youngs = f64::INFINITY` is a rigid wall.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -86,24 +92,39 @@ impl ContactMaterial {
     }
 
     /// A clear message for parameters the law cannot use.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), MaterialError> {
         let ok_elastic = |m: Elastic| {
             m.youngs > 0.0 && !m.youngs.is_nan() && m.poisson > -1.0 && m.poisson < 0.5
         };
         if !ok_elastic(self.particle) || !self.particle.youngs.is_finite() {
-            return Err(format!("invalid particle elasticity {:?}", self.particle));
+            return Err(MaterialError(format!(
+                "invalid particle elasticity {:?}",
+                self.particle
+            )));
         }
         if !ok_elastic(self.wall) {
-            return Err(format!("invalid wall elasticity {:?}", self.wall));
+            return Err(MaterialError(format!(
+                "invalid wall elasticity {:?}",
+                self.wall
+            )));
         }
         if !(self.friction >= 0.0 && self.friction.is_finite()) {
-            return Err(format!("friction must be >= 0, got {}", self.friction));
+            return Err(MaterialError(format!(
+                "friction must be >= 0, got {}",
+                self.friction
+            )));
         }
         if !(self.cor > 0.0 && self.cor <= 1.0) {
-            return Err(format!("input COR must lie in (0, 1], got {}", self.cor));
+            return Err(MaterialError(format!(
+                "input COR must lie in (0, 1], got {}",
+                self.cor
+            )));
         }
         if !(self.density > 0.0 && self.density.is_finite()) {
-            return Err(format!("density must be > 0, got {}", self.density));
+            return Err(MaterialError(format!(
+                "density must be > 0, got {}",
+                self.density
+            )));
         }
         Ok(())
     }
@@ -132,6 +153,7 @@ mod tests {
             ContactMaterial { cor: 0.0, ..m }
                 .validate()
                 .unwrap_err()
+                .to_string()
                 .contains("COR")
         );
     }

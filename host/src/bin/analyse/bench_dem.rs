@@ -23,8 +23,7 @@ pub fn run() -> anyhow::Result<()> {
     ] {
         let shape = builtin("P1", model)?;
         let parts = shape.parts();
-        let mut imp =
-            Impactor::new(shape, ContactMaterial::default()).map_err(anyhow::Error::msg)?;
+        let mut imp = Impactor::new(shape, ContactMaterial::default())?;
         imp.fixed_dt = fixed_dt;
         let start = Instant::now();
         let results = run_batch(&imp, 1, 0..IMPACTS, VN_DEFAULT, VT_DEFAULT, &|| {});

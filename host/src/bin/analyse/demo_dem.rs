@@ -50,7 +50,7 @@ pub fn run() -> anyhow::Result<()> {
             vt: VT_DEFAULT,
             shard: None,
         };
-        let (_, s) = batch.run(&|| {}).map_err(anyhow::Error::msg)?;
+        let (_, s) = batch.run(&|| {})?;
         println!(
             "\n{} P1: {} impacts in {:.2} s{}",
             model.name(),

@@ -101,9 +101,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         friction: a.friction.unwrap_or(defaults.friction),
         ..defaults
     };
-    if let Err(e) = material.validate() {
-        bail!("{e}");
-    }
+    material.validate()?;
     if a.n == 0 {
         bail!("--n must be at least 1");
     }
@@ -131,7 +129,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         ProgressStyle::with_template("{bar:40} {pos}/{len} impacts  {elapsed} (eta {eta})")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let (table, summary) = batch.run(&|| bar.inc(1)).map_err(anyhow::Error::msg)?;
+    let (table, summary) = batch.run(&|| bar.inc(1))?;
     bar.finish_and_clear();
     write(&a.out, &table, &summary).with_context(|| format!("writing {}", a.out.display()))?;
     println!(
