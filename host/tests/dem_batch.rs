@@ -159,3 +159,27 @@ fn merged_shards_equal_one_run() {
         let _ = std::fs::remove_dir_all(d);
     }
 }
+
+#[test]
+fn demo_prints_the_dem_batch_beside_the_seed_values() {
+    let out = Command::new(env!("CARGO_BIN_EXE_analyse"))
+        .arg("demo")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    // Seed Table 5 (ms P1 e mean 0.488) and Table 7 (sq P1 omega2 mean 154) beside the run.
+    assert!(
+        text.contains(" 0.488)") && text.contains("(154.000)"),
+        "{text}"
+    );
+    assert!(
+        text.contains("ms P1: 200 impacts") && text.contains("sq P1: 200 impacts"),
+        "{text}"
+    );
+    assert!(text.contains("stand-in"));
+}

@@ -152,6 +152,26 @@ mod tests {
         assert!(e1 / e2 > 3.5 && e1 / e2 < 4.5, "{e1} {e2}");
     }
 
+    proptest::proptest! {
+        #[test]
+        fn any_free_body_keeps_its_invariants(
+            i1 in 0.5f64..3.0, i2 in 0.5f64..3.0, i3 in 0.5f64..3.0,
+            w in proptest::array::uniform3(-3.0f64..3.0),
+            angles in proptest::array::uniform3(-3.0f64..3.0),
+        ) {
+            let mut b = RigidBody::new(1.0, Vector3::new(i1, i2, i3));
+            b.q = UnitQuaternion::from_euler_angles(angles[0], angles[1], angles[2]);
+            b.set_omega(Vector3::from(w));
+            let (e0, l0) = (b.kinetic_energy(), b.angular_momentum());
+            for _ in 0..2000 {
+                b.drift(2e-3);
+            }
+            let scale = l0.norm().max(1e-12);
+            proptest::prop_assert!((b.angular_momentum() - l0).norm() < 1e-11 * scale);
+            proptest::prop_assert!((b.kinetic_energy() - e0).abs() <= 1e-3 * e0 + 1e-15);
+        }
+    }
+
     #[test]
     fn kick_applies_newton_and_torque() {
         let mut b = RigidBody::new(2.0, Vector3::new(1.0, 2.0, 3.0));
