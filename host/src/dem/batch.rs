@@ -7,19 +7,33 @@ use std::time::Instant;
 use super::drop::{Impactor, STEPS_PER_CONTACT, Spread, run_batch};
 use super::material::{ContactMaterial, MaterialError};
 use super::output::{RunInfo, Shard, Summary, summarise, table};
-use super::shape::{Clump, Model, STAND_IN_NOTE, Shape, ShapeError, builtin};
+use super::shape::{Clump, ClumpMass, Model, STAND_IN_NOTE, Shape, ShapeError, builtin};
 use crate::collisions::CollisionTable;
 
 /// The shape named on the command line: a built-in P1-P3, or a clump CSV file (multi-sphere only).
-/// Returns the shape and, for stand-ins, the note the output carries.
-pub fn resolve_shape(name: &str, model: Model) -> Result<(Shape, Option<String>), ShapeError> {
+/// Clumps get their mass properties by `mass`. Returns the shape and, for stand-ins, the note the
+/// output carries.
+pub fn resolve_shape(
+    name: &str,
+    model: Model,
+    mass: ClumpMass,
+) -> Result<(Shape, Option<String>), ShapeError> {
+    let remass = |s: Shape| match s {
+        Shape::Clump(c) if mass != ClumpMass::SumOfSpheres => {
+            Clump::with_mass(&c.spheres(), mass).map(Shape::Clump)
+        }
+        other => Ok(other),
+    };
     match builtin(name, model) {
         Ok(s) => {
             let note = (model == Model::MultiSphere).then(|| STAND_IN_NOTE.to_string());
-            Ok((s, note))
+            Ok((remass(s)?, note))
         }
         Err(ShapeError::Unknown(_)) if Path::new(name).is_file() => match model {
-            Model::MultiSphere => Ok((Shape::Clump(Clump::read_csv(Path::new(name))?), None)),
+            Model::MultiSphere => Ok((
+                remass(Shape::Clump(Clump::read_csv(Path::new(name))?))?,
+                None,
+            )),
             Model::Superquadric => Err(ShapeError::Invalid(format!(
                 "{name}: a clump file describes a multi-sphere body; use --model ms, or P1-P3 for sq"
             ))),
@@ -35,6 +49,8 @@ pub struct Batch {
     pub shape_name: String,
     pub shape: Shape,
     pub shape_note: Option<String>,
+    /// How the clump's mass properties were computed (recorded; the shape already has them).
+    pub clump_mass: ClumpMass,
     pub material: ContactMaterial,
     pub seed: u64,
     pub n: u64,
@@ -54,6 +70,7 @@ impl Batch {
             model: self.model.name().to_string(),
             shape: self.shape_name.clone(),
             shape_note: self.shape_note.clone(),
+            clump_mass: (self.model == Model::MultiSphere).then_some(self.clump_mass),
             seed: self.seed,
             n: self.n,
             vn: self.vn,

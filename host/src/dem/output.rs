@@ -11,6 +11,7 @@ use thiserror::Error;
 use super::drop::{ImpactOutcome, ImpactStart, Spread};
 use super::material::ContactMaterial;
 use super::observe::{EXTRA_COLUMNS, observe};
+use super::shape::ClumpMass;
 use crate::collisions::{CollisionTable, CollisionsError};
 use crate::stats::{Describe, describe};
 
@@ -21,6 +22,8 @@ pub struct RunInfo {
     pub shape: String,
     /// Set when the shape is a stand-in (see `shape::STAND_IN_NOTE`).
     pub shape_note: Option<String>,
+    /// Multi-sphere only: Eq. 20-22 sums or the voxel union.
+    pub clump_mass: Option<ClumpMass>,
     pub seed: u64,
     /// Particles in the whole batch (all shards).
     pub n: u64,

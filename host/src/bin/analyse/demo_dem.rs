@@ -4,7 +4,7 @@
 use rebound_host::dem::batch::{Batch, resolve_shape};
 use rebound_host::dem::drop::{VN_DEFAULT, VT_DEFAULT};
 use rebound_host::dem::material::ContactMaterial;
-use rebound_host::dem::shape::Model;
+use rebound_host::dem::shape::{ClumpMass, Model};
 
 const IMPACTS: u64 = 200;
 
@@ -37,12 +37,13 @@ pub fn run() -> anyhow::Result<()> {
         "DEM: {IMPACTS} impacts of P1 per model (seed's Table 1 material, Table 4 velocities)"
     );
     for model in [Model::MultiSphere, Model::Superquadric] {
-        let (shape, shape_note) = resolve_shape("P1", model)?;
+        let (shape, shape_note) = resolve_shape("P1", model, ClumpMass::SumOfSpheres)?;
         let batch = Batch {
             model,
             shape_name: "P1".into(),
             shape,
             shape_note,
+            clump_mass: ClumpMass::SumOfSpheres,
             material: ContactMaterial::default(),
             seed: 1,
             n: IMPACTS,

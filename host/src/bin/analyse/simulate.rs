@@ -8,7 +8,7 @@ use rebound_host::dem::batch::{Batch, resolve_shape};
 use rebound_host::dem::drop::{Spread, VN_DEFAULT, VT_DEFAULT};
 use rebound_host::dem::material::{ContactMaterial, NormalForce};
 use rebound_host::dem::output::{Shard, write};
-use rebound_host::dem::shape::Model;
+use rebound_host::dem::shape::{ClumpMass, Model};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -42,6 +42,10 @@ pub struct Args {
     /// Particle-wall friction coefficient [default: Table 1, 0.5]
     #[arg(long)]
     friction: Option<f64>,
+    /// Clump mass properties: `spheres` (Eq. 20-22, overlaps counted twice, as the seed writes
+    /// them) or `voxel` (the union of the spheres, integrated on a 200-voxel grid).
+    #[arg(long, value_enum, default_value_t = ClumpMassArg::Spheres)]
+    clump_mass: ClumpMassArg,
     /// Run only the K-th of N slices of the batch (1-based), for job arrays; join with `merge`.
     #[arg(long, value_parser = parse_shard)]
     shard: Option<Shard>,
@@ -51,6 +55,12 @@ pub struct Args {
 enum ModelArg {
     Ms,
     Sq,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum ClumpMassArg {
+    Spheres,
+    Voxel,
 }
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
@@ -89,7 +99,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         ModelArg::Ms => Model::MultiSphere,
         ModelArg::Sq => Model::Superquadric,
     };
-    let (shape, shape_note) = resolve_shape(&a.shape, model)?;
+    let clump_mass = match a.clump_mass {
+        ClumpMassArg::Spheres => ClumpMass::SumOfSpheres,
+        ClumpMassArg::Voxel => ClumpMass::Voxel(200),
+    };
+    let (shape, shape_note) = resolve_shape(&a.shape, model, clump_mass)?;
     let defaults = ContactMaterial::default();
     let material = ContactMaterial {
         normal_force: match a.normal_force {
@@ -110,6 +124,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         shape_name: a.shape.clone(),
         shape,
         shape_note,
+        clump_mass,
         material,
         seed: a.seed,
         n: a.n,

@@ -7,6 +7,7 @@ use std::path::Path;
 
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
+use super::union_mass::union_moments;
 use super::{MassProps, ShapeError, ShapeGeometry, WallContact};
 use crate::dem::contact::wall_sphere;
 
@@ -22,9 +23,36 @@ pub struct Clump {
     max_radius: f64,
 }
 
+/// How a clump's mass properties are computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ClumpMass {
+    /// Eq. 20-22 of the seed: sums over the member spheres (overlaps counted twice).
+    SumOfSpheres,
+    /// The union of the spheres by voxel integration (this many voxels along the longest side).
+    Voxel(usize),
+}
+
 impl Clump {
-    /// A clump from spheres `(centre, radius)` in any frame.
+    /// A clump from spheres `(centre, radius)` in any frame, mass properties by Eq. 20-22.
     pub fn new(spheres: &[(Vector3<f64>, f64)]) -> Result<Self, ShapeError> {
+        Self::with_mass(spheres, ClumpMass::SumOfSpheres)
+    }
+
+    /// The member spheres `(centre, radius)` in the principal frame.
+    pub fn spheres(&self) -> Vec<(Vector3<f64>, f64)> {
+        self.centers
+            .iter()
+            .copied()
+            .zip(self.radii.iter().copied())
+            .collect()
+    }
+
+    /// A clump with mass properties computed by `method`.
+    pub fn with_mass(
+        spheres: &[(Vector3<f64>, f64)],
+        method: ClumpMass,
+    ) -> Result<Self, ShapeError> {
         if spheres.is_empty() {
             return Err(ShapeError::Invalid(
                 "a clump needs at least one sphere".into(),
@@ -39,16 +67,10 @@ impl Clump {
                 )));
             }
         }
-        let vol = |r: f64| 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
-        let volume: f64 = spheres.iter().map(|s| vol(s.1)).sum(); // Eq. 20 / density
-        let centroid = spheres.iter().map(|s| s.0 * vol(s.1)).sum::<Vector3<f64>>() / volume; // Eq. 21
-        let mut tensor = Matrix3::zeros(); // Eq. 22: own inertia + parallel axis, per density
-        for (c, r) in spheres {
-            let d = c - centroid;
-            let m = vol(*r);
-            tensor += Matrix3::identity() * (0.4 * m * r * r)
-                + (Matrix3::identity() * d.norm_squared() - d * d.transpose()) * m;
-        }
+        let (volume, centroid, tensor) = match method {
+            ClumpMass::SumOfSpheres => sum_of_spheres(spheres),
+            ClumpMass::Voxel(cells) => union_moments(spheres, cells.clamp(8, 1000)),
+        };
         let eig = SymmetricEigen::new(tensor);
         let mut axes = eig.eigenvectors;
         if axes.determinant() < 0.0 {
@@ -84,7 +106,7 @@ impl Clump {
         self.radii.is_empty()
     }
 
-    /// Sum of the member volumes (Eq. 20 divided by the density).
+    /// Volume (mass per density): the sum of the members (Eq. 20) or the voxel union.
     pub fn volume(&self) -> f64 {
         self.volume
     }
@@ -139,6 +161,21 @@ impl Clump {
         }
         Self::new(&spheres).map_err(|e| ShapeError::Csv(name.to_string(), e.to_string()))
     }
+}
+
+/// Eq. 20-22: volume (mass per density), centroid, inertia tensor about it per density.
+fn sum_of_spheres(spheres: &[(Vector3<f64>, f64)]) -> (f64, Vector3<f64>, Matrix3<f64>) {
+    let vol = |r: f64| 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
+    let volume: f64 = spheres.iter().map(|s| vol(s.1)).sum();
+    let centroid = spheres.iter().map(|s| s.0 * vol(s.1)).sum::<Vector3<f64>>() / volume;
+    let mut tensor = Matrix3::zeros(); // own inertia + parallel axis
+    for (c, r) in spheres {
+        let d = c - centroid;
+        let m = vol(*r);
+        tensor += Matrix3::identity() * (0.4 * m * r * r)
+            + (Matrix3::identity() * d.norm_squared() - d * d.transpose()) * m;
+    }
+    (volume, centroid, tensor)
 }
 
 impl ShapeGeometry for Clump {
@@ -203,6 +240,29 @@ mod tests {
         assert!((i[0] - 2.0 * own).abs() < 1e-9);
         assert!((i[1] - (2.0 * own + 2.0 * mi)).abs() < 1e-9);
         assert_eq!(c.bounding_radius(), 2.0);
+    }
+
+    #[test]
+    fn voxel_mass_removes_the_double_counted_overlap() {
+        let s = [(Vector3::zeros(), 1.0), (Vector3::new(1.0, 0.0, 0.0), 1.0)];
+        let sum = Clump::new(&s).unwrap();
+        let vox = Clump::with_mass(&s, ClumpMass::Voxel(150)).unwrap();
+        let lens = std::f64::consts::PI * 5.0 / 12.0;
+        assert!(((sum.volume() - vox.volume()) / lens - 1.0).abs() < 0.02);
+        // Disjoint spheres: both methods agree.
+        let d = [(Vector3::zeros(), 1.0), (Vector3::new(3.0, 0.0, 0.0), 0.5)];
+        let (a, b) = (
+            Clump::new(&d).unwrap(),
+            Clump::with_mass(&d, ClumpMass::Voxel(200)).unwrap(),
+        );
+        assert!((a.volume() / b.volume() - 1.0).abs() < 5e-3);
+        let sorted = |c: &Clump| {
+            let mut v: Vec<f64> = c.mass_properties(1.0).inertia.iter().copied().collect();
+            v.sort_by(f64::total_cmp);
+            Vector3::new(v[0], v[1], v[2])
+        };
+        let (ia, ib) = (sorted(&a), sorted(&b));
+        assert!((ia - ib).norm() < 1e-2 * ia.norm(), "{ia:?} {ib:?}");
     }
 
     #[test]

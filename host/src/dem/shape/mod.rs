@@ -4,13 +4,14 @@ pub mod clump;
 pub mod sphere;
 mod standin;
 pub mod superquadric;
+mod union_mass;
 
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 pub use crate::dem::contact::WallContact;
-pub use clump::Clump;
+pub use clump::{Clump, ClumpMass};
 pub use sphere::Sphere;
 pub use standin::{STAND_IN_NOTE, builtin};
 pub use superquadric::Superquadric;
