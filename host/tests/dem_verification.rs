@@ -197,3 +197,48 @@ fn one_sphere_clump_and_spherical_superquadric_equal_the_sphere() {
     }
     assert!(sphere.w2.z < 0.0 && sphere.v2.x < 0.07);
 }
+
+#[test]
+fn elastic_frictionless_impacts_of_irregular_bodies_keep_their_energy() {
+    use rebound_host::dem::shape::{Model, builtin};
+    let m = ContactMaterial {
+        cor: 1.0,
+        friction: 0.0,
+        ..ContactMaterial::default()
+    };
+    for model in [Model::MultiSphere, Model::Superquadric] {
+        let imp = Impactor::new(builtin("P1", model).unwrap(), m).unwrap();
+        // Clumps: a conservative force field, so only the integrator's error remains. The
+        // superquadric's R* follows the curvature at the moving contact point, which makes its
+        // Hertz force non-conservative (the same holds for LIGGGHTS' superquadrics); a finer step
+        // does not change that part (checked: 800 steps per contact give the same energy).
+        let tolerance = match model {
+            Model::MultiSphere => 2e-3,
+            Model::Superquadric => 1.5e-2,
+        };
+        for k in 0..5 {
+            let q = UnitQuaternion::from_euler_angles(
+                0.4 * f64::from(k) + 0.3,
+                1.1,
+                0.2 - 0.3 * f64::from(k),
+            );
+            let o = impact(
+                &imp,
+                &ImpactStart {
+                    orientation: q,
+                    velocity: Vector3::new(0.05, -0.635, 0.0),
+                    spin: Vector3::zeros(),
+                },
+            );
+            let ke1 = 0.5 * imp.mass * o.v1.norm_squared();
+            let rot = o.final_orientation.to_rotation_matrix();
+            let i_world = rot.matrix()
+                * nalgebra::Matrix3::from_diagonal(&imp.inertia)
+                * rot.matrix().transpose();
+            let ke2 = 0.5 * imp.mass * o.v2.norm_squared() + 0.5 * o.w2.dot(&(i_world * o.w2));
+            assert!(rel(ke2, ke1) < tolerance, "{model:?} {k}: {ke2} vs {ke1}");
+            // Not trivial: the off-centre contact turned part of the energy into spin.
+            assert!(o.w2.norm() > 10.0, "{model:?} {k}: spin {}", o.w2.norm());
+        }
+    }
+}

@@ -103,6 +103,8 @@ pub struct ImpactOutcome {
     pub steps: u64,
     /// False if the body was still near the wall after MAX_IMPACT_TIME.
     pub finished: bool,
+    /// Orientation when the impact ended (body to world).
+    pub final_orientation: UnitQuaternion<f64>,
 }
 
 /// Simulate one impact from touching the wall until the body leaves it for good.
@@ -233,6 +235,7 @@ pub fn impact(imp: &Impactor, start: &ImpactStart) -> ImpactOutcome {
         dt,
         steps,
         finished,
+        final_orientation: b.q,
     }
 }
 

@@ -108,6 +108,7 @@ mod tests {
             dt: 1e-7,
             steps: 10,
             finished: true,
+            final_orientation: UnitQuaternion::identity(),
         };
         let s = ImpactStart {
             orientation: UnitQuaternion::identity(),
