@@ -313,3 +313,42 @@ pub fn run_batch(
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn drawn_starts_follow_table4_and_cover_so3() {
+        let n = 20_000u64;
+        let starts: Vec<ImpactStart> = (0..n)
+            .map(|i| draw_start(9, i, VN_DEFAULT, VT_DEFAULT))
+            .collect();
+        let stat = |f: &dyn Fn(&ImpactStart) -> f64| {
+            let v: Vec<f64> = starts.iter().map(f).collect();
+            let m = v.iter().sum::<f64>() / n as f64;
+            let sd = (v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (n - 1) as f64).sqrt();
+            (m, sd)
+        };
+        let (m, sd) = stat(&|s| -s.velocity.y);
+        assert!((m - 0.635).abs() < 0.001 && (sd / VN_DEFAULT.sd - 1.0).abs() < 0.03);
+        let (m, sd) = stat(&|s| s.velocity.x);
+        assert!((m - 0.078).abs() < 0.003 && (sd / VT_DEFAULT.sd - 1.0).abs() < 0.03);
+        assert!(
+            starts
+                .iter()
+                .all(|s| s.velocity.z == 0.0 && s.spin == Vector3::zeros())
+        );
+        // Uniform on SO(3): the mean rotation matrix vanishes, and so does the mean of any body
+        // axis in world coordinates.
+        let mean: nalgebra::Matrix3<f64> = starts
+            .iter()
+            .map(|s| *s.orientation.to_rotation_matrix().matrix())
+            .sum::<nalgebra::Matrix3<f64>>()
+            / n as f64;
+        assert!(mean.abs().max() < 0.02, "{mean}");
+        // Same (seed, index), same start; another index, another start.
+        assert_eq!(draw_start(9, 5, VN_DEFAULT, VT_DEFAULT), starts[5]);
+        assert_ne!(starts[5], starts[6]);
+    }
+}
