@@ -81,6 +81,7 @@ impl RigidBody {
         self.rotate_about(2, dt);
         self.rotate_about(1, h);
         self.rotate_about(0, h);
+        self.q = UnitQuaternion::new_normalize(self.q.into_inner());
     }
 
     /// Exact free rotation about principal axis `axis` for time `dt`, the other components of the
@@ -91,15 +92,17 @@ impl RigidBody {
         if phi == 0.0 {
             return;
         }
-        let (s, c) = phi.sin_cos();
+        // One sin_cos of the half angle serves the quaternion and (doubled) the momentum.
+        let (hs, hc) = (0.5 * phi).sin_cos();
+        let (s, c) = (2.0 * hs * hc, hc * hc - hs * hs);
         let (j, k) = ((axis + 1) % 3, (axis + 2) % 3);
         let (lj, lk) = (self.l_body[j], self.l_body[k]);
         self.l_body[j] = c * lj + s * lk;
         self.l_body[k] = -s * lj + c * lk;
-        let (hs, hc) = (0.5 * phi).sin_cos();
         let mut r = nalgebra::Quaternion::new(hc, 0.0, 0.0, 0.0);
         r.coords[axis] = hs; // coords = (i, j, k, w)
-        self.q = UnitQuaternion::new_normalize(self.q.into_inner() * r);
+        // Products of unit quaternions stay unit up to rounding; `drift` renormalises once.
+        self.q = UnitQuaternion::new_unchecked(self.q.into_inner() * r);
     }
 }
 

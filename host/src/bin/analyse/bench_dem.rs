@@ -12,21 +12,28 @@ use serde_json::json;
 const IMPACTS: u64 = 1000;
 
 pub fn run() -> anyhow::Result<()> {
-    let threads = rayon::current_num_threads();
+    let all = rayon::current_num_threads();
     let mut figures = serde_json::Map::new();
-    // The rule's step, then the 2e-8 s step the YADE and LIGGGHTS timings were taken with.
-    for (model, fixed_dt, key) in [
-        (Model::MultiSphere, None, "ms"),
-        (Model::Superquadric, None, "sq"),
-        (Model::MultiSphere, Some(2e-8), "ms_dt2e-8"),
-        (Model::Superquadric, Some(2e-8), "sq_dt2e-8"),
+    // The rule's step on all cores and on one, then the 2e-8 s step the YADE and LIGGGHTS timings
+    // were taken with.
+    for (model, fixed_dt, threads, key) in [
+        (Model::MultiSphere, None, all, "ms"),
+        (Model::Superquadric, None, all, "sq"),
+        (Model::MultiSphere, None, 1, "ms_1thread"),
+        (Model::Superquadric, None, 1, "sq_1thread"),
+        (Model::MultiSphere, Some(2e-8), all, "ms_dt2e-8"),
+        (Model::Superquadric, Some(2e-8), all, "sq_dt2e-8"),
     ] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()?;
         let shape = builtin("P1", model)?;
         let parts = shape.parts();
         let mut imp = Impactor::new(shape, ContactMaterial::default())?;
         imp.fixed_dt = fixed_dt;
         let start = Instant::now();
-        let results = run_batch(&imp, 1, 0..IMPACTS, VN_DEFAULT, VT_DEFAULT, &|| {});
+        let results =
+            pool.install(|| run_batch(&imp, 1, 0..IMPACTS, VN_DEFAULT, VT_DEFAULT, &|| {}));
         let wall = start.elapsed().as_secs_f64();
         let n = results.len() as f64;
         let dt = results.iter().map(|r| r.2.dt).sum::<f64>() / n;
@@ -43,6 +50,7 @@ pub fn run() -> anyhow::Result<()> {
             key.to_string(),
             json!({
                 "impacts": IMPACTS,
+                "threads": threads,
                 "parts": parts,
                 "wall_s": wall,
                 "impacts_per_s": rate,
@@ -52,7 +60,7 @@ pub fn run() -> anyhow::Result<()> {
             }),
         );
     }
-    figures.insert("threads".into(), json!(threads));
+    figures.insert("cores".into(), json!(all));
     figures.insert("bench".into(), json!("dem"));
     println!("{}", serde_json::Value::Object(figures));
     Ok(())
