@@ -76,33 +76,53 @@ impl RigidBody {
     pub fn drift(&mut self, dt: f64) {
         self.x += self.v * dt;
         let h = 0.5 * dt;
-        self.rotate_about(0, h);
-        self.rotate_about(1, h);
-        self.rotate_about(2, dt);
-        self.rotate_about(1, h);
-        self.rotate_about(0, h);
+        self.rotate_about::<0>(h);
+        self.rotate_about::<1>(h);
+        self.rotate_about::<2>(dt);
+        self.rotate_about::<1>(h);
+        self.rotate_about::<0>(h);
         self.q = UnitQuaternion::new_normalize(self.q.into_inner());
     }
 
-    /// Exact free rotation about principal axis `axis` for time `dt`, the other components of the
-    /// angular velocity frozen: the body turns by phi = L_i/I_i dt about its axis i, and the body
+    /// Exact free rotation about principal axis `A` for time `dt`, the other components of the
+    /// angular velocity frozen: the body turns by phi = L_A/I_A dt about its axis A, and the body
     /// components of the fixed space-frame L turn by -phi.
-    fn rotate_about(&mut self, axis: usize, dt: f64) {
-        let phi = self.l_body[axis] / self.inertia[axis] * dt;
+    fn rotate_about<const A: usize>(&mut self, dt: f64) {
+        let phi = self.l_body[A] / self.inertia[A] * dt;
         if phi == 0.0 {
             return;
         }
         // One sin_cos of the half angle serves the quaternion and (doubled) the momentum.
-        let (hs, hc) = (0.5 * phi).sin_cos();
+        let (hs, hc) = sin_cos(0.5 * phi);
         let (s, c) = (2.0 * hs * hc, hc * hc - hs * hs);
-        let (j, k) = ((axis + 1) % 3, (axis + 2) % 3);
+        let (j, k) = ((A + 1) % 3, (A + 2) % 3);
         let (lj, lk) = (self.l_body[j], self.l_body[k]);
         self.l_body[j] = c * lj + s * lk;
         self.l_body[k] = -s * lj + c * lk;
-        let mut r = nalgebra::Quaternion::new(hc, 0.0, 0.0, 0.0);
-        r.coords[axis] = hs; // coords = (i, j, k, w)
+        // q * (hc + hs e_A) = (w hc - hs v_A, hc v + hs (w e_A + v x e_A)).
+        let q = self.q.into_inner();
+        let (w, v) = (q.w, q.imag());
+        let mut axis = Vector3::zeros();
+        axis[A] = 1.0;
+        let imag = v * hc + (axis * w + v.cross(&axis)) * hs;
         // Products of unit quaternions stay unit up to rounding; `drift` renormalises once.
-        self.q = UnitQuaternion::new_unchecked(self.q.into_inner() * r);
+        self.q = UnitQuaternion::new_unchecked(nalgebra::Quaternion::from_parts(
+            w * hc - hs * v[A],
+            imag,
+        ));
+    }
+}
+
+/// sin and cos; below 0.01 rad (every contact step: omega dt ~ 1e-3) by their Taylor series, whose
+/// first omitted terms (x^9/9!, x^10/10!) lie below 1e-16 of the result there.
+fn sin_cos(x: f64) -> (f64, f64) {
+    if x.abs() < 0.01 {
+        let x2 = x * x;
+        let s = x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0)));
+        let c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0 * (1.0 - x2 / 56.0)));
+        (s, c)
+    } else {
+        x.sin_cos()
     }
 }
 
@@ -172,6 +192,20 @@ mod tests {
             let scale = l0.norm().max(1e-12);
             proptest::prop_assert!((b.angular_momentum() - l0).norm() < 1e-11 * scale);
             proptest::prop_assert!((b.kinetic_energy() - e0).abs() <= 1e-3 * e0 + 1e-15);
+        }
+    }
+
+    #[test]
+    fn small_angle_sin_cos_is_exact_to_rounding() {
+        for k in -200..=200 {
+            let x = f64::from(k) * 0.5e-4 + 1e-7;
+            let (s, c) = sin_cos(x);
+            assert!(
+                (s - x.sin()).abs() <= 5e-16 * x.abs(),
+                "{x}: {}",
+                s - x.sin()
+            );
+            assert!((c - x.cos()).abs() <= 5e-16, "{x}: {}", c - x.cos());
         }
     }
 
