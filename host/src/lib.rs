@@ -6,6 +6,9 @@
 
 pub mod collisions;
 pub mod dem;
+pub mod frontend;
 pub mod image;
+pub mod records;
 pub mod shape;
 pub mod stats;
+pub mod synthetic;

@@ -5,9 +5,9 @@ use std::path::Path;
 use std::time::Instant;
 
 use super::drop::{Impactor, STEPS_PER_CONTACT, Spread, run_batch};
-use super::material::ContactMaterial;
+use super::material::{ContactMaterial, MaterialError};
 use super::output::{RunInfo, Shard, Summary, summarise, table};
-use super::shape::{Clump, Model, Shape, ShapeError, builtin};
+use super::shape::{Clump, ClumpMass, Model, Shape, ShapeError, builtin};
 use crate::collisions::CollisionTable;
 
 /// What the output says about the built-in multi-sphere shapes P1-P3.
@@ -17,8 +17,13 @@ seed's SEM silhouettes";
 
 /// The shape named on the command line: a built-in P1-P3, or a clump CSV file (multi-sphere only).
 /// Built-in multi-sphere shapes are the clumps of `shape::builtin`; the superquadric is the seed's
-/// ellipsoid of Figure 3's axes. Returns the shape and the note the output carries.
-pub fn resolve_shape(name: &str, model: Model) -> Result<(Shape, Option<String>), ShapeError> {
+/// ellipsoid of Figure 3's axes. Clumps get their mass properties by `mass`. Returns the shape and
+/// the note the output carries.
+pub fn resolve_shape(
+    name: &str,
+    model: Model,
+    mass: ClumpMass,
+) -> Result<(Shape, Option<String>), ShapeError> {
     if crate::shape::builtin::target(name).is_ok() {
         return match model {
             Model::MultiSphere => {
@@ -29,7 +34,7 @@ pub fn resolve_shape(name: &str, model: Model) -> Result<(Shape, Option<String>)
                         .map(|s| (nalgebra::Vector3::from(s.centre), s.radius))
                         .collect();
                 Ok((
-                    Shape::Clump(Clump::new(&spheres)?),
+                    Shape::Clump(Clump::with_mass(&spheres, mass)?),
                     Some(BUILTIN_CLUMP_NOTE.to_string()),
                 ))
             }
@@ -40,7 +45,15 @@ pub fn resolve_shape(name: &str, model: Model) -> Result<(Shape, Option<String>)
         return Err(ShapeError::Unknown(name.to_string()));
     }
     match model {
-        Model::MultiSphere => Ok((Shape::Clump(Clump::read_csv(Path::new(name))?), None)),
+        Model::MultiSphere => {
+            let c = Clump::read_csv(Path::new(name))?;
+            let c = if mass == ClumpMass::SumOfSpheres {
+                c
+            } else {
+                Clump::with_mass(&c.spheres(), mass)?
+            };
+            Ok((Shape::Clump(c), None))
+        }
         Model::Superquadric => Err(ShapeError::Invalid(format!(
             "{name}: a clump file describes a multi-sphere body; use --model ms, or P1-P3 for sq"
         ))),
@@ -54,6 +67,8 @@ pub struct Batch {
     pub shape_name: String,
     pub shape: Shape,
     pub shape_note: Option<String>,
+    /// How the clump's mass properties were computed (recorded; the shape already has them).
+    pub clump_mass: ClumpMass,
     pub material: ContactMaterial,
     pub seed: u64,
     pub n: u64,
@@ -73,6 +88,7 @@ impl Batch {
             model: self.model.name().to_string(),
             shape: self.shape_name.clone(),
             shape_note: self.shape_note.clone(),
+            clump_mass: (self.model == Model::MultiSphere).then_some(self.clump_mass),
             seed: self.seed,
             n: self.n,
             vn: self.vn,
@@ -84,7 +100,10 @@ impl Batch {
     }
 
     /// Run the batch (or its shard); `done` is called once per particle.
-    pub fn run(&self, done: &(dyn Fn() + Sync)) -> Result<(CollisionTable, Summary), String> {
+    pub fn run(
+        &self,
+        done: &(dyn Fn() + Sync),
+    ) -> Result<(CollisionTable, Summary), MaterialError> {
         let start = Instant::now();
         let imp = Impactor::new(self.shape.clone(), self.material)?;
         let range = self.shard.map_or(0..self.n, |s| s.range(self.n));

@@ -8,15 +8,15 @@ use std::time::Instant;
 use rand::{RngExt, SeedableRng};
 use rayon::prelude::*;
 
-use super::batch::{Batch, TIME_STEP_RULE};
-use super::drop::{Impactor, STEPS_PER_CONTACT, draw_start, impact};
+use super::batch::Batch;
+use super::drop::{Impactor, draw_start, impact};
 use super::output::{RunInfo, Summary, summarise, table};
-use super::shape::{Clump, Shape, ShapeError};
+use super::shape::{Clump, ClumpMass, Shape, ShapeError};
 use crate::collisions::CollisionTable;
 use crate::shape::set::NamedClump;
 
-/// The DEM clumps of a loaded set.
-pub fn clumps_of(set: &[NamedClump]) -> Result<Vec<Shape>, ShapeError> {
+/// The DEM clumps of a loaded set, mass properties by `mass`.
+pub fn clumps_of(set: &[NamedClump], mass: ClumpMass) -> Result<Vec<Shape>, ShapeError> {
     set.iter()
         .map(|c| {
             let spheres: Vec<(nalgebra::Vector3<f64>, f64)> = c
@@ -24,7 +24,7 @@ pub fn clumps_of(set: &[NamedClump]) -> Result<Vec<Shape>, ShapeError> {
                 .iter()
                 .map(|s| (nalgebra::Vector3::from(s.centre), s.radius))
                 .collect();
-            Clump::new(&spheres)
+            Clump::with_mass(&spheres, mass)
                 .map(Shape::Clump)
                 .map_err(|e| ShapeError::Invalid(format!("{}: {e}", c.path.display())))
         })
@@ -53,7 +53,8 @@ pub fn run_set(
     let imps: Vec<Impactor> = shapes
         .iter()
         .map(|s| Impactor::new(s.clone(), base.material))
-        .collect::<Result<_, _>>()?;
+        .collect::<Result<_, _>>()
+        .map_err(|e| e.to_string())?;
     let range = base.shard.map_or(0..base.n, |s| s.range(base.n));
     let results: Vec<_> = range
         .into_par_iter()
@@ -66,19 +67,12 @@ pub fn run_set(
         .collect();
     let t = table(&results);
     let info = RunInfo {
-        model: base.model.name().to_string(),
         shape: format!("set:{set_name}"),
         shape_note: Some(format!(
             "{} clumps; particle i uses clump shape_index(seed, i) of the set sorted by file name",
             shapes.len()
         )),
-        seed: base.seed,
-        n: base.n,
-        vn: base.vn,
-        vt: base.vt,
-        material: base.material,
-        steps_per_contact: STEPS_PER_CONTACT,
-        time_step_rule: TIME_STEP_RULE.to_string(),
+        ..base.run_info()
     };
     let s = summarise(&t, &info, base.shard, start.elapsed().as_secs_f64());
     Ok((t, s))

@@ -9,7 +9,7 @@ use rebound_host::dem::drop::{Spread, VN_DEFAULT, VT_DEFAULT};
 use rebound_host::dem::material::{ContactMaterial, NormalForce};
 use rebound_host::dem::output::{Shard, write};
 use rebound_host::dem::set_batch::{clumps_of, run_set};
-use rebound_host::dem::shape::Model;
+use rebound_host::dem::shape::{ClumpMass, Model};
 use rebound_host::shape::set::load_dir;
 
 #[derive(Debug, clap::Args)]
@@ -52,6 +52,10 @@ pub struct Args {
     /// Particle-wall friction coefficient [default: Table 1, 0.5]
     #[arg(long)]
     friction: Option<f64>,
+    /// Clump mass properties: `spheres` (Eq. 20-22, overlaps counted twice, as the seed writes
+    /// them) or `voxel` (the union of the spheres, integrated on a 200-voxel grid).
+    #[arg(long, value_enum, default_value_t = ClumpMassArg::Spheres)]
+    clump_mass: ClumpMassArg,
     /// Run only the K-th of N slices of the batch (1-based), for job arrays; join with `merge`.
     #[arg(long, value_parser = parse_shard)]
     shard: Option<Shard>,
@@ -61,6 +65,12 @@ pub struct Args {
 enum ModelArg {
     Ms,
     Sq,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum ClumpMassArg {
+    Spheres,
+    Voxel,
 }
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
@@ -99,18 +109,22 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         ModelArg::Ms => Model::MultiSphere,
         ModelArg::Sq => Model::Superquadric,
     };
+    let clump_mass = match a.clump_mass {
+        ClumpMassArg::Spheres => ClumpMass::SumOfSpheres,
+        ClumpMassArg::Voxel => ClumpMass::Voxel(200),
+    };
     let (shape_name, shape, shape_note, set) = match (&a.shape, &a.shape_set) {
         (_, Some(dir)) => {
             if model != Model::MultiSphere {
                 bail!("--shape-set holds clumps: use --model ms");
             }
             let set = load_dir(dir)?;
-            let shapes = clumps_of(&set)?;
+            let shapes = clumps_of(&set, clump_mass)?;
             let first = shapes.first().cloned().context("empty shape set")?;
             (dir.display().to_string(), first, None, Some(shapes))
         }
         (Some(name), None) => {
-            let (shape, note) = resolve_shape(name, model)?;
+            let (shape, note) = resolve_shape(name, model, clump_mass)?;
             (name.clone(), shape, note, None)
         }
         (None, None) => bail!("give --shape or --shape-set"),
@@ -126,9 +140,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         friction: a.friction.unwrap_or(defaults.friction),
         ..defaults
     };
-    if let Err(e) = material.validate() {
-        bail!("{e}");
-    }
+    material.validate()?;
     if a.n == 0 {
         bail!("--n must be at least 1");
     }
@@ -137,6 +149,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         shape_name: shape_name.clone(),
         shape,
         shape_note,
+        clump_mass,
         material,
         seed: a.seed,
         n: a.n,
@@ -157,10 +170,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let (table, summary) = match &set {
-        Some(shapes) => run_set(&batch, &shape_name, shapes, &|| bar.inc(1)),
-        None => batch.run(&|| bar.inc(1)),
-    }
-    .map_err(anyhow::Error::msg)?;
+        Some(shapes) => {
+            run_set(&batch, &shape_name, shapes, &|| bar.inc(1)).map_err(anyhow::Error::msg)?
+        }
+        None => batch.run(&|| bar.inc(1))?,
+    };
     bar.finish_and_clear();
     write(&a.out, &table, &summary).with_context(|| format!("writing {}", a.out.display()))?;
     println!(
