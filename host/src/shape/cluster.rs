@@ -5,8 +5,9 @@
 //! when expanded to the boundaries of the body and of the chosen spheres:
 //! F(p) = min(R_body(p), min_k |p - c_k| - r_k). Centres inside a chosen sphere have F <= 0 and are
 //! removed (step 4-5). Each round takes the voxel of largest F as the next sphere (S2, S3, ...) and
-//! updates F only where the new sphere can lower it: since every F <= max F, only voxels within
-//! r_new + max F of its centre change. Per-row maxima make the arg-max a scan of rows, not voxels.
+//! updates F only where the new sphere can lower it: a voxel p changes only if F(p) > |p - c| - r,
+//! so only voxels within r_new + max F of the centre, and within a row only those within r_new + the
+//! row's maximum. Per-row maxima also make the arg-max a scan of rows, not voxels.
 
 use super::body::{Body, VoxSphere};
 use rayon::prelude::*;
@@ -164,8 +165,11 @@ impl Field {
                 }
                 for j in range(cy, rem_z.sqrt(), h) {
                     let dy = j as f64 + 0.5 - cy;
-                    let rem_y = rem_z - dy * dy;
-                    if rem_y < 0.0 {
+                    // A voxel changes only if its F exceeds |p - c| - r, and F <= the row's maximum:
+                    // that bounds the row's x range more tightly than the global maximum does.
+                    let lim = f64::from(plane_max[j]) + s.radius;
+                    let rem_y = lim * lim - dy * dy - dz * dz;
+                    if plane_max[j] <= 0.0 || rem_y < 0.0 {
                         continue;
                     }
                     let row = &mut plane[j * w..(j + 1) * w];
