@@ -145,6 +145,28 @@ fn ct_stack_as_multi_page_tiff_starts_at_step_4() {
         "{}",
         spheres[0].radius
     );
+    // The same stack as a folder of slices (names sort in z order) gives the same clump.
+    let slices = dir.join("slices");
+    std::fs::create_dir_all(&slices).unwrap();
+    for (z, page) in pages.iter().enumerate() {
+        write_pgm(page, &slices.join(format!("slice{z:03}.pgm"))).unwrap();
+    }
+    let out2 = dir.join("out2");
+    let run = analyse(&[
+        "shape",
+        "--ct",
+        slices.to_str().unwrap(),
+        "--um-per-voxel",
+        "1.5",
+        "--out",
+        out2.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert_eq!(read_clump(&out2.join("clump.csv")).unwrap(), spheres);
 }
 
 #[test]
@@ -157,6 +179,26 @@ fn builtin_p3_writes_the_seed_comparison() {
         String::from_utf8_lossy(&run.stderr)
     );
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let blocky = analyse(&[
+        "shape",
+        "--builtin",
+        "P3",
+        "--blockiness",
+        "3,2.5",
+        "--out",
+        out.join("b").to_str().unwrap(),
+    ]);
+    assert!(
+        blocky.status.success(),
+        "{}",
+        String::from_utf8_lossy(&blocky.stderr)
+    );
+    let sq: toml::Table =
+        toml::from_str(&std::fs::read_to_string(out.join("b/superquadric.toml")).unwrap()).unwrap();
+    assert_eq!(
+        (sq["n1"].as_float(), sq["n2"].as_float()),
+        (Some(3.0), Some(2.5))
+    );
     assert!(md.contains("| spheres |") && md.contains("| 33 |"), "{md}");
 }
 

@@ -43,8 +43,8 @@ pub struct ShapeArgs {
     #[arg(long, default_value_t = 1)]
     pub bin: usize,
     /// Superquadric blockiness n1,n2 (2,2: the seed's ellipsoid).
-    #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [2.0, 2.0])]
-    pub blockiness: Vec<f64>,
+    #[arg(long, value_parser = parse_pair, default_value = "2,2")]
+    pub blockiness: [f64; 2],
 }
 
 pub fn run(args: ShapeArgs) -> Result<()> {
@@ -52,7 +52,7 @@ pub fn run(args: ShapeArgs) -> Result<()> {
         fill: args.fill,
         max_spheres: args.max_spheres,
         min_radius: args.min_radius_um * 1e-6,
-        blockiness: [args.blockiness[0], args.blockiness[1]],
+        blockiness: args.blockiness,
     };
     let mut reference = None;
     let model: ShapeModel = if let Some(name) = &args.builtin {
@@ -88,6 +88,18 @@ pub fn run(args: ShapeArgs) -> Result<()> {
     print!("{}", report_md(&model, reference));
     println!("{}", serde_json::to_string(&model.report)?);
     Ok(())
+}
+
+fn parse_pair(s: &str) -> Result<[f64; 2], String> {
+    let (a, b) = s
+        .split_once(',')
+        .ok_or_else(|| format!("expected N1,N2, got `{s}`"))?;
+    let parse = |v: &str| {
+        v.trim()
+            .parse::<f64>()
+            .map_err(|_| format!("bad number `{v}`"))
+    };
+    Ok([parse(a)?, parse(b)?])
 }
 
 /// Binary slices (non-zero = particle) from a multi-page TIFF or a folder of slice images.
