@@ -114,12 +114,13 @@ fn any_particle<const DARK: bool>(c: &[u16; CHUNK], t: u16) -> bool {
     }) != 0
 }
 
-/// The per-pixel work of the front end, in three tight passes over the row while it is in L1:
-/// a bitwise OR checks the range (pixels above `max_value` = 2^bits - 1 are counted and treated
-/// as `max_value`, on a slow path), the histogram (one load and one increment per pixel), and the
-/// segmentation: a cheap "any particle pixel?" test per 32 pixels, and only for chunks that have
-/// one (or continue a run) the bit mask and its runs. Separate passes keep each loop free of the
-/// others' work. `segment = false` only histograms (bootstrap frame).
+/// The per-pixel work of the front end, in two tight passes over the row: the histogram (one
+/// load, one increment and one OR per pixel; the OR checks the range, and a row with pixels above
+/// `max_value` = 2^bits - 1 is taken back and redone on a slow path that counts them and treats
+/// them as `max_value`), then, with the row in L1, the segmentation: a cheap "any particle
+/// pixel?" test per 32 pixels, and only for chunks that have one (or continue a run) the bit mask
+/// and its runs. Separate passes keep each loop free of the other's work. `segment = false`
+/// only histograms (bootstrap frame).
 pub(crate) fn scan_row<const DARK: bool>(
     row: &[u16],
     t: u16,
@@ -134,10 +135,10 @@ pub(crate) fn scan_row<const DARK: bool>(
         dropped: 0,
         open: None,
     };
-    if row.iter().fold(0u16, |a, &v| a | v) > max_value {
+    if hist.add_row_or(row) > max_value {
+        hist.remove_row(row);
         return scan_row_clamped::<DARK>(row, t, segment, max_value, hist, w);
     }
-    hist.add_row(row);
     if segment {
         let mut chunks = row.chunks_exact(CHUNK);
         let mut base = 0u32;

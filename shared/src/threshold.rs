@@ -213,27 +213,51 @@ impl Histogram {
     /// the common case of at most 10 bits has no shift.
     #[inline(always)]
     pub fn add_row(&mut self, row: &[u16]) {
+        let _ = self.add_row_or(row);
+    }
+
+    /// [`Histogram::add_row`] that also returns the bitwise OR of the pixels, so a caller can
+    /// check their range in the same pass (and undo with [`Histogram::remove_row`]: pixels out of
+    /// range land in the bin of their masked value, never out of bounds).
+    #[inline(always)]
+    pub fn add_row_or(&mut self, row: &[u16]) -> u16 {
+        let mut or = 0;
         if self.shift == 0 {
             // Unrolled by 8: the loop overhead is a third of the work otherwise.
             let mut chunks = row.chunks_exact(8);
             for c in &mut chunks {
                 for &v in c {
+                    or |= v;
                     let bin = &mut self.bins[usize::from(v) & (HIST_BINS - 1)];
                     *bin = bin.wrapping_add(1);
                 }
             }
             for &v in chunks.remainder() {
+                or |= v;
                 let bin = &mut self.bins[usize::from(v) & (HIST_BINS - 1)];
                 *bin = bin.wrapping_add(1);
             }
         } else {
             let shift = u32::from(self.shift);
             for &v in row {
+                or |= v;
                 let bin = &mut self.bins[usize::from(v >> shift) & (HIST_BINS - 1)];
                 *bin = bin.wrapping_add(1);
             }
         }
+        or
     }
+
+    /// Takes back a row added with [`Histogram::add_row_or`].
+    #[cold]
+    pub fn remove_row(&mut self, row: &[u16]) {
+        let shift = u32::from(self.shift);
+        for &v in row {
+            let bin = &mut self.bins[usize::from(v >> shift) & (HIST_BINS - 1)];
+            *bin = bin.wrapping_sub(1);
+        }
+    }
+
     /// Total number of pixels counted.
     pub fn total(&self) -> u64 {
         self.bins.iter().map(|&c| u64::from(c)).sum()
