@@ -44,18 +44,39 @@ fn front_end() -> anyhow::Result<()> {
             s.flags
         );
     }
+    let (mut found, mut drawn, mut exact, mut worst) = (0, 0, 0, 0.0f64);
+    for (r, f) in results.iter().zip(&frames).skip(1) {
+        let m = compare_with_truth(&r.blobs, &f.truth);
+        (found, drawn, exact) = (
+            found + r.blobs.len(),
+            drawn + f.truth.len(),
+            exact + m.exact,
+        );
+        worst = worst.max(m.max_centroid_err_px);
+    }
+    println!(
+        "frames 1..{}: {found} blobs found, {drawn} drawn, {exact} with exactly the drawn pixels; \
+         largest centroid difference {worst:.4} px",
+        DEMO_FRAMES - 1
+    );
     let (Some(last), Some(frame)) = (results.last(), frames.last()) else {
         return Ok(());
     };
     println!(
-        "a few blobs of frame {} (found vs drawn):",
+        "a few blobs of frame {} (features in px and degrees):",
         last.summary.frame
     );
-    println!("   area   centroid x,y (px)      major/minor (px)   orient (deg)  aspect");
+    println!("   area   centroid x, y      major / minor   orientation  aspect  vs drawn");
     for b in last.blobs.iter().take(5) {
         let f = b.features();
+        let truth = frame.truth.iter().find(|t| t.bbox == b.bbox);
+        let verdict = match truth {
+            Some(t) if t.moments == b.moments => "same pixels, same moments".to_string(),
+            Some(t) => format!("differs: drawn area {}", t.moments.m00),
+            None => "not drawn".to_string(),
+        };
         println!(
-            "  {:>5}   {:>7.2},{:>7.2}      {:>6.2}/{:<6.2}     {:>8.2}    {:>6.3}  found",
+            "  {:>5}  {:>7.2},{:>7.2}   {:>6.2} / {:<6.2}  {:>9.2}   {:>6.3}  {verdict}",
             f.area,
             f.cx(),
             f.cy(),
@@ -64,19 +85,6 @@ fn front_end() -> anyhow::Result<()> {
             f.orientation_deg(),
             f.aspect()
         );
-        if let Some(t) = frame.truth.iter().find(|t| t.bbox == b.bbox) {
-            let f = t.features();
-            println!(
-                "  {:>5}   {:>7.2},{:>7.2}      {:>6.2}/{:<6.2}     {:>8.2}    {:>6.3}  drawn",
-                f.area,
-                f.cx(),
-                f.cy(),
-                f.major(),
-                f.minor(),
-                f.orientation_deg(),
-                f.aspect()
-            );
-        }
     }
     Ok(())
 }
