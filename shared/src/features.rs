@@ -32,11 +32,18 @@ impl Blob {
     pub fn central_moments(&self) -> CentralMoments {
         let m = self.moments;
         let (m00, m10, m01) = (i128::from(m.m00), i128::from(m.m10), i128::from(m.m01));
+        // Exact for any real blob (|c| < 2^97 with u16 coordinates); wrapping only keeps made-up
+        // moments (a hand-built `Blob`) from panicking.
+        let m20 = i128::from(m.m20);
         CentralMoments {
             m00: m.m00,
-            c20: m00 * i128::from(m.m20) - m10 * m10,
-            c11: m00 * i128::from(m.m11) - m10 * m01,
-            c02: m00 * i128::from(m.m02) - m01 * m01,
+            c20: m00.wrapping_mul(m20).wrapping_sub(m10.wrapping_mul(m10)),
+            c11: m00
+                .wrapping_mul(i128::from(m.m11))
+                .wrapping_sub(m10.wrapping_mul(m01)),
+            c02: m00
+                .wrapping_mul(i128::from(m.m02))
+                .wrapping_sub(m01.wrapping_mul(m01)),
         }
     }
 
@@ -63,6 +70,7 @@ impl Blob {
             .max(c.c11.unsigned_abs());
         let k = (128 - big.leading_zeros()).saturating_sub(62);
         let (c20, c11, c02) = (c.c20 >> k, c.c11 >> k, c.c02 >> k);
+        // |c| < 2^62 now, so these cannot overflow.
         let det = c20 * c02 - c11 * c11;
         let s = (c20 + c02) as f32;
         let d = libm::hypotf((c20 - c02) as f32, (2 * c11) as f32);
@@ -139,6 +147,36 @@ mod tests {
             moments: m,
             ..Blob::default()
         }
+    }
+
+    #[test]
+    fn made_up_moments_do_not_panic() {
+        let m = RawMoments {
+            m00: 3,
+            m10: u64::MAX,
+            m01: 1,
+            m20: u64::MAX,
+            m11: u64::MAX,
+            m02: 7,
+        };
+        let _ = Blob {
+            moments: m,
+            ..Blob::default()
+        }
+        .features();
+        let m = RawMoments {
+            m00: u64::MAX,
+            m10: 0,
+            m01: 0,
+            m20: u64::MAX,
+            m11: 0,
+            m02: u64::MAX,
+        };
+        let _ = Blob {
+            moments: m,
+            ..Blob::default()
+        }
+        .features();
     }
 
     #[test]
