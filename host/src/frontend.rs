@@ -193,4 +193,33 @@ mod tests {
             assert_eq!(r.summary.blobs as usize, f.truth.len());
         }
     }
+
+    #[test]
+    fn bench_counts_what_it_streams() {
+        let scene = SyntheticScene {
+            width: 96,
+            height: 64,
+            blobs: 12,
+            ..SyntheticScene::default()
+        };
+        let frames: Vec<_> = (0..2).map(|i| render_frame(&scene, i).unwrap()).collect();
+        let cfg = FrontEndConfig {
+            width: 96,
+            height: 64,
+            min_area: 1,
+            ..FrontEndConfig::seed_camera()
+        };
+        let r = bench::<128, 32>(cfg, &frames, 3, 1).unwrap();
+        let drawn = frames.iter().map(|f| f.truth.len()).sum::<usize>() as f64 / 2.0;
+        assert_eq!((r.repeats, r.width, r.height), (3, 96, 64));
+        assert!(
+            (r.blobs_per_frame - drawn).abs() < 1e-9,
+            "{} vs {drawn}",
+            r.blobs_per_frame
+        );
+        assert!(r.frames_per_s > 0.0 && r.gpixel_per_s > 0.0);
+        assert_eq!(r.state_bytes, core::mem::size_of::<FrontEnd<128, 32>>());
+        let bad = FrontEndConfig { width: 200, ..cfg };
+        assert!(bench::<128, 32>(bad, &frames, 1, 1).is_err());
+    }
 }

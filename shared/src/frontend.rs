@@ -2,8 +2,10 @@
 //! the state is one histogram, two rows of runs and the label table (O(W + B)).
 //!
 //! Per pixel it does only what is necessary: one histogram increment (the threshold of the *next*
-//! frame) and one compare into a 32-pixel bit mask (the runs of *this* frame); a vectorised
-//! maximum per row checks the pixel range. Everything else happens per run or per blob.
+//! frame) with a bitwise OR that checks the pixel range, and one compare towards "does this
+//! 32-pixel chunk hold a particle pixel?" (the runs of *this* frame; only such chunks are turned
+//! into bit masks and runs). Everything else happens per run or per blob. The label table is
+//! reset per frame; blobs never span frames.
 //!
 //! Thresholds: frame k is segmented with the threshold (and, under [`PolarityMode::Auto`], the
 //! polarity) computed from the histogram of the last finished frame before it, because a camera
