@@ -102,25 +102,21 @@ pub(crate) struct RowScan {
     pub bad_pixels: u32,
 }
 
-/// Whether a 32-pixel chunk holds a particle pixel: lane-wise min (max) over its four 8-lane
-/// quarters, then one compare per lane, so no horizontal reduction per chunk.
+/// Lane-wise minimum and maximum of a 32-pixel chunk over its four 8-lane quarters: a few vector
+/// operations, no horizontal reduction.
 #[inline(always)]
-fn any_particle<const DARK: bool>(c: &[u16; CHUNK], t: u16) -> bool {
-    let pick = |a: u16, b: u16| if DARK { a.min(b) } else { a.max(b) };
-    let acc: [u16; 8] =
-        core::array::from_fn(|j| pick(pick(c[j], c[j + 8]), pick(c[j + 16], c[j + 24])));
-    acc.iter().fold(0u16, |any, &a| {
-        any | u16::from(if DARK { a <= t } else { a > t })
-    }) != 0
+fn lanes(c: &[u16; CHUNK]) -> ([u16; 8], [u16; 8]) {
+    let lo = core::array::from_fn(|j| c[j].min(c[j + 8]).min(c[j + 16].min(c[j + 24])));
+    let hi = core::array::from_fn(|j| c[j].max(c[j + 8]).max(c[j + 16].max(c[j + 24])));
+    (lo, hi)
 }
 
 /// The per-pixel work of the front end, in two tight passes over the row: the histogram (one
-/// load, one increment and one OR per pixel; the OR checks the range, and a row with pixels above
-/// `max_value` = 2^bits - 1 is taken back and redone on a slow path that counts them and treats
-/// them as `max_value`), then, with the row in L1, the segmentation: a cheap "any particle
-/// pixel?" test per 32 pixels, and only for chunks that have one (or continue a run) the bit mask
-/// and its runs. Separate passes keep each loop free of the other's work. `segment = false`
-/// only histograms (bootstrap frame).
+/// load and one increment per pixel), then, with the row in L1, lane-wise extremes per 32 pixels,
+/// which both check the range and tell whether the chunk holds a particle pixel; only such chunks
+/// (or chunks that continue a run) become bit masks and runs. A row with pixels above
+/// `max_value` = 2^bits - 1 is taken back from the histogram and redone on a slow path that counts
+/// them and treats them as `max_value`. `segment = false` only histograms (bootstrap frame).
 pub(crate) fn scan_row<const DARK: bool>(
     row: &[u16],
     t: u16,
@@ -129,31 +125,46 @@ pub(crate) fn scan_row<const DARK: bool>(
     hist: &mut Histogram,
     out: &mut [Run],
 ) -> RowScan {
+    hist.add_row(row);
     let mut w = RunWriter {
         out,
         n: 0,
         dropped: 0,
         open: None,
     };
-    if hist.add_row_or(row) > max_value {
-        hist.remove_row(row);
-        return scan_row_clamped::<DARK>(row, t, segment, max_value, hist, w);
-    }
-    if segment {
-        let mut chunks = row.chunks_exact(CHUNK);
-        let mut base = 0u32;
-        for c in &mut chunks {
-            let Ok(c) = <&[u16; CHUNK]>::try_from(c) else {
-                continue;
+    let mut row_hi = [0u16; 8];
+    let mut chunks = row.chunks_exact(CHUNK);
+    let mut base = 0u32;
+    for c in &mut chunks {
+        let Ok(c) = <&[u16; CHUNK]>::try_from(c) else {
+            continue;
+        };
+        let (lo, hi) = lanes(c);
+        for (r, h) in row_hi.iter_mut().zip(hi) {
+            *r = (*r).max(h);
+        }
+        if segment {
+            let any = if DARK {
+                lo.iter().any(|&v| v <= t)
+            } else {
+                hi.iter().any(|&v| v > t)
             };
-            if any_particle::<DARK>(c, t) {
+            if any {
                 w.chunk(mask::<DARK>(c, t), CHUNK as u32, base);
             } else if w.open.is_some() {
                 w.chunk(0, CHUNK as u32, base);
             }
-            base += CHUNK as u32;
         }
-        let rem = chunks.remainder();
+        base += CHUNK as u32;
+    }
+    let rem = chunks.remainder();
+    let rem_hi = rem.iter().copied().max().unwrap_or(0);
+    if row_hi.iter().any(|&h| h > max_value) || rem_hi > max_value {
+        hist.remove_row(row);
+        let RunWriter { out, .. } = w;
+        return scan_row_clamped::<DARK>(row, t, segment, max_value, hist, out);
+    }
+    if segment {
         w.chunk(mask::<DARK>(rem, t), rem.len() as u32, base);
         if let Some(start) = w.open {
             w.push(start, row.len() as u32 - 1);
@@ -174,8 +185,14 @@ fn scan_row_clamped<const DARK: bool>(
     segment: bool,
     max_value: u16,
     hist: &mut Histogram,
-    mut w: RunWriter<'_>,
+    out: &mut [Run],
 ) -> RowScan {
+    let mut w = RunWriter {
+        out,
+        n: 0,
+        dropped: 0,
+        open: None,
+    };
     let mut bad = 0;
     let mut base = 0u32;
     for c in row.chunks(CHUNK) {

@@ -208,47 +208,35 @@ impl Histogram {
     pub fn shift(&self) -> u8 {
         self.shift
     }
-    /// Adds pixels whose values are all at most `2^bit_depth - 1` (the front end checks). The hot
-    /// loop: one load and one increment per pixel; the mask only removes the bounds check, and
-    /// the common case of at most 10 bits has no shift.
+    /// Adds a row. The hot loop: one load and one increment per pixel; the mask only removes the
+    /// bounds check (a value above 2^bit_depth - 1 lands in the bin of its masked value, never out
+    /// of bounds: the front end checks the range afterwards and takes such a row back with
+    /// [`Histogram::remove_row`]), and the common case of at most 10 bits has no shift.
     #[inline(always)]
     pub fn add_row(&mut self, row: &[u16]) {
-        let _ = self.add_row_or(row);
-    }
-
-    /// [`Histogram::add_row`] that also returns the bitwise OR of the pixels, so a caller can
-    /// check their range in the same pass (and undo with [`Histogram::remove_row`]: pixels out of
-    /// range land in the bin of their masked value, never out of bounds).
-    #[inline(always)]
-    pub fn add_row_or(&mut self, row: &[u16]) -> u16 {
-        let mut or = 0;
         if self.shift == 0 {
             // Unrolled by 8: the loop overhead is a third of the work otherwise.
             let mut chunks = row.chunks_exact(8);
             for c in &mut chunks {
                 for &v in c {
-                    or |= v;
                     let bin = &mut self.bins[usize::from(v) & (HIST_BINS - 1)];
                     *bin = bin.wrapping_add(1);
                 }
             }
             for &v in chunks.remainder() {
-                or |= v;
                 let bin = &mut self.bins[usize::from(v) & (HIST_BINS - 1)];
                 *bin = bin.wrapping_add(1);
             }
         } else {
             let shift = u32::from(self.shift);
             for &v in row {
-                or |= v;
                 let bin = &mut self.bins[usize::from(v >> shift) & (HIST_BINS - 1)];
                 *bin = bin.wrapping_add(1);
             }
         }
-        or
     }
 
-    /// Takes back a row added with [`Histogram::add_row_or`].
+    /// Takes back a row added with [`Histogram::add_row`].
     #[cold]
     pub fn remove_row(&mut self, row: &[u16]) {
         let shift = u32::from(self.shift);
