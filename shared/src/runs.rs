@@ -1,7 +1,8 @@
-//! Thresholding a row into runs of foreground pixels, branch-light: 32 pixels at a time become a
-//! bit mask (a vectorisable compare-and-pack), and runs are read off the mask with
-//! trailing-zero counts, so an empty stretch of background costs one compare per pixel and one
-//! test per 32 pixels.
+//! Thresholding a row into runs of particle pixels, branch-light: per 32 pixels a few lane-wise
+//! min/max vector operations decide whether the chunk holds a particle pixel at all; only then do
+//! its 32 compares become a bit mask, and runs are read off the mask with trailing-zero counts.
+//! An empty stretch of background costs a fraction of an instruction per pixel and one
+//! well-predicted branch per 32 pixels.
 
 use crate::labeller::Run;
 use crate::threshold::Histogram;
@@ -71,7 +72,8 @@ impl RunWriter<'_> {
 }
 
 /// Writes the runs of `row` (width <= 65535) into `out` in increasing x; returns (runs written,
-/// runs that did not fit). `DARK`: particle pixels are `v <= t`, else `v > t`.
+/// runs that did not fit). `DARK`: particle pixels are `v <= t`, else `v > t`. The plain
+/// mask-every-chunk version, for the tests of the run reading.
 #[cfg(test)]
 pub(crate) fn extract_runs<const DARK: bool>(row: &[u16], t: u16, out: &mut [Run]) -> (usize, u32) {
     let mut w = RunWriter {
