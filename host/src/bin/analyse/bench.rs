@@ -11,10 +11,13 @@ pub struct Args {
 enum Name {
     /// 1000 impacts of the 51-sphere clump and of the superquadric.
     Dem,
+    /// Tracker + impact analysis against the front end, 50 particles on 384 x 384 frames.
+    Tracker,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     match args.name {
         Name::Dem => super::bench_dem::run(),
+        Name::Tracker => super::bench_tracker::run(),
     }
 }

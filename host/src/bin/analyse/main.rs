@@ -3,6 +3,7 @@
 
 mod bench;
 mod bench_dem;
+mod bench_tracker;
 mod demo;
 mod demo_dem;
 mod merge;
