@@ -48,8 +48,8 @@ pub fn cv_q16(n: u32, sum: u64, sum_sq: u64) -> Option<u32> {
     }
     let (n, s, q) = (u128::from(n), u128::from(sum), u128::from(sum_sq));
     // cv = sqrt((n q - s^2) n / (n - 1)) / s.
-    let var = (n * q).saturating_sub(s * s) * n / (n - 1);
-    let cv = (var << 32).isqrt() / s;
+    let var = (n * q).saturating_sub(s * s).saturating_mul(n) / (n - 1);
+    let cv = var.saturating_mul(1 << 32).isqrt() / s;
     Some(cv.min(u128::from(RATIO_UNDEFINED - 1)) as u32)
 }
 

@@ -36,10 +36,11 @@ pub struct AssignStats {
 
 /// Euclidean distance in 1/256 px, rounded down; `None` beyond `radius_q8`.
 pub fn distance_q8(p: &Prediction, x_q8: i32, y_q8: i32) -> Option<u32> {
-    let dx = i64::from(x_q8) - i64::from(p.x_q8);
-    let dy = i64::from(y_q8) - i64::from(p.y_q8);
-    let d2 = (dx * dx + dy * dy) as u64;
-    let r = u64::from(p.radius_q8);
+    let dx = i128::from(x_q8) - i128::from(p.x_q8);
+    let dy = i128::from(y_q8) - i128::from(p.y_q8);
+    let d2 = dx * dx + dy * dy;
+    let r = i128::from(p.radius_q8);
+    // d <= radius < 2^32, so the root fits u32.
     (d2 <= r * r).then(|| d2.isqrt() as u32)
 }
 

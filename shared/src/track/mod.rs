@@ -162,7 +162,9 @@ impl<const T: usize> Tracker<T> {
 
     /// Predicted centroid (q8) of a track at `frame`.
     fn predict(&self, t: &Track, frame: u32) -> (i32, i32) {
-        let dt = i64::from(frame.saturating_sub(t.frame));
+        // A track is matched or dies within a few frames; the clamp only bounds the arithmetic
+        // when frame numbers jump.
+        let dt = i64::from(frame.saturating_sub(t.frame).min(1 << 16));
         let g = i64::from(self.cfg.gravity_q16);
         let dx = i64::from(t.vx_q16) * dt;
         let dy = i64::from(t.vy_q16) * dt + g * dt * dt / 2;
@@ -273,7 +275,7 @@ impl<const T: usize> Tracker<T> {
             };
             if let Some(obs) = self.matched[t].and_then(|b| blobs.get(usize::from(b))) {
                 // The last interval's mean velocity plus g dt / 2 is the velocity at its end.
-                let dt = i64::from(frame.saturating_sub(track.frame).max(1));
+                let dt = i64::from(frame.saturating_sub(track.frame).clamp(1, 1 << 16));
                 let (x, y) = (obs.features.cx_q8, obs.features.cy_q8);
                 // Coasting leaves x, y and frame at the last measurement.
                 let last = (track.x_q8, track.y_q8);

@@ -145,3 +145,68 @@ fn a_hard_bounce_stays_one_track() {
     assert_eq!(pts.len(), 1);
     assert_eq!(pts[&0].len(), 80);
 }
+
+mod garbage {
+    use super::*;
+    use crate::impact::{ImpactAnalyser, ImpactConfig};
+    use proptest::prelude::*;
+
+    fn arb_obs() -> impl Strategy<Value = Observation> {
+        (
+            any::<[i32; 3]>(),
+            any::<[u32; 4]>(),
+            any::<u8>(),
+            any::<bool>(),
+        )
+            .prop_map(|(i, u, f, near)| {
+                // Half near each other (real tracking work), half anywhere in the i32 range.
+                let (x, y) = if near {
+                    (i[0] % 4096, i[1] % 4096)
+                } else {
+                    (i[0], i[1])
+                };
+                Observation {
+                    features: BlobFeatures {
+                        area: u[0],
+                        cx_q8: x,
+                        cy_q8: y,
+                        major_q8: u[1],
+                        minor_q8: u[2],
+                        orientation_mdeg: i[2],
+                        aspect_q16: u[3],
+                    },
+                    flags: BlobFlags(f),
+                }
+            })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+
+        /// Arbitrary blobs and frame numbers (jumps, repeats, going back): no panic, bounded.
+        #[test]
+        fn tracker_and_impacts_never_panic(
+            steps in proptest::collection::vec(
+                (any::<u32>(), 0u32..3, proptest::collection::vec(arb_obs(), 0..12)), 1..40),
+        ) {
+            let mut tr = Tracker::<8>::new(TrackerConfig::seed_camera());
+            let mut ia = ImpactAnalyser::<8>::new(ImpactConfig::seed()).unwrap();
+            let mut frame = 0u32;
+            for (jump, kind, blobs) in steps {
+                frame = match kind {
+                    0 => frame.wrapping_add(1),
+                    1 => jump,
+                    _ => frame,
+                };
+                let s = tr.step(frame, &blobs, &mut |e| {
+                    ia.on_event(&e, &mut |_| {});
+                });
+                prop_assert!(usize::from(s.live) <= 8);
+            }
+            tr.finish(&mut |e| {
+                ia.on_event(&e, &mut |_| {});
+            });
+            ia.finish(&mut |_| {});
+        }
+    }
+}
