@@ -44,6 +44,23 @@ impl Units {
         let px_per_frame2 = 9.81 * self.scale_px_per_mm * 1000.0 / self.frame_rate_hz.powi(2);
         (px_per_frame2 * 65536.0).round() as i32
     }
+    /// A rotational frequency (rev/s) as the shared analyser's rate unit, 1/256 mdeg per frame
+    /// (e.g. for `ImpactConfig::pre_spin_max_q8`).
+    pub fn spin_rate_q8(&self, rev_per_s: f64) -> u32 {
+        (rev_per_s * 360.0 / self.frame_rate_hz * 1000.0 * 256.0)
+            .round()
+            .max(0.0) as u32
+    }
+    /// Set the camera-dependent values of an analyser configuration: gravity of the tracker and
+    /// the pre-impact rotation limit (`pre_spin_max_rev_s`, the seed's analysis: 50 rev/s).
+    pub fn apply(
+        &self,
+        cfg: &mut rebound_shared::analyser::AnalyserConfig,
+        pre_spin_max_rev_s: f64,
+    ) {
+        cfg.tracker.gravity_q16 = self.gravity_q16();
+        cfg.impact.pre_spin_max_q8 = self.spin_rate_q8(pre_spin_max_rev_s);
+    }
 }
 
 fn ratio(q16: u32) -> f64 {

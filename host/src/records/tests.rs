@@ -72,6 +72,17 @@ fn table_has_both_estimators_and_reasons() {
 fn gravity_matches_the_camera() {
     // 9.81 m/s^2 * 28.4 px/mm / 5000^2 = 0.011144 px/frame^2.
     assert_eq!(Units::default().gravity_q16(), 730);
+    // The seed defaults of the shared analyser are these units' values.
+    let mut cfg = rebound_shared::analyser::AnalyserConfig::seed_camera();
+    let before = cfg;
+    Units::default().apply(&mut cfg, 50.0);
+    assert_eq!(cfg, before);
+    let slow = Units {
+        frame_rate_hz: 2500.0,
+        ..Units::default()
+    };
+    assert_eq!(slow.gravity_q16(), 2921);
+    assert!((slow.rev_per_s(f64::from(slow.spin_rate_q8(250.0))) - 250.0).abs() < 1e-3);
 }
 
 #[test]

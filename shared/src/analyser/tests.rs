@@ -156,6 +156,17 @@ fn rendered_impact_gives_e_en_and_spin() {
         ids.sort_unstable();
         ids.dedup();
         assert_eq!(ids.len(), 2, "{ids:?}");
+        // B enters at the top: its first point touches the border, later ones do not.
+        let b: Vec<&TrackPoint> = recs
+            .iter()
+            .filter_map(|r| match r {
+                Record::TrackPoint(p) if p.cx_q8 > 120 * 256 => Some(p),
+                _ => None,
+            })
+            .collect();
+        assert!(b[0].flags & crate::blob::BlobFlags::TOUCHES_TOP != 0);
+        assert!(b.iter().any(|p| p.flags == 0));
+        assert!(b.iter().all(|p| p.track == b[0].track), "one track for B");
     }
 }
 
