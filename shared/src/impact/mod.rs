@@ -25,11 +25,13 @@
 //! same track impacts again (cv up to then).
 
 pub mod derive;
+mod slot;
 pub mod window;
 
 use crate::blob::BlobFlags;
 use crate::record::{Estimator, ImpactRecord, Reject, Velocities};
 use crate::track::TrackEvent;
+use slot::{Active, Phase, Slot};
 use window::{AMBIGUOUS, BORDER, Entry, MEASURED, WindowSums};
 
 /// Frames of history kept per track: the window before impact plus the guard plus the frames it
@@ -113,83 +115,6 @@ pub enum ImpactConfigError {
     GuardZero,
     /// `window + guard + 2` exceeds [`RING`].
     WindowTooLong,
-}
-
-/// What is known at detection: the window before impact and the first part of the record.
-#[derive(Clone, Copy, Debug)]
-struct Active {
-    rec: ImpactRecord,
-    post: WindowSums,
-}
-
-#[derive(Clone, Copy, Debug, Default)]
-enum Phase {
-    #[default]
-    Idle,
-    Active(Active),
-    Pending(ImpactRecord),
-}
-
-#[derive(Clone, Copy, Debug)]
-struct Slot {
-    id: u32,
-    ring: [Entry; RING],
-    /// Index of the newest entry; `len` entries are valid.
-    head: u8,
-    len: u8,
-    last_frame: u32,
-    top_y: i32,
-    low_y: i32,
-    low_frame: u32,
-    cv: derive::CvSums,
-    phase: Phase,
-}
-
-impl Slot {
-    const fn new(id: u32) -> Self {
-        Self {
-            id,
-            ring: [Entry::missing(); RING],
-            head: 0,
-            len: 0,
-            last_frame: 0,
-            top_y: 0,
-            low_y: 0,
-            low_frame: 0,
-            cv: derive::CvSums::new(),
-            phase: Phase::Idle,
-        }
-    }
-
-    fn push(&mut self, frame: u32, e: Entry) {
-        if self.len > 0 {
-            // Frames the tracker skipped are missing entries.
-            let gap = frame.saturating_sub(self.last_frame).saturating_sub(1);
-            for _ in 0..gap.min(RING as u32) {
-                self.put(Entry::missing());
-            }
-        }
-        self.put(e);
-        self.last_frame = frame;
-    }
-
-    fn put(&mut self, e: Entry) {
-        self.head = ((usize::from(self.head) + 1) % RING) as u8;
-        if let Some(s) = self.ring.get_mut(usize::from(self.head)) {
-            *s = e;
-        }
-        self.len = (usize::from(self.len) + 1).min(RING) as u8;
-    }
-
-    /// The entry of `frame`, if still in the ring.
-    fn at(&self, frame: u32) -> Option<Entry> {
-        let back = self.last_frame.checked_sub(frame)?;
-        if back >= u32::from(self.len) {
-            return None;
-        }
-        let i = (usize::from(self.head) + RING - back as usize) % RING;
-        self.ring.get(i).copied()
-    }
 }
 
 /// Impact analysis of up to `T` tracks (slot numbers as the tracker gives them).

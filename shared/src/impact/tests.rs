@@ -319,3 +319,44 @@ fn fixed_substrate_line_rejects_a_turn_in_the_air() {
     );
     assert_ne!(r[0].et_q16, RATIO_UNDEFINED);
 }
+
+#[test]
+fn auto_substrate_rejects_a_later_turn_in_the_air() {
+    // A impacts the substrate (y 330) at frame 60; B, to its right, turns 30 px higher at frame
+    // 100 (a collision with something in the air) and is rejected; a third impact at the
+    // substrate line passes.
+    let a = seed_motion();
+    let b = Motion {
+        contact: 100.3,
+        x_s: 250.0,
+        y_s: 300.0,
+        ..seed_motion()
+    };
+    let c = Motion {
+        contact: 140.3,
+        x_s: 50.0,
+        y_s: 331.0,
+        ..seed_motion()
+    };
+    let frames: Vec<Vec<Observation>> = (0..200u32)
+        .map(|k| {
+            let kf = f64::from(k);
+            [a, b, c]
+                .iter()
+                .filter(|m| (kf - m.contact).abs() < 40.0)
+                .map(|m| {
+                    let (x, y) = m.pos(kf);
+                    blob(x, y, 53, m.orientation_mdeg(kf))
+                })
+                .collect()
+        })
+        .collect();
+    let (mut r, _) = analyse(&frames, ImpactConfig::seed());
+    r.sort_by_key(|r| r.impact_frame);
+    assert_eq!(r.len(), 3, "{r:?}");
+    assert!(r[0].reject.is_qualified(), "{:?}", r[0].reject);
+    assert_eq!(r[1].reject, Reject(Reject::ABOVE_SUBSTRATE));
+    assert!(r[2].reject.is_qualified(), "{:?}", r[2].reject);
+    // The line is the lowest sampled turning point (~1 px above the contact position).
+    assert!(r[2].substrate_y_q8 >= 328 * 256);
+}

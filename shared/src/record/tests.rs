@@ -146,6 +146,7 @@ fn small_buffer_is_an_error_and_mid_stream_start_is_counted() {
     let (got, stats) = decode_all(&bytes[..spans[2].start + 6]);
     assert_eq!(got.len(), 2);
     assert_eq!(stats.dropped_frames, 1);
+    assert_eq!(stats.truncated, 1);
     assert!(stats.dropped_bytes >= 4);
 }
 

@@ -55,6 +55,8 @@ pub struct DecodeStats {
     pub bad_version: u64,
     /// Wrong body length for the tag, or an invalid field value.
     pub bad_layout: u64,
+    /// A last frame without its closing delimiter at [`Decoder::finish`] (stream cut).
+    pub truncated: u64,
 }
 
 /// Streaming decoder: feed it bytes from anywhere in a stream; it yields every intact record and
@@ -90,6 +92,7 @@ impl Decoder {
                 unknown_tag: 0,
                 bad_version: 0,
                 bad_layout: 0,
+                truncated: 0,
             },
         }
     }
@@ -153,8 +156,11 @@ impl Decoder {
         if self.frame_bytes > 0 {
             let bytes = self.frame_bytes;
             self.drop_frame(bytes);
-            self.stats.cobs_errors += u64::from(bytes <= self.len as u64);
-            self.stats.oversize += u64::from(bytes > self.len as u64);
+            if bytes > self.len as u64 {
+                self.stats.oversize += 1;
+            } else {
+                self.stats.truncated += 1;
+            }
             self.len = 0;
             self.frame_bytes = 0;
         }
