@@ -360,3 +360,25 @@ fn auto_substrate_rejects_a_later_turn_in_the_air() {
     // The line is the lowest sampled turning point (~1 px above the contact position).
     assert!(r[2].substrate_y_q8 >= 328 * 256);
 }
+
+#[test]
+fn a_particle_crossing_inside_the_window_makes_the_impact_ambiguous() {
+    // B flies left to right 3 px beside A's path at frame 45, inside A's window before impact.
+    let a = seed_motion();
+    let frames: Vec<Vec<Observation>> = (0..130u32)
+        .map(|k| {
+            let kf = f64::from(k);
+            let (ax, ay) = a.pos(kf);
+            let mut v = std::vec![blob(ax, ay, 53, a.orientation_mdeg(kf))];
+            let (bx, by) = (a.pos(45.0).0 + 3.0 + 2.5 * (kf - 45.0), a.pos(45.0).1);
+            if (0.0..383.0).contains(&bx) {
+                v.push(blob(bx, by + 0.2 * (kf - 45.0), 53, 0));
+            }
+            v
+        })
+        .collect();
+    let (r, tracks) = analyse(&frames, ImpactConfig::seed());
+    assert_eq!(tracks, 2);
+    assert_eq!(r.len(), 1, "{r:?}");
+    assert!(r[0].reject.contains(Reject::AMBIGUOUS), "{:?}", r[0].reject);
+}
