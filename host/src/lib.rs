@@ -6,4 +6,5 @@
 
 pub mod collisions;
 pub mod image;
+pub mod report;
 pub mod stats;
