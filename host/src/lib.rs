@@ -6,5 +6,6 @@
 
 pub mod collisions;
 pub mod image;
+pub mod records;
 pub mod report;
 pub mod stats;
