@@ -4,8 +4,10 @@
 //! module per capability); the binary in `src/bin/analyse/` only parses arguments and prints.
 //! Physics is in SI units inside; conversions happen only at I/O.
 
+pub mod analysis;
 pub mod collisions;
 pub mod image;
+pub mod record_stream;
 pub mod records;
 pub mod report;
 pub mod stats;

@@ -65,6 +65,9 @@ pub struct Counts {
     /// Counted losses (capacity overflows, corrupt stream frames, ...), by what was lost.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub dropped: BTreeMap<String, u64>,
+    /// Other counted events that lose nothing but are worth knowing (ambiguous matches, merges).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub events: BTreeMap<String, u64>,
 }
 
 /// A trend: its bins and the line fitted through the bin means.
@@ -107,8 +110,8 @@ pub enum ReportError {
     Plot(#[from] PlotError),
 }
 
-/// Rejected impacts by reason, from the [`REJECT_REASON_COLUMN`] when the table has it
-/// ("unspecified" otherwise or where empty).
+/// Rejected impacts by reason, from the [`REJECT_REASON_COLUMN`] when the table has it (reasons
+/// joined by `;` count in each; "unspecified" without the column or where it is empty).
 pub fn rejections(table: &CollisionTable) -> BTreeMap<String, u64> {
     let col = table
         .extra_columns
@@ -119,12 +122,15 @@ pub fn rejections(table: &CollisionTable) -> BTreeMap<String, u64> {
         if row.qualified {
             continue;
         }
-        let reason = col
-            .and_then(|i| extra.get(i))
-            .map(|s| s.trim())
-            .filter(|s| !s.is_empty())
-            .unwrap_or("unspecified");
-        *out.entry(reason.to_string()).or_insert(0) += 1;
+        let text = col.and_then(|i| extra.get(i)).map_or("", |s| s.trim());
+        let mut any = false;
+        for reason in text.split(';').map(str::trim).filter(|s| !s.is_empty()) {
+            *out.entry(reason.to_string()).or_insert(0) += 1;
+            any = true;
+        }
+        if !any {
+            *out.entry("unspecified".to_string()).or_insert(0) += 1;
+        }
     }
     out
 }
@@ -232,10 +238,10 @@ pub(crate) mod tests {
                 aspect_cv: if qualified { 0.02 } else { 0.2 },
                 qualified,
             });
-            reasons.push(if qualified {
-                String::new()
-            } else {
-                "aspect_cv".into()
+            reasons.push(match (qualified, i % 2) {
+                (true, _) => String::new(),
+                (false, 0) => "aspect_cv".into(),
+                (false, _) => "area_cv;aspect_cv".into(),
             });
         }
         let mut t = CollisionTable::from_rows(rows);
@@ -257,6 +263,7 @@ pub(crate) mod tests {
         assert_eq!(s.counts.frames, 7);
         assert_eq!((s.counts.impacts, s.counts.qualified), (110, 100));
         assert_eq!(s.counts.rejected.get("aspect_cv"), Some(&10));
+        assert_eq!(s.counts.rejected.get("area_cv"), Some(&5));
         let om = s.observables["omega2"].unwrap();
         // omega2 = 50 + 5 k for k = 0..99: mean and median 297.5, x10 = 99.5, x90 = 495.5 (type 7).
         assert_eq!(om.n, 100);

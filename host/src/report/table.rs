@@ -198,6 +198,9 @@ pub fn format_table(s: &Summary, reference: Option<&Reference>) -> String {
     if !c.dropped.is_empty() {
         let _ = writeln!(out, "dropped: {}", list(&c.dropped));
     }
+    if !c.events.is_empty() {
+        let _ = writeln!(out, "events: {}", list(&c.events));
+    }
     let nf: Vec<String> = s
         .non_finite
         .iter()

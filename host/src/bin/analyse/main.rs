@@ -1,6 +1,9 @@
 //! `analyse`: the rebound command line. One module per subcommand; each parses its flags, calls the
 //! library, and prints.
 
+mod records;
+mod report_args;
+
 use clap::{Parser, Subcommand};
 
 #[derive(Debug, Parser)]
@@ -15,9 +18,15 @@ struct Cli {
 }
 
 #[derive(Debug, Subcommand)]
-enum Command {}
+enum Command {
+    /// Decode a record stream (firmware serial capture, file or `-` for stdin) into the analysis
+    /// folder: collisions.csv, tracks.csv, frames.csv, summary.json, report.txt, plots.
+    Records(records::RecordsArgs),
+}
 
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
-    match cli.command {}
+    match cli.command {
+        Command::Records(args) => records::run(&args),
+    }
 }

@@ -1,0 +1,172 @@
+//! The output folder of an analysis (`analyse frames`, `analyse records`): `collisions.csv`,
+//! `tracks.csv`, `frames.csv`, `summary.json`, `report.txt` and the plots, from the records the
+//! shared analyser emitted (directly or through a record stream).
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+use thiserror::Error;
+
+use crate::collisions::CollisionsError;
+use crate::records::{FrameTotals, RecordRows, Units, write_tracks};
+use crate::report::{
+    Counts, Reference, ReportError, Summary, TrendConfig, format_table, summarise, write_plots,
+    write_summary,
+};
+
+/// How the report is made.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ReportOptions {
+    pub trend: TrendConfig,
+    /// Published figures printed beside ours.
+    pub reference: Option<&'static Reference>,
+    /// Skip the plots (faster; the numbers are the same).
+    pub no_plots: bool,
+}
+
+#[derive(Debug, Error)]
+pub enum OutputError {
+    #[error("{path}: {source}")]
+    Io {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{path}: {source}")]
+    Csv {
+        path: String,
+        #[source]
+        source: csv::Error,
+    },
+    #[error(transparent)]
+    Collisions(#[from] CollisionsError),
+    #[error(transparent)]
+    Report(#[from] ReportError),
+}
+
+/// What was written.
+#[derive(Clone, Debug)]
+pub struct Written {
+    pub summary: Summary,
+    /// The printed report (also in `report.txt`).
+    pub table: String,
+    pub files: Vec<PathBuf>,
+}
+
+/// The counts of `summary.json` from the frame totals, plus `extra_dropped` (e.g. a stream's
+/// corrupt frames).
+pub fn counts_from_totals(t: &FrameTotals, extra_dropped: &BTreeMap<String, u64>) -> Counts {
+    let mut dropped: BTreeMap<String, u64> = [
+        ("runs", t.runs_dropped),
+        ("blobs", t.blobs_dropped),
+        ("blobs_unprocessed", t.blobs_unprocessed),
+        ("births", t.births_dropped),
+    ]
+    .into_iter()
+    .filter(|(_, v)| *v > 0)
+    .map(|(k, v)| (k.to_string(), v))
+    .collect();
+    dropped.extend(extra_dropped.iter().map(|(k, v)| (k.clone(), *v)));
+    let events = [
+        ("ambiguous", t.ambiguous),
+        ("merges", t.merges),
+        ("group_overflow", t.group_overflow),
+    ]
+    .into_iter()
+    .filter(|(_, v)| *v > 0)
+    .map(|(k, v)| (k.to_string(), v))
+    .collect();
+    Counts {
+        frames: t.frames,
+        detected: t.blobs,
+        tracked: t.births,
+        dropped,
+        events,
+        ..Default::default()
+    }
+}
+
+/// Write every output of `rows` into `dir` (created if missing).
+pub fn write_outputs(
+    rows: &RecordRows,
+    units: &Units,
+    extra_dropped: &BTreeMap<String, u64>,
+    dir: &Path,
+    opts: &ReportOptions,
+) -> Result<Written, OutputError> {
+    let io = |p: &Path| {
+        let path = p.display().to_string();
+        move |source| OutputError::Io { path, source }
+    };
+    std::fs::create_dir_all(dir).map_err(io(dir))?;
+    let mut files = Vec::new();
+
+    let table = rows.collision_table(units)?;
+    let path = dir.join("collisions.csv");
+    table.write(&path)?;
+    files.push(path);
+
+    let path = dir.join("tracks.csv");
+    let file = File::create(&path).map_err(io(&path))?;
+    write_tracks(&rows.tracks, BufWriter::new(file)).map_err(|source| OutputError::Csv {
+        path: path.display().to_string(),
+        source,
+    })?;
+    files.push(path);
+
+    let path = dir.join("frames.csv");
+    let csv_err = |source| OutputError::Csv {
+        path: path.display().to_string(),
+        source,
+    };
+    let mut w = csv::Writer::from_path(&path).map_err(csv_err)?;
+    if rows.frames.is_empty() {
+        // serde writes the header with the first row; an empty file still gets its header.
+        w.write_record(FRAME_COLUMNS).map_err(csv_err)?;
+    }
+    for f in &rows.frames {
+        w.serialize(f).map_err(csv_err)?;
+    }
+    w.flush().map_err(io(&path))?;
+    files.push(path.clone());
+
+    let counts = counts_from_totals(&rows.totals, extra_dropped);
+    let summary = summarise(&table, counts, &opts.trend);
+    write_summary(&summary, dir)?;
+    files.push(dir.join("summary.json"));
+
+    let text = format_table(&summary, opts.reference);
+    let path = dir.join("report.txt");
+    std::fs::write(&path, &text).map_err(io(&path))?;
+    files.push(path);
+
+    if !opts.no_plots {
+        files.extend(write_plots(&table, &summary, dir).map_err(ReportError::from)?);
+    }
+    Ok(Written {
+        summary,
+        table: text,
+        files,
+    })
+}
+
+/// Header of `frames.csv` (the fields of [`crate::records::FrameRow`]).
+pub const FRAME_COLUMNS: [&str; 15] = [
+    "frame",
+    "threshold",
+    "polarity",
+    "blobs",
+    "runs_dropped",
+    "blobs_dropped",
+    "blobs_unprocessed",
+    "tracks_live",
+    "births",
+    "deaths",
+    "births_dropped",
+    "ambiguous",
+    "merges",
+    "group_overflow",
+    "impacts",
+];
