@@ -11,3 +11,4 @@ pub mod record_stream;
 pub mod records;
 pub mod report;
 pub mod stats;
+pub mod synthetic_frames;

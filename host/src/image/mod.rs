@@ -9,7 +9,7 @@ mod png_file;
 mod sequence;
 mod tiff_file;
 
-pub use pgm::{PgmReader, read_pgm, read_pgm_from, write_pgm, write_pgm_to};
+pub use pgm::{PgmReader, read_pgm, read_pgm_file_into, read_pgm_from, write_pgm, write_pgm_to};
 pub use png_file::read_png;
 pub use sequence::{FrameSequence, natural_cmp};
 pub use tiff_file::{TiffPages, read_tiff_pages, write_tiff_gray16};

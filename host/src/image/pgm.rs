@@ -135,33 +135,8 @@ impl<R: BufRead> PgmReader<R> {
                 ),
             });
         }
-        let maxval = self.maxval;
-        let mut above = None;
-        if wide {
-            for (x, (p, b)) in row.iter_mut().zip(self.bytes.chunks_exact(2)).enumerate() {
-                *p = u16::from_be_bytes([b[0], b[1]]);
-                if *p > maxval && above.is_none() {
-                    above = Some((x, *p));
-                }
-            }
-        } else {
-            for (x, (p, &b)) in row.iter_mut().zip(&self.bytes).enumerate() {
-                *p = u16::from(b);
-                if *p > maxval && above.is_none() {
-                    above = Some((x, *p));
-                }
-            }
-        }
-        match above {
-            None => Ok(()),
-            Some((x, value)) => Err(ImageError::AboveMaxval {
-                path: self.name.clone(),
-                x: x as u32,
-                y,
-                value,
-                maxval,
-            }),
-        }
+        convert_row(&self.bytes, wide, row);
+        check_row(row, self.maxval, y, &self.name)
     }
 
     fn read_ascii_row(&mut self, row: &mut [u16], y: u32) -> Result<(), ImageError> {
@@ -204,6 +179,87 @@ impl<R: BufRead> PgmReader<R> {
         }
         Ok(())
     }
+}
+
+/// Samples of one row from their bytes (big-endian pairs when `wide`). Kept branch-free so the
+/// compiler vectorises it: this loop is most of the time of reading a recording.
+fn convert_row(bytes: &[u8], wide: bool, row: &mut [u16]) {
+    if wide {
+        for (p, b) in row.iter_mut().zip(bytes.chunks_exact(2)) {
+            *p = u16::from_be_bytes([b[0], b[1]]);
+        }
+    } else {
+        for (p, &b) in row.iter_mut().zip(bytes) {
+            *p = u16::from(b);
+        }
+    }
+}
+
+/// The first sample above maxval is an error (the format forbids it).
+fn check_row(row: &[u16], maxval: u16, y: u32, name: &str) -> Result<(), ImageError> {
+    if row.iter().copied().max().unwrap_or(0) <= maxval {
+        return Ok(());
+    }
+    let (x, &value) = row
+        .iter()
+        .enumerate()
+        .find(|(_, v)| **v > maxval)
+        .unwrap_or((0, &0));
+    Err(ImageError::AboveMaxval {
+        path: name.to_string(),
+        x: x as u32,
+        y,
+        value,
+        maxval,
+    })
+}
+
+/// Read a whole PGM file into `img`, through `scratch` (both reused from frame to frame: no
+/// allocation per frame once they have grown). This is the fast path of a frame sequence.
+pub fn read_pgm_file_into(
+    path: &Path,
+    img: &mut GrayImage,
+    scratch: &mut Vec<u8>,
+) -> Result<(), ImageError> {
+    scratch.clear();
+    File::open(path)
+        .and_then(|mut f| f.read_to_end(scratch))
+        .map_err(io_err(path))?;
+    let name = path.display().to_string();
+    let mut r = PgmReader::new(std::io::Cursor::new(&scratch[..]), &name)?;
+    if r.ascii {
+        return r.read_into(img);
+    }
+    let (w, h) = (r.width as usize, r.height as usize);
+    let wide = r.maxval > 255;
+    let row_bytes = w * if wide { 2 } else { 1 };
+    let start = r.input.position() as usize;
+    let data = scratch.get(start..).unwrap_or(&[]);
+    if data.len() < row_bytes * h {
+        let rows = data.len() / row_bytes;
+        return Err(ImageError::Truncated {
+            path: name,
+            what: format!(
+                "pixel data ends in row {rows} of {h} ({} of {} bytes of that row)",
+                data.len() - rows * row_bytes,
+                row_bytes
+            ),
+        });
+    }
+    img.width = r.width;
+    img.height = r.height;
+    img.bit_depth = depth_for_max(r.maxval);
+    img.pixels.resize(w * h, 0);
+    for (y, (row, bytes)) in img
+        .pixels
+        .chunks_exact_mut(w)
+        .zip(data.chunks_exact(row_bytes))
+        .enumerate()
+    {
+        convert_row(bytes, wide, row);
+        check_row(row, r.maxval, y as u32, &name)?;
+    }
+    Ok(())
 }
 
 /// Read as much of `buf` as the input has; the count read.
@@ -415,6 +471,52 @@ mod tests {
             assert!(matches!(err, ImageError::BadMaxval { .. }), "{err}");
             assert!(err.to_string().contains(maxval), "{err}");
         }
+    }
+
+    #[test]
+    fn whole_file_fast_path_agrees_with_the_row_reader() {
+        let dir = std::env::temp_dir().join(format!("rebound-pgm-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut img = GrayImage::new(0, 0, 0);
+        let mut scratch = Vec::new();
+        for depth in [8, 10, 16] {
+            let want = ramp(9, 4, depth);
+            let path = dir.join(format!("r{depth}.pgm"));
+            write_pgm(&want, &path).unwrap();
+            read_pgm_file_into(&path, &mut img, &mut scratch).unwrap();
+            assert_eq!(img, want);
+            assert_eq!(read_pgm(&path).unwrap(), want);
+        }
+        let p2 = dir.join("a.pgm");
+        std::fs::write(&p2, "P2 2 1 1023 5 1023\n").unwrap();
+        read_pgm_file_into(&p2, &mut img, &mut scratch).unwrap();
+        assert_eq!((img.pixels.clone(), img.bit_depth), (vec![5, 1023], 10));
+        let cut = dir.join("cut.pgm");
+        std::fs::write(&cut, b"P5 4 2 65535\n\0\x01\0\x02\0\x03\0\x04\0\x05").unwrap();
+        let err = read_pgm_file_into(&cut, &mut img, &mut scratch).unwrap_err();
+        assert!(
+            err.to_string().contains("cut.pgm")
+                && err.to_string().contains("row 1 of 2 (2 of 8 bytes"),
+            "{err}"
+        );
+        let hi = dir.join("hi.pgm");
+        std::fs::write(&hi, b"P5 2 1 1023\n\x00\x01\x04\x00").unwrap();
+        let err = read_pgm_file_into(&hi, &mut img, &mut scratch).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                ImageError::AboveMaxval {
+                    x: 1,
+                    y: 0,
+                    value: 1024,
+                    ..
+                }
+            ),
+            "{err}"
+        );
+        let err = read_pgm_file_into(&dir.join("none.pgm"), &mut img, &mut scratch).unwrap_err();
+        assert!(matches!(err, ImageError::Io { .. }) && err.to_string().contains("none.pgm"));
+        std::fs::remove_dir_all(&dir).ok();
     }
 
     #[test]

@@ -8,7 +8,7 @@ use std::io::BufReader;
 use std::path::{Path, PathBuf};
 
 use super::{
-    FileKind, FrameFormat, GrayImage, ImageError, PgmReader, TiffPages, io_err, read_png,
+    FileKind, FrameFormat, GrayImage, ImageError, TiffPages, io_err, read_pgm_file_into, read_png,
     read_tiff_pages,
 };
 
@@ -70,6 +70,8 @@ pub struct FrameSequence {
     tiff: Option<(PathBuf, usize, TiffPages<BufReader<File>>)>,
     format: Option<FrameFormat>,
     frames: u64,
+    /// The bytes of the last PGM file, reused.
+    scratch: Vec<u8>,
 }
 
 impl FrameSequence {
@@ -116,6 +118,7 @@ impl FrameSequence {
             tiff: None,
             format: None,
             frames: 0,
+            scratch: Vec::new(),
         })
     }
 
@@ -163,9 +166,7 @@ impl FrameSequence {
             };
             self.next_file += 1;
             match FileKind::of(&path) {
-                Some(FileKind::Pgm) => {
-                    PgmReader::open(&path)?.read_into(img)?;
-                }
+                Some(FileKind::Pgm) => read_pgm_file_into(&path, img, &mut self.scratch)?,
                 Some(FileKind::Png) => *img = read_png(&path)?,
                 Some(FileKind::Tiff) => {
                     let pages = read_tiff_pages(&path)?;

@@ -1,0 +1,281 @@
+//! Falling and bouncing ellipses drawn into grey frames, with their exact trajectories: the fixture
+//! of the `analyse frames` tests and benchmark (the physically rendered camera is elsewhere).
+//!
+//! Image axes (x right, y down, pixels); gravity 9.81 m/s^2 downward, no drag. A particle falls
+//! from its start frame until its lowest point touches the substrate line (centroid at
+//! `substrate_y - semi_minor`), rebounds with v2y = -en * v1y and v2x = et * v1x, spins at
+//! `spin2_rev_s` from then on, and vanishes `after_frames` frames later (as if it left the depth of
+//! field). The impact instant is solved exactly, between frames.
+
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64;
+
+use crate::image::GrayImage;
+
+pub const G: f64 = 9.81;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SyntheticParticle {
+    /// Frame of the first appearance, and the centroid then (px).
+    pub start_frame: u64,
+    pub x0_px: f64,
+    pub y0_px: f64,
+    /// Velocity at the start frame, m/s in image axes (y down).
+    pub v0: (f64, f64),
+    pub en: f64,
+    pub et: f64,
+    /// Spin after impact, omega/(2 pi) in 1/s (positive turns x towards y).
+    pub spin2_rev_s: f64,
+    pub semi_major_px: f64,
+    pub semi_minor_px: f64,
+    pub orientation_deg: f64,
+    pub after_frames: u64,
+}
+
+/// The exact impact of a particle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ImpactTruth {
+    /// Impact instant in frames (fractional).
+    pub frame: f64,
+    /// Velocities just before and after, m/s, image axes.
+    pub v1: (f64, f64),
+    pub v2: (f64, f64),
+}
+
+impl ImpactTruth {
+    pub fn e(&self) -> f64 {
+        self.v2.0.hypot(self.v2.1) / self.v1.0.hypot(self.v1.1)
+    }
+    pub fn en(&self) -> f64 {
+        self.v2.1.abs() / self.v1.1.abs()
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    pub width: u32,
+    pub height: u32,
+    pub bit_depth: u8,
+    pub background: u16,
+    pub foreground: u16,
+    pub substrate_y_px: f64,
+    pub frame_rate_hz: f64,
+    pub scale_px_per_mm: f64,
+    pub particles: Vec<SyntheticParticle>,
+}
+
+impl Scene {
+    /// The seed's camera (384 x 384, 10 bit, 5000 fps, 28.4 px/mm), dark particles on a bright
+    /// background, substrate line at y = 370, no particles.
+    pub fn seed_camera() -> Self {
+        Self {
+            width: 384,
+            height: 384,
+            bit_depth: 10,
+            background: 800,
+            foreground: 150,
+            substrate_y_px: 370.0,
+            frame_rate_hz: 5000.0,
+            scale_px_per_mm: 28.4,
+            particles: Vec::new(),
+        }
+    }
+
+    /// Metres per second to pixels per frame.
+    fn px_per_frame(&self, v: f64) -> f64 {
+        v * self.scale_px_per_mm * 1000.0 / self.frame_rate_hz
+    }
+
+    fn g_px(&self) -> f64 {
+        G * self.scale_px_per_mm * 1000.0 / (self.frame_rate_hz * self.frame_rate_hz)
+    }
+
+    /// The impact of `p`; `None` if it never reaches the substrate.
+    pub fn impact(&self, p: &SyntheticParticle) -> Option<ImpactTruth> {
+        let g = self.g_px();
+        let vy = self.px_per_frame(p.v0.1);
+        let dy = self.substrate_y_px - p.semi_minor_px - p.y0_px;
+        // y0 + vy t + g t^2 / 2 = y0 + dy
+        let disc = vy * vy + 2.0 * g * dy;
+        if dy < 0.0 || disc < 0.0 {
+            return None;
+        }
+        let t = (-vy + disc.sqrt()) / g;
+        let v1y = p.v0.1 + G * t / self.frame_rate_hz;
+        let v1 = (p.v0.0, v1y);
+        Some(ImpactTruth {
+            frame: p.start_frame as f64 + t,
+            v1,
+            v2: (p.et * v1.0, -p.en * v1.1),
+        })
+    }
+
+    /// Centroid (px) and orientation (deg) of `p` at `frame`, `None` when it is not in the scene.
+    pub fn pose(&self, p: &SyntheticParticle, frame: u64) -> Option<(f64, f64, f64)> {
+        if frame < p.start_frame {
+            return None;
+        }
+        let g = self.g_px();
+        let t = (frame - p.start_frame) as f64;
+        let (vx, vy) = (self.px_per_frame(p.v0.0), self.px_per_frame(p.v0.1));
+        let imp = self.impact(p);
+        match imp {
+            Some(i) if frame as f64 > i.frame => {
+                if frame as f64 > i.frame + p.after_frames as f64 {
+                    return None;
+                }
+                let ti = i.frame - p.start_frame as f64;
+                let s = t - ti;
+                let x_i = p.x0_px + vx * ti;
+                let y_i = self.substrate_y_px - p.semi_minor_px;
+                let (v2x, v2y) = (self.px_per_frame(i.v2.0), self.px_per_frame(i.v2.1));
+                let turn = p.spin2_rev_s * 360.0 / self.frame_rate_hz * s;
+                Some((
+                    x_i + v2x * s,
+                    y_i + v2y * s + 0.5 * g * s * s,
+                    p.orientation_deg + turn,
+                ))
+            }
+            _ => Some((
+                p.x0_px + vx * t,
+                p.y0_px + vy * t + 0.5 * g * t * t,
+                p.orientation_deg,
+            )),
+        }
+    }
+
+    /// Draw frame `frame` into `img` (resized to the scene).
+    pub fn render(&self, frame: u64, img: &mut GrayImage) {
+        img.width = self.width;
+        img.height = self.height;
+        img.bit_depth = self.bit_depth;
+        img.pixels.clear();
+        img.pixels
+            .resize(self.width as usize * self.height as usize, self.background);
+        for p in &self.particles {
+            if let Some((cx, cy, deg)) = self.pose(p, frame) {
+                draw_ellipse(
+                    img,
+                    cx,
+                    cy,
+                    p.semi_major_px,
+                    p.semi_minor_px,
+                    deg,
+                    self.foreground,
+                );
+            }
+        }
+    }
+
+    /// `n` particles entering from the top at random x every `every` frames (deterministic in
+    /// `seed`), falling at about the seed's impact velocity (0.64 m/s), with en in 0.2..0.6,
+    /// spin after impact in 0..500 rev/s and the sample particle's size (53 px, aspect 1.38).
+    pub fn with_falling_particles(mut self, n: usize, every: u64, seed: u64) -> Self {
+        let mut rng = Pcg64::seed_from_u64(seed);
+        for k in 0..n {
+            self.particles.push(SyntheticParticle {
+                start_frame: k as u64 * every,
+                x0_px: rng.random_range(30.0..f64::from(self.width) - 30.0),
+                y0_px: 8.0,
+                v0: (rng.random_range(-0.05..0.05), rng.random_range(0.60..0.64)),
+                en: rng.random_range(0.2..0.6),
+                et: rng.random_range(0.5..1.0),
+                spin2_rev_s: rng.random_range(0.0..500.0),
+                semi_major_px: 4.8,
+                semi_minor_px: 3.5,
+                orientation_deg: rng.random_range(-90.0..90.0),
+                after_frames: 60,
+            });
+        }
+        self
+    }
+}
+
+/// Fill the pixels whose centres lie inside the ellipse.
+pub fn draw_ellipse(img: &mut GrayImage, cx: f64, cy: f64, a: f64, b: f64, deg: f64, v: u16) {
+    let (s, c) = deg.to_radians().sin_cos();
+    let r = a.max(b).ceil();
+    let (x0, x1) = ((cx - r).floor().max(0.0), (cx + r).ceil());
+    let (y0, y1) = ((cy - r).floor().max(0.0), (cy + r).ceil());
+    let (w, h) = (f64::from(img.width), f64::from(img.height));
+    let mut y = y0;
+    while y <= y1 && y < h {
+        let mut x = x0;
+        while x <= x1 && x < w {
+            let (dx, dy) = (x - cx, y - cy);
+            let u = dx * c + dy * s;
+            let t = -dx * s + dy * c;
+            if (u / a).powi(2) + (t / b).powi(2) <= 1.0 {
+                img.set(x as u32, y as u32, v);
+            }
+            x += 1.0;
+        }
+        y += 1.0;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn one() -> (Scene, SyntheticParticle) {
+        let p = SyntheticParticle {
+            start_frame: 0,
+            x0_px: 100.0,
+            y0_px: 20.0,
+            v0: (0.1, 0.6),
+            en: 0.4,
+            et: 0.8,
+            spin2_rev_s: 250.0,
+            semi_major_px: 4.8,
+            semi_minor_px: 3.5,
+            orientation_deg: 0.0,
+            after_frames: 50,
+        };
+        let mut s = Scene::seed_camera();
+        s.particles.push(p);
+        (s, p)
+    }
+
+    #[test]
+    fn impact_is_where_the_particle_touches_the_substrate() {
+        let (s, p) = one();
+        let i = s.impact(&p).unwrap();
+        // Energy: v1y^2 = v0y^2 + 2 g h with h in metres.
+        let h = (370.0 - 3.5 - 20.0) / 28_400.0;
+        assert!((i.v1.1 - (0.36 + 2.0 * G * h).sqrt()).abs() < 1e-9);
+        assert!((i.en() - 0.4).abs() < 1e-12);
+        let before = s.pose(&p, i.frame.floor() as u64).unwrap();
+        let after = s.pose(&p, i.frame.ceil() as u64).unwrap();
+        assert!(before.1 <= 366.5 + 1e-9 && after.1 <= 366.5 + 1e-9);
+        assert!(after.2 > 0.0 && before.2 == 0.0);
+        assert!(s.pose(&p, i.frame.ceil() as u64 + 50).is_none());
+    }
+
+    #[test]
+    fn rendered_area_is_the_ellipse_area() {
+        let (s, _) = one();
+        let mut img = GrayImage::new(0, 0, 0);
+        s.render(10, &mut img);
+        let dark = img.pixels.iter().filter(|&&v| v == 150).count() as f64;
+        let area = std::f64::consts::PI * 4.8 * 3.5;
+        assert!((dark - area).abs() < 0.15 * area, "{dark} vs {area}");
+        assert_eq!(
+            img.format(),
+            crate::image::FrameFormat {
+                width: 384,
+                height: 384,
+                bit_depth: 10
+            }
+        );
+    }
+
+    #[test]
+    fn falling_particles_are_deterministic() {
+        let a = Scene::seed_camera().with_falling_particles(5, 7, 42);
+        let b = Scene::seed_camera().with_falling_particles(5, 7, 42);
+        assert_eq!(a, b);
+        assert_eq!(a.particles[3].start_frame, 21);
+        assert!(a.particles.iter().all(|p| a.impact(p).is_some()));
+    }
+}
