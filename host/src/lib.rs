@@ -6,6 +6,7 @@
 
 pub mod analysis;
 pub mod collisions;
+pub mod dem;
 pub mod image;
 pub mod record_stream;
 pub mod records;
