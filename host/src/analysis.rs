@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 use crate::collisions::CollisionsError;
-use crate::records::{FrameTotals, RecordRows, Units, write_tracks};
+use crate::records::{FrameRow, FrameTotals, RecordRows, Units, write_tracks};
 use crate::report::{
     Counts, Reference, ReportError, Summary, TrendConfig, format_table, summarise, write_plots,
     write_summary,
@@ -63,6 +63,9 @@ pub fn counts_from_totals(t: &FrameTotals, extra_dropped: &BTreeMap<String, u64>
         ("blobs", t.blobs_dropped),
         ("blobs_unprocessed", t.blobs_unprocessed),
         ("births", t.births_dropped),
+        ("bad_pixels", t.bad_pixels),
+        ("rejected_rows", t.rejected_rows),
+        ("abandoned_blobs", t.abandoned_blobs),
     ]
     .into_iter()
     .filter(|(_, v)| *v > 0)
@@ -124,7 +127,7 @@ pub fn write_outputs(
     let mut w = csv::Writer::from_path(&path).map_err(csv_err)?;
     if rows.frames.is_empty() {
         // serde writes the header with the first row; an empty file still gets its header.
-        w.write_record(FRAME_COLUMNS).map_err(csv_err)?;
+        w.write_record(frame_columns()).map_err(csv_err)?;
     }
     for f in &rows.frames {
         w.serialize(f).map_err(csv_err)?;
@@ -152,21 +155,47 @@ pub fn write_outputs(
     })
 }
 
-/// Header of `frames.csv` (the fields of [`crate::records::FrameRow`]).
-pub const FRAME_COLUMNS: [&str; 15] = [
-    "frame",
-    "threshold",
-    "polarity",
-    "blobs",
-    "runs_dropped",
-    "blobs_dropped",
-    "blobs_unprocessed",
-    "tracks_live",
-    "births",
-    "deaths",
-    "births_dropped",
-    "ambiguous",
-    "merges",
-    "group_overflow",
-    "impacts",
-];
+/// Header of `frames.csv`: the field names of [`FrameRow`], as serde writes them.
+fn frame_columns() -> Vec<String> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let _ = w.serialize(FrameRow::default());
+    let bytes = w.into_inner().unwrap_or_default();
+    let text = String::from_utf8_lossy(&bytes);
+    text.lines()
+        .next()
+        .unwrap_or("")
+        .split(',')
+        .map(str::to_string)
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frame_columns_are_the_frame_row_fields() {
+        let cols = frame_columns();
+        assert_eq!(cols.first().map(String::as_str), Some("frame"));
+        assert!(cols.iter().any(|c| c == "blobs") && cols.iter().any(|c| c == "impacts"));
+    }
+
+    #[test]
+    fn counts_keep_only_what_happened() {
+        let t = FrameTotals {
+            frames: 3,
+            blobs: 10,
+            births: 2,
+            bad_pixels: 4,
+            merges: 1,
+            ..Default::default()
+        };
+        let extra = [("stream_frames".to_string(), 2u64)].into_iter().collect();
+        let c = counts_from_totals(&t, &extra);
+        assert_eq!((c.frames, c.detected, c.tracked), (3, 10, 2));
+        assert_eq!(c.dropped.len(), 2);
+        assert_eq!(c.dropped["bad_pixels"], 4);
+        assert_eq!(c.dropped["stream_frames"], 2);
+        assert_eq!(c.events.len(), 1);
+    }
+}
