@@ -7,6 +7,7 @@
 pub mod analysis;
 pub mod collisions;
 pub mod dem;
+pub mod frames;
 pub mod image;
 pub mod record_stream;
 pub mod records;

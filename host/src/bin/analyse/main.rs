@@ -5,6 +5,7 @@ mod bench;
 mod bench_dem;
 mod demo;
 mod demo_dem;
+mod frames;
 mod merge;
 mod records;
 mod report_args;
@@ -33,6 +34,10 @@ enum Command {
     Simulate(simulate::Args),
     /// Join the outputs of `simulate --shard K/N` runs into what one run would have written.
     Merge(merge::Args),
+    /// Run the shared analyser on recorded frames (PGM/TIFF/PNG folders, multi-page TIFF) and
+    /// write the analysis folder: collisions.csv, tracks.csv, frames.csv, summary.json, report.txt,
+    /// plots.
+    Frames(frames::FramesArgs),
     /// Decode a record stream (firmware serial capture, file or `-` for stdin) into the analysis
     /// folder: collisions.csv, tracks.csv, frames.csv, summary.json, report.txt, plots.
     Records(records::RecordsArgs),
@@ -45,6 +50,7 @@ fn main() -> anyhow::Result<()> {
         Command::Bench(a) => bench::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Merge(a) => merge::run(a),
+        Command::Frames(args) => frames::run(&args),
         Command::Records(args) => records::run(&args),
     }
 }

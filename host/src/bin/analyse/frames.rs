@@ -1,0 +1,185 @@
+//! `analyse frames PATH... --out DIR`: recorded frames through the shared analyser.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+use anyhow::{Result, bail};
+use clap::{Args, ValueEnum};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rebound_host::analysis::write_outputs;
+use rebound_host::frames::{FramesOptions, analyse_frames};
+use rebound_host::record_stream::{StreamError, StreamWriter};
+use rebound_host::records::RecordRows;
+use rebound_shared::record::Estimator;
+use rebound_shared::threshold::{Polarity, PolarityMode};
+
+use crate::report_args::{ReportArgs, UnitArgs};
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum PolarityArg {
+    /// From the data (the particles are the minority side of the threshold).
+    Auto,
+    /// Dark particles on a bright back-light (the seed's set-up).
+    Dark,
+    /// Bright particles on a dark background.
+    Bright,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum EstimatorArg {
+    /// The seed's: mean velocity over the window before and after impact.
+    Mean,
+    /// Fit of the motion (gravity and drag) in each window, extrapolated to the impact.
+    Fit,
+}
+
+#[derive(Debug, Args)]
+pub struct FramesArgs {
+    /// Frames: folders of PGM/TIFF/PNG files (sorted by name), files, multi-page TIFFs; in order.
+    #[arg(required = true)]
+    pub paths: Vec<PathBuf>,
+    #[command(flatten)]
+    pub units: UnitArgs,
+    #[command(flatten)]
+    pub report: ReportArgs,
+    /// Particle polarity [default: auto].
+    #[arg(long, value_enum)]
+    pub polarity: Option<PolarityArg>,
+    /// Substrate line at this image row (px, y down) [default: found from the data, the lowest
+    /// turning point of the tracks].
+    #[arg(long)]
+    pub substrate: Option<f64>,
+    /// Frames averaged or fitted before and after the impact [default: 25, the seed's].
+    #[arg(long)]
+    pub window: Option<u8>,
+    /// Frames next to the impact left out on each side [default: 1].
+    #[arg(long)]
+    pub guard: Option<u8>,
+    /// Velocity estimator of e, en, et and the angles [default: mean, the seed's].
+    #[arg(long, value_enum)]
+    pub estimator: Option<EstimatorArg>,
+    /// Qualification: largest cv of the area over the track, a fraction [default: 0.10].
+    #[arg(long)]
+    pub area_cv_max: Option<f64>,
+    /// Qualification: largest cv of the aspect ratio over the track [default: 0.10].
+    #[arg(long)]
+    pub aspect_cv_max: Option<f64>,
+    /// Qualification: largest net rotation rate before impact, rev/s [default: 50].
+    #[arg(long)]
+    pub pre_spin_max: Option<f64>,
+    /// Smallest blob counted as a particle, px [default: 3].
+    #[arg(long)]
+    pub min_area: Option<u32>,
+    /// Also write the record stream (what the firmware would send) to this file.
+    #[arg(long)]
+    pub records: Option<PathBuf>,
+}
+
+impl FramesArgs {
+    pub fn options(&self) -> Result<FramesOptions> {
+        let d = FramesOptions::default();
+        Ok(FramesOptions {
+            units: self.units.units()?,
+            polarity: match self.polarity {
+                None => d.polarity,
+                Some(PolarityArg::Auto) => PolarityMode::Auto,
+                Some(PolarityArg::Dark) => PolarityMode::Fixed(Polarity::DarkOnBright),
+                Some(PolarityArg::Bright) => PolarityMode::Fixed(Polarity::BrightOnDark),
+            },
+            substrate_y_px: self.substrate.or(d.substrate_y_px),
+            window: self.window.unwrap_or(d.window),
+            guard: self.guard.unwrap_or(d.guard),
+            estimator: match self.estimator {
+                None => d.estimator,
+                Some(EstimatorArg::Mean) => Estimator::WindowMean,
+                Some(EstimatorArg::Fit) => Estimator::Fit,
+            },
+            area_cv_max: self.area_cv_max.unwrap_or(d.area_cv_max),
+            aspect_cv_max: self.aspect_cv_max.unwrap_or(d.aspect_cv_max),
+            pre_spin_max_rev_s: self.pre_spin_max.unwrap_or(d.pre_spin_max_rev_s),
+            min_area_px: self.min_area.unwrap_or(d.min_area_px),
+            track_points: d.track_points,
+        })
+    }
+}
+
+fn progress_bar() -> ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
+    if let Ok(style) =
+        ProgressStyle::with_template("{bar:40} {pos}/{len} frames {per_sec} eta {eta}")
+    {
+        bar.set_style(style);
+    }
+    bar
+}
+
+pub fn run(args: &FramesArgs) -> Result<()> {
+    let opts = args.options()?;
+    let report = args.report.options()?;
+    let mut rows = RecordRows::default();
+    let mut stream = match &args.records {
+        Some(p) => {
+            let file = std::fs::File::create(p)
+                .map_err(|e| anyhow::anyhow!("{}: cannot create: {e}", p.display()))?;
+            Some(StreamWriter::new(
+                std::io::BufWriter::new(file),
+                &p.display().to_string(),
+            ))
+        }
+        None => None,
+    };
+    let mut stream_error: Option<StreamError> = None;
+    let bar = progress_bar();
+    let run = analyse_frames(
+        &args.paths,
+        &opts,
+        &mut |r| {
+            rows.push(r);
+            if let (Some(w), None) = (&mut stream, &stream_error)
+                && let Err(e) = w.write(r)
+            {
+                stream_error = Some(e);
+            }
+        },
+        &mut |done, total| {
+            if let Some(t) = total {
+                bar.set_length(t);
+            }
+            bar.set_position(done);
+        },
+    );
+    bar.finish_and_clear();
+    let run = run?;
+    if let Some(e) = stream_error {
+        bail!(e);
+    }
+    if let Some(w) = stream {
+        w.finish()?;
+    }
+    if let Some(f) = run.format {
+        eprintln!(
+            "{} frames of {f} from {} files; substrate line at y = {}",
+            run.frames,
+            run.files,
+            run.substrate_y_px
+                .map_or_else(|| "(none found)".to_string(), |y| format!("{y} px"))
+        );
+    }
+    let written = write_outputs(
+        &rows,
+        &opts.units,
+        &Default::default(),
+        &args.report.out,
+        &report,
+    )?;
+    print!("{}", written.table);
+    eprintln!(
+        "wrote {} files into {}",
+        written.files.len(),
+        args.report.out.display()
+    );
+    Ok(())
+}
