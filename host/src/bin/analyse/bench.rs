@@ -12,6 +12,8 @@ pub enum Which {
     Frontend(FrontendArgs),
     /// 1000 impacts of the 51-sphere clump and of the superquadric (the DEM, all cores).
     Dem,
+    /// `analyse frames` on 1000 recorded frames of 384x384 (16-bit PGM), reading included.
+    Frames(super::bench_frames::FramesBenchArgs),
 }
 
 #[derive(Debug, Args)]
@@ -40,6 +42,7 @@ pub fn run(which: Which) -> anyhow::Result<()> {
     match which {
         Which::Frontend(a) => frontend(a),
         Which::Dem => super::bench_dem::run(),
+        Which::Frames(a) => super::bench_frames::run(a),
     }
 }
 
