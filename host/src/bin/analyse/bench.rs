@@ -14,6 +14,8 @@ pub enum Which {
     Dem,
     /// Tracker + impact analysis against the front end, 50 particles on 384 x 384 frames.
     Tracker,
+    /// `analyse frames` on 1000 recorded frames of 384x384 (16-bit PGM), reading included.
+    Frames(super::bench_frames::FramesBenchArgs),
 }
 
 #[derive(Debug, Args)]
@@ -43,6 +45,7 @@ pub fn run(which: Which) -> anyhow::Result<()> {
         Which::Frontend(a) => frontend(a),
         Which::Dem => super::bench_dem::run(),
         Which::Tracker => super::bench_tracker::run(),
+        Which::Frames(a) => super::bench_frames::run(a),
     }
 }
 
