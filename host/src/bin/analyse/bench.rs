@@ -16,6 +16,8 @@ pub enum Which {
     Tracker,
     /// `analyse frames` on 1000 recorded frames of 384x384 (16-bit PGM), reading included.
     Frames(super::bench_frames::FramesBenchArgs),
+    /// A 400 x 400 px silhouette to a 50-sphere clump.
+    Shape,
 }
 
 #[derive(Debug, Args)]
@@ -46,6 +48,7 @@ pub fn run(which: Which) -> anyhow::Result<()> {
         Which::Dem => super::bench_dem::run(),
         Which::Tracker => super::bench_tracker::run(),
         Which::Frames(a) => super::bench_frames::run(a),
+        Which::Shape => super::bench_shape::run(),
     }
 }
 

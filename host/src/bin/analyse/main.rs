@@ -5,12 +5,14 @@ mod bench;
 mod bench_dem;
 mod bench_tracker;
 mod bench_frames;
+mod bench_shape;
 mod demo;
 mod demo_dem;
 mod frames;
 mod merge;
 mod records;
 mod report_args;
+mod shape;
 mod simulate;
 
 use clap::{Parser, Subcommand};
@@ -46,6 +48,8 @@ enum Command {
     /// Decode a record stream (firmware serial capture, file or `-` for stdin) into the analysis
     /// folder: collisions.csv, tracks.csv, frames.csv, summary.json, report.txt, plots.
     Records(records::RecordsArgs),
+    /// Silhouette (image, CT stack or built-in P1-P3) -> multi-sphere clump and superquadric.
+    Shape(shape::ShapeArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -57,5 +61,6 @@ fn main() -> anyhow::Result<()> {
         Command::Merge(a) => merge::run(a),
         Command::Frames(args) => frames::run(&args),
         Command::Records(args) => records::run(&args),
+        Command::Shape(a) => shape::run(a),
     }
 }
