@@ -208,9 +208,10 @@ impl Histogram {
     pub fn shift(&self) -> u8 {
         self.shift
     }
-    /// Adds pixels whose values are all at most `2^bit_depth - 1` (the front end checks). The hot
-    /// loop: one load and one increment per pixel; the mask only removes the bounds check, and
-    /// the common case of at most 10 bits has no shift.
+    /// Adds a row. The hot loop: one load and one increment per pixel; the mask only removes the
+    /// bounds check (a value above 2^bit_depth - 1 lands in the bin of its masked value, never out
+    /// of bounds: the front end checks the range afterwards and takes such a row back with
+    /// [`Histogram::remove_row`]), and the common case of at most 10 bits has no shift.
     #[inline(always)]
     pub fn add_row(&mut self, row: &[u16]) {
         if self.shift == 0 {
@@ -234,6 +235,17 @@ impl Histogram {
             }
         }
     }
+
+    /// Takes back a row added with [`Histogram::add_row`].
+    #[cold]
+    pub fn remove_row(&mut self, row: &[u16]) {
+        let shift = u32::from(self.shift);
+        for &v in row {
+            let bin = &mut self.bins[usize::from(v >> shift) & (HIST_BINS - 1)];
+            *bin = bin.wrapping_sub(1);
+        }
+    }
+
     /// Total number of pixels counted.
     pub fn total(&self) -> u64 {
         self.bins.iter().map(|&c| u64::from(c)).sum()

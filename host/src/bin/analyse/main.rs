@@ -3,10 +3,15 @@
 
 mod bench;
 mod bench_dem;
+mod bench_frames;
 mod bench_shape;
+mod bench_tracker;
 mod demo;
 mod demo_dem;
+mod frames;
 mod merge;
+mod records;
+mod report_args;
 mod shape;
 mod simulate;
 
@@ -36,6 +41,13 @@ enum Command {
     Simulate(simulate::Args),
     /// Join the outputs of `simulate --shard K/N` runs into what one run would have written.
     Merge(merge::Args),
+    /// Run the shared analyser on recorded frames (PGM/TIFF/PNG folders, multi-page TIFF) and
+    /// write the analysis folder: collisions.csv, tracks.csv, frames.csv, summary.json, report.txt,
+    /// plots.
+    Frames(frames::FramesArgs),
+    /// Decode a record stream (firmware serial capture, file or `-` for stdin) into the analysis
+    /// folder: collisions.csv, tracks.csv, frames.csv, summary.json, report.txt, plots.
+    Records(records::RecordsArgs),
     /// Silhouette (image, CT stack or built-in P1-P3) -> multi-sphere clump and superquadric.
     Shape(shape::ShapeArgs),
 }
@@ -47,6 +59,8 @@ fn main() -> anyhow::Result<()> {
         Command::Bench { which } => bench::run(which),
         Command::Simulate(a) => simulate::run(a),
         Command::Merge(a) => merge::run(a),
+        Command::Frames(args) => frames::run(&args),
+        Command::Records(args) => records::run(&args),
         Command::Shape(a) => shape::run(a),
     }
 }
