@@ -222,3 +222,38 @@ mod tests {
         }
     }
 }
+
+#[cfg(test)]
+mod no_panic {
+    use std::io::Cursor;
+
+    use proptest::prelude::*;
+
+    use super::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+        /// A valid two-page TIFF with bytes flipped or cut: pages or errors, never a panic.
+        #[test]
+        fn damaged_tiffs_never_panic(flips in proptest::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 1..6), cut in any::<prop::sample::Index>()) {
+            let page = GrayImage { width: 9, height: 7, bit_depth: 16, pixels: (0..63).collect() };
+            let mut buf = Cursor::new(Vec::new());
+            write_tiff_gray16_to(&[page.clone(), page], &mut buf, "mem").unwrap();
+            let mut bytes = buf.into_inner();
+            for (i, v) in flips {
+                let k = i.index(bytes.len());
+                bytes[k] ^= v;
+            }
+            let keep = cut.index(bytes.len() + 1);
+            bytes.truncate(keep.max(8));
+            if let Ok(mut pages) = TiffPages::new(Cursor::new(bytes), "d.tif") {
+                for _ in 0..4 {
+                    match pages.next_page() {
+                        Ok(Some(p)) => prop_assert_eq!(p.pixels.len(), p.width as usize * p.height as usize),
+                        _ => break,
+                    }
+                }
+            }
+        }
+    }
+}

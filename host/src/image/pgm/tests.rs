@@ -148,3 +148,29 @@ fn sample_above_maxval_is_an_error() {
     img.pixels[0] = 2000;
     assert!(write_pgm_to(&img, Vec::new(), "w").is_err());
 }
+
+mod no_panic {
+    use proptest::prelude::*;
+
+    use super::*;
+
+    proptest! {
+        /// Any bytes after any header: an image or an error, never a panic; a returned image
+        /// always has width * height pixels within maxval.
+        #[test]
+        fn arbitrary_pgm_bytes_never_panic(
+            magic in prop::sample::select(vec!["P5", "P2", "P6", ""]),
+            w in 0u32..20, h in 0u32..20, maxval in prop::sample::select(vec![0u32, 1, 255, 256, 1023, 65535, 65536]),
+            body in proptest::collection::vec(any::<u8>(), 0..1200),
+        ) {
+            let mut data = format!("{magic} {w} {h} {maxval}\n").into_bytes();
+            data.extend_from_slice(&body);
+            if let Ok(img) = read_pgm_from(&data[..], "p.pgm") {
+                prop_assert_eq!(img.pixels.len(), (w * h) as usize);
+                prop_assert!(img.pixels.iter().all(|&p| u32::from(p) <= maxval));
+            }
+            // Completely arbitrary bytes too.
+            let _ = read_pgm_from(&body[..], "q.pgm");
+        }
+    }
+}
