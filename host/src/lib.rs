@@ -13,6 +13,7 @@ pub mod image;
 pub mod record_stream;
 pub mod records;
 pub mod report;
+pub mod shape;
 pub mod stats;
 pub mod synthetic;
 pub mod synthetic_frames;

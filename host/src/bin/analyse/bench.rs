@@ -12,8 +12,12 @@ pub enum Which {
     Frontend(FrontendArgs),
     /// 1000 impacts of the 51-sphere clump and of the superquadric (the DEM, all cores).
     Dem,
+    /// Tracker + impact analysis against the front end, 50 particles on 384 x 384 frames.
+    Tracker,
     /// `analyse frames` on 1000 recorded frames of 384x384 (16-bit PGM), reading included.
     Frames(super::bench_frames::FramesBenchArgs),
+    /// A 400 x 400 px silhouette to a 50-sphere clump.
+    Shape,
 }
 
 #[derive(Debug, Args)]
@@ -42,7 +46,9 @@ pub fn run(which: Which) -> anyhow::Result<()> {
     match which {
         Which::Frontend(a) => frontend(a),
         Which::Dem => super::bench_dem::run(),
+        Which::Tracker => super::bench_tracker::run(),
         Which::Frames(a) => super::bench_frames::run(a),
+        Which::Shape => super::bench_shape::run(),
     }
 }
 
