@@ -168,6 +168,29 @@ fn synthetic_bounces_are_measured_by_both_estimators() {
         assert!(mean.en < fit.en - 0.01, "mean {} fit {}", mean.en, fit.en);
     }
 
+    // The qualification limits and the substrate line reach the analyser.
+    for (flags, reason) in [
+        (["--area-cv-max", "0.001"], "area_cv"),
+        (["--substrate", "390"], "above_substrate"),
+    ] {
+        let out = d.join(reason);
+        let mut args = vec![
+            "frames",
+            frames.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--no-plots",
+        ];
+        args.extend(flags);
+        let (ok, stdout, stderr) = analyse(&args);
+        assert!(ok, "{stderr}");
+        assert!(
+            stdout.contains("Statistics over 0 qualified of 4 impacts"),
+            "{stdout}"
+        );
+        assert_eq!(summary(&out)["counts"]["rejected"][reason], 4, "{stdout}");
+    }
+
     // The same frames as one multi-page 16-bit TIFF give the same impacts.
     let mut pages = Vec::new();
     let mut img = GrayImage::new(0, 0, 0);
