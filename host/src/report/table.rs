@@ -193,7 +193,12 @@ pub fn format_table(s: &Summary, reference: Option<&Reference>) -> String {
             .join(", ")
     };
     if !c.rejected.is_empty() {
-        let _ = writeln!(out, "rejected: {}", list(&c.rejected));
+        let _ = writeln!(
+            out,
+            "rejected {} (by reason; an impact may have several): {}",
+            c.impacts.saturating_sub(c.qualified),
+            list(&c.rejected)
+        );
     }
     if !c.dropped.is_empty() {
         let _ = writeln!(out, "dropped: {}", list(&c.dropped));
