@@ -2,5 +2,21 @@
 //!
 //! The deployment of the `rebound-shared` analyser beside the camera, written against
 //! `embedded-hal` 1.x traits and a small line-stream trait of its own.
+//!
+//! - [`line`]: the camera's line stream ([`line::LineSource`]) and the checks for dropped and
+//!   repeated lines;
+//! - [`link`]: the bounded, prioritised queue of encoded records drained into a non-blocking serial
+//!   writer;
+//! - [`feeder`]: the vibratory feeder's drive frequency;
+//! - [`panel`]: trigger input and status LED;
+//! - [`producer`]: the seam to the analyser; [`station`]: the main-loop step tying it together.
 #![no_std]
 #![forbid(unsafe_code)]
+
+pub mod feeder;
+pub mod line;
+pub mod link;
+mod log;
+pub mod panel;
+pub mod producer;
+pub mod station;

@@ -1,0 +1,43 @@
+//! The seam between the firmware and the analyser: whatever turns rows into records.
+//!
+//! `rebound_shared::analyser::Analyser` plugs in through an adapter (see `analyser_adapter`); tests
+//! use small producers of their own. The firmware adds what only it knows (line faults, link drops)
+//! through [`FrameReport`] at the end of each frame, and the producer puts it into its frame summary.
+
+use crate::feeder::FrameObservation;
+use crate::line::LineFault;
+use crate::link::{DropCounts, Priority};
+
+/// A record that can go on the link.
+pub trait OutgoingRecord {
+    fn priority(&self) -> Priority;
+    /// Encodes the complete wire frame (delimiters included) into `out`; `None` if it does not fit.
+    fn encode_into(&self, out: &mut [u8]) -> Option<usize>;
+}
+
+/// What the firmware knows about the frame that ends.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FrameReport {
+    pub frame: u32,
+    /// First fault of the frame's line sequence; `Some` flags the frame.
+    pub fault: Option<LineFault>,
+    /// Rows of the frame that were analysed (filled-in rows included).
+    pub rows: u16,
+    /// Records dropped on the link since the previous report.
+    pub link_drops: DropCounts,
+    /// Records dropped on the link since start-up (survives the loss of a summary).
+    pub link_drops_total: DropCounts,
+}
+
+/// Rows in, records out.
+pub trait RecordProducer {
+    type Record: OutgoingRecord;
+    fn begin_frame(&mut self, frame: u32);
+    fn push_row<F: FnMut(&Self::Record)>(&mut self, row: &[u16], sink: &mut F);
+    /// Ends the frame, emitting its remaining records and its summary.
+    fn end_frame<F: FnMut(&Self::Record)>(
+        &mut self,
+        report: &FrameReport,
+        sink: &mut F,
+    ) -> FrameObservation;
+}

@@ -1,0 +1,297 @@
+//! The firmware's main loop step: line events in, rows to the analyser, records to the link.
+//!
+//! [`Station`] holds all the portable state (analyser, line checks, link queue, one row of fill);
+//! [`Board`] holds the hardware drivers. `Station::poll` does a bounded amount of work and never
+//! blocks, so the loop returns to the camera interface at least once per line.
+
+use embedded_hal::digital::{InputPin, OutputPin};
+use embedded_hal_nb::{nb, serial::Write};
+
+use crate::feeder::{FeedRate, Feeder, FrequencyOutput};
+use crate::line::{LineChecker, LineEvent, LineFault, LineSource, RowVerdict};
+use crate::link::RecordLink;
+use crate::log;
+use crate::panel::Panel;
+use crate::producer::{FrameReport, OutgoingRecord, RecordProducer};
+
+/// The hardware the station drives (board-specific types, portable traits).
+#[derive(Debug)]
+pub struct Board<S, W, O, R, T, L> {
+    pub lines: S,
+    pub serial: W,
+    pub feeder: Feeder<O, R>,
+    pub panel: Panel<T, L>,
+}
+
+/// Counters of the station since start-up.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct StationStats {
+    pub frames_analysed: u32,
+    pub frames_faulty: u32,
+    /// Frames that started while the trigger was inactive.
+    pub frames_idle: u32,
+    /// Rows analysed, filled-in rows included.
+    pub rows_analysed: u32,
+    /// Rows filled in (copies of the last good row) for dropped lines.
+    pub rows_filled: u32,
+    /// Rows discarded (repeats, wrong frame or width, beyond the height, outside a frame).
+    pub rows_discarded: u32,
+    pub source_errors: u32,
+    /// Records the producer made that did not fit the encode buffer (also counted as link drops).
+    pub encode_failures: u32,
+}
+
+/// What one poll did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Activity {
+    /// No line event was ready.
+    Idle,
+    /// An event was handled.
+    Event,
+    /// A frame was finished and reported (`Some` fault if it was flagged).
+    FrameDone {
+        frame: u32,
+        fault: Option<LineFault>,
+    },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum State {
+    /// Not acquiring or waiting for the next frame start.
+    Waiting,
+    InFrame {
+        frame: u32,
+    },
+}
+
+/// Portable firmware state: producer `P`, rows up to `W` pixels, `N` link slots of `M` bytes.
+#[derive(Debug)]
+pub struct Station<P, const W: usize, const N: usize, const M: usize> {
+    producer: P,
+    checker: LineChecker,
+    link: RecordLink<N, M>,
+    last_row: heapless::Vec<u16, W>,
+    scratch: [u8; M],
+    state: State,
+    stats: StationStats,
+}
+
+/// A frame geometry the station cannot hold.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TooWide {
+    pub width: u16,
+    pub capacity: usize,
+}
+
+impl<P: RecordProducer, const W: usize, const N: usize, const M: usize> Station<P, W, N, M> {
+    pub fn new(producer: P, width: u16, height: u16) -> Result<Self, TooWide> {
+        if usize::from(width) > W || width == 0 {
+            return Err(TooWide { width, capacity: W });
+        }
+        Ok(Self {
+            producer,
+            checker: LineChecker::new(width, height),
+            link: RecordLink::new(),
+            last_row: heapless::Vec::new(),
+            scratch: [0; M],
+            state: State::Waiting,
+            stats: StationStats::default(),
+        })
+    }
+
+    pub fn stats(&self) -> &StationStats {
+        &self.stats
+    }
+    pub fn link(&self) -> &RecordLink<N, M> {
+        &self.link
+    }
+    pub fn producer(&self) -> &P {
+        &self.producer
+    }
+    pub fn checker(&self) -> &LineChecker {
+        &self.checker
+    }
+
+    /// One step: drain the link, handle at most one line event, drain the link again.
+    pub fn poll<S, Wr, O, R, T, L>(&mut self, b: &mut Board<S, Wr, O, R, T, L>) -> Activity
+    where
+        S: LineSource,
+        Wr: Write<u8>,
+        O: FrequencyOutput,
+        R: FeedRate,
+        T: InputPin,
+        L: OutputPin,
+    {
+        self.pump(&mut b.serial);
+        let activity = match b.lines.poll_event() {
+            Err(nb::Error::WouldBlock) => Activity::Idle,
+            Err(nb::Error::Other(_)) => {
+                self.stats.source_errors = self.stats.source_errors.saturating_add(1);
+                if matches!(self.state, State::InFrame { .. }) {
+                    self.checker.flag(LineFault::Source);
+                }
+                Activity::Event
+            }
+            Ok(LineEvent::FrameStart { frame }) => {
+                let mut act = Activity::Event;
+                if let State::InFrame { frame: open } = self.state {
+                    self.checker.flag(LineFault::MissingFrameEnd);
+                    act = self.finish_frame(open, &mut b.feeder);
+                }
+                let was = b.panel.acquiring();
+                if b.panel.sample() {
+                    if !was {
+                        log::info!("acquisition started at frame {}", frame);
+                    }
+                    self.checker.begin(frame);
+                    self.producer.begin_frame(frame);
+                    self.state = State::InFrame { frame };
+                } else {
+                    if was {
+                        log::info!("acquisition stopped at frame {}", frame);
+                        b.feeder.stop();
+                    }
+                    self.stats.frames_idle = self.stats.frames_idle.saturating_add(1);
+                }
+                act
+            }
+            Ok(LineEvent::Row { frame, row, pixels }) => {
+                self.row(frame, row, pixels);
+                Activity::Event
+            }
+            Ok(LineEvent::FrameEnd { frame }) => match self.state {
+                State::InFrame { frame: open } => {
+                    if frame != open {
+                        self.checker.flag(LineFault::WrongFrame {
+                            expected: open,
+                            got: frame,
+                        });
+                    }
+                    self.finish_frame(open, &mut b.feeder)
+                }
+                State::Waiting => Activity::Event,
+            },
+        };
+        self.pump(&mut b.serial);
+        activity
+    }
+
+    fn pump<Wr: Write<u8>>(&mut self, serial: &mut Wr) {
+        if let Err(e) = self.link.pump(serial) {
+            log::warn!("serial writer error");
+            let _ = e;
+        }
+    }
+
+    fn row(&mut self, frame: u32, row: u16, pixels: &[u16]) {
+        let State::InFrame { .. } = self.state else {
+            self.stats.rows_discarded = self.stats.rows_discarded.saturating_add(1);
+            return;
+        };
+        match self.checker.check_row(frame, row, pixels.len()) {
+            RowVerdict::Discard => {
+                self.stats.rows_discarded = self.stats.rows_discarded.saturating_add(1);
+                return;
+            }
+            RowVerdict::AfterGap { missing } => {
+                log::warn!(
+                    "frame {}: {} lines dropped before row {}",
+                    frame,
+                    missing,
+                    row
+                );
+                // Keep the geometry of the rest of the frame: repeat the last good row (or, at the
+                // top, this row) for each missing one. Blobs crossing the gap are approximate; the
+                // frame is flagged so the host knows.
+                let Self {
+                    producer,
+                    link,
+                    scratch,
+                    last_row,
+                    stats,
+                    ..
+                } = self;
+                let fill: &[u16] = if last_row.is_empty() {
+                    pixels
+                } else {
+                    last_row
+                };
+                let mut sink = |r: &P::Record| enqueue(link, scratch, stats, r);
+                for _ in 0..missing {
+                    producer.push_row(fill, &mut sink);
+                }
+                stats.rows_filled = stats.rows_filled.saturating_add(u32::from(missing));
+                stats.rows_analysed = stats.rows_analysed.saturating_add(u32::from(missing));
+            }
+            RowVerdict::Next => {}
+        }
+        let Self {
+            producer,
+            link,
+            scratch,
+            stats,
+            ..
+        } = self;
+        producer.push_row(pixels, &mut |r: &P::Record| {
+            enqueue(link, scratch, stats, r)
+        });
+        stats.rows_analysed = stats.rows_analysed.saturating_add(1);
+        self.last_row.clear();
+        // Cannot fail: the checker accepted only rows of the configured width <= W.
+        let _ = self.last_row.extend_from_slice(pixels);
+    }
+
+    fn finish_frame<O: FrequencyOutput, R: FeedRate>(
+        &mut self,
+        frame: u32,
+        feeder: &mut Feeder<O, R>,
+    ) -> Activity {
+        let rows = self.checker.rows_seen();
+        let fault = self.checker.end();
+        let report = FrameReport {
+            frame,
+            fault,
+            rows,
+            link_drops: self.link.take_drops(),
+            link_drops_total: self.link.stats().dropped,
+        };
+        let Self {
+            producer,
+            link,
+            scratch,
+            stats,
+            ..
+        } = self;
+        let seen = producer.end_frame(&report, &mut |r: &P::Record| {
+            enqueue(link, scratch, stats, r)
+        });
+        feeder.after_frame(&seen);
+        self.stats.frames_analysed = self.stats.frames_analysed.saturating_add(1);
+        if fault.is_some() {
+            self.stats.frames_faulty = self.stats.frames_faulty.saturating_add(1);
+            log::warn!("frame {} flagged", frame);
+        }
+        self.last_row.clear();
+        self.state = State::Waiting;
+        Activity::FrameDone { frame, fault }
+    }
+}
+
+fn enqueue<R: OutgoingRecord, const N: usize, const M: usize>(
+    link: &mut RecordLink<N, M>,
+    scratch: &mut [u8; M],
+    stats: &mut StationStats,
+    record: &R,
+) {
+    match record.encode_into(scratch) {
+        Some(n) if n <= M => {
+            link.enqueue(record.priority(), &scratch[..n]);
+        }
+        _ => {
+            stats.encode_failures = stats.encode_failures.saturating_add(1);
+            // Counted as a drop so the next summary reports it.
+            link.count_lost(record.priority());
+        }
+    }
+}

@@ -1,0 +1,377 @@
+//! The station's main-loop step with a small producer of its own: line checks, trigger gating, fill of
+//! dropped lines, and the link's prioritised drops, all seen through the bytes on the serial line.
+
+mod support;
+
+use rebound_firmware::feeder::FrameObservation;
+use rebound_firmware::line::LineFault;
+use rebound_firmware::link::{DropCounts, Priority};
+use rebound_firmware::producer::{FrameReport, OutgoingRecord, RecordProducer};
+use rebound_firmware::station::{Activity, Station};
+use support::{Ev, MockBoard, board, finish, script};
+
+/// A record of the test producer; encoded as `[len, tag, payload...]`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+enum Rec {
+    Row {
+        frame: u32,
+        row: u16,
+        sum: u32,
+    },
+    Summary {
+        frame: u32,
+        rows: u16,
+        faulty: bool,
+        drops: DropCounts,
+        total: DropCounts,
+    },
+    Impact {
+        frame: u32,
+    },
+}
+
+impl OutgoingRecord for Rec {
+    fn priority(&self) -> Priority {
+        match self {
+            Rec::Row { .. } => Priority::TrackPoint,
+            Rec::Summary { .. } => Priority::FrameSummary,
+            Rec::Impact { .. } => Priority::Impact,
+        }
+    }
+    fn encode_into(&self, out: &mut [u8]) -> Option<usize> {
+        let mut v = vec![0u8];
+        match self {
+            Rec::Row { frame, row, sum } => {
+                v.push(1);
+                v.extend(frame.to_le_bytes());
+                v.extend(row.to_le_bytes());
+                v.extend(sum.to_le_bytes());
+            }
+            Rec::Summary {
+                frame,
+                rows,
+                faulty,
+                drops,
+                total,
+            } => {
+                v.push(2);
+                v.extend(frame.to_le_bytes());
+                v.extend(rows.to_le_bytes());
+                v.push(u8::from(*faulty));
+                for c in drops.0.iter().chain(total.0.iter()) {
+                    v.extend(c.to_le_bytes());
+                }
+            }
+            Rec::Impact { frame } => {
+                v.push(3);
+                v.extend(frame.to_le_bytes());
+                v.extend([0xAA; 40]);
+            }
+        }
+        v[0] = v.len() as u8;
+        out.get_mut(..v.len())?.copy_from_slice(&v);
+        Some(v.len())
+    }
+}
+
+fn decode(bytes: &[u8]) -> Vec<Rec> {
+    let mut out = Vec::new();
+    let mut i = 0;
+    let u32at = |b: &[u8], at: usize| u32::from_le_bytes(b[at..at + 4].try_into().unwrap());
+    while i < bytes.len() {
+        let b = &bytes[i..i + bytes[i] as usize];
+        out.push(match b[1] {
+            1 => Rec::Row {
+                frame: u32at(b, 2),
+                row: u16::from_le_bytes([b[6], b[7]]),
+                sum: u32at(b, 8),
+            },
+            2 => Rec::Summary {
+                frame: u32at(b, 2),
+                rows: u16::from_le_bytes([b[6], b[7]]),
+                faulty: b[8] == 1,
+                drops: DropCounts([u32at(b, 9), u32at(b, 13), u32at(b, 17)]),
+                total: DropCounts([u32at(b, 21), u32at(b, 25), u32at(b, 29)]),
+            },
+            3 => Rec::Impact { frame: u32at(b, 2) },
+            t => panic!("bad tag {t}"),
+        });
+        i += b.len();
+    }
+    out
+}
+
+/// Emits a track point per row and, every `impact_every` frames, an impact; logs what it saw.
+#[derive(Debug, Default)]
+struct Probe {
+    impact_every: u32,
+    frame: u32,
+    row: u16,
+    rows_seen: Vec<(u32, Vec<u16>)>,
+    emitted: Vec<Rec>,
+    reports: Vec<FrameReport>,
+}
+
+impl RecordProducer for Probe {
+    type Record = Rec;
+    fn begin_frame(&mut self, frame: u32) {
+        self.frame = frame;
+        self.row = 0;
+    }
+    fn push_row<F: FnMut(&Rec)>(&mut self, row: &[u16], sink: &mut F) {
+        self.rows_seen.push((self.frame, row.to_vec()));
+        let r = Rec::Row {
+            frame: self.frame,
+            row: self.row,
+            sum: row.iter().map(|&p| u32::from(p)).sum(),
+        };
+        self.row += 1;
+        self.emitted.push(r.clone());
+        sink(&r);
+    }
+    fn end_frame<F: FnMut(&Rec)>(
+        &mut self,
+        report: &FrameReport,
+        sink: &mut F,
+    ) -> FrameObservation {
+        self.reports.push(*report);
+        if self.impact_every > 0 && report.frame.is_multiple_of(self.impact_every) {
+            let r = Rec::Impact {
+                frame: report.frame,
+            };
+            self.emitted.push(r.clone());
+            sink(&r);
+        }
+        let s = Rec::Summary {
+            frame: report.frame,
+            rows: report.rows,
+            faulty: report.fault.is_some(),
+            drops: report.link_drops,
+            total: report.link_drops_total,
+        };
+        self.emitted.push(s.clone());
+        sink(&s);
+        FrameObservation {
+            frame: report.frame,
+            blobs: report.rows,
+            faulty: report.fault.is_some(),
+        }
+    }
+}
+
+type St = Station<Probe, 8, 16, 64>;
+
+fn frame_rows(f: u32, h: u16) -> Vec<Vec<u16>> {
+    (0..h)
+        .map(|r| {
+            (0..4)
+                .map(|x| (f * 100 + u32::from(r) * 10 + x) as u16)
+                .collect()
+        })
+        .collect()
+}
+
+/// Polls until the script is played and the link is empty; refills the serial budget every poll.
+fn run(st: &mut St, b: &mut MockBoard) -> Vec<Activity> {
+    let mut done = Vec::new();
+    for _ in 0..100_000 {
+        b.serial.refill();
+        let a = st.poll(b);
+        if matches!(a, Activity::FrameDone { .. }) {
+            done.push(a);
+        }
+        if b.lines.is_empty() && st.link().queued() == 0 {
+            return done;
+        }
+    }
+    panic!("did not drain");
+}
+
+#[test]
+fn clean_frames_reach_the_wire_exactly_and_drive_feeder_and_led() {
+    let frames: Vec<_> = (10..13).map(|f| (f, frame_rows(f, 3))).collect();
+    let mut b = board(script(&frames), usize::MAX, &[true; 3], &[true]);
+    b.lines.stall = 3;
+    let mut st = St::new(
+        Probe {
+            impact_every: 2,
+            ..Probe::default()
+        },
+        4,
+        3,
+    )
+    .unwrap();
+    let done = run(&mut st, &mut b);
+    assert_eq!(done.len(), 3);
+    assert!(
+        done.iter()
+            .all(|a| matches!(a, Activity::FrameDone { fault: None, .. }))
+    );
+    let (_, serial, feeder) = finish(b);
+    assert_eq!(decode(&serial.bytes), st.producer().emitted);
+    let seen: Vec<_> = st
+        .producer()
+        .rows_seen
+        .iter()
+        .map(|(_, r)| r.clone())
+        .collect();
+    let sent: Vec<_> = frames.iter().flat_map(|(_, rows)| rows.clone()).collect();
+    assert_eq!(seen, sent);
+    assert_eq!(feeder.set, vec![60_000]);
+    assert_eq!(st.stats().frames_analysed, 3);
+    assert_eq!(st.stats().rows_analysed, 9);
+}
+
+#[test]
+fn trigger_gates_whole_frames_and_stops_the_feeder() {
+    let frames: Vec<_> = (0..5).map(|f| (f, frame_rows(f, 2))).collect();
+    let mut b = board(
+        script(&frames),
+        usize::MAX,
+        &[false, true, true, false, false],
+        &[true, false],
+    );
+    let mut st = St::new(Probe::default(), 4, 2).unwrap();
+    run(&mut st, &mut b);
+    let frames_seen: Vec<u32> = st.producer().reports.iter().map(|r| r.frame).collect();
+    assert_eq!(frames_seen, vec![1, 2]);
+    assert_eq!(st.stats().frames_idle, 3);
+    assert_eq!(st.stats().rows_discarded, 6);
+    let (_, _, feeder) = finish(b);
+    assert_eq!(feeder.set, vec![60_000]);
+    assert_eq!(feeder.stops, 1);
+}
+
+#[test]
+fn dropped_line_is_filled_flagged_and_the_next_frame_is_clean() {
+    let mut ev = script(&[(1, frame_rows(1, 4))]);
+    let lost = ev.remove(2); // row 1 of frame 1
+    assert!(matches!(lost, Ev::Row(1, 1, _)));
+    ev.extend(script(&[(2, frame_rows(2, 4))]));
+    let mut b = board(ev, usize::MAX, &[true; 2], &[true]);
+    let mut st = St::new(Probe::default(), 4, 4).unwrap();
+    let done = run(&mut st, &mut b);
+    assert_eq!(
+        done,
+        vec![
+            Activity::FrameDone {
+                frame: 1,
+                fault: Some(LineFault::Dropped {
+                    expected: 1,
+                    got: 2
+                })
+            },
+            Activity::FrameDone {
+                frame: 2,
+                fault: None
+            },
+        ]
+    );
+    let rows = frame_rows(1, 4);
+    let seen: Vec<_> = st
+        .producer()
+        .rows_seen
+        .iter()
+        .filter(|(f, _)| *f == 1)
+        .map(|(_, r)| r.clone())
+        .collect();
+    assert_eq!(
+        seen,
+        vec![
+            rows[0].clone(),
+            rows[0].clone(),
+            rows[2].clone(),
+            rows[3].clone()
+        ]
+    );
+    assert_eq!(st.stats().rows_filled, 1);
+    finish(b);
+    let r = &st.producer().reports;
+    assert_eq!((r[0].rows, r[1].rows), (4, 4));
+}
+
+#[test]
+fn repeated_line_missing_frame_end_and_overrun_are_flagged() {
+    let mut ev = script(&[(1, frame_rows(1, 3))]);
+    let dup = ev[2].clone();
+    ev.insert(3, dup); // row 1 twice
+    let mut f2 = script(&[(2, frame_rows(2, 3))]);
+    f2.pop(); // frame 2 never ends
+    ev.extend(f2);
+    let mut f3 = script(&[(3, frame_rows(3, 3))]);
+    f3.insert(2, Ev::Overrun);
+    ev.extend(f3);
+    ev.extend(script(&[(4, frame_rows(4, 3))]));
+    let mut b = board(ev, usize::MAX, &[true; 4], &[true]);
+    let mut st = St::new(Probe::default(), 4, 3).unwrap();
+    let faults: Vec<_> = run(&mut st, &mut b)
+        .into_iter()
+        .map(|a| match a {
+            Activity::FrameDone { fault, .. } => fault,
+            _ => unreachable!(),
+        })
+        .collect();
+    assert_eq!(
+        faults,
+        vec![
+            Some(LineFault::Repeated { row: 1, last: 1 }),
+            Some(LineFault::MissingFrameEnd),
+            Some(LineFault::Source),
+            None
+        ]
+    );
+    finish(b);
+    assert_eq!(st.stats().frames_faulty, 3);
+    assert_eq!(st.stats().rows_discarded, 1);
+    assert_eq!(st.producer().rows_seen.len(), 12);
+}
+
+#[test]
+fn slow_link_drops_by_priority_and_every_drop_is_reported() {
+    // 40 frames of 12 rows: 12 track points (11 bytes), one impact (47 bytes) and a summary (33
+    // bytes) per frame, over a link that takes 4 bytes per line time: about a third gets through.
+    let frames: Vec<_> = (0..40).map(|f| (f, frame_rows(f, 12))).collect();
+    let mut b = board(script(&frames), 4, &[true; 40], &[true]);
+    let mut st = St::new(
+        Probe {
+            impact_every: 1,
+            ..Probe::default()
+        },
+        4,
+        12,
+    )
+    .unwrap();
+    run(&mut st, &mut b);
+    let (_, serial, _) = finish(b);
+    let got = decode(&serial.bytes);
+    let emitted = &st.producer().emitted;
+    let class = |r: &Rec| r.priority().index();
+    let mut produced = [0u32; 3];
+    let mut received = [0u32; 3];
+    emitted.iter().for_each(|r| produced[class(r)] += 1);
+    got.iter().for_each(|r| received[class(r)] += 1);
+    let dropped = st.link().stats().dropped.0;
+    for c in 0..3 {
+        assert_eq!(produced[c], received[c] + dropped[c], "class {c}");
+    }
+    // Priorities: track points went first; impacts were never dropped while anything lower was queued.
+    assert!(dropped[0] > 100, "{dropped:?}");
+    assert_eq!(dropped[2], 0, "{dropped:?}");
+    // Every received record was produced, in order (the received list is a subsequence).
+    let mut it = emitted.iter();
+    assert!(got.iter().all(|g| it.any(|e| e == g)));
+    // The per-summary counts add up to all drops reported so far, and the running total agrees.
+    let reports = &st.producer().reports;
+    let mut sum = [0u32; 3];
+    for r in reports {
+        for (s, d) in sum.iter_mut().zip(r.link_drops.0) {
+            *s += d;
+        }
+        assert_eq!(sum, r.link_drops_total.0);
+    }
+    let last_summary = got.iter().rev().find_map(|r| match r {
+        Rec::Summary { total, .. } => Some(*total),
+        _ => None,
+    });
+    assert!(last_summary.unwrap().total() > 0);
+}
