@@ -9,6 +9,7 @@
 //!   writer;
 //! - [`feeder`]: the vibratory feeder's drive frequency;
 //! - [`panel`]: trigger input and status LED;
+//! - [`pattern`]: a synthetic camera for bring-up, tests and the budget;
 //! - [`producer`]: the seam to the analyser; [`station`]: the main-loop step tying it together.
 #![no_std]
 #![forbid(unsafe_code)]
@@ -18,5 +19,6 @@ pub mod line;
 pub mod link;
 mod log;
 pub mod panel;
+pub mod pattern;
 pub mod producer;
 pub mod station;

@@ -179,3 +179,80 @@ pub fn finish(board: MockBoard) -> (ScriptedLines, SlowSerial, FreqLog) {
     l.done();
     (lines, serial, feeder.release().0)
 }
+
+/// A line fault to inject into a [`Faulty`] stream.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Inject {
+    /// Row `row` of frame `frame` never arrives.
+    Drop { frame: u32, row: u16 },
+    /// Row `row` of frame `frame` arrives twice.
+    Repeat { frame: u32, row: u16 },
+}
+
+/// Wraps a line source and injects dropped and repeated rows; stops after frame `last`.
+#[derive(Debug)]
+pub struct Faulty<S> {
+    pub inner: S,
+    pub inject: Vec<Inject>,
+    pub last: u32,
+    done: bool,
+    pending: Option<(u32, u16)>,
+    row: Vec<u16>,
+}
+
+impl<S: LineSource> Faulty<S> {
+    pub fn new(inner: S, last: u32, inject: Vec<Inject>) -> Self {
+        Self {
+            inner,
+            inject,
+            last,
+            done: false,
+            pending: None,
+            row: Vec::new(),
+        }
+    }
+    pub fn is_done(&self) -> bool {
+        self.done
+    }
+}
+
+impl<S: LineSource> LineSource for Faulty<S> {
+    type Error = S::Error;
+    fn poll_event(&mut self) -> nb::Result<LineEvent<'_>, S::Error> {
+        if self.done {
+            return Err(nb::Error::WouldBlock);
+        }
+        if let Some((frame, row)) = self.pending.take() {
+            return Ok(LineEvent::Row {
+                frame,
+                row,
+                pixels: &self.row,
+            });
+        }
+        loop {
+            let (frame, row) = match self.inner.poll_event()? {
+                LineEvent::Row { frame, row, pixels } => {
+                    self.row.clear();
+                    self.row.extend_from_slice(pixels);
+                    (frame, row)
+                }
+                LineEvent::FrameEnd { frame } => {
+                    self.done = frame >= self.last;
+                    return Ok(LineEvent::FrameEnd { frame });
+                }
+                LineEvent::FrameStart { frame } => return Ok(LineEvent::FrameStart { frame }),
+            };
+            if self.inject.contains(&Inject::Drop { frame, row }) {
+                continue;
+            }
+            if self.inject.contains(&Inject::Repeat { frame, row }) {
+                self.pending = Some((frame, row));
+            }
+            return Ok(LineEvent::Row {
+                frame,
+                row,
+                pixels: &self.row,
+            });
+        }
+    }
+}
