@@ -10,7 +10,7 @@
 //! - [`feeder`]: the vibratory feeder's drive frequency;
 //! - [`panel`]: trigger input and status LED;
 //! - [`pattern`]: a synthetic camera for bring-up, tests and the budget;
-//! - [`producer`]: the seam to the analyser; [`station`]: the main-loop step tying it together.
+//! - [`producer`]: the seam to the analyser, [`records`]: the shared record format on it; [`station`]: the main-loop step tying it together.
 #![no_std]
 #![forbid(unsafe_code)]
 
@@ -21,4 +21,5 @@ mod log;
 pub mod panel;
 pub mod pattern;
 pub mod producer;
+pub mod records;
 pub mod station;

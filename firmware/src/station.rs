@@ -63,6 +63,23 @@ enum State {
     InFrame {
         frame: u32,
     },
+    /// The frame was ended early at a fault; its remaining rows are discarded.
+    Skipping,
+}
+
+/// What the station does with a frame whose line sequence is faulty.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum FaultPolicy {
+    /// End the frame at the first fault: the analyser sees a short frame, which the front end
+    /// flags as truncated (and its last blobs as incomplete) in the frame record on the wire, so
+    /// the host sees the damage; the rest of the frame is discarded. The default.
+    #[default]
+    Truncate,
+    /// Keep the geometry and analyse the rest of the frame: dropped lines are filled with copies of
+    /// the last good row, repeated lines are skipped. More data survives, but the frame record has no
+    /// field that says so (only [`StationStats`] and [`FrameReport::fault`] do).
+    Fill,
 }
 
 /// Portable firmware state: producer `P`, rows up to `W` pixels, `N` link slots of `M` bytes.
@@ -74,6 +91,9 @@ pub struct Station<P, const W: usize, const N: usize, const M: usize> {
     last_row: heapless::Vec<u16, W>,
     scratch: [u8; M],
     state: State,
+    /// Rows handed to the producer in the open frame.
+    frame_rows: u16,
+    policy: FaultPolicy,
     stats: StationStats,
 }
 
@@ -85,7 +105,7 @@ pub struct TooWide {
 }
 
 impl<P: RecordProducer, const W: usize, const N: usize, const M: usize> Station<P, W, N, M> {
-    pub fn new(producer: P, width: u16, height: u16) -> Result<Self, TooWide> {
+    pub fn new(producer: P, width: u16, height: u16, policy: FaultPolicy) -> Result<Self, TooWide> {
         if usize::from(width) > W || width == 0 {
             return Err(TooWide { width, capacity: W });
         }
@@ -96,6 +116,8 @@ impl<P: RecordProducer, const W: usize, const N: usize, const M: usize> Station<
             last_row: heapless::Vec::new(),
             scratch: [0; M],
             state: State::Waiting,
+            frame_rows: 0,
+            policy,
             stats: StationStats::default(),
         })
     }
@@ -128,10 +150,13 @@ impl<P: RecordProducer, const W: usize, const N: usize, const M: usize> Station<
             Err(nb::Error::WouldBlock) => Activity::Idle,
             Err(nb::Error::Other(_)) => {
                 self.stats.source_errors = self.stats.source_errors.saturating_add(1);
-                if matches!(self.state, State::InFrame { .. }) {
-                    self.checker.flag(LineFault::Source);
+                match self.state {
+                    State::InFrame { frame } => {
+                        self.checker.flag(LineFault::Source);
+                        self.after_fault(frame, &mut b.feeder)
+                    }
+                    _ => Activity::Event,
                 }
-                Activity::Event
             }
             Ok(LineEvent::FrameStart { frame }) => {
                 let mut act = Activity::Event;
@@ -145,6 +170,7 @@ impl<P: RecordProducer, const W: usize, const N: usize, const M: usize> Station<
                         log::info!("acquisition started at frame {}", frame);
                     }
                     self.checker.begin(frame);
+                    self.frame_rows = 0;
                     self.producer.begin_frame(frame);
                     self.state = State::InFrame { frame };
                 } else {
@@ -157,8 +183,15 @@ impl<P: RecordProducer, const W: usize, const N: usize, const M: usize> Station<
                 act
             }
             Ok(LineEvent::Row { frame, row, pixels }) => {
-                self.row(frame, row, pixels);
-                Activity::Event
+                let State::InFrame { frame: open } = self.state else {
+                    self.stats.rows_discarded = self.stats.rows_discarded.saturating_add(1);
+                    return self.pumped(&mut b.serial, Activity::Event);
+                };
+                if self.row(frame, row, pixels) {
+                    Activity::Event
+                } else {
+                    self.after_fault(open, &mut b.feeder)
+                }
             }
             Ok(LineEvent::FrameEnd { frame }) => match self.state {
                 State::InFrame { frame: open } => {
@@ -171,10 +204,34 @@ impl<P: RecordProducer, const W: usize, const N: usize, const M: usize> Station<
                     self.finish_frame(open, &mut b.feeder)
                 }
                 State::Waiting => Activity::Event,
+                State::Skipping => {
+                    self.state = State::Waiting;
+                    Activity::Event
+                }
             },
         };
-        self.pump(&mut b.serial);
+        self.pumped(&mut b.serial, activity)
+    }
+
+    fn pumped<Wr: Write<u8>>(&mut self, serial: &mut Wr, activity: Activity) -> Activity {
+        self.pump(serial);
         activity
+    }
+
+    /// A fault was flagged in the open frame: under `Truncate` the frame ends here.
+    fn after_fault<O: FrequencyOutput, R: FeedRate>(
+        &mut self,
+        frame: u32,
+        feeder: &mut Feeder<O, R>,
+    ) -> Activity {
+        match self.policy {
+            FaultPolicy::Fill => Activity::Event,
+            FaultPolicy::Truncate => {
+                let done = self.finish_frame(frame, feeder);
+                self.state = State::Skipping;
+                done
+            }
+        }
     }
 
     fn pump<Wr: Write<u8>>(&mut self, serial: &mut Wr) {
@@ -184,15 +241,17 @@ impl<P: RecordProducer, const W: usize, const N: usize, const M: usize> Station<
         }
     }
 
-    fn row(&mut self, frame: u32, row: u16, pixels: &[u16]) {
-        let State::InFrame { .. } = self.state else {
-            self.stats.rows_discarded = self.stats.rows_discarded.saturating_add(1);
-            return;
-        };
+    /// Checks and analyses a row of the open frame; `false` if it revealed a fault.
+    fn row(&mut self, frame: u32, row: u16, pixels: &[u16]) -> bool {
         match self.checker.check_row(frame, row, pixels.len()) {
             RowVerdict::Discard => {
                 self.stats.rows_discarded = self.stats.rows_discarded.saturating_add(1);
-                return;
+                return false;
+            }
+            RowVerdict::AfterGap { .. } if self.policy == FaultPolicy::Truncate => {
+                log::warn!("frame {}: lines dropped before row {}", frame, row);
+                self.stats.rows_discarded = self.stats.rows_discarded.saturating_add(1);
+                return false;
             }
             RowVerdict::AfterGap { missing } => {
                 log::warn!(
@@ -222,6 +281,7 @@ impl<P: RecordProducer, const W: usize, const N: usize, const M: usize> Station<
                     producer.push_row(fill, &mut sink);
                 }
                 stats.rows_filled = stats.rows_filled.saturating_add(u32::from(missing));
+                self.frame_rows = self.frame_rows.saturating_add(missing);
                 stats.rows_analysed = stats.rows_analysed.saturating_add(u32::from(missing));
             }
             RowVerdict::Next => {}
@@ -237,9 +297,11 @@ impl<P: RecordProducer, const W: usize, const N: usize, const M: usize> Station<
             enqueue(link, scratch, stats, r)
         });
         stats.rows_analysed = stats.rows_analysed.saturating_add(1);
+        self.frame_rows = self.frame_rows.saturating_add(1);
         self.last_row.clear();
         // Cannot fail: the checker accepted only rows of the configured width <= W.
         let _ = self.last_row.extend_from_slice(pixels);
+        true
     }
 
     fn finish_frame<O: FrequencyOutput, R: FeedRate>(
@@ -247,7 +309,7 @@ impl<P: RecordProducer, const W: usize, const N: usize, const M: usize> Station<
         frame: u32,
         feeder: &mut Feeder<O, R>,
     ) -> Activity {
-        let rows = self.checker.rows_seen();
+        let rows = self.frame_rows;
         let fault = self.checker.end();
         let report = FrameReport {
             frame,

@@ -7,7 +7,7 @@ use rebound_firmware::feeder::FrameObservation;
 use rebound_firmware::line::LineFault;
 use rebound_firmware::link::{DropCounts, Priority};
 use rebound_firmware::producer::{FrameReport, OutgoingRecord, RecordProducer};
-use rebound_firmware::station::{Activity, Station};
+use rebound_firmware::station::{Activity, FaultPolicy, Station};
 use support::{Ev, MockBoard, board, finish, script};
 
 /// A record of the test producer; encoded as `[len, tag, payload...]`.
@@ -199,6 +199,7 @@ fn clean_frames_reach_the_wire_exactly_and_drive_feeder_and_led() {
         },
         4,
         3,
+        FaultPolicy::Truncate,
     )
     .unwrap();
     let done = run(&mut st, &mut b);
@@ -231,7 +232,7 @@ fn trigger_gates_whole_frames_and_stops_the_feeder() {
         &[false, true, true, false, false],
         &[true, false],
     );
-    let mut st = St::new(Probe::default(), 4, 2).unwrap();
+    let mut st = St::new(Probe::default(), 4, 2, FaultPolicy::Truncate).unwrap();
     run(&mut st, &mut b);
     let frames_seen: Vec<u32> = st.producer().reports.iter().map(|r| r.frame).collect();
     assert_eq!(frames_seen, vec![1, 2]);
@@ -243,13 +244,13 @@ fn trigger_gates_whole_frames_and_stops_the_feeder() {
 }
 
 #[test]
-fn dropped_line_is_filled_flagged_and_the_next_frame_is_clean() {
+fn fill_policy_fills_dropped_lines_and_flags_the_frame() {
     let mut ev = script(&[(1, frame_rows(1, 4))]);
     let lost = ev.remove(2); // row 1 of frame 1
     assert!(matches!(lost, Ev::Row(1, 1, _)));
     ev.extend(script(&[(2, frame_rows(2, 4))]));
     let mut b = board(ev, usize::MAX, &[true; 2], &[true]);
-    let mut st = St::new(Probe::default(), 4, 4).unwrap();
+    let mut st = St::new(Probe::default(), 4, 4, FaultPolicy::Fill).unwrap();
     let done = run(&mut st, &mut b);
     assert_eq!(
         done,
@@ -291,7 +292,7 @@ fn dropped_line_is_filled_flagged_and_the_next_frame_is_clean() {
 }
 
 #[test]
-fn repeated_line_missing_frame_end_and_overrun_are_flagged() {
+fn fill_policy_flags_repeats_missing_frame_end_and_overrun() {
     let mut ev = script(&[(1, frame_rows(1, 3))]);
     let dup = ev[2].clone();
     ev.insert(3, dup); // row 1 twice
@@ -303,7 +304,7 @@ fn repeated_line_missing_frame_end_and_overrun_are_flagged() {
     ev.extend(f3);
     ev.extend(script(&[(4, frame_rows(4, 3))]));
     let mut b = board(ev, usize::MAX, &[true; 4], &[true]);
-    let mut st = St::new(Probe::default(), 4, 3).unwrap();
+    let mut st = St::new(Probe::default(), 4, 3, FaultPolicy::Fill).unwrap();
     let faults: Vec<_> = run(&mut st, &mut b)
         .into_iter()
         .map(|a| match a {
@@ -339,6 +340,7 @@ fn slow_link_drops_by_priority_and_every_drop_is_reported() {
         },
         4,
         12,
+        FaultPolicy::Truncate,
     )
     .unwrap();
     run(&mut st, &mut b);
@@ -374,4 +376,70 @@ fn slow_link_drops_by_priority_and_every_drop_is_reported() {
         _ => None,
     });
     assert!(last_summary.unwrap().total() > 0);
+}
+
+#[test]
+fn truncate_policy_ends_the_frame_at_the_fault_and_recovers() {
+    // Frame 1 loses row 2, frame 2 repeats row 1, frame 3 has an overrun after row 0, frame 4 is clean.
+    let mut ev = script(&[(1, frame_rows(1, 4))]);
+    ev.remove(3);
+    let mut f2 = script(&[(2, frame_rows(2, 4))]);
+    let dup = f2[2].clone();
+    f2.insert(3, dup);
+    let mut f3 = script(&[(3, frame_rows(3, 4))]);
+    f3.insert(2, Ev::Overrun);
+    ev.extend(f2);
+    ev.extend(f3);
+    ev.extend(script(&[(4, frame_rows(4, 4))]));
+    let mut b = board(ev, usize::MAX, &[true; 4], &[true]);
+    let mut st = St::new(Probe::default(), 4, 4, FaultPolicy::Truncate).unwrap();
+    let done = run(&mut st, &mut b);
+    finish(b);
+    assert_eq!(
+        done,
+        vec![
+            Activity::FrameDone {
+                frame: 1,
+                fault: Some(LineFault::Dropped {
+                    expected: 2,
+                    got: 3
+                })
+            },
+            Activity::FrameDone {
+                frame: 2,
+                fault: Some(LineFault::Repeated { row: 1, last: 1 })
+            },
+            Activity::FrameDone {
+                frame: 3,
+                fault: Some(LineFault::Source)
+            },
+            Activity::FrameDone {
+                frame: 4,
+                fault: None
+            },
+        ]
+    );
+    let rows: Vec<(u32, u16)> = st
+        .producer()
+        .reports
+        .iter()
+        .map(|r| (r.frame, r.rows))
+        .collect();
+    assert_eq!(rows, vec![(1, 2), (2, 2), (3, 1), (4, 4)]);
+    // What was analysed is exactly the good prefix of each frame.
+    let seen: Vec<_> = st
+        .producer()
+        .rows_seen
+        .iter()
+        .map(|(f, r)| (*f, r.clone()))
+        .collect();
+    let mut want = Vec::new();
+    for (f, n) in [(1, 2), (2, 2), (3, 1), (4, 4)] {
+        want.extend(frame_rows(f, 4).into_iter().take(n).map(|r| (f, r)));
+    }
+    assert_eq!(seen, want);
+    // Discarded: frame 1 its row 3 (row 2 never came), frame 2 the repeat and rows 2 and 3,
+    // frame 3 rows 1 to 3.
+    assert_eq!(st.stats().rows_discarded, 1 + 3 + 3);
+    assert_eq!(st.stats().frames_faulty, 3);
 }

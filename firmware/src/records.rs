@@ -1,0 +1,82 @@
+//! The shared record format on the link: priorities of the record kinds and their wire encoding.
+
+use rebound_shared::record::{self, MAX_ENCODED_LEN, Record};
+
+use crate::link::Priority;
+use crate::producer::OutgoingRecord;
+
+/// Bytes of one link slot: the longest encoded record, delimiters included.
+pub const SLOT_LEN: usize = MAX_ENCODED_LEN;
+
+impl OutgoingRecord for Record {
+    fn priority(&self) -> Priority {
+        match self {
+            Record::TrackPoint(_) => Priority::TrackPoint,
+            Record::Frame(_) => Priority::FrameSummary,
+            Record::Impact(_) => Priority::Impact,
+        }
+    }
+
+    fn encode_into(&self, out: &mut [u8]) -> Option<usize> {
+        record::encode(self, out).ok()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::link::RecordLink;
+    use rebound_shared::record::{Decoder, FrameRecord, ImpactRecord, TrackPoint};
+
+    struct Sink(heapless::Vec<u8, 2048>);
+    impl embedded_hal_nb::serial::ErrorType for Sink {
+        type Error = core::convert::Infallible;
+    }
+    impl embedded_hal_nb::serial::Write<u8> for Sink {
+        fn write(&mut self, b: u8) -> embedded_hal_nb::nb::Result<(), Self::Error> {
+            self.0
+                .push(b)
+                .map_err(|_| embedded_hal_nb::nb::Error::WouldBlock)
+        }
+        fn flush(&mut self) -> embedded_hal_nb::nb::Result<(), Self::Error> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn every_record_kind_fits_a_slot_and_decodes() {
+        let recs = [
+            Record::Frame(FrameRecord {
+                frame: 3,
+                rows: 384,
+                ..FrameRecord::default()
+            }),
+            Record::TrackPoint(TrackPoint {
+                track: 1,
+                frame: 3,
+                cx_q8: -5,
+                ..TrackPoint::default()
+            }),
+            Record::Impact(ImpactRecord {
+                track: 1,
+                e_q16: u32::MAX,
+                ..ImpactRecord::default()
+            }),
+        ];
+        let mut link = RecordLink::<4, SLOT_LEN>::new();
+        let mut buf = [0u8; SLOT_LEN];
+        for r in &recs {
+            let n = r.encode_into(&mut buf).unwrap();
+            link.enqueue(r.priority(), &buf[..n]);
+        }
+        let mut w = Sink(heapless::Vec::new());
+        link.pump(&mut w).unwrap();
+        let mut dec = Decoder::new();
+        let mut got: heapless::Vec<Record, 4> = heapless::Vec::new();
+        dec.feed(&w.0, &mut |r| {
+            let _ = got.push(r);
+        });
+        assert_eq!(&got[..], &recs[..]);
+        assert_eq!(dec.stats().dropped_frames, 0);
+    }
+}
