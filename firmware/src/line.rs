@@ -32,6 +32,90 @@ pub trait LineSource {
     fn poll_event(&mut self) -> nb::Result<LineEvent<'_>, Self::Error>;
 }
 
+/// Frames already in memory (a recording, or a frame-sized DMA ring), replayed row by row:
+/// `pixels` holds `frames` frames of `height` rows of `width` pixels, frame-major.
+#[derive(Debug, Clone)]
+pub struct Recorded<'a> {
+    pixels: &'a [u16],
+    width: usize,
+    height: u16,
+    first: u32,
+    frame: u32,
+    next: Option<u16>,
+    done: bool,
+}
+
+impl<'a> Recorded<'a> {
+    /// `None` if the width or height is zero; a trailing partial frame is ignored.
+    pub fn new(pixels: &'a [u16], width: u16, height: u16, first: u32) -> Option<Self> {
+        if width == 0 || height == 0 {
+            return None;
+        }
+        Some(Self {
+            pixels,
+            width: usize::from(width),
+            height,
+            first,
+            frame: first,
+            next: None,
+            done: false,
+        })
+    }
+
+    /// Starts again from the first frame.
+    pub fn rewind(&mut self) {
+        self.frame = self.first;
+        self.next = None;
+        self.done = false;
+    }
+
+    pub fn is_done(&self) -> bool {
+        self.done
+    }
+}
+
+impl LineSource for Recorded<'_> {
+    type Error = core::convert::Infallible;
+
+    fn poll_event(&mut self) -> nb::Result<LineEvent<'_>, Self::Error> {
+        if self.done {
+            return Err(nb::Error::WouldBlock);
+        }
+        let frame_len = self.width * usize::from(self.height);
+        let index = self.frame.wrapping_sub(self.first) as usize;
+        let Some(start) = index.checked_mul(frame_len) else {
+            self.done = true;
+            return Err(nb::Error::WouldBlock);
+        };
+        let Some(this) = self.pixels.get(start..start.saturating_add(frame_len)) else {
+            self.done = true;
+            return Err(nb::Error::WouldBlock);
+        };
+        let f = self.frame;
+        match self.next {
+            None => {
+                self.next = Some(0);
+                Ok(LineEvent::FrameStart { frame: f })
+            }
+            Some(r) if r >= self.height => {
+                self.next = None;
+                self.frame = self.frame.wrapping_add(1);
+                Ok(LineEvent::FrameEnd { frame: f })
+            }
+            Some(r) => {
+                self.next = Some(r + 1);
+                let at = usize::from(r) * self.width;
+                let pixels = this.get(at..at + self.width).unwrap_or(&[]);
+                Ok(LineEvent::Row {
+                    frame: f,
+                    row: r,
+                    pixels,
+                })
+            }
+        }
+    }
+}
+
 /// A fault in the line sequence of one frame. The first fault of a frame is kept in its report.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -175,6 +259,40 @@ impl LineChecker {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn recorded_frames_replay_in_order() {
+        // Two frames of 2 x 2, plus a partial third that must be ignored.
+        let px = [1u16, 2, 3, 4, 5, 6, 7, 8, 9];
+        let mut r = Recorded::new(&px, 2, 2, 10).unwrap();
+        let mut seen: heapless::Vec<(u32, i32, [u16; 2]), 16> = heapless::Vec::new();
+        while let Ok(ev) = r.poll_event() {
+            let item = match ev {
+                LineEvent::FrameStart { frame } => (frame, -1, [0, 0]),
+                LineEvent::Row { frame, row, pixels } => {
+                    (frame, i32::from(row), [pixels[0], pixels[1]])
+                }
+                LineEvent::FrameEnd { frame } => (frame, -2, [0, 0]),
+            };
+            seen.push(item).unwrap();
+        }
+        assert!(r.is_done());
+        assert_eq!(
+            &seen[..],
+            &[
+                (10, -1, [0, 0]),
+                (10, 0, [1, 2]),
+                (10, 1, [3, 4]),
+                (10, -2, [0, 0]),
+                (11, -1, [0, 0]),
+                (11, 0, [5, 6]),
+                (11, 1, [7, 8]),
+                (11, -2, [0, 0]),
+            ]
+        );
+        r.rewind();
+        assert_eq!(r.poll_event(), Ok(LineEvent::FrameStart { frame: 10 }));
+    }
 
     #[test]
     fn clean_frame_has_no_fault() {

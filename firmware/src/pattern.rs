@@ -166,6 +166,13 @@ impl<const W: usize, const P: usize> TestPattern<W, P> {
         p
     }
 
+    /// Goes on to the next frame without emitting events (for callers that render rows themselves).
+    pub fn advance(&mut self) {
+        self.step();
+        self.frame = self.frame.wrapping_add(1);
+        self.next = Next::Start;
+    }
+
     /// Moves every particle by one frame; particles that left the view respawn above it.
     fn step(&mut self) {
         let c = self.config;
