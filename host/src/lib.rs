@@ -5,5 +5,6 @@
 //! Physics is in SI units inside; conversions happen only at I/O.
 
 pub mod collisions;
+pub mod dem;
 pub mod records;
 pub mod stats;

@@ -10,4 +10,16 @@
 #![forbid(unsafe_code)]
 
 pub mod blob;
+pub mod features;
+pub mod frontend;
+pub mod impact;
+mod labeller;
 pub mod record;
+mod runs;
+pub mod threshold;
+pub mod track;
+
+pub use blob::{BBox, Blob, BlobFeatures, BlobFlags, RawMoments};
+pub use features::CentralMoments;
+pub use frontend::{ConfigError, FrameSummary, FrontEnd, FrontEndConfig, RowError};
+pub use threshold::{InitialThreshold, Polarity, PolarityMode, iterative_threshold};
