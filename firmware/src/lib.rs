@@ -9,7 +9,8 @@
 //!   writer;
 //! - [`feeder`]: the vibratory feeder's drive frequency;
 //! - [`panel`]: trigger input and status LED;
-//! - [`pattern`]: a synthetic camera for bring-up, tests and the budget;
+//! - [`pattern`]: a synthetic camera for bring-up, tests and the budget; [`placeholder`]:
+//!   stand-ins for the board-specific drivers;
 //! - [`producer`]: the seam to the analyser, [`records`]: the shared record format on it; [`station`]: the main-loop step tying it together.
 #![no_std]
 #![forbid(unsafe_code)]
@@ -20,6 +21,7 @@ pub mod link;
 mod log;
 pub mod panel;
 pub mod pattern;
+pub mod placeholder;
 pub mod producer;
 pub mod records;
 pub mod station;

@@ -298,9 +298,12 @@ impl<P: RecordProducer, const W: usize, const N: usize, const M: usize> Station<
         });
         stats.rows_analysed = stats.rows_analysed.saturating_add(1);
         self.frame_rows = self.frame_rows.saturating_add(1);
-        self.last_row.clear();
-        // Cannot fail: the checker accepted only rows of the configured width <= W.
-        let _ = self.last_row.extend_from_slice(pixels);
+        if self.policy == FaultPolicy::Fill {
+            // Only the fill policy needs the last good row (a copy per row is per-pixel work).
+            self.last_row.clear();
+            // Cannot fail: the checker accepted only rows of the configured width <= W.
+            let _ = self.last_row.extend_from_slice(pixels);
+        }
         true
     }
 
