@@ -6,5 +6,7 @@
 
 pub mod collisions;
 pub mod dem;
+pub mod frontend;
 pub mod records;
 pub mod stats;
+pub mod synthetic;

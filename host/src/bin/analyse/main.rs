@@ -23,10 +23,13 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
-    /// The whole chain on built-in defaults.
-    Demo(demo::Args),
+    /// The whole chain on built-in defaults (grows with each capability).
+    Demo,
     /// Benchmarks; the last line of output is JSON with the figures.
-    Bench(bench::Args),
+    Bench {
+        #[command(subcommand)]
+        which: bench::Which,
+    },
     /// DEM batch of the seed's drop experiment: writes collisions.csv and summary.json.
     Simulate(simulate::Args),
     /// Join the outputs of `simulate --shard K/N` runs into what one run would have written.
@@ -36,8 +39,8 @@ enum Command {
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
-        Command::Demo(a) => demo::run(a),
-        Command::Bench(a) => bench::run(a),
+        Command::Demo => demo::run(),
+        Command::Bench { which } => bench::run(which),
         Command::Simulate(a) => simulate::run(a),
         Command::Merge(a) => merge::run(a),
     }
