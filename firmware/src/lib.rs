@@ -11,10 +11,14 @@
 //! - [`panel`]: trigger input and status LED;
 //! - [`pattern`]: a synthetic camera for bring-up, tests and the budget; [`placeholder`]:
 //!   stand-ins for the board-specific drivers;
-//! - [`producer`]: the seam to the analyser, [`records`]: the shared record format on it; [`station`]: the main-loop step tying it together.
+//! - [`deploy`]: the seed deployment (types, configuration, static RAM) the board image runs;
+//! - [`producer`]: the seam to the analyser, [`records`]: the shared record format on it,
+//!   [`analyser_producer`]: the shared analyser behind the seam; [`station`]: the main-loop step tying it together.
 #![no_std]
 #![forbid(unsafe_code)]
 
+pub mod analyser_producer;
+pub mod deploy;
 pub mod feeder;
 pub mod line;
 pub mod link;

@@ -40,4 +40,6 @@ pub trait RecordProducer {
         report: &FrameReport,
         sink: &mut F,
     ) -> FrameObservation;
+    /// Acquisition stopped: end every open track and emit what is still pending.
+    fn finish<F: FnMut(&Self::Record)>(&mut self, sink: &mut F);
 }

@@ -177,6 +177,14 @@ impl<P: RecordProducer, const W: usize, const N: usize, const M: usize> Station<
                     if was {
                         log::info!("acquisition stopped at frame {}", frame);
                         b.feeder.stop();
+                        let Self {
+                            producer,
+                            link,
+                            scratch,
+                            stats,
+                            ..
+                        } = self;
+                        producer.finish(&mut |r: &P::Record| enqueue(link, scratch, stats, r));
                     }
                     self.stats.frames_idle = self.stats.frames_idle.saturating_add(1);
                 }

@@ -110,6 +110,7 @@ struct Probe {
     rows_seen: Vec<(u32, Vec<u16>)>,
     emitted: Vec<Rec>,
     reports: Vec<FrameReport>,
+    finishes: u32,
 }
 
 impl RecordProducer for Probe {
@@ -156,6 +157,12 @@ impl RecordProducer for Probe {
             blobs: report.rows,
             faulty: report.fault.is_some(),
         }
+    }
+    fn finish<F: FnMut(&Rec)>(&mut self, sink: &mut F) {
+        self.finishes += 1;
+        let r = Rec::Impact { frame: u32::MAX };
+        self.emitted.push(r.clone());
+        sink(&r);
     }
 }
 
@@ -241,6 +248,12 @@ fn trigger_gates_whole_frames_and_stops_the_feeder() {
     let (_, _, feeder) = finish(b);
     assert_eq!(feeder.set, vec![60_000]);
     assert_eq!(feeder.stops, 1);
+    // Stopping ends the producer's sequence once.
+    assert_eq!(st.producer().finishes, 1);
+    assert_eq!(
+        st.producer().emitted.last(),
+        Some(&Rec::Impact { frame: u32::MAX })
+    );
 }
 
 #[test]

@@ -1,0 +1,68 @@
+//! The shared analyser behind the producer seam: the very `Analyser` that `analyse frames` runs.
+
+use rebound_shared::analyser::{Analyser, AnalyserConfig, AnalyserError};
+use rebound_shared::record::Record;
+
+use crate::feeder::FrameObservation;
+use crate::producer::{FrameReport, RecordProducer};
+
+/// `rebound_shared::analyser::Analyser` as a [`RecordProducer`].
+///
+/// The record format (`FrameRecord` v1) has no field for what only the firmware knows (link drops
+/// and the kind of line fault), so those stay in the station's counters; a line fault still shows
+/// on the wire under the default `FaultPolicy::Truncate` as a truncated frame (`rows` short, the
+/// front end's `TRUNCATED` flag).
+#[derive(Debug)]
+pub struct AnalyserProducer<const W: usize, const B: usize, const T: usize> {
+    analyser: Analyser<W, B, T>,
+    row_errors: u32,
+}
+
+impl<const W: usize, const B: usize, const T: usize> AnalyserProducer<W, B, T> {
+    pub fn new(cfg: AnalyserConfig) -> Result<Self, AnalyserError> {
+        Ok(Self {
+            analyser: Analyser::new(cfg)?,
+            row_errors: 0,
+        })
+    }
+
+    pub fn analyser(&self) -> &Analyser<W, B, T> {
+        &self.analyser
+    }
+
+    /// Rows the analyser refused (they are also counted in its frame record).
+    pub fn row_errors(&self) -> u32 {
+        self.row_errors
+    }
+}
+
+impl<const W: usize, const B: usize, const T: usize> RecordProducer for AnalyserProducer<W, B, T> {
+    type Record = Record;
+
+    fn begin_frame(&mut self, frame: u32) {
+        self.analyser.begin_frame(frame);
+    }
+
+    fn push_row<F: FnMut(&Record)>(&mut self, row: &[u16], sink: &mut F) {
+        if self.analyser.push_row(row, sink).is_err() {
+            self.row_errors = self.row_errors.saturating_add(1);
+        }
+    }
+
+    fn end_frame<F: FnMut(&Record)>(
+        &mut self,
+        report: &FrameReport,
+        sink: &mut F,
+    ) -> FrameObservation {
+        let rec = self.analyser.end_frame(sink);
+        FrameObservation {
+            frame: rec.frame,
+            blobs: rec.blobs,
+            faulty: report.fault.is_some(),
+        }
+    }
+
+    fn finish<F: FnMut(&Record)>(&mut self, sink: &mut F) {
+        self.analyser.finish(sink);
+    }
+}
