@@ -25,6 +25,8 @@ pub struct PatternConfig {
     pub substrate: f32,
     /// Downward speed range at entry, px/frame.
     pub speed: (f32, f32),
+    /// Largest horizontal speed, px/frame.
+    pub drift: f32,
     /// Semi-major axis range, px (3-7 px across: 1.5..3.5).
     pub size: (f32, f32),
     /// Normal restitution range.
@@ -35,7 +37,8 @@ pub struct PatternConfig {
 }
 
 impl PatternConfig {
-    /// The seed's camera (384 x 384, 10 bit, 5000 fps, 28.4 px/mm): impacts at 1-2 m/s.
+    /// The seed's camera (384 x 384, 10 bit, 5000 fps, 28.4 px/mm) and impacts (Table 4:
+    /// |v1| about 0.64 m/s = 3.6 px/frame, |v1t| about 0.08 m/s).
     pub fn seed_camera(particles: usize, seed: u32) -> Self {
         Self {
             width: 384,
@@ -45,7 +48,8 @@ impl PatternConfig {
             noise: 24,
             gravity: 9.81 * 28_400.0 / (5000.0 * 5000.0),
             substrate: 340.0,
-            speed: (5.5, 11.5),
+            speed: (3.3, 4.0),
+            drift: 0.4,
             size: (1.5, 3.5),
             restitution: (0.4, 0.7),
             particles,
@@ -152,7 +156,7 @@ impl<const W: usize, const P: usize> TestPattern<W, P> {
         let mut p = Particle {
             x: self.uniform(8.0, f32::from(c.width) - 8.0),
             y: self.uniform(-120.0, -a - 1.0),
-            vx: self.uniform(-0.8, 0.8),
+            vx: self.uniform(-c.drift, c.drift),
             vy: self.uniform(c.speed.0, c.speed.1),
             a,
             b: a / self.uniform(1.0, 1.6),

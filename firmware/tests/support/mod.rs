@@ -140,16 +140,21 @@ impl FrequencyOutput for FreqLog {
     }
 }
 
-pub type MockBoard = Board<ScriptedLines, SlowSerial, FreqLog, FixedSetpoint, Pin, Pin>;
+pub type MockBoard<S = ScriptedLines> = Board<S, SlowSerial, FreqLog, FixedSetpoint, Pin, Pin>;
 
-/// A board whose trigger reads `levels` at successive frame starts (debounce 1) and whose LED
-/// expects `led` writes, in order.
+/// A board playing `events` whose trigger reads `levels` at successive frame starts (debounce 1)
+/// and whose LED expects `led` writes, in order.
 pub fn board(events: Vec<Ev>, per_poll: usize, levels: &[bool], led: &[bool]) -> MockBoard {
+    board_with(ScriptedLines::new(events), per_poll, levels, led)
+}
+
+/// The same with any line source.
+pub fn board_with<S>(lines: S, per_poll: usize, levels: &[bool], led: &[bool]) -> MockBoard<S> {
     let st = |b: bool| if b { State::High } else { State::Low };
     let trig: Vec<PinT> = levels.iter().map(|&l| PinT::get(st(l))).collect();
     let led: Vec<PinT> = led.iter().map(|&l| PinT::set(st(l))).collect();
     Board {
-        lines: ScriptedLines::new(events),
+        lines,
         serial: SlowSerial::new(per_poll),
         feeder: Feeder::new(
             FreqLog::default(),
@@ -167,7 +172,7 @@ pub fn board(events: Vec<Ev>, per_poll: usize, levels: &[bool], led: &[bool]) ->
 }
 
 /// Checks that the pin mocks saw exactly their expectations.
-pub fn finish(board: MockBoard) -> (ScriptedLines, SlowSerial, FreqLog) {
+pub fn finish<S>(board: MockBoard<S>) -> (S, SlowSerial, FreqLog) {
     let Board {
         lines,
         serial,

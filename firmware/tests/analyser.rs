@@ -1,0 +1,225 @@
+//! The firmware with the shared analyser, proven against the analyser run directly: synthetic
+//! frames go line by line through the station and a mock serial link, the bytes are decoded with
+//! the shared `Decoder`, and the records must be exactly those `Analyser` gives on the same frames
+//! (`analyse frames` runs that same `Analyser`). Then a slow link and corrupted lines.
+
+mod support;
+
+use rebound_firmware::deploy::{self, SeedAnalyser, SeedStation};
+use rebound_firmware::link::{LinkStats, Priority};
+use rebound_firmware::pattern::{PatternConfig, TestPattern};
+use rebound_firmware::producer::OutgoingRecord;
+use rebound_firmware::station::{FaultPolicy, StationStats};
+use rebound_shared::FrameSummary;
+use rebound_shared::analyser::AnalyserConfig;
+use rebound_shared::record::{DecodeStats, Decoder, FrameRecord, Record};
+use support::{Faulty, Inject, board_with, finish};
+
+type Pattern = TestPattern<{ deploy::WIDTH }, 64>;
+
+const FRAMES: u32 = 80;
+
+fn pattern() -> Pattern {
+    Pattern::new(PatternConfig::seed_camera(40, 2019), 0).unwrap()
+}
+
+fn config() -> AnalyserConfig {
+    let p = pattern();
+    deploy::seed_config(p.config().width, p.config().height)
+}
+
+/// The analyser fed directly: frames `0..FRAMES`, then the end of the sequence.
+fn reference() -> Vec<Record> {
+    let mut p = pattern();
+    let mut an = SeedAnalyser::new(config()).unwrap();
+    let mut row = vec![0u16; usize::from(p.config().width)];
+    let mut out = Vec::new();
+    for _ in 0..FRAMES {
+        an.begin_frame(p.frame());
+        for r in 0..p.config().height {
+            p.render_row(r, &mut row);
+            an.push_row(&row, &mut |rec| out.push(*rec)).unwrap();
+        }
+        an.end_frame(&mut |rec| out.push(*rec));
+        p.advance();
+    }
+    an.finish(&mut |rec| out.push(*rec));
+    out
+}
+
+struct Run {
+    records: Vec<Record>,
+    decode: DecodeStats,
+    station: StationStats,
+    link: LinkStats,
+}
+
+/// The firmware: frames `0..FRAMES` acquired, frame `FRAMES` with the trigger released (which ends
+/// the sequence), over a link taking `per_poll` bytes per poll.
+fn firmware(policy: FaultPolicy, per_poll: usize, inject: Vec<Inject>) -> Run {
+    let lines = Faulty::new(pattern(), FRAMES, inject);
+    let mut levels = vec![true; FRAMES as usize];
+    levels.push(false);
+    let mut b = board_with(lines, per_poll, &levels, &[true, false]);
+    let mut st: SeedStation = deploy::station_with(config(), policy).unwrap();
+    let mut polls = 0u64;
+    while !(b.lines.is_done() && st.link().queued() == 0) {
+        b.serial.refill();
+        st.poll(&mut b);
+        polls += 1;
+        assert!(polls < 10_000_000, "did not drain");
+    }
+    let (_, serial, feeder) = finish(b);
+    assert_eq!(feeder.set, vec![60_000]);
+    assert_eq!(feeder.stops, 1);
+    let mut dec = Decoder::new();
+    let mut records = Vec::new();
+    dec.feed(&serial.bytes, &mut |r| records.push(r));
+    Run {
+        records,
+        decode: dec.finish(),
+        station: *st.stats(),
+        link: *st.link().stats(),
+    }
+}
+
+fn count(records: &[Record]) -> [u32; 3] {
+    let mut c = [0u32; 3];
+    records.iter().for_each(|r| c[r.priority().index()] += 1);
+    c
+}
+
+fn frame_records(records: &[Record]) -> Vec<FrameRecord> {
+    records
+        .iter()
+        .filter_map(|r| match r {
+            Record::Frame(f) => Some(*f),
+            _ => None,
+        })
+        .collect()
+}
+
+/// Track points of one frame as (frame, cx, cy, area, aspect, orientation), sorted.
+fn points(records: &[Record], frame: u32) -> Vec<(i32, i32, u32, u32, i32)> {
+    let mut v: Vec<_> = records
+        .iter()
+        .filter_map(|r| match r {
+            Record::TrackPoint(t) if t.frame == frame => {
+                Some((t.cx_q8, t.cy_q8, t.area, t.aspect_q16, t.orientation_mdeg))
+            }
+            _ => None,
+        })
+        .collect();
+    v.sort_unstable();
+    v
+}
+
+#[test]
+fn firmware_records_equal_the_analyser_on_the_same_frames() {
+    let want = reference();
+    let got = firmware(FaultPolicy::Truncate, usize::MAX, Vec::new());
+    let [points, frames, impacts] = count(&want);
+    // The workload is not trivial: tracks, every frame, impacts.
+    assert!(points > 1000, "{points} track points");
+    assert_eq!(frames, FRAMES);
+    assert!(impacts >= 3, "{impacts} impacts");
+    assert_eq!(got.decode.dropped_frames, 0);
+    assert_eq!(got.link.dropped.total(), 0);
+    assert_eq!(got.station.frames_analysed, FRAMES);
+    assert_eq!(got.records.len(), want.len());
+    assert_eq!(got.records, want);
+}
+
+#[test]
+fn slow_link_drops_whole_records_by_priority_and_counts_them() {
+    let want = reference();
+    // One byte per poll, i.e. per line: about 390 bytes per frame for ~40 track points (37 bytes
+    // each), a frame record (52) and the odd impact (124).
+    let got = firmware(FaultPolicy::Truncate, 1, Vec::new());
+    let (produced, received, dropped) = (count(&want), count(&got.records), got.link.dropped.0);
+    for c in Priority::ALL {
+        let i = c.index();
+        assert_eq!(produced[i], received[i] + dropped[i], "{c:?}");
+    }
+    assert!(
+        dropped[Priority::TrackPoint.index()] > produced[0] / 2,
+        "{dropped:?}"
+    );
+    assert_eq!(dropped[Priority::Impact.index()], 0, "{dropped:?}");
+    assert_eq!(dropped[Priority::FrameSummary.index()], 0, "{dropped:?}");
+    // Whole records only: the decoder saw no damaged frame, and what arrived is what the analyser
+    // made, in its order.
+    assert_eq!(got.decode.dropped_frames, 0);
+    let mut it = want.iter();
+    assert!(got.records.iter().all(|g| it.any(|w| w == g)));
+}
+
+const BROKEN: [u32; 2] = [30, 50];
+
+/// A dropped and a repeated line. Both cut their frame below some particles: a truncated frame
+/// whose rows hold only back-light sets a threshold inside the noise for the next frame (the front
+/// end's rule on a one-mode histogram: the case of an empty frame, not of a line fault).
+fn corrupted() -> Vec<Inject> {
+    vec![
+        Inject::Drop {
+            frame: 30,
+            row: 200,
+        },
+        Inject::Repeat {
+            frame: 50,
+            row: 300,
+        },
+    ]
+}
+
+#[test]
+fn corrupted_lines_truncate_and_flag_the_frame_and_the_next_frames_recover() {
+    let want = reference();
+    let got = firmware(FaultPolicy::Truncate, usize::MAX, corrupted());
+    assert_eq!(got.station.frames_faulty, 2);
+    let (w, g) = (frame_records(&want), frame_records(&got.records));
+    assert_eq!(g.len(), FRAMES as usize);
+    for (w, g) in w.iter().zip(&g) {
+        let truncated = g.flags & FrameSummary::TRUNCATED != 0;
+        match g.frame {
+            30 => assert!(truncated && g.rows == 200, "{g:?}"),
+            50 => assert!(truncated && g.rows == 301, "{g:?}"),
+            f => {
+                assert!(!truncated && g.rows == 384, "{g:?}");
+                // The front end is back to exactly the reference from the next frame on.
+                assert_eq!(
+                    (g.blobs, g.runs_dropped, g.polarity),
+                    (w.blobs, w.runs_dropped, w.polarity)
+                );
+                // The threshold comes from the previous frame's histogram.
+                if f.checked_sub(1).is_none_or(|p| !BROKEN.contains(&p)) {
+                    assert_eq!(g.threshold, w.threshold, "frame {f}");
+                }
+                assert_eq!(points(&got.records, f), points(&want, f), "frame {f}");
+            }
+        }
+    }
+    // A truncated frame measures fewer particles than the full one.
+    assert!(points(&got.records, 30).len() < points(&want, 30).len());
+}
+
+#[test]
+fn fill_policy_keeps_the_frame_geometry_through_corrupted_lines() {
+    let want = reference();
+    let got = firmware(FaultPolicy::Fill, usize::MAX, corrupted());
+    assert_eq!(got.station.frames_faulty, 2);
+    assert_eq!(got.station.rows_filled, 1);
+    assert_eq!(got.station.rows_discarded, 1 + 384);
+    let g = frame_records(&got.records);
+    assert!(
+        g.iter()
+            .all(|f| f.rows == 384 && f.flags & FrameSummary::TRUNCATED == 0)
+    );
+    // A repeated line is dropped, so frame 50 and everything after it is as the reference, except
+    // where the one filled line of frame 30 cut through a particle.
+    for f in 0..FRAMES {
+        if f != 30 {
+            assert_eq!(points(&got.records, f), points(&want, f), "frame {f}");
+        }
+    }
+}
