@@ -65,8 +65,5 @@ mod tests {
         let st = seed_station(384, 384).unwrap();
         assert_eq!(st.link().queued(), 0);
         assert!(seed_station(385, 384).is_err());
-        // On this host (64-bit); the thumbv7em build asserts the same bounds for its own layout.
-        assert!(ANALYSER_BYTES <= 64 * 1024);
-        assert!(STATION_BYTES > ANALYSER_BYTES);
     }
 }
