@@ -12,6 +12,8 @@ pub enum Which {
     Frontend(FrontendArgs),
     /// 1000 impacts of the 51-sphere clump and of the superquadric (the DEM, all cores).
     Dem,
+    /// The firmware's budget: static RAM, instructions per row and frame, Cortex-M7 projection.
+    Firmware(super::bench_firmware::Args),
 }
 
 #[derive(Debug, Args)]
@@ -40,6 +42,7 @@ pub fn run(which: Which) -> anyhow::Result<()> {
     match which {
         Which::Frontend(a) => frontend(a),
         Which::Dem => super::bench_dem::run(),
+        Which::Firmware(a) => super::bench_firmware::run(a),
     }
 }
 

@@ -3,6 +3,7 @@
 
 mod bench;
 mod bench_dem;
+mod bench_firmware;
 mod demo;
 mod demo_dem;
 mod merge;
