@@ -2,6 +2,8 @@
 //! output that logs, and a board built from them with `embedded-hal-mock` pins.
 #![allow(dead_code)]
 
+pub mod probe;
+
 use std::collections::VecDeque;
 use std::convert::Infallible;
 
