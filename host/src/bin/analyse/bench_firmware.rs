@@ -358,7 +358,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             fig["per_pixel_instr_per_row"] = json!(per_pixel);
             fig["cm7_lines_per_s"] = json!(lines_s);
             fig["cm7_fps_384"] = json!(lines_s / f64::from(H));
-            fig["cm7_rows_at_5000fps"] = json!(lines_s / 5000.0);
+            // The frame's own work alone (tracking, impacts, records) caps the frame rate at any
+            // region of interest.
+            fig["cm7_max_fps_frame_work"] = json!(CM7_HZ * CM7_IPC / frame);
+            fig["cm7_fpga_fps_384"] = json!(fpga_lines_s / f64::from(H));
             fig["cm7_fpga_lines_per_s"] = json!(fpga_lines_s);
             fig["vs_camera"] = json!(lines_s / CAMERA_LINES_PER_S);
             fig["fpga_vs_camera"] = json!(fpga_lines_s / CAMERA_LINES_PER_S);
