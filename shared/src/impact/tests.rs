@@ -319,3 +319,66 @@ fn fixed_substrate_line_rejects_a_turn_in_the_air() {
     );
     assert_ne!(r[0].et_q16, RATIO_UNDEFINED);
 }
+
+#[test]
+fn auto_substrate_rejects_a_later_turn_in_the_air() {
+    // A impacts the substrate (y 330) at frame 60; B, to its right, turns 30 px higher at frame
+    // 100 (a collision with something in the air) and is rejected; a third impact at the
+    // substrate line passes.
+    let a = seed_motion();
+    let b = Motion {
+        contact: 100.3,
+        x_s: 250.0,
+        y_s: 300.0,
+        ..seed_motion()
+    };
+    let c = Motion {
+        contact: 140.3,
+        x_s: 50.0,
+        y_s: 331.0,
+        ..seed_motion()
+    };
+    let frames: Vec<Vec<Observation>> = (0..200u32)
+        .map(|k| {
+            let kf = f64::from(k);
+            [a, b, c]
+                .iter()
+                .filter(|m| (kf - m.contact).abs() < 40.0)
+                .map(|m| {
+                    let (x, y) = m.pos(kf);
+                    blob(x, y, 53, m.orientation_mdeg(kf))
+                })
+                .collect()
+        })
+        .collect();
+    let (mut r, _) = analyse(&frames, ImpactConfig::seed());
+    r.sort_by_key(|r| r.impact_frame);
+    assert_eq!(r.len(), 3, "{r:?}");
+    assert!(r[0].reject.is_qualified(), "{:?}", r[0].reject);
+    assert_eq!(r[1].reject, Reject(Reject::ABOVE_SUBSTRATE));
+    assert!(r[2].reject.is_qualified(), "{:?}", r[2].reject);
+    // The line is the lowest sampled turning point (~1 px above the contact position).
+    assert!(r[2].substrate_y_q8 >= 328 * 256);
+}
+
+#[test]
+fn a_particle_crossing_inside_the_window_makes_the_impact_ambiguous() {
+    // B flies left to right 3 px beside A's path at frame 45, inside A's window before impact.
+    let a = seed_motion();
+    let frames: Vec<Vec<Observation>> = (0..130u32)
+        .map(|k| {
+            let kf = f64::from(k);
+            let (ax, ay) = a.pos(kf);
+            let mut v = std::vec![blob(ax, ay, 53, a.orientation_mdeg(kf))];
+            let (bx, by) = (a.pos(45.0).0 + 3.0 + 2.5 * (kf - 45.0), a.pos(45.0).1);
+            if (0.0..383.0).contains(&bx) {
+                v.push(blob(bx, by + 0.2 * (kf - 45.0), 53, 0));
+            }
+            v
+        })
+        .collect();
+    let (r, tracks) = analyse(&frames, ImpactConfig::seed());
+    assert_eq!(tracks, 2);
+    assert_eq!(r.len(), 1, "{r:?}");
+    assert!(r[0].reject.contains(Reject::AMBIGUOUS), "{:?}", r[0].reject);
+}

@@ -14,6 +14,8 @@ pub enum Which {
     Dem,
     /// The firmware's budget: static RAM, instructions per row and frame, Cortex-M7 projection.
     Firmware(super::bench_firmware::Args),
+    /// Tracker + impact analysis against the front end, 50 particles on 384 x 384 frames.
+    Tracker,
 }
 
 #[derive(Debug, Args)]
@@ -43,6 +45,7 @@ pub fn run(which: Which) -> anyhow::Result<()> {
         Which::Frontend(a) => frontend(a),
         Which::Dem => super::bench_dem::run(),
         Which::Firmware(a) => super::bench_firmware::run(a),
+        Which::Tracker => super::bench_tracker::run(),
     }
 }
 

@@ -4,6 +4,7 @@
 mod bench;
 mod bench_dem;
 mod bench_firmware;
+mod bench_tracker;
 mod demo;
 mod demo_dem;
 mod merge;
