@@ -119,6 +119,7 @@ fn firmware_records_equal_the_analyser_on_the_same_frames() {
     let want = reference();
     let got = firmware(FaultPolicy::Truncate, usize::MAX, Vec::new());
     let [points, frames, impacts] = count(&want);
+    eprintln!("reference: {points} track points, {frames} frame records, {impacts} impacts");
     // The workload is not trivial: tracks, every frame, impacts.
     assert!(points > 1000, "{points} track points");
     assert_eq!(frames, FRAMES);
