@@ -329,6 +329,17 @@ impl<P: RecordProducer, const W: usize, const N: usize, const M: usize> Station<
             link_drops: self.link.take_drops(),
             link_drops_total: self.link.stats().dropped,
         };
+        if report.link_drops.total() > 0 {
+            // The record format has no field for these yet: the log and the counters carry them.
+            let d = report.link_drops.0;
+            log::warn!(
+                "frame {}: link dropped {} track points, {} frame records, {} impacts",
+                frame,
+                d[0],
+                d[1],
+                d[2]
+            );
+        }
         let Self {
             producer,
             link,
