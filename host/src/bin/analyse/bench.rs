@@ -16,6 +16,10 @@ pub enum Which {
     Firmware(super::bench_firmware::Args),
     /// Tracker + impact analysis against the front end, 50 particles on 384 x 384 frames.
     Tracker,
+    /// `analyse frames` on 1000 recorded frames of 384x384 (16-bit PGM), reading included.
+    Frames(super::bench_frames::FramesBenchArgs),
+    /// A 400 x 400 px silhouette to a 50-sphere clump.
+    Shape,
 }
 
 #[derive(Debug, Args)]
@@ -46,6 +50,8 @@ pub fn run(which: Which) -> anyhow::Result<()> {
         Which::Dem => super::bench_dem::run(),
         Which::Firmware(a) => super::bench_firmware::run(a),
         Which::Tracker => super::bench_tracker::run(),
+        Which::Frames(a) => super::bench_frames::run(a),
+        Which::Shape => super::bench_shape::run(),
     }
 }
 
