@@ -4,9 +4,9 @@
 mod bench;
 mod bench_dem;
 mod bench_firmware;
-mod bench_tracker;
 mod bench_frames;
 mod bench_shape;
+mod bench_tracker;
 mod demo;
 mod demo_dem;
 mod frames;
