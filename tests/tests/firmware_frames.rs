@@ -75,7 +75,7 @@ fn firmware_serial_stream_equals_analyse_frames_on_the_same_frames() {
     let opts = FramesOptions::default();
     let mut host = Vec::new();
     let run = analyse_frames(
-        &[dir.clone()],
+        std::slice::from_ref(&dir),
         &opts,
         &mut |r| host.push(*r),
         &mut |_, _| {},
