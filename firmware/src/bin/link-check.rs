@@ -8,7 +8,11 @@
 #![cfg_attr(target_os = "none", no_main)]
 
 use core::hint::black_box;
+// With `--features defmt` the library logs; the RTT transport is the logger (and cortex-m's
+// single-core critical section guards it).
 use rebound_shared::{FrontEnd, FrontEndConfig};
+#[cfg(all(target_os = "none", feature = "defmt"))]
+use {cortex_m as _, defmt_rtt as _};
 
 const WIDTH: usize = 384;
 const HEIGHT: u16 = 16;
