@@ -107,6 +107,13 @@ pub struct ImpactOutcome {
 
 /// Simulate one impact from touching the wall until the body leaves it for good.
 pub fn impact(imp: &Impactor, start: &ImpactStart) -> ImpactOutcome {
+    impact_with_body(imp, start).0
+}
+
+/// [`impact`], also returning the body at the end (centroid relative to the start, which has the
+/// centroid at x = z = 0 with the body touching the wall) and the simulated time (s), so flights
+/// (`dem::flight`) can carry on from there.
+pub fn impact_with_body(imp: &Impactor, start: &ImpactStart) -> (ImpactOutcome, RigidBody, f64) {
     let shape = &imp.shape;
     let mut b = RigidBody::new(imp.mass, imp.inertia);
     b.q = start.orientation;
@@ -219,7 +226,7 @@ pub fn impact(imp: &Impactor, start: &ImpactStart) -> ImpactOutcome {
         .filter(|(t, _)| **t)
         .map(|(_, r)| *r)
         .collect();
-    ImpactOutcome {
+    let outcome = ImpactOutcome {
         v1,
         w1,
         v2: b.v,
@@ -233,7 +240,8 @@ pub fn impact(imp: &Impactor, start: &ImpactStart) -> ImpactOutcome {
         dt,
         steps,
         finished,
-    }
+    };
+    (outcome, b, t)
 }
 
 /// Normal distribution parameters (mean, standard deviation), m/s.

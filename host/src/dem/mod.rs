@@ -8,7 +8,9 @@
 pub mod batch;
 pub mod body;
 pub mod contact;
+pub mod drag;
 pub mod drop;
+pub mod flight;
 pub mod material;
 pub mod observe;
 pub mod output;
