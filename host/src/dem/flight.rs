@@ -85,11 +85,7 @@ pub struct Flyer<'a> {
 impl<'a> Flyer<'a> {
     pub fn new(imp: &'a Impactor, air: Air) -> Self {
         let diameter = equivalent_diameter(imp.mass, imp.material.density);
-        Self {
-            imp,
-            air,
-            diameter,
-        }
+        Self { imp, air, diameter }
     }
 
     pub fn terminal_velocity(&self) -> f64 {

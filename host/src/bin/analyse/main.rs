@@ -6,6 +6,8 @@ mod bench_dem;
 mod demo;
 mod demo_dem;
 mod merge;
+mod records;
+mod report_args;
 mod simulate;
 
 use clap::{Parser, Subcommand};
@@ -31,6 +33,9 @@ enum Command {
     Simulate(simulate::Args),
     /// Join the outputs of `simulate --shard K/N` runs into what one run would have written.
     Merge(merge::Args),
+    /// Decode a record stream (firmware serial capture, file or `-` for stdin) into the analysis
+    /// folder: collisions.csv, tracks.csv, frames.csv, summary.json, report.txt, plots.
+    Records(records::RecordsArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -40,5 +45,6 @@ fn main() -> anyhow::Result<()> {
         Command::Bench(a) => bench::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Merge(a) => merge::run(a),
+        Command::Records(args) => records::run(&args),
     }
 }
