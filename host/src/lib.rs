@@ -5,6 +5,7 @@
 //! Physics is in SI units inside; conversions happen only at I/O.
 
 pub mod analysis;
+pub mod camera;
 pub mod collisions;
 pub mod dem;
 pub mod image;

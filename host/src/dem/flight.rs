@@ -61,8 +61,11 @@ pub enum FlightEnd {
     TimeUp,
     /// The caller's `done` said so (e.g. left the view after an impact).
     Done,
-    /// An impact did not finish within the DEM's limit, or too many impacts.
+    /// An impact did not finish within the DEM's limit.
     Stuck,
+    /// About to hit the wall once more than `Flyer::max_impacts` allows (the flight stops at the
+    /// touching instant).
+    Landed,
 }
 
 #[derive(Clone, Debug)]
@@ -80,12 +83,19 @@ pub struct Flyer<'a> {
     pub air: Air,
     /// Volume-equivalent diameter (m) for the air forces.
     pub diameter: f64,
+    /// Impacts simulated; the next touch ends the flight (`FlightEnd::Landed`).
+    pub max_impacts: usize,
 }
 
 impl<'a> Flyer<'a> {
     pub fn new(imp: &'a Impactor, air: Air) -> Self {
         let diameter = equivalent_diameter(imp.mass, imp.material.density);
-        Self { imp, air, diameter }
+        Self {
+            imp,
+            air,
+            diameter,
+            max_impacts: MAX_IMPACTS,
+        }
     }
 
     pub fn terminal_velocity(&self) -> f64 {
@@ -150,8 +160,8 @@ impl<'a> Flyer<'a> {
                 if b.v.y >= 0.0 && b.x.y > 0.0 && gap > -TOUCH_GAP {
                     // Leaving the wall (numerically grazing): no impact.
                 } else {
-                    if impacts.len() >= MAX_IMPACTS {
-                        break FlightEnd::Stuck;
+                    if impacts.len() >= self.max_impacts {
+                        break FlightEnd::Landed;
                     }
                     let touch = Pose::of(t, &b);
                     let start = ImpactStart {

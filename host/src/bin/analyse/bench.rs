@@ -11,10 +11,13 @@ pub struct Args {
 enum Name {
     /// 1000 impacts of the 51-sphere clump and of the superquadric.
     Dem,
+    /// Full-frame rendering of the simulated camera (about 40 particles in view).
+    Render,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     match args.name {
         Name::Dem => super::bench_dem::run(),
+        Name::Render => super::bench_render::run(),
     }
 }

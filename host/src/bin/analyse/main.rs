@@ -3,10 +3,12 @@
 
 mod bench;
 mod bench_dem;
+mod bench_render;
 mod demo;
 mod demo_dem;
 mod merge;
 mod records;
+mod render;
 mod report_args;
 mod simulate;
 
@@ -36,6 +38,8 @@ enum Command {
     /// Decode a record stream (firmware serial capture, file or `-` for stdin) into the analysis
     /// folder: collisions.csv, tracks.csv, frames.csv, summary.json, report.txt, plots.
     Records(records::RecordsArgs),
+    /// Simulated camera frames of a scenario (16-bit PGM) with ground truth.
+    Render(render::Args),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -46,5 +50,6 @@ fn main() -> anyhow::Result<()> {
         Command::Simulate(a) => simulate::run(a),
         Command::Merge(a) => merge::run(a),
         Command::Records(args) => records::run(&args),
+        Command::Render(a) => render::run(a),
     }
 }

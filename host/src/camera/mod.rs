@@ -1,0 +1,12 @@
+//! The simulated camera: scenario, particle flights through the view, the renderer (frames and
+//! ground truth) and the measurement lens.
+
+pub mod frames;
+pub mod optics;
+pub mod population;
+pub mod render;
+pub mod scenario;
+pub mod truth;
+
+pub use population::{Population, populate};
+pub use scenario::Scenario;

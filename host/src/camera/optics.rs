@@ -1,0 +1,244 @@
+//! Camera geometry and the projected silhouette of a body.
+//!
+//! Orthographic projection along z (the 60 mm lens at ~13.5 mm field of view is close to
+//! telecentric over a particle's size). World (x, y) maps to pixel column/row with the image centre
+//! at `view_centre_mm`, rows growing downward. A clump projects to one disc per member sphere; a
+//! superquadric to the silhouette ellipse of its n1 = n2 = 2 ellipsoid (exact for the seed's
+//! ellipsoids; blockier superquadrics are drawn with the ellipsoid of the same half-lengths).
+//!
+//! Edges: every primitive gets a linear edge ramp of width w = sqrt(1 + b^2) px centred on its
+//! outline: one pixel of anti-aliasing (box-filtered coverage) combined with the defocus blur
+//! circle b. The blur circle grows linearly with the distance from the focal plane (geometric
+//! optics, b = D/s |dz|) with the aperture ratio D/s fixed by the depth of field: b is one pixel
+//! at |dz| = dof/2. (With the seed's 0.1 mm this is a faster cone than f/2.8 at this magnification
+//! gives; the depth of field is the figure the seed measured, so it sets the blur.) A blurred
+//! primitive smaller than its blur circle therefore never reaches full shadow, as a real one.
+
+use nalgebra::{Matrix2, Matrix3, Vector2};
+
+use super::scenario::Camera;
+use crate::dem::flight::Pose;
+use crate::dem::shape::Shape;
+
+/// Pixel geometry of the camera.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct View {
+    pub width: u32,
+    pub height: u32,
+    /// Pixels per metre.
+    pub scale: f64,
+    pub centre: [f64; 2],
+    pub focus_z: f64,
+    /// Blur circle diameter per metre of defocus (px/m).
+    pub blur_per_m: f64,
+    pub frame_rate: f64,
+    pub exposure: f64,
+}
+
+impl View {
+    pub fn new(c: &Camera) -> Self {
+        Self {
+            width: c.width,
+            height: c.height,
+            scale: c.scale_px_per_mm * 1e3,
+            centre: [c.view_centre_mm[0] * 1e-3, c.view_centre_mm[1] * 1e-3],
+            focus_z: c.focus_z_mm * 1e-3,
+            blur_per_m: 1.0 / (0.5 * c.depth_of_field_mm * 1e-3),
+            frame_rate: c.frame_rate_hz,
+            exposure: c.exposure_s,
+        }
+    }
+
+    /// Pixel coordinates (column, row) of world (x, y).
+    pub fn to_px(&self, x: f64, y: f64) -> (f64, f64) {
+        (
+            (x - self.centre[0]) * self.scale + 0.5 * (self.width as f64 - 1.0),
+            0.5 * (self.height as f64 - 1.0) - (y - self.centre[1]) * self.scale,
+        )
+    }
+
+    /// World y of image row `row`.
+    pub fn row_to_y(&self, row: f64) -> f64 {
+        self.centre[1] + (0.5 * (self.height as f64 - 1.0) - row) / self.scale
+    }
+
+    /// Blur circle diameter (px) at depth z.
+    pub fn blur_px(&self, z: f64) -> f64 {
+        (z - self.focus_z).abs() * self.blur_per_m
+    }
+
+    /// Edge ramp width (px) at depth z.
+    pub fn ramp_px(&self, z: f64) -> f64 {
+        (1.0 + self.blur_px(z).powi(2)).sqrt()
+    }
+
+    /// Centre time (s) of frame k's exposure.
+    pub fn frame_time(&self, k: u32) -> f64 {
+        k as f64 / self.frame_rate
+    }
+
+    /// The three sample times of frame k's exposure (start, middle, end).
+    pub fn exposure_times(&self, k: u32) -> [f64; 3] {
+        let t = self.frame_time(k);
+        [t - 0.5 * self.exposure, t, t + 0.5 * self.exposure]
+    }
+}
+
+/// Weights of the three exposure samples (trapezoidal rule of the box exposure).
+pub const EXPOSURE_WEIGHTS: [f32; 3] = [0.25, 0.5, 0.25];
+
+/// A projected primitive in pixel units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Prim {
+    pub cx: f32,
+    pub cy: f32,
+    /// Disc radius or, for an ellipse, its largest semi-axis (for bounds).
+    pub r: f32,
+    /// Ellipse quadratic form q(p) = p^T Q p (q = 1 on the outline); None for a disc.
+    pub q: Option<[f32; 3]>,
+    /// Edge ramp width (px).
+    pub w: f32,
+}
+
+impl Prim {
+    /// Signed distance (px, negative inside) of pixel centre (x, y) from the outline.
+    #[inline]
+    pub fn signed_distance(&self, x: f32, y: f32) -> f32 {
+        let (dx, dy) = (x - self.cx, y - self.cy);
+        match self.q {
+            None => (dx * dx + dy * dy).sqrt() - self.r,
+            Some([a, b, c]) => {
+                let qv = a * dx * dx + 2.0 * b * dx * dy + c * dy * dy;
+                if qv <= 0.0 {
+                    return -self.r;
+                }
+                let rho = qv.sqrt();
+                let gx = (a * dx + b * dy) / rho;
+                let gy = (b * dx + c * dy) / rho;
+                (rho - 1.0) / (gx * gx + gy * gy).sqrt().max(1e-6)
+            }
+        }
+    }
+
+    /// Coverage 0..1 with the edge ramp.
+    #[inline]
+    pub fn coverage(&self, x: f32, y: f32) -> f32 {
+        let dx = x - self.cx;
+        let dy = y - self.cy;
+        let reach = self.r + 0.5 * self.w;
+        if dx * dx + dy * dy >= reach * reach {
+            return 0.0;
+        }
+        (0.5 - self.signed_distance(x, y) / self.w).clamp(0.0, 1.0)
+    }
+
+    /// Pixel bounds (x0, y0, x1, y1) of where the coverage can be non-zero.
+    pub fn bounds(&self) -> [f32; 4] {
+        let reach = self.r + 0.5 * self.w + 0.5;
+        [
+            self.cx - reach,
+            self.cy - reach,
+            self.cx + reach,
+            self.cy + reach,
+        ]
+    }
+}
+
+/// Append the primitives of `shape` at `pose`.
+pub fn project(shape: &Shape, pose: &Pose, view: &View, out: &mut Vec<Prim>) {
+    let rot = *pose.q.to_rotation_matrix().matrix();
+    let s = view.scale;
+    match shape {
+        Shape::Sphere(sp) => push_disc(view, &pose.x, sp.radius, out),
+        Shape::Clump(c) => {
+            for (centre, r) in c.centers.iter().zip(&c.radii) {
+                push_disc(view, &(pose.x + rot * centre), *r, out);
+            }
+        }
+        Shape::Superquadric(sq) => {
+            let d = Matrix3::from_diagonal(&nalgebra::Vector3::new(
+                1.0 / (sq.a * sq.a),
+                1.0 / (sq.b * sq.b),
+                1.0 / (sq.c * sq.c),
+            ));
+            let a = rot * d * rot.transpose();
+            // Silhouette along z: minimise over z -> Schur complement of A_zz.
+            let azz = a[(2, 2)];
+            let axy = Vector2::new(a[(0, 2)], a[(1, 2)]);
+            let m = Matrix2::new(a[(0, 0)], a[(0, 1)], a[(1, 0)], a[(1, 1)])
+                - axy * axy.transpose() / azz;
+            let (cx, cy) = view.to_px(pose.x.x, pose.x.y);
+            // Pixel offsets (u, v) = s (dx, -dy).
+            let q = [
+                (m[(0, 0)] / (s * s)) as f32,
+                (-m[(0, 1)] / (s * s)) as f32,
+                (m[(1, 1)] / (s * s)) as f32,
+            ];
+            out.push(Prim {
+                cx: cx as f32,
+                cy: cy as f32,
+                r: (sq.a.max(sq.b).max(sq.c) * s) as f32,
+                q: Some(q),
+                w: view.ramp_px(pose.x.z) as f32,
+            });
+        }
+    }
+}
+
+fn push_disc(view: &View, c: &nalgebra::Vector3<f64>, r: f64, out: &mut Vec<Prim>) {
+    let (cx, cy) = view.to_px(c.x, c.y);
+    out.push(Prim {
+        cx: cx as f32,
+        cy: cy as f32,
+        r: (r * view.scale) as f32,
+        q: None,
+        w: view.ramp_px(c.z) as f32,
+    });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dem::shape::Superquadric;
+    use nalgebra::{UnitQuaternion, Vector3};
+
+    fn pose(q: UnitQuaternion<f64>) -> Pose {
+        Pose {
+            t: 0.0,
+            x: Vector3::new(0.0, 5.96e-3, 0.0),
+            q,
+            v: Vector3::zeros(),
+            omega: Vector3::zeros(),
+        }
+    }
+
+    #[test]
+    fn view_maps_centre_and_blur() {
+        let v = View::new(&Camera::default());
+        let (c, r) = v.to_px(0.0, 5.96e-3);
+        assert!((c - 191.5).abs() < 1e-9 && (r - 191.5).abs() < 1e-9);
+        assert!((v.row_to_y(r) - 5.96e-3).abs() < 1e-12);
+        assert!((v.blur_px(0.05e-3) - 1.0).abs() < 1e-9);
+        // 1 mm above the centre is 28.4 rows up.
+        assert!((v.to_px(0.0, 6.96e-3).1 - (191.5 - 28.4)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn ellipsoid_silhouette_axes() {
+        let v = View::new(&Camera::default());
+        let sq = Superquadric::new(50e-6, 50e-6, 100e-6, 2.0, 2.0).unwrap();
+        // Long axis (body z) turned to world x: the outline reaches 100 um along x, 50 along y.
+        let q = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), std::f64::consts::FRAC_PI_2);
+        let mut out = Vec::new();
+        project(&Shape::Superquadric(sq), &pose(q), &v, &mut out);
+        let p = out[0];
+        let ax = 100e-6 * v.scale as f32;
+        let ay = 50e-6 * v.scale as f32;
+        assert!(p.signed_distance(p.cx + ax, p.cy).abs() < 1e-3);
+        assert!(p.signed_distance(p.cx, p.cy - ay).abs() < 1e-3);
+        assert!(p.signed_distance(p.cx, p.cy).abs() > 0.5);
+        // Signed distance is ~Euclidean near the outline.
+        assert!((p.signed_distance(p.cx + ax + 0.5, p.cy) - 0.5).abs() < 0.05);
+        assert!((p.coverage(p.cx + ax, p.cy) - 0.5).abs() < 1e-3);
+    }
+}

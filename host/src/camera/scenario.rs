@@ -1,0 +1,296 @@
+//! The `scenario` file (TOML): feeder, particles, substrate, camera, air, duration and seed. Every
+//! field has the seed's default (`Scenario::seed_default()`); a file gives only what it changes.
+//! Lengths in the file are in mm where the name says so, everything else SI.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::dem::drag::Air;
+use crate::dem::material::{ContactMaterial, Elastic, FRICTION, INPUT_COR, MALTODEXTRIN};
+use crate::dem::shape::Model;
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Feeder {
+    /// Tip of the feeder channel (mm, world: x across, y up from the substrate, z along the optical
+    /// axis, 0 = focal plane). The seed: 150 mm above the substrate, above the view's centre.
+    pub tip_mm: [f64; 3],
+    /// Mean release rate (particles/s, Poisson). Not given by the seed; ~10 particles in view.
+    pub release_rate_hz: f64,
+    /// Standard deviation of the release position across the optical axis (x, mm).
+    pub spread_across_mm: f64,
+    /// Standard deviation of the release position along the optical axis (z, mm).
+    pub spread_along_mm: f64,
+    /// Standard deviation of each component of the release velocity (m/s).
+    pub velocity_sd_m_s: f64,
+    /// Standard deviation of each component of the initial spin (rev/s).
+    pub spin_sd_rev_s: f64,
+}
+
+impl Default for Feeder {
+    fn default() -> Self {
+        Self {
+            tip_mm: [0.0, 150.0, 0.0],
+            release_rate_hz: 200.0,
+            spread_across_mm: 1.5,
+            spread_along_mm: 0.15,
+            velocity_sd_m_s: 0.05,
+            spin_sd_rev_s: 20.0,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Particles {
+    pub model: Model,
+    /// Shapes drawn with equal probability: P1, P2, P3 or clump CSV files.
+    pub shapes: Vec<String>,
+    pub youngs_pa: f64,
+    pub poisson: f64,
+    /// Solid density (kg/m^3) of every sphere / of the superquadric (Table 1).
+    pub density: f64,
+}
+
+impl Default for Particles {
+    fn default() -> Self {
+        let m = ContactMaterial::default();
+        Self {
+            model: Model::MultiSphere,
+            shapes: vec!["P1".into(), "P2".into(), "P3".into()],
+            youngs_pa: MALTODEXTRIN.youngs,
+            poisson: MALTODEXTRIN.poisson,
+            density: m.density,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Substrate {
+    pub youngs_pa: f64,
+    pub poisson: f64,
+    pub friction: f64,
+    /// The contact law's input COR (Table 1: 0.536 on the tablet).
+    pub cor: f64,
+}
+
+impl Default for Substrate {
+    fn default() -> Self {
+        Self {
+            youngs_pa: MALTODEXTRIN.youngs,
+            poisson: MALTODEXTRIN.poisson,
+            friction: FRICTION,
+            cor: INPUT_COR,
+        }
+    }
+}
+
+/// The camera (Table 1) and its optics/noise model.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Camera {
+    pub width: u32,
+    pub height: u32,
+    pub frame_rate_hz: f64,
+    pub exposure_s: f64,
+    pub scale_px_per_mm: f64,
+    pub bit_depth: u8,
+    pub f_number: f64,
+    /// Depth of field (mm): the blur circle is one pixel at +-dof/2 from the focal plane and grows
+    /// linearly with the distance (geometric optics).
+    pub depth_of_field_mm: f64,
+    /// z of the focal plane (mm).
+    pub focus_z_mm: f64,
+    /// World (x, y) of the image centre (mm). Default: the substrate 0.8 mm above the bottom edge.
+    pub view_centre_mm: [f64; 2],
+    /// Back-light at the image centre (grey value) and its fall-off to the corners (fraction).
+    pub background: f64,
+    pub background_gradient: f64,
+    /// Fraction of the back-light that still reaches the sensor through a particle's shadow.
+    pub shadow_transmission: f64,
+    /// Shot noise: variance = gain * grey value (grey values per electron); read noise sd (grey).
+    pub gain: f64,
+    pub read_noise: f64,
+}
+
+impl Default for Camera {
+    fn default() -> Self {
+        Self {
+            width: 384,
+            height: 384,
+            frame_rate_hz: 5000.0,
+            exposure_s: 1e-4,
+            scale_px_per_mm: 28.4,
+            bit_depth: 10,
+            f_number: 2.8,
+            depth_of_field_mm: 0.1,
+            focus_z_mm: 0.0,
+            view_centre_mm: [0.0, 5.96],
+            background: 800.0,
+            background_gradient: 0.08,
+            shadow_transmission: 0.12,
+            gain: 0.05,
+            read_noise: 1.5,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Scenario {
+    pub feeder: Feeder,
+    pub particles: Particles,
+    pub substrate: Substrate,
+    pub camera: Camera,
+    pub air: Air,
+    /// Frames to render (0.2 s at 5000 fps by default).
+    pub frames: u32,
+    pub seed: u64,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Self::seed_default()
+    }
+}
+
+impl Scenario {
+    /// The seed's set-up (Table 1, Section 2.2) with the assumptions the seed does not state.
+    pub fn seed_default() -> Self {
+        Self {
+            feeder: Feeder::default(),
+            particles: Particles::default(),
+            substrate: Substrate::default(),
+            camera: Camera::default(),
+            air: Air::default(),
+            frames: 1000,
+            seed: 1,
+        }
+    }
+
+    pub fn from_toml(text: &str) -> Result<Self, String> {
+        let s: Self = toml::from_str(text).map_err(|e| e.to_string())?;
+        s.validate()?;
+        Ok(s)
+    }
+
+    pub fn read(path: &Path) -> Result<Self, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        Self::from_toml(&text).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_default()
+    }
+
+    pub fn material(&self) -> ContactMaterial {
+        ContactMaterial {
+            particle: Elastic {
+                youngs: self.particles.youngs_pa,
+                poisson: self.particles.poisson,
+            },
+            wall: Elastic {
+                youngs: self.substrate.youngs_pa,
+                poisson: self.substrate.poisson,
+            },
+            friction: self.substrate.friction,
+            cor: self.substrate.cor,
+            density: self.particles.density,
+            ..ContactMaterial::default()
+        }
+    }
+
+    pub fn validate(&self) -> Result<(), String> {
+        let c = &self.camera;
+        let pos = |v: f64| v.is_finite() && v > 0.0;
+        let nonneg = |v: f64| v.is_finite() && v >= 0.0;
+        if c.width == 0 || c.height == 0 || c.width > 16384 || c.height > 16384 {
+            return Err(format!("camera: bad size {}x{}", c.width, c.height));
+        }
+        if !(1..=16).contains(&c.bit_depth) {
+            return Err(format!("camera: bit_depth {} not in 1..=16", c.bit_depth));
+        }
+        for (name, v) in [
+            ("frame_rate_hz", c.frame_rate_hz),
+            ("exposure_s", c.exposure_s),
+            ("scale_px_per_mm", c.scale_px_per_mm),
+            ("depth_of_field_mm", c.depth_of_field_mm),
+            ("f_number", c.f_number),
+            ("background", c.background),
+        ] {
+            if !pos(v) {
+                return Err(format!("camera: {name} must be > 0, got {v}"));
+            }
+        }
+        if c.exposure_s > 1.0 / c.frame_rate_hz {
+            return Err("camera: exposure longer than the frame interval".into());
+        }
+        for (name, v) in [
+            ("background_gradient", c.background_gradient),
+            ("shadow_transmission", c.shadow_transmission),
+            ("gain", c.gain),
+            ("read_noise", c.read_noise),
+        ] {
+            if !nonneg(v) {
+                return Err(format!("camera: {name} must be >= 0, got {v}"));
+            }
+        }
+        if c.background_gradient >= 1.0 || c.shadow_transmission > 1.0 {
+            return Err("camera: background_gradient < 1 and shadow_transmission <= 1".into());
+        }
+        let f = &self.feeder;
+        if !(nonneg(f.release_rate_hz)
+            && nonneg(f.spread_across_mm)
+            && nonneg(f.spread_along_mm)
+            && nonneg(f.velocity_sd_m_s)
+            && nonneg(f.spin_sd_rev_s)
+            && f.tip_mm.iter().all(|v| v.is_finite())
+            && f.tip_mm[1] > 0.0)
+        {
+            return Err(
+                "feeder: rates and spreads must be >= 0, the tip above the substrate".into(),
+            );
+        }
+        if self.particles.shapes.is_empty() {
+            return Err("particles: at least one shape".into());
+        }
+        if self.frames == 0 {
+            return Err("frames must be at least 1".into());
+        }
+        self.air.validate()?;
+        self.material().validate()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_the_seeds_and_round_trip() {
+        let s = Scenario::seed_default();
+        assert_eq!((s.camera.width, s.camera.height), (384, 384));
+        assert_eq!(s.camera.frame_rate_hz, 5000.0);
+        assert_eq!(s.camera.exposure_s, 1e-4);
+        assert_eq!(s.camera.scale_px_per_mm, 28.4);
+        assert_eq!(s.camera.bit_depth, 10);
+        assert_eq!(s.camera.depth_of_field_mm, 0.1);
+        assert_eq!(s.feeder.tip_mm[1], 150.0);
+        assert_eq!(Scenario::from_toml(&s.to_toml()).unwrap(), s);
+        assert_eq!(Scenario::from_toml("").unwrap(), s);
+    }
+
+    #[test]
+    fn partial_files_and_bad_values() {
+        let s = Scenario::from_toml("frames = 50\n[camera]\nexposure_s = 5e-5\n").unwrap();
+        assert_eq!((s.frames, s.camera.exposure_s), (50, 5e-5));
+        assert_eq!(s.camera.width, 384);
+        assert!(Scenario::from_toml("[camera]\nbit_depth = 20\n").is_err());
+        assert!(Scenario::from_toml("[camera]\nexposure_s = 1e-3\n").is_err());
+        assert!(Scenario::from_toml("[feeder]\ntypo = 1\n").is_err());
+        assert!(Scenario::from_toml("[particles]\nshapes = []\n").is_err());
+        assert!(Scenario::from_toml("[air]\ndrag = \"stokes\"\n").is_ok());
+    }
+}
