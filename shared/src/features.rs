@@ -7,11 +7,13 @@
 //! is the conversion of these exact integers to f32 (relative 2^-24) and libm's `sqrtf`, `hypotf`,
 //! `atan2f` (< 1 ulp / ~2 ulp), so against f64 the axes agree to a relative 1e-6 and the orientation
 //! to 1e-5 deg before the fixed-point rounding of [`BlobFeatures`] (1/256 px, 1 millidegree,
-//! 1/65536 aspect), which dominates. Why libm and not micromath: micromath's `sqrt` and `atan2`
-//! are fast approximations (errors of order 1e-3 relative and a few hundredths of a degree), far
-//! above what a 1/256 px axis needs, and at blob rate (about 50 blobs per frame) the cost of libm
-//! does not matter even on a Cortex-M4F. f32 rather than f64 because those cores have a
-//! single-precision FPU only.
+//! 1/65536 aspect), which dominates. Why libm and not micromath: by its own documentation
+//! micromath's `sqrt` deviates by up to ~5 % and its `atan2` by up to 0.002 rad (0.1 deg), far
+//! above what a 1/256 px axis or a millidegree orientation needs; at blob rate (about 50 blobs per
+//! frame) the cost of libm does not matter even on a Cortex-M4F. f32 rather than f64 because those
+//! cores have a single-precision FPU only. The tolerances are checked against f64 by property
+//! tests (`shared/tests/features.rs`): centroid and axes within 1/512 px + 1e-6 relative,
+//! orientation within 1 millidegree, aspect within 1/131072 + 1e-5 relative.
 
 use crate::blob::{Blob, BlobFeatures};
 
@@ -30,11 +32,18 @@ impl Blob {
     pub fn central_moments(&self) -> CentralMoments {
         let m = self.moments;
         let (m00, m10, m01) = (i128::from(m.m00), i128::from(m.m10), i128::from(m.m01));
+        // Exact for any real blob (|c| < 2^97 with u16 coordinates); wrapping only keeps made-up
+        // moments (a hand-built `Blob`) from panicking.
+        let m20 = i128::from(m.m20);
         CentralMoments {
             m00: m.m00,
-            c20: m00 * i128::from(m.m20) - m10 * m10,
-            c11: m00 * i128::from(m.m11) - m10 * m01,
-            c02: m00 * i128::from(m.m02) - m01 * m01,
+            c20: m00.wrapping_mul(m20).wrapping_sub(m10.wrapping_mul(m10)),
+            c11: m00
+                .wrapping_mul(i128::from(m.m11))
+                .wrapping_sub(m10.wrapping_mul(m01)),
+            c02: m00
+                .wrapping_mul(i128::from(m.m02))
+                .wrapping_sub(m01.wrapping_mul(m01)),
         }
     }
 
@@ -61,6 +70,7 @@ impl Blob {
             .max(c.c11.unsigned_abs());
         let k = (128 - big.leading_zeros()).saturating_sub(62);
         let (c20, c11, c02) = (c.c20 >> k, c.c11 >> k, c.c02 >> k);
+        // |c| < 2^62 now, so these cannot overflow.
         let det = c20 * c02 - c11 * c11;
         let s = (c20 + c02) as f32;
         let d = libm::hypotf((c20 - c02) as f32, (2 * c11) as f32);
@@ -137,6 +147,36 @@ mod tests {
             moments: m,
             ..Blob::default()
         }
+    }
+
+    #[test]
+    fn made_up_moments_do_not_panic() {
+        let m = RawMoments {
+            m00: 3,
+            m10: u64::MAX,
+            m01: 1,
+            m20: u64::MAX,
+            m11: u64::MAX,
+            m02: 7,
+        };
+        let _ = Blob {
+            moments: m,
+            ..Blob::default()
+        }
+        .features();
+        let m = RawMoments {
+            m00: u64::MAX,
+            m10: 0,
+            m01: 0,
+            m20: u64::MAX,
+            m11: 0,
+            m02: u64::MAX,
+        };
+        let _ = Blob {
+            moments: m,
+            ..Blob::default()
+        }
+        .features();
     }
 
     #[test]

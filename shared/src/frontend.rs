@@ -2,8 +2,10 @@
 //! the state is one histogram, two rows of runs and the label table (O(W + B)).
 //!
 //! Per pixel it does only what is necessary: one histogram increment (the threshold of the *next*
-//! frame) and one compare into a 32-pixel bit mask (the runs of *this* frame); a vectorised
-//! maximum per row checks the pixel range. Everything else happens per run or per blob.
+//! frame) with a bitwise OR that checks the pixel range, and one compare towards "does this
+//! 32-pixel chunk hold a particle pixel?" (the runs of *this* frame; only such chunks are turned
+//! into bit masks and runs). Everything else happens per run or per blob. The label table is
+//! reset per frame; blobs never span frames.
 //!
 //! Thresholds: frame k is segmented with the threshold (and, under [`PolarityMode::Auto`], the
 //! polarity) computed from the histogram of the last finished frame before it, because a camera
@@ -15,7 +17,7 @@
 
 use crate::blob::{Blob, BlobFlags};
 use crate::labeller::{Frame, Labeller, NO_LABEL, Run};
-use crate::runs::extract_runs;
+use crate::runs::scan_row;
 use crate::threshold::{Histogram, InitialThreshold, Polarity, PolarityMode};
 
 /// Configuration of a [`FrontEnd`].
@@ -235,6 +237,7 @@ impl<const W: usize, const B: usize> FrontEnd<W, B> {
         if !self.open {
             return Err(RowError::NoFrame);
         }
+        let frame = self.frame_info();
         let s = &mut self.summary;
         if row.len() != usize::from(self.cfg.width) {
             s.rejected_rows += 1;
@@ -251,41 +254,39 @@ impl<const W: usize, const B: usize> FrontEnd<W, B> {
         }
         let y = s.rows;
         s.rows += 1;
-        if row.iter().copied().max().unwrap_or(0) > self.max_value {
-            let bad = row.iter().filter(|&&v| v > self.max_value).count() as u32;
-            s.bad_pixels += bad;
-            s.flags |= FrameSummary::BAD_PIXELS;
-            for &v in row {
-                self.hist.add_row(&[v.min(self.max_value)]);
-            }
-        } else {
-            self.hist.add_row(row);
-        }
-        let Some((t, polarity)) = self.active else {
-            return Ok(());
+        let (t, polarity, segment) = match self.active {
+            Some((t, p)) => (t, p, true),
+            None => (0, Polarity::DarkOnBright, false),
         };
-        let frame = self.frame_info();
         let [r0, r1] = &mut self.runs;
         let (prev, cur) = if self.prev == 0 {
             (&*r0, r1)
         } else {
             (&*r1, r0)
         };
-        let (n, dropped) = match polarity {
-            Polarity::DarkOnBright => extract_runs::<true>(row, t, cur),
-            Polarity::BrightOnDark => extract_runs::<false>(row, t, cur),
+        let (mv, hist) = (self.max_value, &mut self.hist);
+        let scan = match polarity {
+            Polarity::DarkOnBright => scan_row::<true>(row, t, segment, mv, hist, cur),
+            Polarity::BrightOnDark => scan_row::<false>(row, t, segment, mv, hist, cur),
         };
-        self.labeller.stats.runs_dropped += dropped;
+        if scan.bad_pixels > 0 {
+            s.bad_pixels += scan.bad_pixels;
+            s.flags |= FrameSummary::BAD_PIXELS;
+        }
+        if !segment {
+            return Ok(());
+        }
+        self.labeller.stats.runs_dropped += scan.runs_dropped;
         let n_prev = self.n_runs[self.prev];
         self.labeller.row(
             prev.get(..n_prev).unwrap_or(&[]),
-            cur.get_mut(..n).unwrap_or(&mut []),
+            cur.get_mut(..scan.runs).unwrap_or(&mut []),
             y,
             &frame,
             sink,
         );
         self.prev ^= 1;
-        self.n_runs[self.prev] = n;
+        self.n_runs[self.prev] = scan.runs;
         Ok(())
     }
 

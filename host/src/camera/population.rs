@@ -18,7 +18,7 @@ use crate::dem::batch::resolve_shape;
 use crate::dem::body::RigidBody;
 use crate::dem::drop::Impactor;
 use crate::dem::flight::{FlightEnd, FlightImpact, Flyer, Pose};
-use crate::dem::shape::ShapeGeometry;
+use crate::dem::shape::{ClumpMass, ShapeGeometry};
 
 /// Seconds of releases before frame 0 (the 150 mm fall takes ~0.3 s at the seed's speeds).
 pub const PRE_ROLL: f64 = 0.6;
@@ -78,8 +78,9 @@ pub fn impactors(sc: &Scenario) -> Result<Vec<Impactor>, String> {
         .shapes
         .iter()
         .map(|name| {
-            let (shape, _) = resolve_shape(name, sc.particles.model).map_err(|e| e.to_string())?;
-            Impactor::new(shape, sc.material())
+            let (shape, _) = resolve_shape(name, sc.particles.model, ClumpMass::SumOfSpheres)
+                .map_err(|e| e.to_string())?;
+            Impactor::new(shape, sc.material()).map_err(|e| e.to_string())
         })
         .collect()
 }

@@ -260,7 +260,7 @@ impl Scenario {
             return Err("frames must be at least 1".into());
         }
         self.air.validate()?;
-        self.material().validate()
+        self.material().validate().map_err(|e| e.to_string())
     }
 }
 

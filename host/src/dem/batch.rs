@@ -5,26 +5,58 @@ use std::path::Path;
 use std::time::Instant;
 
 use super::drop::{Impactor, STEPS_PER_CONTACT, Spread, run_batch};
-use super::material::ContactMaterial;
+use super::material::{ContactMaterial, MaterialError};
 use super::output::{RunInfo, Shard, Summary, summarise, table};
-use super::shape::{Clump, Model, STAND_IN_NOTE, Shape, ShapeError, builtin};
+use super::shape::{Clump, ClumpMass, Model, Shape, ShapeError, builtin};
 use crate::collisions::CollisionTable;
 
+/// What the output says about the built-in multi-sphere shapes P1-P3.
+pub const BUILTIN_CLUMP_NOTE: &str = "built-in multi-sphere P1-P3: clumps of the seed's clustering \
+method (shape::builtin) on generated silhouettes fitted to Figure 3's axes and sphericity, not the \
+seed's SEM silhouettes";
+
 /// The shape named on the command line: a built-in P1-P3, or a clump CSV file (multi-sphere only).
-/// Returns the shape and, for stand-ins, the note the output carries.
-pub fn resolve_shape(name: &str, model: Model) -> Result<(Shape, Option<String>), ShapeError> {
-    match builtin(name, model) {
-        Ok(s) => {
-            let note = (model == Model::MultiSphere).then(|| STAND_IN_NOTE.to_string());
-            Ok((s, note))
+/// Built-in multi-sphere shapes are the clumps of `shape::builtin`; the superquadric is the seed's
+/// ellipsoid of Figure 3's axes. Clumps get their mass properties by `mass`. Returns the shape and
+/// the note the output carries.
+pub fn resolve_shape(
+    name: &str,
+    model: Model,
+    mass: ClumpMass,
+) -> Result<(Shape, Option<String>), ShapeError> {
+    if crate::shape::builtin::target(name).is_ok() {
+        return match model {
+            Model::MultiSphere => {
+                let spheres: Vec<(nalgebra::Vector3<f64>, f64)> =
+                    crate::shape::builtin::clump_spheres(name)
+                        .map_err(|e| ShapeError::Invalid(e.to_string()))?
+                        .iter()
+                        .map(|s| (nalgebra::Vector3::from(s.centre), s.radius))
+                        .collect();
+                Ok((
+                    Shape::Clump(Clump::with_mass(&spheres, mass)?),
+                    Some(BUILTIN_CLUMP_NOTE.to_string()),
+                ))
+            }
+            Model::Superquadric => Ok((builtin(name, model)?, None)),
+        };
+    }
+    if !Path::new(name).is_file() {
+        return Err(ShapeError::Unknown(name.to_string()));
+    }
+    match model {
+        Model::MultiSphere => {
+            let c = Clump::read_csv(Path::new(name))?;
+            let c = if mass == ClumpMass::SumOfSpheres {
+                c
+            } else {
+                Clump::with_mass(&c.spheres(), mass)?
+            };
+            Ok((Shape::Clump(c), None))
         }
-        Err(ShapeError::Unknown(_)) if Path::new(name).is_file() => match model {
-            Model::MultiSphere => Ok((Shape::Clump(Clump::read_csv(Path::new(name))?), None)),
-            Model::Superquadric => Err(ShapeError::Invalid(format!(
-                "{name}: a clump file describes a multi-sphere body; use --model ms, or P1-P3 for sq"
-            ))),
-        },
-        Err(e) => Err(e),
+        Model::Superquadric => Err(ShapeError::Invalid(format!(
+            "{name}: a clump file describes a multi-sphere body; use --model ms, or P1-P3 for sq"
+        ))),
     }
 }
 
@@ -35,6 +67,8 @@ pub struct Batch {
     pub shape_name: String,
     pub shape: Shape,
     pub shape_note: Option<String>,
+    /// How the clump's mass properties were computed (recorded; the shape already has them).
+    pub clump_mass: ClumpMass,
     pub material: ContactMaterial,
     pub seed: u64,
     pub n: u64,
@@ -54,6 +88,7 @@ impl Batch {
             model: self.model.name().to_string(),
             shape: self.shape_name.clone(),
             shape_note: self.shape_note.clone(),
+            clump_mass: (self.model == Model::MultiSphere).then_some(self.clump_mass),
             seed: self.seed,
             n: self.n,
             vn: self.vn,
@@ -65,7 +100,10 @@ impl Batch {
     }
 
     /// Run the batch (or its shard); `done` is called once per particle.
-    pub fn run(&self, done: &(dyn Fn() + Sync)) -> Result<(CollisionTable, Summary), String> {
+    pub fn run(
+        &self,
+        done: &(dyn Fn() + Sync),
+    ) -> Result<(CollisionTable, Summary), MaterialError> {
         let start = Instant::now();
         let imp = Impactor::new(self.shape.clone(), self.material)?;
         let range = self.shard.map_or(0..self.n, |s| s.range(self.n));

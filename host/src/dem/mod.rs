@@ -14,4 +14,5 @@ pub mod flight;
 pub mod material;
 pub mod observe;
 pub mod output;
+pub mod set_batch;
 pub mod shape;

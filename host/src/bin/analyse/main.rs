@@ -3,13 +3,18 @@
 
 mod bench;
 mod bench_dem;
+mod bench_frames;
 mod bench_render;
+mod bench_shape;
+mod bench_tracker;
 mod demo;
 mod demo_dem;
+mod frames;
 mod merge;
 mod records;
 mod render;
 mod report_args;
+mod shape;
 mod simulate;
 
 use clap::{Parser, Subcommand};
@@ -27,17 +32,26 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
-    /// The whole chain on built-in defaults.
-    Demo(demo::Args),
+    /// The whole chain on built-in defaults (grows with each capability).
+    Demo,
     /// Benchmarks; the last line of output is JSON with the figures.
-    Bench(bench::Args),
+    Bench {
+        #[command(subcommand)]
+        which: bench::Which,
+    },
     /// DEM batch of the seed's drop experiment: writes collisions.csv and summary.json.
     Simulate(simulate::Args),
     /// Join the outputs of `simulate --shard K/N` runs into what one run would have written.
     Merge(merge::Args),
+    /// Run the shared analyser on recorded frames (PGM/TIFF/PNG folders, multi-page TIFF) and
+    /// write the analysis folder: collisions.csv, tracks.csv, frames.csv, summary.json, report.txt,
+    /// plots.
+    Frames(frames::FramesArgs),
     /// Decode a record stream (firmware serial capture, file or `-` for stdin) into the analysis
     /// folder: collisions.csv, tracks.csv, frames.csv, summary.json, report.txt, plots.
     Records(records::RecordsArgs),
+    /// Silhouette (image, CT stack or built-in P1-P3) -> multi-sphere clump and superquadric.
+    Shape(shape::ShapeArgs),
     /// Simulated camera frames of a scenario (16-bit PGM) with ground truth.
     Render(render::Args),
 }
@@ -45,11 +59,13 @@ enum Command {
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
-        Command::Demo(a) => demo::run(a),
-        Command::Bench(a) => bench::run(a),
+        Command::Demo => demo::run(),
+        Command::Bench { which } => bench::run(which),
         Command::Simulate(a) => simulate::run(a),
         Command::Merge(a) => merge::run(a),
+        Command::Frames(args) => frames::run(&args),
         Command::Records(args) => records::run(&args),
+        Command::Shape(a) => shape::run(a),
         Command::Render(a) => render::run(a),
     }
 }
