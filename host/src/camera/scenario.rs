@@ -34,8 +34,8 @@ impl Default for Feeder {
             tip_mm: [0.0, 150.0, 0.0],
             release_rate_hz: 200.0,
             spread_across_mm: 1.5,
-            spread_along_mm: 0.15,
-            velocity_sd_m_s: 0.05,
+            spread_along_mm: 0.1,
+            velocity_sd_m_s: 0.002,
             spin_sd_rev_s: 20.0,
         }
     }
