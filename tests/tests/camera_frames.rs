@@ -1,0 +1,255 @@
+//! End to end: the default scenario rendered (`analyse render`), its frames through the shared
+//! analyser exactly as `analyse frames` runs it, and the records checked against the DEM truth.
+
+use std::path::PathBuf;
+
+use rebound_host::camera::frames::write_render;
+use rebound_host::camera::truth::{TruthPoint, points};
+use rebound_host::camera::{Population, Scenario};
+use rebound_host::collisions::CollisionRow;
+use rebound_host::dem::observe::observe;
+use rebound_host::frames::{FramesOptions, analyse_frames};
+use rebound_host::records::{RecordRows, Units, collision_row};
+
+const FRAMES: u32 = 400;
+
+struct Run {
+    pop: Population,
+    truth: Vec<TruthPoint>,
+    rows: RecordRows,
+    units: Units,
+}
+
+fn run() -> Run {
+    let dir: PathBuf =
+        std::env::temp_dir().join(format!("rebound-camera-e2e-{}", std::process::id()));
+    let mut sc = Scenario::seed_default();
+    sc.frames = FRAMES;
+    sc.feeder.release_rate_hz = 300.0;
+    let r = write_render(&sc, &dir).expect("render");
+    let opts = FramesOptions {
+        track_points: true,
+        ..FramesOptions::default()
+    };
+    let mut rows = RecordRows::default();
+    let run = analyse_frames(
+        std::slice::from_ref(&dir),
+        &opts,
+        &mut |rec| rows.push(rec),
+        &mut |_, _| {},
+    )
+    .expect("analyse frames");
+    assert_eq!(run.frames, u64::from(FRAMES));
+    std::fs::remove_dir_all(&dir).ok();
+    let pop = r.population;
+    let truth = pop.particles.iter().flat_map(|p| points(&pop, p)).collect();
+    Run {
+        pop,
+        truth,
+        rows,
+        units: opts.units,
+    }
+}
+
+/// A truth point the analyser must see: sharp (blur under 2 px), big enough, clear of the border.
+fn must_see(t: &TruthPoint) -> bool {
+    t.blur_px < 2.0
+        && t.area_px > 6.0
+        && (8.0..376.0).contains(&t.x_px)
+        && (8.0..350.0).contains(&t.y_px)
+}
+
+fn dist(ax: f64, ay: f64, bx: f64, by: f64) -> f64 {
+    (ax - bx).hypot(ay - by)
+}
+
+/// A truth impact: particle, frame of the touch, ideal camera-plane row, blur at the touch (px),
+/// and the touch position (px).
+struct TruthImpact {
+    particle: u32,
+    frame: f64,
+    ideal: CollisionRow,
+    blur: f64,
+    px: (f64, f64),
+}
+
+fn truth_impacts(pop: &Population) -> Vec<TruthImpact> {
+    let v = &pop.view;
+    pop.particles
+        .iter()
+        .flat_map(|p| {
+            p.impacts.iter().map(move |imp| {
+                let start = rebound_host::dem::drop::ImpactStart {
+                    orientation: imp.touch.q,
+                    velocity: imp.outcome.v1,
+                    spin: imp.outcome.w1,
+                };
+                TruthImpact {
+                    particle: p.index,
+                    frame: imp.touch.t * v.frame_rate,
+                    ideal: observe(u64::from(p.index), &start, &imp.outcome).0,
+                    blur: v.blur_px(imp.touch.x.z),
+                    px: v.to_px(imp.touch.x.x, imp.touch.x.y),
+                }
+            })
+        })
+        .collect()
+}
+
+#[test]
+fn rendered_scenario_through_the_analyser_matches_the_truth() {
+    let r = run();
+    let tracks = &r.rows.tracks;
+    // Detection: in-focus truth points have a track point within 1.5 px in the same frame.
+    let seen: Vec<&TruthPoint> = r.truth.iter().filter(|t| must_see(t)).collect();
+    assert!(
+        seen.len() > 500,
+        "too few in-focus points to test: {}",
+        seen.len()
+    );
+    let mut errors = Vec::new();
+    for t in &seen {
+        let best = tracks
+            .iter()
+            .filter(|p| p.frame == u64::from(t.frame))
+            .map(|p| dist(p.x_px, p.y_px, t.x_px, t.y_px))
+            .fold(f64::INFINITY, f64::min);
+        if best < 1.5 {
+            errors.push(best);
+        }
+    }
+    let recall = errors.len() as f64 / seen.len() as f64;
+    // Misses: touching or crossing particles merge into one blob, and track points start only
+    // once a track is confirmed.
+    eprintln!("in-focus points {}, recall {recall:.3}", seen.len());
+    assert!(recall > 0.85, "recall {recall}");
+    errors.sort_by(f64::total_cmp);
+    let median = errors[errors.len() / 2];
+    eprintln!("median centroid error {median:.3} px");
+    assert!(median < 0.35, "median centroid error {median} px");
+    // Precision: a track point lies within 3 px of some particle's truth in that frame.
+    let real = tracks
+        .iter()
+        .filter(|p| {
+            r.truth.iter().any(|t| {
+                u64::from(t.frame) == p.frame && dist(p.x_px, p.y_px, t.x_px, t.y_px) < 3.0
+            })
+        })
+        .count();
+    let precision = real as f64 / tracks.len() as f64;
+    eprintln!("precision {precision:.3}");
+    // Not near one particle: merged blobs of touching particles (centroid between them).
+    assert!(precision > 0.85, "precision {precision}");
+
+    // Impacts: sharp impacts with room for both windows are found, on one unbroken track.
+    let impacts = truth_impacts(&r.pop);
+    let testable: Vec<&TruthImpact> = impacts
+        .iter()
+        .filter(|i| {
+            i.blur < 1.5
+                && i.frame > 32.0
+                && i.frame < f64::from(FRAMES) - 32.0
+                && (20.0..364.0).contains(&i.px.0)
+        })
+        .collect();
+    assert!(
+        testable.len() >= 3,
+        "too few testable impacts: {}",
+        testable.len()
+    );
+    let (mut found, mut located, mut continuous) = (0, 0, 0);
+    let mut ratios = Vec::new();
+    for ti in &testable {
+        // The track passing through the touch position at the touch frame.
+        let k = ti.frame.round() as u64;
+        let Some(tp) = tracks
+            .iter()
+            .filter(|p| p.frame == k)
+            .min_by(|a, b| {
+                dist(a.x_px, a.y_px, ti.px.0, ti.px.1)
+                    .total_cmp(&dist(b.x_px, b.y_px, ti.px.0, ti.px.1))
+            })
+            .filter(|p| dist(p.x_px, p.y_px, ti.px.0, ti.px.1) < 6.0)
+        else {
+            continue;
+        };
+        let frames: Vec<u64> = tracks
+            .iter()
+            .filter(|p| p.track == tp.track)
+            .map(|p| p.frame)
+            .collect();
+        located += 1;
+        if (k - 25..=k + 25).all(|f| frames.contains(&f)) {
+            continuous += 1;
+        } else {
+            eprintln!("track of particle {} broken near its impact", ti.particle);
+        }
+        let Some(rec) = r.rows.impacts.iter().find(|m| {
+            u64::from(m.track) == tp.track && (i64::from(m.impact_frame) - k as i64).abs() <= 2
+        }) else {
+            continue;
+        };
+        found += 1;
+        let m = collision_row(rec, &r.units);
+        eprintln!(
+            "particle {}: measured e {:.3} en {:.3}, ideal e {:.3} en {:.3}, reject {}",
+            ti.particle,
+            m.e,
+            m.en,
+            ti.ideal.e,
+            ti.ideal.en,
+            rebound_host::records::reject_reasons(rec.reject)
+        );
+        // Complete windows on both sides (the cv filters aside: most rendered particles tumble
+        // out of plane after the impact and fail cv(area) < 10 %, as the seed's filter intends).
+        let complete = m.e.is_finite() && m.en.is_finite() && m.v1 > 0.0 && m.v2 > 0.0;
+        if complete {
+            ratios.push((m.e / ti.ideal.e, m.en / ti.ideal.en));
+        }
+    }
+    eprintln!(
+        "impacts: {} testable, {found} found, e/en ratios {ratios:?}",
+        testable.len()
+    );
+    eprintln!("tracks through impacts: {continuous} continuous of {located} located");
+    assert!(
+        f64::from(continuous) >= f64::from(located) / 3.0,
+        "{continuous} of {located}"
+    );
+    let share = f64::from(found) / testable.len() as f64;
+    assert!(share >= 0.6, "impacts found {found} of {}", testable.len());
+    // The 25-frame mean reads e and en low near terminal velocity (gravity and drag slow the
+    // rebound inside the window): measured/ideal between 0.6 and 1.05, below 1 on average.
+    assert!(
+        !ratios.is_empty(),
+        "no qualified impact among the found ones"
+    );
+    for (re, ren) in &ratios {
+        assert!((0.6..1.05).contains(re), "e ratio {re}");
+        // Slow rebounds lose most: gravity alone takes 0.05 m/s off v_n over the 5 ms window.
+        assert!((0.4..1.1).contains(ren), "en ratio {ren}");
+    }
+    let mean_e = ratios.iter().map(|r| r.0).sum::<f64>() / ratios.len() as f64;
+    assert!(mean_e < 1.0, "mean e ratio {mean_e}");
+
+    // Every qualified impact belongs to an in-focus particle: blurred ones are rejected.
+    for rec in r.rows.impacts.iter().filter(|m| m.reject.is_qualified()) {
+        let k = u64::from(rec.impact_frame);
+        let Some(tp) = tracks
+            .iter()
+            .find(|p| u64::from(rec.track) == p.track && p.frame == k)
+        else {
+            continue;
+        };
+        let near = r
+            .truth
+            .iter()
+            .filter(|t| u64::from(t.frame) == k && dist(t.x_px, t.y_px, tp.x_px, tp.y_px) < 3.0)
+            .map(|t| t.blur_px)
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            near < 3.0,
+            "qualified impact of a particle blurred by {near} px"
+        );
+    }
+}
