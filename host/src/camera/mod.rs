@@ -2,6 +2,7 @@
 //! ground truth) and the measurement lens.
 
 pub mod frames;
+pub mod lens;
 pub mod optics;
 pub mod population;
 pub mod render;
