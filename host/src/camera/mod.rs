@@ -3,6 +3,7 @@
 
 pub mod frames;
 pub mod lens;
+pub mod lens_batch;
 pub mod optics;
 pub mod population;
 pub mod render;

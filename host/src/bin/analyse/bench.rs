@@ -20,6 +20,8 @@ pub enum Which {
     Shape,
     /// Full-frame rendering of the simulated camera (about 40 particles in view).
     Render,
+    /// The measurement lens over 1000 DEM impacts.
+    Lens,
 }
 
 #[derive(Debug, Args)]
@@ -52,6 +54,7 @@ pub fn run(which: Which) -> anyhow::Result<()> {
         Which::Frames(a) => super::bench_frames::run(a),
         Which::Shape => super::bench_shape::run(),
         Which::Render => super::bench_render::run(),
+        Which::Lens => super::bench_lens::run(),
     }
 }
 

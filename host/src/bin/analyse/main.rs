@@ -4,6 +4,7 @@
 mod bench;
 mod bench_dem;
 mod bench_frames;
+mod bench_lens;
 mod bench_render;
 mod bench_shape;
 mod bench_tracker;

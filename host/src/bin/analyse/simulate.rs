@@ -59,6 +59,17 @@ pub struct Args {
     /// Run only the K-th of N slices of the batch (1-based), for job arrays; join with `merge`.
     #[arg(long, value_parser = parse_shard)]
     shard: Option<Shard>,
+    /// What is reported: `none` the ideal camera-plane values of the DEM; `camera` each impact
+    /// seen through the simulated camera and the shared analyser (collisions.csv measured, the
+    /// ideal table moved to collisions_ideal.csv).
+    #[arg(long, value_enum, default_value_t = ObserveArg::None)]
+    observe: ObserveArg,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum ObserveArg {
+    None,
+    Camera,
 }
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
@@ -177,6 +188,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     };
     bar.finish_and_clear();
     write(&a.out, &table, &summary).with_context(|| format!("writing {}", a.out.display()))?;
+    if a.observe == ObserveArg::Camera {
+        if set.is_some() {
+            bail!("--observe camera takes one shape, not a set");
+        }
+        observe_camera(&batch, &a.out)?;
+    }
     println!(
         "{} impacts ({} finished) of {} {} in {:.2} s -> {}",
         summary.impacts,
@@ -194,5 +211,46 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             );
         }
     }
+    Ok(())
+}
+
+/// `--observe camera`: the lens over the batch.
+fn observe_camera(batch: &Batch, out: &std::path::Path) -> anyhow::Result<()> {
+    use rebound_host::camera::lens::{Lens, LensConfig};
+    use rebound_host::camera::lens_batch::{observe_batch, table};
+    use rebound_host::dem::drop::Impactor;
+    let start = std::time::Instant::now();
+    let imp = Impactor::new(batch.shape.clone(), batch.material).map_err(anyhow::Error::msg)?;
+    let lens = Lens::new(LensConfig {
+        seed: batch.seed,
+        ..LensConfig::default()
+    });
+    let range = batch.shard.map_or(0..batch.n, |s| s.range(batch.n));
+    let results = observe_batch(&lens, &imp, batch.seed, range, batch.vn, batch.vt, &|| {});
+    let t = table(&results);
+    let ideal = out.join("collisions_ideal.csv");
+    std::fs::rename(out.join("collisions.csv"), &ideal)
+        .with_context(|| format!("moving to {}", ideal.display()))?;
+    t.write(&out.join("collisions.csv"))?;
+    let q: Vec<_> = t.rows.iter().filter(|r| r.qualified).collect();
+    let mean = |f: &dyn Fn(&rebound_host::collisions::CollisionRow) -> f64| {
+        q.iter().map(|r| f(r)).sum::<f64>() / q.len().max(1) as f64
+    };
+    let ideal_e: f64 = results
+        .iter()
+        .filter(|r| r.measured.as_ref().is_some_and(|m| m.qualified))
+        .map(|r| r.ideal.e)
+        .sum::<f64>()
+        / q.len().max(1) as f64;
+    println!(
+        "camera: {} of {} impacts measured and qualified in {:.2} s; qualified mean e {:.4} \
+         (ideal {:.4}), en {:.4} -> collisions.csv (measured), collisions_ideal.csv",
+        q.len(),
+        results.len(),
+        start.elapsed().as_secs_f64(),
+        mean(&|r| r.e),
+        ideal_e,
+        mean(&|r| r.en),
+    );
     Ok(())
 }

@@ -1,0 +1,91 @@
+//! The lens over a DEM batch (`analyse simulate --observe camera`): every particle's drop start
+//! observed through the camera and the analyser, as a collisions.csv table of the measured
+//! records (a particle the analyser did not measure gets a row of NaN, not qualified), with the
+//! reason and the ideal camera-plane values as extra columns.
+
+use rayon::prelude::*;
+
+use super::lens::{Lens, LensResult};
+use crate::collisions::{CollisionRow, CollisionTable, format_value};
+use crate::dem::drop::{Impactor, Spread, draw_start};
+
+/// Extra columns of the measured table, in order.
+pub const LENS_COLUMNS: [&str; 7] = [
+    "reason",
+    "e_ideal",
+    "en_ideal",
+    "omega2_ideal",
+    "dtheta_ideal",
+    "v1_ideal",
+    "window_px",
+];
+
+/// Observe particles `range` of the batch seeded `seed` (each as `dem::drop::draw_start` draws
+/// it); rayon across particles, results in index order.
+pub fn observe_batch(
+    lens: &Lens,
+    imp: &Impactor,
+    seed: u64,
+    range: std::ops::Range<u64>,
+    vn: Spread,
+    vt: Spread,
+    done: &(dyn Fn() + Sync),
+) -> Vec<LensResult> {
+    range
+        .into_par_iter()
+        .map(|i| {
+            let r = lens.observe(imp, &draw_start(seed, i, vn, vt), i);
+            done();
+            r
+        })
+        .collect()
+}
+
+/// The measured table of `results`.
+pub fn table(results: &[LensResult]) -> CollisionTable {
+    let nan = f64::NAN;
+    let (rows, extra) = results
+        .iter()
+        .map(|r| {
+            let row = r.measured.clone().unwrap_or(CollisionRow {
+                track: r.ideal.track,
+                impact_frame: 0,
+                e: nan,
+                en: nan,
+                et: nan,
+                omega2: nan,
+                theta1: nan,
+                theta2: nan,
+                dtheta: nan,
+                v1: nan,
+                v1n: nan,
+                v1t: nan,
+                v2: nan,
+                v2n: nan,
+                v2t: nan,
+                area_cv: nan,
+                aspect_cv: nan,
+                qualified: false,
+            });
+            let row = CollisionRow {
+                track: r.ideal.track,
+                ..row
+            };
+            let extra = vec![
+                r.reason.clone(),
+                format_value(r.ideal.e),
+                format_value(r.ideal.en),
+                format_value(r.ideal.omega2),
+                format_value(r.ideal.dtheta),
+                format_value(r.ideal.v1),
+                format!("{}x{}", r.window.w, r.window.h),
+            ];
+            (row, extra)
+        })
+        .unzip();
+    CollisionTable {
+        rows,
+        extra_columns: LENS_COLUMNS.iter().map(|s| s.to_string()).collect(),
+        extra,
+    }
+}
