@@ -13,6 +13,7 @@
 //! at |dz| = dof/2. (With the seed's 0.1 mm this is a faster cone than f/2.8 at this magnification
 //! gives; the depth of field is the figure the seed measured, so it sets the blur.) A blurred
 //! primitive smaller than its blur circle therefore never reaches full shadow, as a real one.
+//! Beyond MERGE_BLUR_PX of blur a clump is drawn as one disc of its volume.
 
 use nalgebra::{Matrix2, Matrix3, Vector2};
 
@@ -84,6 +85,10 @@ impl View {
     }
 }
 
+/// Blur circle (px) above which a clump is drawn as one disc of its volume (its members' detail
+/// is far below the blur, and drawing 50 wide ramps per particle would dominate the frame time).
+pub const MERGE_BLUR_PX: f64 = 4.0;
+
 /// Weights of the three exposure samples (trapezoidal rule of the box exposure).
 pub const EXPOSURE_WEIGHTS: [f32; 3] = [0.25, 0.5, 0.25];
 
@@ -150,6 +155,11 @@ pub fn project(shape: &Shape, pose: &Pose, view: &View, out: &mut Vec<Prim>) {
     let s = view.scale;
     match shape {
         Shape::Sphere(sp) => push_disc(view, &pose.x, sp.radius, out),
+        Shape::Clump(c) if view.blur_px(pose.x.z) > MERGE_BLUR_PX => {
+            // Far out of focus the members' detail is gone: one disc of the clump's volume.
+            let r = c.radii.iter().map(|r| r * r * r).sum::<f64>().cbrt();
+            push_disc(view, &pose.x, r, out);
+        }
         Shape::Clump(c) => {
             for (centre, r) in c.centers.iter().zip(&c.radii) {
                 push_disc(view, &(pose.x + rot * centre), *r, out);

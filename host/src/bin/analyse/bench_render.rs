@@ -11,7 +11,7 @@ use serde_json::json;
 pub fn run() -> anyhow::Result<()> {
     let mut sc = Scenario::seed_default();
     sc.frames = 2000;
-    sc.feeder.release_rate_hz = 800.0;
+    sc.feeder.release_rate_hz = 640.0;
     let t0 = Instant::now();
     let pop = populate(&sc).map_err(anyhow::Error::msg)?;
     let fly_s = t0.elapsed().as_secs_f64();

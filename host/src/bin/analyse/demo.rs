@@ -7,6 +7,7 @@ use rebound_shared::{FrameSummary, FrontEnd, FrontEndConfig};
 pub fn run() -> anyhow::Result<()> {
     front_end()?;
     super::demo_dem::run()?;
+    super::demo_camera::run()?;
     Ok(())
 }
 

@@ -9,6 +9,7 @@ mod bench_render;
 mod bench_shape;
 mod bench_tracker;
 mod demo;
+mod demo_camera;
 mod demo_dem;
 mod frames;
 mod merge;

@@ -1,0 +1,83 @@
+//! The demo's simulated-camera part: the default scenario rendered, its frames through the shared
+//! analyser (as `analyse frames` runs it), the measured statistics beside the truth (ideal
+//! camera-plane values of the same impacts) and the seed's Table 4 (tablet).
+
+use rebound_host::camera::Scenario;
+use rebound_host::camera::frames::write_render;
+use rebound_host::camera::truth::particles_table;
+use rebound_host::frames::{FramesOptions, analyse_frames};
+use rebound_host::records::{RecordRows, collision_row};
+use rebound_host::stats::describe;
+
+/// Frames of the demo's scenario (0.1 s at 5000 fps).
+const FRAMES: u32 = 500;
+
+/// Seed Table 4, tablet: (observable, mean, cv %).
+const TABLE4: [(&str, f64, f64); 5] = [
+    ("e", 0.536, 15.71),
+    ("en", 0.386, 39.44),
+    ("omega2", 261.0, 55.23),
+    ("dtheta", 20.56, 71.97),
+    ("v1", 0.64, 3.21),
+];
+
+pub fn run() -> anyhow::Result<()> {
+    println!(
+        "== simulated camera: default scenario, {FRAMES} frames rendered and analysed (analyse render + frames)"
+    );
+    let dir = std::env::temp_dir().join(format!("rebound-demo-camera-{}", std::process::id()));
+    let mut sc = Scenario::seed_default();
+    sc.frames = FRAMES;
+    let r = write_render(&sc, &dir)?;
+    let pop = &r.population;
+    for (name, vt) in pop.shape_names.iter().zip(&pop.terminal_velocity) {
+        println!("terminal velocity of {name} (Schiller-Naumann, 20 C air): {vt:.3} m/s");
+    }
+    let opts = FramesOptions::default();
+    let mut rows = RecordRows::default();
+    analyse_frames(
+        std::slice::from_ref(&dir),
+        &opts,
+        &mut |rec| rows.push(rec),
+        &mut |_, _| {},
+    )?;
+    std::fs::remove_dir_all(&dir).ok();
+    let measured: Vec<_> = rows
+        .impacts
+        .iter()
+        .map(|i| collision_row(i, &opts.units))
+        .collect();
+    let qualified: Vec<_> = measured.iter().filter(|m| m.qualified).collect();
+    let truth = particles_table(pop);
+    let in_frames: Vec<_> = truth
+        .rows
+        .iter()
+        .filter(|t| t.impact_frame > 0 && t.impact_frame < u64::from(FRAMES))
+        .collect();
+    println!(
+        "{} particles, {} truth impacts inside the frames; analyser: {} impacts, {} qualified",
+        pop.particles.len(),
+        in_frames.len(),
+        measured.len(),
+        qualified.len()
+    );
+    println!(
+        "observable   measured (qualified)      measured (all)          truth (ideal)           seed Table 4"
+    );
+    for (name, seed_mean, seed_cv) in TABLE4 {
+        let cell = |v: Vec<f64>| {
+            describe(v).map_or("-".to_string(), |d| {
+                format!("{:>8.3} cv {:>5.1} n {:>3}", d.mean, d.cv, d.n)
+            })
+        };
+        let q = cell(qualified.iter().filter_map(|m| m.get(name)).collect());
+        let a = cell(measured.iter().filter_map(|m| m.get(name)).collect());
+        let t = cell(in_frames.iter().filter_map(|m| m.get(name)).collect());
+        println!("{name:<10} {q:<24} {a:<24} {t:<24} {seed_mean:>8.3} cv {seed_cv:>5.1}");
+    }
+    println!(
+        "(the seed's 25-frame mean estimator reads e and en low near terminal velocity; most \
+         rendered particles tumble out of plane after impact and fail cv(area) < 10 %)"
+    );
+    Ok(())
+}
