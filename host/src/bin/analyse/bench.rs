@@ -20,6 +20,10 @@ pub enum Which {
     Frames(super::bench_frames::FramesBenchArgs),
     /// A 400 x 400 px silhouette to a 50-sphere clump.
     Shape,
+    /// Full-frame rendering of the simulated camera (about 40 particles in view).
+    Render,
+    /// The measurement lens over 1000 DEM impacts.
+    Lens,
 }
 
 #[derive(Debug, Args)]
@@ -52,6 +56,8 @@ pub fn run(which: Which) -> anyhow::Result<()> {
         Which::Tracker => super::bench_tracker::run(),
         Which::Frames(a) => super::bench_frames::run(a),
         Which::Shape => super::bench_shape::run(),
+        Which::Render => super::bench_render::run(),
+        Which::Lens => super::bench_lens::run(),
     }
 }
 

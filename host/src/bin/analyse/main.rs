@@ -5,13 +5,17 @@ mod bench;
 mod bench_dem;
 mod bench_firmware;
 mod bench_frames;
+mod bench_lens;
+mod bench_render;
 mod bench_shape;
 mod bench_tracker;
 mod demo;
+mod demo_camera;
 mod demo_dem;
 mod frames;
 mod merge;
 mod records;
+mod render;
 mod report_args;
 mod shape;
 mod simulate;
@@ -51,6 +55,8 @@ enum Command {
     Records(records::RecordsArgs),
     /// Silhouette (image, CT stack or built-in P1-P3) -> multi-sphere clump and superquadric.
     Shape(shape::ShapeArgs),
+    /// Simulated camera frames of a scenario (16-bit PGM) with ground truth.
+    Render(render::Args),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -63,5 +69,6 @@ fn main() -> anyhow::Result<()> {
         Command::Frames(args) => frames::run(&args),
         Command::Records(args) => records::run(&args),
         Command::Shape(a) => shape::run(a),
+        Command::Render(a) => render::run(a),
     }
 }
