@@ -11,11 +11,13 @@
 
 pub mod blob;
 pub mod features;
+pub mod feeder;
 pub mod frontend;
 pub mod impact;
 mod labeller;
 pub mod record;
 mod runs;
+pub mod signals;
 pub mod threshold;
 pub mod track;
 
