@@ -6,6 +6,7 @@
 
 pub mod collisions;
 pub mod dem;
+pub mod feeder;
 pub mod frontend;
 pub mod records;
 pub mod stats;
