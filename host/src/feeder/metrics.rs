@@ -54,34 +54,31 @@ pub fn summarise(s: &FeederScenario, drive: Drive, out: &RunOutput) -> RunSummar
     }
 }
 
-/// Settling after a step at `at_s`: the setpoint, averaged over 0.1 s, is compared with its mean
-/// over 3-8 s after the step; the band is 10 % of the change from its mean over the 5 s before the
-/// step, at least 1 Hz. Settling time = end of the last 0.1 s average outside the band within 8 s
-/// of the step. None if the run does not cover 8 s after the step.
+/// Settling after a step at `at_s`: the frequency loop has settled when the setpoint, averaged
+/// over 0.1 s, stays within a band around the frequency that gives the controller's target
+/// density under the new release curve ([`Sample::ideal_hz`]; the density target itself does not
+/// move with the release curve). Band: 10 % of the ideal frequency's change at the step, at least
+/// 1 Hz. Settling time = end of the last 0.1 s outside the band within 5 s of the step; None if
+/// the run ends earlier.
 pub fn settling_time(samples: &[Sample], at_s: f64) -> Option<f64> {
-    let mean = |a: f64, b: f64| {
-        let v: Vec<f64> = samples
-            .iter()
-            .filter(|x| x.t_s >= a && x.t_s < b)
-            .map(|x| x.setpoint_hz)
-            .collect();
-        (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+    let window = |a: f64, b: f64| samples.iter().filter(move |x| x.t_s >= a && x.t_s < b);
+    let mean = |a: f64, b: f64, f: fn(&Sample) -> f64| {
+        let (n, sum) = window(a, b).fold((0usize, 0.0), |(n, s), x| (n + 1, s + f(x)));
+        (n > 0).then(|| sum / n as f64)
     };
-    let last_t = samples.last()?.t_s;
-    if last_t < at_s + 8.0 {
+    if samples.last()?.t_s < at_s + 5.0 {
         return None;
     }
-    let before = mean(at_s - 5.0, at_s)?;
-    let after = mean(at_s + 3.0, at_s + 8.0)?;
+    let before = mean(at_s - 1.0, at_s, |x| x.ideal_hz)?;
+    let after = mean(at_s, at_s + 1.0, |x| x.ideal_hz)?;
     let band = (0.1 * (after - before).abs()).max(1.0);
     let mut settled = 0.0;
-    let mut t = at_s;
-    while t < at_s + 8.0 {
-        let m = mean(t, t + 0.1)?;
-        if (m - after).abs() > band {
+    for i in 0..50 {
+        let t = at_s + 0.1 * f64::from(i);
+        let err = mean(t, t + 0.1, |x| x.setpoint_hz - x.ideal_hz)?;
+        if err.abs() > band {
             settled = t + 0.1 - at_s;
         }
-        t += 0.1;
     }
     Some(settled)
 }
@@ -116,4 +113,66 @@ pub fn sweep(s: &FeederScenario, duration_s: f64, step_hz: f64) -> SweepResult {
         .max_by(|a, b| a.1.qualified_per_min.total_cmp(&b.1.qualified_per_min))
         .map(|(i, _)| i);
     SweepResult { runs, best }
+}
+
+/// The step response of the frequency loop in expectation: `seeds` runs of the controller that
+/// differ only in the seed, the step at `before_s`, each `before_s + after_s` long; the error of
+/// the setpoint from [`Sample::ideal_hz`] is averaged over the runs per 10 ms block (the Poisson
+/// noise of one run, +-2 Hz at the default release, would hide the loop's own response).
+#[derive(Clone, Debug, Serialize)]
+pub struct StepResponse {
+    pub runs: u32,
+    /// Change of the ideal frequency at the step (Hz).
+    pub step_hz: f64,
+    /// Band used: 10 % of the step, at least 0.5 Hz.
+    pub band_hz: f64,
+    /// Time after the step until the mean error (0.1 s averages) stays inside the band.
+    pub settling_s: f64,
+    /// (time after the step, mean setpoint error in Hz) per 0.1 s.
+    pub mean_error: Vec<(f64, f64)>,
+}
+
+pub fn step_response(s: &FeederScenario, seeds: u32, before_s: f64, after_s: f64) -> StepResponse {
+    let mut sc = s.clone();
+    sc.step.at_s = before_s;
+    let runs: Vec<Vec<Sample>> = (0..seeds)
+        .into_par_iter()
+        .map(|i| {
+            let mut si = sc.clone();
+            si.seed = s.seed.wrapping_add(u64::from(i) + 1);
+            let cfg = super::sim::controller_config(&si);
+            run(&si, Drive::Controller(cfg), before_s + after_s).samples
+        })
+        .collect();
+    let n = runs.iter().map(Vec::len).min().unwrap_or(0);
+    let mean_at = |i: usize, f: &dyn Fn(&Sample) -> f64| {
+        runs.iter().map(|r| f(&r[i])).sum::<f64>() / runs.len().max(1) as f64
+    };
+    let t_of = |i: usize| runs.first().map_or(0.0, |r| r[i].t_s);
+    let chunk = |a: f64, b: f64, f: &dyn Fn(&Sample) -> f64| {
+        let idx: Vec<usize> = (0..n).filter(|&i| t_of(i) >= a && t_of(i) < b).collect();
+        idx.iter().map(|&i| mean_at(i, f)).sum::<f64>() / idx.len().max(1) as f64
+    };
+    let before = chunk(before_s - 1.0, before_s, &|x| x.ideal_hz);
+    let after = chunk(before_s, before_s + after_s, &|x| x.ideal_hz);
+    let step_hz = after - before;
+    let band_hz = (0.1 * step_hz.abs()).max(0.5);
+    let mut mean_error = Vec::new();
+    let mut settling_s = 0.0;
+    let mut t = before_s;
+    while t + 0.1 <= before_s + after_s {
+        let e = chunk(t, t + 0.1, &|x| x.setpoint_hz - x.ideal_hz);
+        mean_error.push((t - before_s, e));
+        if e.abs() > band_hz {
+            settling_s = t + 0.1 - before_s;
+        }
+        t += 0.1;
+    }
+    StepResponse {
+        runs: seeds,
+        step_hz,
+        band_hz,
+        settling_s,
+        mean_error,
+    }
 }

@@ -14,6 +14,7 @@
 
 pub mod flight;
 pub mod metrics;
+pub mod plots;
 pub mod scenario;
 pub mod sim;
 

@@ -88,8 +88,8 @@ impl Default for Step {
 pub struct Flight {
     /// Fall from the channel tip to the top of the view (m); Section 2.1: 150 mm.
     pub drop_height_m: f64,
-    /// Volume-equivalent diameter (m) and density (kg/m3) of the particles; chosen so the speed on
-    /// entering the view is the seed's 0.64 m/s.
+    /// Volume-equivalent diameter (m) and density (kg/m3, the solid density of Table 1) of the
+    /// particles; 148 um (P1's minor axis) gives the seed's 0.64 m/s at impact.
     pub diameter_m: f64,
     pub density_kg_m3: f64,
     /// Spread of the fall time (s, standard deviation): release position along the channel.
@@ -107,7 +107,7 @@ impl Default for Flight {
     fn default() -> Self {
         Self {
             drop_height_m: 0.150,
-            diameter_m: 160e-6,
+            diameter_m: 148e-6,
             density_kg_m3: 1500.0,
             fall_time_sd_s: 0.005,
             view_height_m: 384.0 / 28.4e3,
@@ -227,8 +227,11 @@ impl FeederScenario {
         if !(r.burst_mean >= 1.0 && self.step.burst_mean >= 1.0) {
             return bad("burst_mean must be >= 1");
         }
-        if !(self.step.gain_factor >= 0.0) || !r.moisture_period_s.is_finite() {
-            return bad("step.gain_factor >= 0 and a finite moisture period");
+        if self.step.gain_factor.is_nan()
+            || self.step.gain_factor < 0.0
+            || !(r.moisture_period_s.is_finite() && r.moisture_period_s > 0.0)
+        {
+            return bad("step.gain_factor >= 0 and a finite, positive moisture period");
         }
         let f = &self.flight;
         if !(f.drop_height_m > 0.0 && f.diameter_m > 0.0 && f.density_kg_m3 > 1.2) {
@@ -250,7 +253,7 @@ impl FeederScenario {
         if probs.iter().any(|p| !(0.0..=1.0).contains(p)) {
             return bad("view: probabilities in [0, 1]");
         }
-        if v.reject_weights.iter().any(|w| !(*w >= 0.0))
+        if v.reject_weights.iter().any(|w| w.is_nan() || *w < 0.0)
             || v.reject_weights.iter().sum::<f64>() <= 0.0
         {
             return bad("view: reject weights >= 0, not all 0");

@@ -38,6 +38,9 @@ pub struct Sample {
     /// Over the signals' 1 s window: qualified impacts per second and ambiguity per track.
     pub qualified_per_s: f64,
     pub ambiguity: f64,
+    /// The frequency that would give the controller's target density under the release curve
+    /// of this instant (Little's law with the mean dwell), clamped to the range; NaN for fixed.
+    pub ideal_hz: f64,
 }
 
 #[derive(Clone, Debug, Default)]
@@ -93,6 +96,7 @@ pub fn run(s: &FeederScenario, drive: Drive, duration_s: f64) -> RunOutput {
     let mut rng = Pcg64::seed_from_u64(s.seed);
     let fall_sd = Normal::new(0.0, s.flight.fall_time_sd_s * fps).ok();
     let dwell = LogNormal::new((kin.dwell_s * fps).ln(), s.flight.dwell_sigma).ok();
+    let mean_dwell_s = kin.dwell_s * (0.5 * s.flight.dwell_sigma * s.flight.dwell_sigma).exp();
     let max_dwell = (4.0 * kin.dwell_s * fps).ceil() as usize;
     let max_fall = ((kin.fall_time_s + 6.0 * s.flight.fall_time_sd_s) * fps).ceil() as usize;
     let wheel_len = max_fall + max_dwell + 2;
@@ -227,6 +231,11 @@ pub fn run(s: &FeederScenario, drive: Drive, duration_s: f64) -> RunOutput {
         if signals.blocks() != blocks_seen {
             blocks_seen = signals.blocks();
             let w = signals.window();
+            let ideal_hz = if ctrl.is_some() {
+                ideal_frequency(s, block_target / mean_dwell_s, t)
+            } else {
+                f64::NAN
+            };
             out.samples.push(Sample {
                 t_s: t,
                 setpoint_hz: setpoint,
@@ -234,10 +243,31 @@ pub fn run(s: &FeederScenario, drive: Drive, duration_s: f64) -> RunOutput {
                 target_in_view: block_target,
                 qualified_per_s: f64::from(signals.qualified_rate_q8()) / 256.0,
                 ambiguity: f64::from(w.ambiguity_q16()) / 65536.0,
+                ideal_hz,
             });
         }
     }
     out
+}
+
+/// The frequency whose release rate is `rate` at time `t` (bisection; the curve is monotone).
+pub fn ideal_frequency(s: &FeederScenario, rate: f64, t: f64) -> f64 {
+    let (mut lo, mut hi) = (s.min_hz, s.max_hz);
+    if s.release_rate(hi, t) <= rate {
+        return hi;
+    }
+    if s.release_rate(lo, t) >= rate {
+        return lo;
+    }
+    for _ in 0..30 {
+        let mid = 0.5 * (lo + hi);
+        if s.release_rate(mid, t) < rate {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
 }
 
 fn poisson(rng: &mut Pcg64, mean: f64) -> u32 {

@@ -6,6 +6,7 @@
 //! non-finite values skipped and their number reported; cv in percent; span = (x90 - x10)/x50.
 
 mod plots;
+pub(crate) use plots::register_font;
 mod table;
 mod trend;
 

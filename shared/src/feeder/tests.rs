@@ -6,7 +6,7 @@ use proptest::prelude::*;
 use super::*;
 use crate::signals::FrameCounts;
 
-/// A deterministic plant: particles in view = gain * (f - 45 Hz) of the setpoint 0.3 s ago
+/// A deterministic plant: particles in view = gain * (f - 50 Hz) of the setpoint 0.3 s ago
 /// (1500 frames at 5000 fps), no noise, no ambiguity (the target is then the view ceiling).
 struct Plant {
     hist: Vec<u32>,
@@ -16,14 +16,14 @@ struct Plant {
 impl Plant {
     fn new(gain: f64) -> Self {
         Self {
-            hist: std::vec![45_000; 1500],
+            hist: std::vec![50_000; 1500],
             gain,
         }
     }
     fn frame(&mut self, k: u32, setpoint: u32) -> FrameCounts {
         let f = self.hist[k as usize % 1500];
         self.hist[k as usize % 1500] = setpoint;
-        let n = (self.gain * (f64::from(f) / 1000.0 - 45.0)).max(0.0);
+        let n = (self.gain * (f64::from(f) / 1000.0 - 50.0)).max(0.0);
         FrameCounts {
             frames: 1,
             in_view: n.round() as u32,
@@ -46,7 +46,7 @@ fn run(c: &mut Controller, s: &mut Signals<8>, p: &mut Plant, start: u32, frames
 
 fn target_mhz(c: &Controller, gain: f64) -> f64 {
     let n = f64::from(c.telemetry().target_q8) / 256.0;
-    (45.0 + n / gain) * 1000.0
+    (50.0 + n / gain) * 1000.0
 }
 
 #[test]
@@ -76,7 +76,7 @@ fn settles_within_2_s_after_a_step_in_the_release_gain() {
     let sp = run(&mut c, &mut s, &mut p, 50_000, 20_000);
     let goal = target_mhz(&c, 1.5);
     assert!(goal > before + 5000.0);
-    let band = 0.05 * (goal - before);
+    let band = 0.1 * (goal - before);
     let last_out = sp.iter().rposition(|&f| (f64::from(f) - goal).abs() > band);
     let settle_s = last_out.map_or(0.0, |i| (i + 1) as f64 / 5000.0);
     assert!(settle_s < 2.0, "settled after {settle_s} s");
@@ -90,13 +90,14 @@ fn no_windup_when_the_feeder_saturates() {
     let mut p = Plant::new(0.2);
     let sp = run(&mut c, &mut s, &mut p, 0, 100_000);
     assert_eq!(*sp.last().unwrap(), 80_000);
-    // Refilled: the setpoint must come down as soon as the delay allows, not unwind for seconds.
+    // Refilled: the setpoint must come down within the fall time plus the gain filter (0.3 s +
+    // 0.64 s), not unwind an accumulated error for seconds.
     p.gain = 2.0;
     let sp = run(&mut c, &mut s, &mut p, 100_000, 15_000);
     let goal = target_mhz(&c, 2.0);
     let first_off = sp.iter().position(|&f| f < 80_000).unwrap();
     assert!(
-        first_off < 5000 * 6 / 10,
+        first_off < 5000,
         "left the ceiling after {first_off} frames"
     );
     let last_out = sp

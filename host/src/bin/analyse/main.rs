@@ -3,10 +3,11 @@
 
 mod bench;
 mod bench_dem;
-mod bench_tracker;
 mod bench_frames;
+mod bench_tracker;
 mod demo;
 mod demo_dem;
+mod feeder;
 mod frames;
 mod merge;
 mod records;
@@ -46,6 +47,9 @@ enum Command {
     /// Decode a record stream (firmware serial capture, file or `-` for stdin) into the analysis
     /// folder: collisions.csv, tracks.csv, frames.csv, summary.json, report.txt, plots.
     Records(records::RecordsArgs),
+    /// Closed-loop feeder-rate tuning in simulation: the controller against fixed frequencies;
+    /// writes feeder.json and plots.
+    Feeder(feeder::Args),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -57,5 +61,6 @@ fn main() -> anyhow::Result<()> {
         Command::Merge(a) => merge::run(a),
         Command::Frames(args) => frames::run(&args),
         Command::Records(args) => records::run(&args),
+        Command::Feeder(a) => feeder::run_cmd(a),
     }
 }
