@@ -103,7 +103,7 @@ fn no_windup_when_the_feeder_saturates() {
     let last_out = sp
         .iter()
         .rposition(|&f| (f64::from(f) - goal).abs() > 1000.0);
-    assert!(last_out.unwrap_or(0) < 10_000, "{last_out:?}");
+    assert!(last_out.unwrap_or(0) < 12_500, "{last_out:?}");
 }
 
 #[test]

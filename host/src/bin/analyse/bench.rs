@@ -16,6 +16,8 @@ pub enum Which {
     Tracker,
     /// `analyse frames` on 1000 recorded frames of 384x384 (16-bit PGM), reading included.
     Frames(super::bench_frames::FramesBenchArgs),
+    /// Signals + feeder controller per frame against the whole analyser (50 particles, 384x384).
+    Feeder,
 }
 
 #[derive(Debug, Args)]
@@ -46,6 +48,7 @@ pub fn run(which: Which) -> anyhow::Result<()> {
         Which::Dem => super::bench_dem::run(),
         Which::Tracker => super::bench_tracker::run(),
         Which::Frames(a) => super::bench_frames::run(a),
+        Which::Feeder => super::bench_feeder::run(),
     }
 }
 

@@ -14,8 +14,8 @@ use rebound_shared::record::{Record, Reject};
 use rebound_shared::track::{Observation, Tracker};
 use serde_json::json;
 
-const SIDE: usize = 384;
-const PERIOD: u32 = 120;
+pub(crate) const SIDE: usize = 384;
+pub(crate) const PERIOD: u32 = 120;
 const PARTICLES: u32 = 50;
 const LOOPS: u32 = 10;
 
@@ -32,7 +32,7 @@ fn centre(i: u32, k: u32) -> (f64, f64) {
     (15.0 + 38.0 * f64::from(c) + dx, y)
 }
 
-fn render(k: u32) -> Vec<u16> {
+pub(crate) fn render(k: u32) -> Vec<u16> {
     let mut img = vec![900u16; SIDE * SIDE];
     for i in 0..PARTICLES {
         let (cx, cy) = centre(i, k);

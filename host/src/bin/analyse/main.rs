@@ -3,6 +3,7 @@
 
 mod bench;
 mod bench_dem;
+mod bench_feeder;
 mod bench_frames;
 mod bench_tracker;
 mod demo;
