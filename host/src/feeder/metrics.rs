@@ -22,7 +22,9 @@ pub struct RunSummary {
     /// Share of frames with more particles in view than the ceiling.
     pub over_view_ceiling: f64,
     pub time_to_800_s: Option<f64>,
-    /// Time after the step until the setpoint stays settled (see [`settling_time`]).
+    /// Time after the step until the setpoint of this one run stays settled ([`settling_time`]);
+    /// the run's Poisson noise (+-2 Hz) makes it an upper bound: `analyse feeder` prints the
+    /// ensemble figure of [`step_response`] instead.
     pub settling_s: Option<f64>,
 }
 

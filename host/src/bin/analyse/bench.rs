@@ -18,6 +18,8 @@ pub enum Which {
     Frames(super::bench_frames::FramesBenchArgs),
     /// Signals + feeder controller per frame against the whole analyser (50 particles, 384x384).
     Feeder,
+    /// A 400 x 400 px silhouette to a 50-sphere clump.
+    Shape,
 }
 
 #[derive(Debug, Args)]
@@ -49,6 +51,7 @@ pub fn run(which: Which) -> anyhow::Result<()> {
         Which::Tracker => super::bench_tracker::run(),
         Which::Frames(a) => super::bench_frames::run(a),
         Which::Feeder => super::bench_feeder::run(),
+        Which::Shape => super::bench_shape::run(),
     }
 }
 

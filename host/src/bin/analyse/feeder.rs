@@ -27,8 +27,9 @@ pub struct Args {
     /// Fixed frequency (Hz) for --controller off.
     #[arg(long, default_value_t = 65.0)]
     fixed: f64,
-    /// Simulated time per run (s).
-    #[arg(long, default_value_t = 120.0)]
+    /// Simulated time per run (s). The yield of one run carries Poisson noise of about
+    /// 1/sqrt(qualified impacts): 600 s keeps it near 1 %.
+    #[arg(long, default_value_t = 600.0)]
     duration: f64,
     /// Step of the fixed-frequency sweep (Hz); 0 = no sweep.
     #[arg(long, default_value_t = 1.0)]
@@ -129,6 +130,15 @@ pub fn run_cmd(a: Args) -> anyhow::Result<()> {
         });
     }
 
+    let step = (a.controller == OnOff::On && scenario.step.at_s >= 0.0 && a.step_runs > 0)
+        .then(|| step_response(&scenario, a.step_runs, 20.0, 5.0));
+    if let Some(r) = &step {
+        println!(
+            "step response ({} runs, step at 20 s of the same scenario): ideal frequency {:+.2} Hz, \
+             settled within +-{:.2} Hz after {:.2} s",
+            r.runs, r.step_hz, r.band_hz, r.settling_s
+        );
+    }
     println!(
         "feeder: {} s simulated per run, ambiguity ceiling {:.1} %, at most {} in view, {}-{} Hz",
         a.duration,
@@ -164,20 +174,16 @@ pub fn run_cmd(a: Args) -> anyhow::Result<()> {
             r.ambiguity * 100.0,
             r.mean_in_view,
             opt(r.time_to_800_s, 1),
-            opt(r.settling_s, 2),
+            opt(
+                step.as_ref()
+                    .filter(|_| v.name != "stationary")
+                    .map(|x| x.settling_s),
+                2
+            ),
             opt(b.map(|b| b.frequency_hz), 0),
             opt(b.map(|b| b.qualified_per_min), 0),
             opt(b.map(|b| b.ambiguity * 100.0), 2),
             opt(v.yield_ratio, 3),
-        );
-    }
-    let step = (a.controller == OnOff::On && scenario.step.at_s >= 0.0 && a.step_runs > 0)
-        .then(|| step_response(&scenario, a.step_runs, 20.0, 5.0));
-    if let Some(r) = &step {
-        println!(
-            "step response ({} runs, step at 20 s of the same scenario): ideal frequency {:+.2} Hz, \
-             settled within +-{:.2} Hz after {:.2} s",
-            r.runs, r.step_hz, r.band_hz, r.settling_s
         );
     }
     let report = Report {

@@ -5,6 +5,7 @@ mod bench;
 mod bench_dem;
 mod bench_feeder;
 mod bench_frames;
+mod bench_shape;
 mod bench_tracker;
 mod demo;
 mod demo_dem;
@@ -13,6 +14,7 @@ mod frames;
 mod merge;
 mod records;
 mod report_args;
+mod shape;
 mod simulate;
 
 use clap::{Parser, Subcommand};
@@ -51,6 +53,8 @@ enum Command {
     /// Closed-loop feeder-rate tuning in simulation: the controller against fixed frequencies;
     /// writes feeder.json and plots.
     Feeder(feeder::Args),
+    /// Silhouette (image, CT stack or built-in P1-P3) -> multi-sphere clump and superquadric.
+    Shape(shape::ShapeArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -63,5 +67,6 @@ fn main() -> anyhow::Result<()> {
         Command::Frames(args) => frames::run(&args),
         Command::Records(args) => records::run(&args),
         Command::Feeder(a) => feeder::run_cmd(a),
+        Command::Shape(a) => shape::run(a),
     }
 }
