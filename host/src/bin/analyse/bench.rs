@@ -12,6 +12,8 @@ pub enum Which {
     Frontend(FrontendArgs),
     /// 1000 impacts of the 51-sphere clump and of the superquadric (the DEM, all cores).
     Dem,
+    /// The firmware's budget: static RAM, instructions per row and frame, Cortex-M7 projection.
+    Firmware(super::bench_firmware::Args),
     /// Tracker + impact analysis against the front end, 50 particles on 384 x 384 frames.
     Tracker,
     /// `analyse frames` on 1000 recorded frames of 384x384 (16-bit PGM), reading included.
@@ -48,6 +50,7 @@ pub fn run(which: Which) -> anyhow::Result<()> {
     match which {
         Which::Frontend(a) => frontend(a),
         Which::Dem => super::bench_dem::run(),
+        Which::Firmware(a) => super::bench_firmware::run(a),
         Which::Tracker => super::bench_tracker::run(),
         Which::Frames(a) => super::bench_frames::run(a),
         Which::Feeder => super::bench_feeder::run(),

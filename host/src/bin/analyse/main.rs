@@ -4,6 +4,7 @@
 mod bench;
 mod bench_dem;
 mod bench_feeder;
+mod bench_firmware;
 mod bench_frames;
 mod bench_shape;
 mod bench_tracker;
