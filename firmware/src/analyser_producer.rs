@@ -2,6 +2,7 @@
 
 use rebound_shared::analyser::{Analyser, AnalyserConfig, AnalyserError};
 use rebound_shared::record::Record;
+use rebound_shared::signals::FrameCounts;
 
 use crate::feeder::FrameObservation;
 use crate::producer::{FrameReport, RecordProducer};
@@ -54,11 +55,24 @@ impl<const W: usize, const B: usize, const T: usize> RecordProducer for Analyser
         report: &FrameReport,
         sink: &mut F,
     ) -> FrameObservation {
-        let rec = self.analyser.end_frame(sink);
+        // The frame's impact records pass through here on their way to the link: tally them for
+        // the feeder controller's signals.
+        let mut impacts = FrameCounts::default();
+        let rec = self.analyser.end_frame(&mut |r| {
+            if let Record::Impact(i) = r {
+                impacts.add_impact(i.reject);
+            }
+            sink(r);
+        });
+        let mut counts = FrameCounts::from_frame(&rec);
+        counts.impacts = impacts.impacts;
+        counts.qualified = impacts.qualified;
+        counts.rejected = impacts.rejected;
         FrameObservation {
             frame: rec.frame,
             blobs: rec.blobs,
             faulty: report.fault.is_some(),
+            counts,
         }
     }
 

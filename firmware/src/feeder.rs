@@ -7,8 +7,12 @@
 //! fixed period) is the wrong abstraction; [`FrequencyOutput`] is a small trait of its own that a
 //! board implements on a timer (or on the frequency input of the feeder's drive controller).
 //!
-//! The setpoint comes from a [`FeedRate`]: [`FixedSetpoint`] for now; the feeder-rate controller in
-//! `rebound-shared` will implement the same trait from the frame summaries.
+//! The setpoint comes from a [`FeedRate`]: [`FixedSetpoint`], or [`ControlledRate`], the
+//! feeder-rate controller of `rebound_shared::feeder` fed each frame with the frame's counts
+//! (`rebound_shared::signals`), the same code path `analyse feeder` simulates.
+
+use rebound_shared::feeder::{Controller, FeederConfig, FeederConfigError};
+use rebound_shared::signals::{FrameCounts, Signals};
 
 /// Lowest and highest drive frequency accepted, in millihertz.
 pub const FEEDER_MIN_MHZ: u32 = 50_000;
@@ -31,6 +35,8 @@ pub struct FrameObservation {
     pub blobs: u16,
     /// Whether the frame's line sequence was faulty (a controller should not trust its count).
     pub faulty: bool,
+    /// The frame's counts for the feeder controller (frame record and impact records).
+    pub counts: FrameCounts,
 }
 
 /// Decides the drive frequency from what the camera sees.
@@ -64,6 +70,40 @@ impl FixedSetpoint {
 impl FeedRate for FixedSetpoint {
     fn update(&mut self, _seen: &FrameObservation) -> u32 {
         self.millihertz
+    }
+}
+
+/// The feeder-rate controller as a [`FeedRate`]: each frame's counts go into its signals (a faulty
+/// frame's counts are left out) and the controller returns the setpoint. `K` blocks of signal
+/// window (the controller reads whole blocks; 8 is plenty).
+#[derive(Debug)]
+pub struct ControlledRate<const K: usize> {
+    signals: Signals<K>,
+    controller: Controller,
+}
+
+impl<const K: usize> ControlledRate<K> {
+    pub fn new(cfg: FeederConfig) -> Result<Self, FeederConfigError> {
+        Ok(Self {
+            signals: Signals::new(cfg.block_frames, cfg.frame_rate_hz),
+            controller: Controller::new(cfg)?,
+        })
+    }
+    pub fn controller(&self) -> &Controller {
+        &self.controller
+    }
+    /// Call from the main loop with a millisecond clock: parks the feeder when frames stop.
+    pub fn tick(&mut self, now_ms: u32) -> u32 {
+        self.controller.tick(now_ms)
+    }
+}
+
+impl<const K: usize> FeedRate for ControlledRate<K> {
+    fn update(&mut self, seen: &FrameObservation) -> u32 {
+        if !seen.faulty {
+            self.signals.push_counts(&seen.counts);
+        }
+        self.controller.update(&self.signals, seen.frame)
     }
 }
 
@@ -119,6 +159,10 @@ impl<O: FrequencyOutput, R: FeedRate> Feeder<O, R> {
         &self.out
     }
 
+    pub fn rate_mut(&mut self) -> &mut R {
+        &mut self.rate
+    }
+
     pub fn release(self) -> (O, R) {
         (self.out, self.rate)
     }
@@ -167,6 +211,30 @@ mod tests {
         assert_eq!(f.current_mhz(), None);
         f.after_frame(&seen);
         assert_eq!(&f.output().set[..], &[62_500, 62_500]);
+    }
+
+    #[test]
+    fn the_shared_controller_drives_the_output_each_frame() {
+        let mut f = Feeder::new(
+            Log::default(),
+            ControlledRate::<8>::new(FeederConfig::seed()).unwrap(),
+        );
+        // Few particles in view: the controller raises the frequency from its park setpoint.
+        let mut seen = FrameObservation::default();
+        seen.counts.frames = 1;
+        seen.counts.in_view = 1;
+        for k in 0..60 {
+            seen.frame = k;
+            f.after_frame(&seen);
+        }
+        let set = &f.output().set;
+        assert_eq!(set[0], 50_000);
+        assert!(set.windows(2).all(|w| w[1] > w[0]), "{set:?}");
+        assert!(
+            set.iter()
+                .all(|&x| (FEEDER_MIN_MHZ..=FEEDER_MAX_MHZ).contains(&x))
+        );
+        assert_eq!(f.rate_mut().tick(0), f.current_mhz().unwrap());
     }
 
     #[test]

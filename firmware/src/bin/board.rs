@@ -17,14 +17,12 @@ mod image {
     use panic_probe as _;
 
     use rebound_firmware::deploy::{self, SeedStation};
-    use rebound_firmware::feeder::{Feeder, FixedSetpoint};
+    use rebound_firmware::feeder::{ControlledRate, Feeder};
     use rebound_firmware::panel::{Panel, PanelConfig};
     use rebound_firmware::pattern::{PatternConfig, TestPattern};
     use rebound_firmware::placeholder::{CountingSerial, HeldHigh, MemoryDrive, MemoryLed};
     use rebound_firmware::station::Board;
-
-    /// Drive frequency of the vibratory feeder until the feeder-rate controller lands (mHz).
-    const FEEDER_MHZ: u32 = 60_000;
+    use rebound_shared::feeder::FeederConfig;
 
     #[entry]
     fn main() -> ! {
@@ -46,7 +44,10 @@ mod image {
             // BOARD-SPECIFIC: the timer driving the feeder's power stage.
             feeder: Feeder::new(
                 MemoryDrive::default(),
-                FixedSetpoint::new(FEEDER_MHZ).expect("50-80 Hz"),
+                // The feeder-rate controller, each frame from the analyser's counts; it starts at
+                // the park setpoint (50 Hz). BOARD-SPECIFIC: call `board.feeder.rate_mut().tick(ms)`
+                // from a millisecond clock so the feeder parks when the camera stops.
+                ControlledRate::<8>::new(FeederConfig::seed()).expect("seed feeder configuration"),
             ),
             // BOARD-SPECIFIC: trigger switch and status LED GPIOs.
             panel: Panel::new(HeldHigh, MemoryLed::default(), PanelConfig::default()),

@@ -151,6 +151,7 @@ impl RecordProducer for Probe {
             frame: report.frame,
             blobs: report.rows,
             faulty: report.fault.is_some(),
+            ..FrameObservation::default()
         }
     }
     fn finish<F: FnMut(&Rec)>(&mut self, sink: &mut F) {

@@ -28,7 +28,8 @@ pub struct PlotError {
     pub message: String,
 }
 
-fn register_font() {
+/// Registers the shipped font for PNG text (idempotent; also used by the feeder plots).
+pub(crate) fn register_font() {
     REGISTER.call_once(|| {
         // The font is compiled in, so this cannot fail at run time unless the asset is replaced
         // by something that is not a font; text then falls back to nothing rather than panicking.

@@ -18,6 +18,8 @@ pub enum Which {
     Tracker,
     /// `analyse frames` on 1000 recorded frames of 384x384 (16-bit PGM), reading included.
     Frames(super::bench_frames::FramesBenchArgs),
+    /// Signals + feeder controller per frame against the whole analyser (50 particles, 384x384).
+    Feeder,
     /// A 400 x 400 px silhouette to a 50-sphere clump.
     Shape,
     /// Full-frame rendering of the simulated camera (about 40 particles in view).
@@ -55,6 +57,7 @@ pub fn run(which: Which) -> anyhow::Result<()> {
         Which::Firmware(a) => super::bench_firmware::run(a),
         Which::Tracker => super::bench_tracker::run(),
         Which::Frames(a) => super::bench_frames::run(a),
+        Which::Feeder => super::bench_feeder::run(),
         Which::Shape => super::bench_shape::run(),
         Which::Render => super::bench_render::run(),
         Which::Lens => super::bench_lens::run(),

@@ -3,6 +3,7 @@
 
 mod bench;
 mod bench_dem;
+mod bench_feeder;
 mod bench_firmware;
 mod bench_frames;
 mod bench_lens;
@@ -12,6 +13,7 @@ mod bench_tracker;
 mod demo;
 mod demo_camera;
 mod demo_dem;
+mod feeder;
 mod frames;
 mod merge;
 mod records;
@@ -53,6 +55,9 @@ enum Command {
     /// Decode a record stream (firmware serial capture, file or `-` for stdin) into the analysis
     /// folder: collisions.csv, tracks.csv, frames.csv, summary.json, report.txt, plots.
     Records(records::RecordsArgs),
+    /// Closed-loop feeder-rate tuning in simulation: the controller against fixed frequencies;
+    /// writes feeder.json and plots.
+    Feeder(feeder::Args),
     /// Silhouette (image, CT stack or built-in P1-P3) -> multi-sphere clump and superquadric.
     Shape(shape::ShapeArgs),
     /// Simulated camera frames of a scenario (16-bit PGM) with ground truth.
@@ -68,6 +73,7 @@ fn main() -> anyhow::Result<()> {
         Command::Merge(a) => merge::run(a),
         Command::Frames(args) => frames::run(&args),
         Command::Records(args) => records::run(&args),
+        Command::Feeder(a) => feeder::run_cmd(a),
         Command::Shape(a) => shape::run(a),
         Command::Render(a) => render::run(a),
     }
