@@ -20,6 +20,7 @@ use rayon::prelude::*;
 use super::body::RigidBody;
 use super::contact::WallContact;
 use super::contact::hertz::{self, HertzLaw};
+use super::effects::contact::ContactEffects;
 use super::material::ContactMaterial;
 use super::shape::{Shape, ShapeGeometry};
 
@@ -40,6 +41,8 @@ pub struct Impactor {
     pub steps_per_contact: f64,
     /// A fixed time step instead of the rule (benchmarks against codes run at a given step).
     pub fixed_dt: Option<f64>,
+    /// Adhesion and rolling resistance (off by default; the sim-to-real diagnosis switches them).
+    pub contact_effects: ContactEffects,
 }
 
 impl Impactor {
@@ -52,6 +55,7 @@ impl Impactor {
             inertia: mp.inertia,
             steps_per_contact: STEPS_PER_CONTACT,
             fixed_dt: None,
+            contact_effects: ContactEffects::default(),
             shape,
             material,
         })
@@ -192,7 +196,13 @@ pub fn impact(imp: &Impactor, start: &ImpactStart) -> ImpactOutcome {
             let f = imp
                 .law
                 .force(c.overlap, c.r_star, imp.mass, &up, vn, &vt, &mut xi[id], dt);
-            let fc = up * f.normal + f.tangential;
+            let mut fc = up * f.normal + f.tangential;
+            if !imp.contact_effects.is_off() {
+                let i_min = imp.inertia.min();
+                torque += imp
+                    .contact_effects
+                    .apply(c, &up, f.normal, vn, &omega, i_min, dt, &mut fc);
+            }
             force += fc;
             torque += c.arm.cross(&fc);
         }

@@ -9,6 +9,7 @@ pub mod batch;
 pub mod body;
 pub mod contact;
 pub mod drop;
+pub mod effects;
 pub mod material;
 pub mod observe;
 pub mod output;

@@ -1,0 +1,189 @@
+//! What the camera reports of a simulated impact: a documented statistical stand-in for the
+//! measurement lens until the rendered lens is available, plus the flight in the measurement
+//! windows (gravity, and air drag as the `drag` effect).
+//!
+//! - Windowed means (the seed's estimator): v1 and v2 are the mean velocities over the 25 frames
+//!   (5 ms) before and after the impact, i.e. displacement over time of a particle that keeps
+//!   falling and decelerating. The flight is integrated from the DEM's velocities at the impact
+//!   (backwards for the pre-impact window) under gravity and k_drag times Schiller-Naumann drag on
+//!   the volume-equivalent sphere (C_d = 24/Re (1 + 0.15 Re^0.687), air at 20 C).
+//! - Jitter: centroid noise of 0.15 px per frame (a sqrt2 sigma / T error on each windowed
+//!   velocity component) and the spin from frame-to-frame orientation of 3-7 px blobs, whose
+//!   jitter gives about 100 rev/s RMS on omega2; both scale with the jitter factor.
+//! - Qualification (cv(area) and cv(aspect) < 10 %): a particle drifting through the 0.1 mm depth
+//!   of field (|v1z| + |v2z|) T > 0.1 mm blurs, and one turning about an in-plane axis by more than
+//!   1 rad within a window changes its silhouette; both are rejected.
+
+use nalgebra::Vector3;
+use rand_distr::{Distribution, StandardNormal};
+
+use super::{Effects, rng_for};
+use crate::collisions::CollisionRow;
+use crate::dem::drop::{ImpactOutcome, ImpactStart};
+use crate::dem::observe::observe;
+
+/// Frames per averaging window and the frame interval (Table 1).
+pub const WINDOW_FRAMES: f64 = 25.0;
+pub const FRAME_INTERVAL: f64 = 2.0e-4;
+pub const GRAVITY: f64 = 9.81;
+/// Air at 20 C: density (kg/m^3) and dynamic viscosity (Pa s).
+pub const AIR_DENSITY: f64 = 1.204;
+pub const AIR_VISCOSITY: f64 = 1.81e-5;
+/// Nominal segmentation jitter: centroid (px) and spin (rev/s RMS).
+pub const CENTROID_JITTER_PX: f64 = 0.15;
+pub const SPIN_JITTER_REV_S: f64 = 100.0;
+pub const PX_PER_M: f64 = 28.4e3;
+pub const DEPTH_OF_FIELD: f64 = 1.0e-4;
+/// Largest in-plane-axis rotation within one window that keeps cv(area) under 10 %.
+pub const TUMBLE_LIMIT_RAD: f64 = 1.0;
+
+const TAG_LENS: u64 = 10;
+
+/// The particle as air sees it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Flyer {
+    pub mass: f64,
+    /// Volume-equivalent sphere diameter (m).
+    pub diameter: f64,
+}
+
+/// How the measurement is modelled.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LensSetup {
+    /// Baseline observation through the stand-in lens (`--observe lens`); otherwise ideal records.
+    pub baseline_lens: bool,
+}
+
+/// Why the lens rejected an impact.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Rejection {
+    Unfinished,
+    OutOfFocus,
+    Tumbling,
+}
+
+/// Schiller-Naumann drag deceleration (m/s^2, world) at velocity `v`, times `k`.
+pub fn drag_acceleration(v: &Vector3<f64>, p: &Flyer, k: f64) -> Vector3<f64> {
+    let s = v.norm();
+    if k <= 0.0 || s == 0.0 {
+        return Vector3::zeros();
+    }
+    let re = AIR_DENSITY * s * p.diameter / AIR_VISCOSITY;
+    let cd = 24.0 / re * (1.0 + 0.15 * re.powf(0.687));
+    let area = std::f64::consts::PI / 4.0 * p.diameter * p.diameter;
+    -v * (k * 0.5 * AIR_DENSITY * cd * area * s / p.mass)
+}
+
+/// Mean velocity over a window of `t` seconds starting (`dir` = 1) or ending (`dir` = -1) at the
+/// impact with velocity `v0` there.
+pub fn window_mean(
+    v0: &Vector3<f64>,
+    p: &Flyer,
+    gravity: bool,
+    k: f64,
+    t: f64,
+    dir: f64,
+) -> Vector3<f64> {
+    let steps = 50;
+    let h = t / steps as f64;
+    let g = if gravity { -GRAVITY } else { 0.0 };
+    let acc = |v: &Vector3<f64>| Vector3::new(0.0, g, 0.0) + drag_acceleration(v, p, k);
+    let mut v = *v0;
+    let mut sum = Vector3::zeros();
+    for _ in 0..steps {
+        // Midpoint rule over each sub-interval (time runs backwards for dir = -1).
+        let mid = v + acc(&v) * (0.5 * h * dir);
+        let next = v + acc(&mid) * (h * dir);
+        sum += (v + next) * 0.5;
+        v = next;
+    }
+    sum / steps as f64
+}
+
+/// The camera-plane record of impact `index` as the configured measurement reports it.
+pub fn measure(
+    index: u64,
+    seed: u64,
+    start: &ImpactStart,
+    o: &ImpactOutcome,
+    p: &Flyer,
+    setup: &LensSetup,
+    fx: &Effects,
+) -> (CollisionRow, Option<Rejection>) {
+    let jitter = fx.lens + if setup.baseline_lens { 1.0 } else { 0.0 };
+    let lens_on = jitter > 0.0;
+    let windowed = lens_on || fx.drag > 0.0;
+    let t = WINDOW_FRAMES * FRAME_INTERVAL;
+    let mut seen = o.clone();
+    if windowed {
+        seen.v1 = window_mean(&o.v1, p, lens_on, fx.drag, t, -1.0);
+        seen.v2 = window_mean(&o.v2, p, lens_on, fx.drag, t, 1.0);
+    }
+    let mut spin_noise = 0.0;
+    if lens_on {
+        let mut rng = rng_for(seed, index, TAG_LENS);
+        let mut n = || -> f64 { StandardNormal.sample(&mut rng) };
+        let sv = std::f64::consts::SQRT_2 * jitter * CENTROID_JITTER_PX / PX_PER_M / t;
+        seen.v1 += Vector3::new(n(), n(), 0.0) * sv;
+        seen.v2 += Vector3::new(n(), n(), 0.0) * sv;
+        spin_noise = n() * jitter * SPIN_JITTER_REV_S;
+    }
+    let (mut row, _) = observe(index, start, &seen);
+    if lens_on {
+        row.omega2 = (o.w2.z / std::f64::consts::TAU + spin_noise).abs();
+    }
+    let mut reject = (!o.finished).then_some(Rejection::Unfinished);
+    if lens_on && reject.is_none() {
+        let in_plane = |w: &Vector3<f64>| w.x.hypot(w.y);
+        if (o.v1.z.abs() + o.v2.z.abs()) * t > DEPTH_OF_FIELD {
+            reject = Some(Rejection::OutOfFocus);
+        } else if in_plane(&o.w1).max(in_plane(&o.w2)) * t > TUMBLE_LIMIT_RAD {
+            reject = Some(Rejection::Tumbling);
+        }
+    }
+    row.qualified = reject.is_none();
+    (row, reject)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn flyer() -> Flyer {
+        // 150 um sphere of density 900: its terminal velocity is close to the seed's 0.64 m/s.
+        let d = 150e-6;
+        Flyer {
+            mass: 900.0 * std::f64::consts::PI / 6.0 * d * d * d,
+            diameter: d,
+        }
+    }
+
+    #[test]
+    fn drag_balances_gravity_near_the_measured_terminal_velocity() {
+        let p = flyer();
+        let a = drag_acceleration(&Vector3::new(0.0, -0.64, 0.0), &p, 1.0);
+        // Stokes alone would give a terminal velocity of 0.61 m/s; the finite-Re correction makes
+        // drag at 0.64 m/s somewhat exceed gravity for this sphere.
+        assert!(a.y > 0.8 * GRAVITY && a.y < 2.0 * GRAVITY, "{}", a.y);
+    }
+
+    #[test]
+    fn windowed_mean_of_a_decelerating_particle_lowers_en() {
+        let p = flyer();
+        let t = WINDOW_FRAMES * FRAME_INTERVAL;
+        let v1 = Vector3::new(0.0, -0.635, 0.0);
+        let v2 = Vector3::new(0.0, 0.25, 0.0);
+        let en = |g: bool, k: f64| {
+            window_mean(&v2, &p, g, k, t, 1.0).y / -window_mean(&v1, &p, g, k, t, -1.0).y
+        };
+        let ideal = 0.25 / 0.635;
+        // Gravity alone: both windows lose g T / 2.
+        let g_only = (0.25 - GRAVITY * t / 2.0) / (0.635 - GRAVITY * t / 2.0);
+        assert!((en(true, 0.0) - g_only).abs() < 1e-6);
+        assert!(en(true, 0.0) < ideal);
+        // Drag decelerates the rebound further and holds the falling particle near terminal speed.
+        assert!(en(true, 1.0) < en(true, 0.0));
+        assert!(en(false, 1.0) < ideal);
+        assert!((en(false, 0.0) - ideal).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,162 @@
+//! A drop-experiment batch with effects switched on, observed as configured: what
+//! `analyse simulate --effect` writes and what the diagnosis simulates at every trial strength.
+
+use rayon::prelude::*;
+
+use super::Effects;
+use super::lens::{Flyer, LensSetup, Rejection, measure};
+use super::start::{
+    SHAPE_LEVELS, feeder_spin, into_wall_frame, plastic_cor, shape_level, stretch, wall_tilt,
+};
+use crate::collisions::{CollisionRow, CollisionTable};
+use crate::dem::contact::hertz::HertzLaw;
+use crate::dem::drop::{ImpactOutcome, ImpactStart, Impactor, Spread, draw_start, impact};
+use crate::dem::material::ContactMaterial;
+use crate::dem::observe::{EXTRA_COLUMNS, observe};
+use crate::dem::shape::{Shape, ShapeGeometry};
+
+/// The model a diagnosis compares with: shape, material, impact velocities, observation.
+#[derive(Clone, Debug)]
+pub struct Setup {
+    pub shape: Shape,
+    pub material: ContactMaterial,
+    pub vn: Spread,
+    pub vt: Spread,
+    pub lens: LensSetup,
+}
+
+/// One simulated impact: its start, its outcome (world frame) and the camera's record.
+#[derive(Clone, Debug)]
+pub struct Simulated {
+    pub index: u64,
+    pub start: ImpactStart,
+    pub outcome: ImpactOutcome,
+    pub row: CollisionRow,
+    pub rejection: Option<Rejection>,
+}
+
+fn flyer(shape: &Shape, density: f64) -> Flyer {
+    let mp = shape.mass_properties(density);
+    let volume = mp.mass / density;
+    Flyer {
+        mass: mp.mass,
+        diameter: (6.0 * volume / std::f64::consts::PI).cbrt(),
+    }
+}
+
+/// The impactors of the shape set (one per level; just the shape when the population is off).
+fn impactors(setup: &Setup, fx: &Effects) -> Result<Vec<(Impactor, Flyer)>, String> {
+    let shapes: Vec<Shape> = if fx.shape_population > 0.0 {
+        SHAPE_LEVELS
+            .iter()
+            .map(|z| {
+                stretch(
+                    &setup.shape,
+                    (fx.shape_population * z).exp(),
+                    setup.material.density,
+                )
+            })
+            .collect::<Result<_, _>>()
+            .map_err(|e| e.to_string())?
+    } else {
+        vec![setup.shape.clone()]
+    };
+    shapes
+        .into_iter()
+        .map(|s| {
+            let fl = flyer(&s, setup.material.density);
+            let mut imp = Impactor::new(s, setup.material)?;
+            imp.contact_effects.surface_energy = fx.adhesion;
+            imp.contact_effects.rolling = fx.rolling_resistance;
+            Ok((imp, fl))
+        })
+        .collect()
+}
+
+/// Simulate and observe particles `range` of the batch seeded `seed` with effects `fx`.
+/// Each particle depends only on (seed, index, fx), so any thread count gives the same result.
+pub fn simulate(
+    setup: &Setup,
+    fx: &Effects,
+    seed: u64,
+    range: std::ops::Range<u64>,
+) -> Result<Vec<Simulated>, String> {
+    let imps = impactors(setup, fx)?;
+    Ok(range
+        .into_par_iter()
+        .map(|i| {
+            let start0 = draw_start(seed, i, setup.vn, setup.vt);
+            let start = ImpactStart {
+                spin: start0.spin + feeder_spin(seed, i, fx.initial_spin),
+                ..start0
+            };
+            let k = if imps.len() > 1 {
+                shape_level(seed, i)
+            } else {
+                0
+            };
+            let (base, fl) = &imps[k.min(imps.len() - 1)];
+            let tilt = wall_tilt(seed, i, fx.substrate_roughness, &start.velocity);
+            let local = into_wall_frame(&start, &tilt);
+            let mut o = if fx.plasticity > 0.0 {
+                let mut imp = base.clone();
+                let cor = plastic_cor(setup.material.cor, -local.velocity.y, fx.plasticity);
+                imp.law = HertzLaw::new(&ContactMaterial {
+                    cor,
+                    ..imp.material
+                });
+                impact(&imp, &local)
+            } else {
+                impact(base, &local)
+            };
+            o.v1 = tilt * o.v1;
+            o.w1 = tilt * o.w1;
+            o.v2 = tilt * o.v2;
+            o.w2 = tilt * o.w2;
+            let (row, rejection) = measure(i, seed, &start, &o, fl, &setup.lens, fx);
+            Simulated {
+                index: i,
+                start,
+                outcome: o,
+                row,
+                rejection,
+            }
+        })
+        .collect())
+}
+
+/// The qualified records of a batch.
+pub fn qualified_rows(sims: &[Simulated]) -> Vec<CollisionRow> {
+    sims.iter()
+        .filter(|s| s.row.qualified)
+        .map(|s| s.row.clone())
+        .collect()
+}
+
+/// The `collisions.csv` of a batch: the camera's records plus the DEM's extra columns and the
+/// lens's rejection reason.
+pub fn to_table(sims: &[Simulated]) -> CollisionTable {
+    let mut extra_columns: Vec<String> = EXTRA_COLUMNS.iter().map(|s| s.to_string()).collect();
+    extra_columns.push("rejected".into());
+    let (rows, extra) = sims
+        .iter()
+        .map(|s| {
+            let (_, mut ex) = observe(s.index, &s.start, &s.outcome);
+            ex.push(
+                match s.rejection {
+                    None => "",
+                    Some(Rejection::Unfinished) => "unfinished",
+                    Some(Rejection::OutOfFocus) => "out_of_focus",
+                    Some(Rejection::Tumbling) => "tumbling",
+                }
+                .to_string(),
+            );
+            (s.row.clone(), ex)
+        })
+        .unzip();
+    CollisionTable {
+        rows,
+        extra_columns,
+        extra,
+    }
+}

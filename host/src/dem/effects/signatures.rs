@@ -1,0 +1,137 @@
+//! Each effect's signature on the seed's drop experiment (multi-sphere P1 stand-in, common random
+//! numbers: same seed with and without the effect).
+
+use super::lens::LensSetup;
+use super::run::{Setup, qualified_rows, simulate};
+use super::{Effect, Effects};
+use crate::collisions::CollisionRow;
+use crate::dem::drop::{Spread, VN_DEFAULT, VT_DEFAULT};
+use crate::dem::material::ContactMaterial;
+use crate::dem::shape::{Model, builtin};
+
+fn setup(vn: Spread, lens: bool) -> Setup {
+    Setup {
+        shape: builtin("P1", Model::MultiSphere).unwrap(),
+        material: ContactMaterial::default(),
+        vn,
+        vt: VT_DEFAULT,
+        lens: LensSetup {
+            baseline_lens: lens,
+        },
+    }
+}
+
+fn rows(s: &Setup, fx: Effects) -> Vec<CollisionRow> {
+    qualified_rows(&simulate(s, &fx, 11, 0..300).unwrap())
+}
+
+fn mean(r: &[CollisionRow], f: fn(&CollisionRow) -> f64) -> f64 {
+    r.iter().map(f).sum::<f64>() / r.len() as f64
+}
+
+fn sd(r: &[CollisionRow], f: fn(&CollisionRow) -> f64) -> f64 {
+    let m = mean(r, f);
+    (r.iter().map(|x| (f(x) - m).powi(2)).sum::<f64>() / (r.len() - 1) as f64).sqrt()
+}
+
+fn off() -> Effects {
+    Effects::default()
+}
+
+#[test]
+fn roughness_widens_dtheta() {
+    let s = setup(VN_DEFAULT, false);
+    let (a, b) = (
+        rows(&s, off()),
+        rows(&s, off().with(Effect::SubstrateRoughness, 10.0)),
+    );
+    assert!(
+        mean(&b, |r| r.dtheta) > 1.2 * mean(&a, |r| r.dtheta),
+        "{} {}",
+        mean(&a, |r| r.dtheta),
+        mean(&b, |r| r.dtheta)
+    );
+    assert!(sd(&b, |r| r.dtheta) > sd(&a, |r| r.dtheta));
+}
+
+#[test]
+fn adhesion_lowers_en_most_at_low_impact_speed() {
+    let drop = |v: f64| {
+        let s = setup(Spread { mean: v, sd: 0.0 }, false);
+        let a = mean(&rows(&s, off()), |r| r.en);
+        let b = mean(&rows(&s, off().with(Effect::Adhesion, 0.2)), |r| r.en);
+        1.0 - b / a
+    };
+    let (slow, fast) = (drop(0.3), drop(1.0));
+    assert!(fast > 0.01, "adhesion must lower en: {fast}");
+    assert!(slow > 1.3 * fast, "slow {slow} fast {fast}");
+}
+
+#[test]
+fn plasticity_lowers_en_most_at_high_impact_speed() {
+    let drop = |v: f64| {
+        let s = setup(Spread { mean: v, sd: 0.0 }, false);
+        let a = mean(&rows(&s, off()), |r| r.en);
+        let b = mean(&rows(&s, off().with(Effect::Plasticity, 10.0)), |r| r.en);
+        1.0 - b / a
+    };
+    let (slow, fast) = (drop(0.3), drop(1.0));
+    assert!(slow > 0.05 && fast > slow, "slow {slow} fast {fast}");
+}
+
+#[test]
+fn rolling_resistance_lowers_spin() {
+    let s = setup(VN_DEFAULT, false);
+    let a = mean(&rows(&s, off()), |r| r.omega2);
+    let b = mean(&rows(&s, off().with(Effect::RollingResistance, 0.2)), |r| {
+        r.omega2
+    });
+    assert!(b < 0.9 * a, "{a} {b}");
+}
+
+#[test]
+fn initial_spin_is_mostly_forgotten_but_trips_the_tumbling_filter() {
+    // Spin about z lies in the wall's tangent plane: friction (mu = 0.5) brings the contact to
+    // rolling, so the rebound spin hardly remembers it; the pre-impact tumbling shows in the lens.
+    let s = setup(VN_DEFAULT, false);
+    let a = rows(&s, off());
+    let b = rows(&s, off().with(Effect::InitialSpin, 50.0));
+    let (ma, mb) = (mean(&a, |r| r.omega2), mean(&b, |r| r.omega2));
+    assert!((mb / ma - 1.0).abs() < 0.15, "{ma} {mb}");
+    let lensed = setup(VN_DEFAULT, true);
+    let (qa, qb) = (
+        rows(&lensed, off()).len(),
+        rows(&lensed, off().with(Effect::InitialSpin, 50.0)).len(),
+    );
+    assert!((qb as f64) < 0.85 * qa as f64, "{qa} {qb}");
+}
+
+#[test]
+fn shape_population_widens_en() {
+    let s = setup(VN_DEFAULT, false);
+    let a = rows(&s, off());
+    let c = rows(&s, off().with(Effect::ShapePopulation, 0.4));
+    assert!(
+        sd(&c, |r| r.en) > 1.05 * sd(&a, |r| r.en),
+        "{} {}",
+        sd(&a, |r| r.en),
+        sd(&c, |r| r.en)
+    );
+}
+
+#[test]
+fn drag_and_lens_change_what_the_camera_reports() {
+    let s = setup(VN_DEFAULT, false);
+    let a = rows(&s, off());
+    let d = rows(&s, off().with(Effect::Drag, 1.0));
+    assert!(mean(&d, |r| r.en) < 0.97 * mean(&a, |r| r.en));
+    // Same physics, the lens adds spin jitter and rejects tumbling / defocused particles.
+    let l = simulate(&s, &off().with(Effect::Lens, 1.0), 11, 0..300).unwrap();
+    let q = qualified_rows(&l);
+    assert!(q.len() < 300 && q.len() > 30, "{}", q.len());
+    let lensed = setup(VN_DEFAULT, true);
+    let key = |r: &[CollisionRow]| -> Vec<(u64, f64, f64)> {
+        r.iter().map(|x| (x.track, x.e, x.omega2)).collect()
+    };
+    assert_eq!(key(&rows(&lensed, off())), key(&q));
+}
