@@ -6,4 +6,5 @@
 
 pub mod collisions;
 pub mod dem;
+pub mod diagnose;
 pub mod stats;

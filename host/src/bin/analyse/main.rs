@@ -5,7 +5,9 @@ mod bench;
 mod bench_dem;
 mod demo;
 mod demo_dem;
+mod diagnose;
 mod merge;
+mod model_args;
 mod simulate;
 
 use clap::{Parser, Subcommand};
@@ -29,6 +31,8 @@ enum Command {
     Bench(bench::Args),
     /// DEM batch of the seed's drop experiment: writes collisions.csv and summary.json.
     Simulate(simulate::Args),
+    /// Sim-to-real gap: where it lies, which unmodelled effect explains it, how far it shrinks.
+    Diagnose(diagnose::Args),
     /// Join the outputs of `simulate --shard K/N` runs into what one run would have written.
     Merge(merge::Args),
 }
@@ -40,5 +44,6 @@ fn main() -> anyhow::Result<()> {
         Command::Bench(a) => bench::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Merge(a) => merge::run(a),
+        Command::Diagnose(a) => diagnose::run(a),
     }
 }

@@ -60,7 +60,7 @@ enum NormalForceArg {
     ClampedCorrected,
 }
 
-fn parse_spread(s: &str) -> Result<Spread, String> {
+pub(crate) fn parse_spread(s: &str) -> Result<Spread, String> {
     let (m, sd) = s
         .split_once(',')
         .ok_or_else(|| format!("expected MEAN,SD in m/s, got `{s}`"))?;

@@ -1,0 +1,146 @@
+//! `analyse diagnose`: the sim-to-real gap, which effect explains it, how far it shrinks.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, bail};
+use rebound_host::dem::effects::{ALL, Effect};
+use rebound_host::diagnose::Options;
+use rebound_host::diagnose::measured::load;
+use rebound_host::diagnose::report::write_outputs;
+use rebound_host::diagnose::run::diagnose;
+use rebound_host::diagnose::selfcheck::{confusion_text, self_check};
+
+use super::model_args::ModelArgs;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The measurement: a collisions.csv, a summary.json, or a TOML with `[measured.X]` tables.
+    #[arg(long)]
+    measured: Option<PathBuf>,
+    /// Which `[measured.X]` table of a TOML file [default: the first].
+    #[arg(long)]
+    table: Option<String>,
+    #[command(flatten)]
+    model: ModelArgs,
+    /// Candidate effects, comma-separated [default: all].
+    #[arg(long, value_delimiter = ',')]
+    candidates: Option<Vec<String>>,
+    /// Share of the measured impacts held out for the before/after check.
+    #[arg(long, default_value_t = 0.3)]
+    holdout: f64,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Simulated impacts per evaluation.
+    #[arg(long, default_value_t = 1000)]
+    n_sim: u64,
+    /// Bootstrap resamples (intervals) and permutations (p-values).
+    #[arg(long, default_value_t = 200)]
+    boot: usize,
+    #[arg(long, default_value_t = 199)]
+    perms: usize,
+    /// Output directory (diagnosis.json, report.md, plots).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Print the candidate effects as JSON and exit.
+    #[arg(long)]
+    list_effects: bool,
+    /// Blind diagnoses of data simulated with a hidden effect (or none).
+    #[arg(long)]
+    self_check: bool,
+    /// Trials of the self-check.
+    #[arg(long, default_value_t = 18)]
+    trials: usize,
+    /// Measured impacts per self-check trial.
+    #[arg(long, default_value_t = 1000)]
+    n_meas: u64,
+}
+
+fn candidates(list: &Option<Vec<String>>) -> anyhow::Result<Vec<Effect>> {
+    match list {
+        None => Ok(ALL.to_vec()),
+        Some(v) => v
+            .iter()
+            .map(|n| {
+                Effect::from_name(n)
+                    .with_context(|| format!("unknown effect `{n}` (see --list-effects)"))
+            })
+            .collect(),
+    }
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    if a.list_effects {
+        let specs: Vec<_> = ALL.iter().map(|e| e.spec()).collect();
+        println!("{}", serde_json::to_string_pretty(&specs)?);
+        return Ok(());
+    }
+    if !(a.holdout > 0.0 && a.holdout < 1.0) {
+        bail!("--holdout must lie in (0, 1)");
+    }
+    if a.n_sim < 50 {
+        bail!("--n-sim must be at least 50");
+    }
+    let (setup, baseline) = a.model.setup()?;
+    let opt = Options {
+        candidates: candidates(&a.candidates)?,
+        holdout: a.holdout,
+        seed: a.seed,
+        n_sim: a.n_sim,
+        boot: a.boot.max(20),
+        perms: a.perms.max(19),
+        baseline,
+        ..Options::default()
+    };
+    if a.self_check {
+        let s = self_check(&setup, &opt, a.trials.max(1), a.n_meas).map_err(anyhow::Error::msg)?;
+        for t in &s.trials {
+            println!(
+                "hidden {:>20} {:>9.4} -> verdict {:>20}  rank {:?}  fitted {:?}  shrink {:?}  p {:.3}",
+                t.hidden,
+                t.strength,
+                t.verdict,
+                t.rank,
+                t.fitted.map(|x| (x * 1e4).round() / 1e4),
+                t.shrink.map(|x| (x * 1e3).round() / 1e3),
+                t.p_value
+            );
+        }
+        print!("{}", confusion_text(&s));
+        println!(
+            "ranked first (upper half) {:.0} %, identified {:.0} %, none on no-effect trials {:.0} %, median held-out shrink {:.0} %, {:.1} s",
+            100.0 * s.ranked_first_upper,
+            100.0 * s.identified,
+            100.0 * s.none_correct,
+            100.0 * s.median_shrink,
+            s.seconds
+        );
+        if let Some(dir) = &a.out {
+            std::fs::create_dir_all(dir)?;
+            std::fs::write(
+                dir.join("selfcheck.json"),
+                serde_json::to_string_pretty(&s)?,
+            )?;
+        }
+        println!(
+            "{}",
+            serde_json::to_string(&serde_json::json!({
+                "trials": s.trials.len(), "ranked_first_upper": s.ranked_first_upper, "identified": s.identified,
+                "none_correct": s.none_correct, "median_shrink": s.median_shrink, "seconds": s.seconds
+            }))?
+        );
+        return Ok(());
+    }
+    let Some(path) = &a.measured else {
+        bail!("give --measured FILE (or --list-effects, --self-check)");
+    };
+    let Some(out) = &a.out else {
+        bail!("give --out DIR");
+    };
+    let m = load(path, a.table.as_deref())?;
+    let (d, samples) = diagnose(&setup, &m, &opt).map_err(anyhow::Error::msg)?;
+    write_outputs(out, &d, &samples)
+        .map_err(|e| anyhow::anyhow!("writing {}: {e}", out.display()))?;
+    print!("{}", rebound_host::diagnose::report::short(&d));
+    println!("-> {}", out.display());
+    Ok(())
+}

@@ -1,0 +1,194 @@
+//! The measurement a diagnosis starts from: impacts (a `collisions.csv`) or, when only published
+//! statistics exist, a summary (`summary.json` layout, or a `[measured.X]` table as in the
+//! seed's `paper.toml`).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::Serialize;
+use thiserror::Error;
+
+use crate::collisions::{CollisionRow, CollisionTable, CollisionsError};
+
+/// The observables the diagnosis compares, in report order.
+pub const OBSERVABLES: [&str; 6] = ["e", "en", "omega2", "dtheta", "theta1", "theta2"];
+/// The ones the seed's Table 4 reports (summary mode).
+pub const SUMMARY_OBSERVABLES: [&str; 4] = ["e", "en", "omega2", "dtheta"];
+
+/// Published statistics of one observable (Table 4 convention: cv in percent).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Stats {
+    pub mean: f64,
+    pub cv: f64,
+    pub x50: f64,
+}
+
+impl Stats {
+    pub fn sd(&self) -> f64 {
+        self.cv / 100.0 * self.mean.abs()
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Measured {
+    /// Qualified impacts.
+    Impacts(Vec<CollisionRow>),
+    /// Statistics per observable and the number of impacts behind them.
+    Summary {
+        n: usize,
+        stats: BTreeMap<String, Stats>,
+    },
+}
+
+#[derive(Debug, Error)]
+pub enum MeasuredError {
+    #[error(transparent)]
+    Collisions(#[from] CollisionsError),
+    #[error("{0}: {1}")]
+    Io(String, #[source] std::io::Error),
+    #[error("{0}: {1}")]
+    Format(String, String),
+}
+
+/// The value of observable `name` of a row.
+pub fn value(r: &CollisionRow, name: &str) -> f64 {
+    r.get(name).unwrap_or(f64::NAN)
+}
+
+fn stats_of(v: &serde_json::Value) -> Option<Stats> {
+    let f = |k: &str| v.get(k).and_then(serde_json::Value::as_f64);
+    Some(Stats {
+        mean: f("mean")?,
+        cv: f("cv")?,
+        x50: f("x50")?,
+    })
+}
+
+fn summary_from(v: &serde_json::Value, path: &str) -> Result<Measured, MeasuredError> {
+    let obs = v.get("observables").unwrap_or(v);
+    let mut stats = BTreeMap::new();
+    for name in SUMMARY_OBSERVABLES {
+        if let Some(s) = obs.get(name).and_then(stats_of) {
+            if !(s.mean.is_finite() && s.cv > 0.0 && s.x50.is_finite()) {
+                return Err(MeasuredError::Format(
+                    path.into(),
+                    format!("{name}: need finite mean and x50 and cv > 0"),
+                ));
+            }
+            stats.insert(name.to_string(), s);
+        }
+    }
+    if stats.is_empty() {
+        return Err(MeasuredError::Format(
+            path.into(),
+            "no observable with mean, cv and x50 (e, en, omega2, dtheta)".into(),
+        ));
+    }
+    let n = v
+        .get("n")
+        .or_else(|| v.get("qualified"))
+        .and_then(serde_json::Value::as_u64)
+        .or_else(|| {
+            obs.get("e")
+                .and_then(|e| e.get("n"))
+                .and_then(serde_json::Value::as_u64)
+        })
+        .unwrap_or(0) as usize;
+    if n < 2 {
+        return Err(MeasuredError::Format(
+            path.into(),
+            "the number of impacts behind the statistics (`n`) is missing".into(),
+        ));
+    }
+    Ok(Measured::Summary { n, stats })
+}
+
+/// Read the measurement: `.csv` as impacts (qualified rows), `.json` as a summary, `.toml` as the
+/// `[measured.TABLE]` table (`table` defaults to the only or the first one).
+pub fn load(path: &Path, table: Option<&str>) -> Result<Measured, MeasuredError> {
+    let name = path.display().to_string();
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    match ext {
+        "json" | "toml" => {
+            let text =
+                std::fs::read_to_string(path).map_err(|e| MeasuredError::Io(name.clone(), e))?;
+            let v: serde_json::Value = if ext == "json" {
+                serde_json::from_str(&text)
+                    .map_err(|e| MeasuredError::Format(name.clone(), e.to_string()))?
+            } else {
+                let t: toml::Value = toml::from_str(&text)
+                    .map_err(|e| MeasuredError::Format(name.clone(), e.to_string()))?;
+                let j = serde_json::to_value(t)
+                    .map_err(|e| MeasuredError::Format(name.clone(), e.to_string()))?;
+                let tables = j.get("measured").cloned().unwrap_or(j);
+                match table {
+                    Some(t) => tables.get(t).cloned().ok_or_else(|| {
+                        MeasuredError::Format(name.clone(), format!("no table [measured.{t}]"))
+                    })?,
+                    None => match tables.as_object().and_then(|o| o.values().next()) {
+                        Some(first) if first.get("e").is_some() => first.clone(),
+                        _ => tables,
+                    },
+                }
+            };
+            summary_from(&v, &name)
+        }
+        _ => {
+            let t = CollisionTable::read(path)?;
+            let rows: Vec<CollisionRow> = t
+                .qualified()
+                .filter(|r| OBSERVABLES.iter().all(|o| value(r, o).is_finite()))
+                .cloned()
+                .collect();
+            if rows.len() < 20 {
+                return Err(MeasuredError::Format(
+                    name,
+                    format!(
+                        "{} qualified impacts with finite observables; need at least 20",
+                        rows.len()
+                    ),
+                ));
+            }
+            Ok(Measured::Impacts(rows))
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_the_seed_tables_and_rejects_incomplete_summaries() {
+        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/seed_table4.toml");
+        let Ok(Measured::Summary { n, stats }) = load(&p, Some("glass")) else {
+            panic!("seed table not read");
+        };
+        assert_eq!(n, 395);
+        assert_eq!(stats["dtheta"].x50, 17.69);
+        let Ok(Measured::Summary { n, .. }) = load(&p, None) else {
+            panic!("first table not read");
+        };
+        assert_eq!(n, 808);
+        let dir = std::env::temp_dir().join(format!("rebound_measured_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("s.json");
+        std::fs::write(
+            &f,
+            r#"{"observables": {"e": {"mean": 0.5, "cv": 10.0, "x50": 0.5}}}"#,
+        )
+        .unwrap();
+        assert!(load(&f, None).unwrap_err().to_string().contains("`n`"));
+        std::fs::write(
+            &f,
+            r#"{"n": 100, "e": {"mean": 0.5, "cv": 10.0, "x50": 0.49}}"#,
+        )
+        .unwrap();
+        assert!(matches!(
+            load(&f, None),
+            Ok(Measured::Summary { n: 100, .. })
+        ));
+        std::fs::write(&f, "{").unwrap();
+        assert!(load(&f, None).is_err());
+    }
+}

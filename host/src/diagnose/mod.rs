@@ -1,0 +1,152 @@
+//! Sim-to-real gap diagnosis: where the measured and simulated distributions differ, which
+//! candidate unmodelled effect explains the difference (its strength fitted on a calibration part
+//! of the impacts with common random numbers), and how far the gap shrinks on the held-out part.
+
+pub mod distance;
+pub mod gap;
+pub mod locate;
+pub mod measured;
+pub mod plot;
+pub mod report;
+pub mod run;
+pub mod search;
+pub mod selfcheck;
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
+use crate::collisions::CollisionRow;
+use crate::dem::effects::{ALL, Effect, Effects};
+pub use locate::WhereEntry;
+
+/// How a diagnosis runs (defaults: 30 % held out, 1000 simulated impacts per trial strength).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Options {
+    pub candidates: Vec<Effect>,
+    /// Share of the measured impacts held out (by impact) for the before/after comparison.
+    pub holdout: f64,
+    pub seed: u64,
+    /// Simulated impacts per evaluation.
+    pub n_sim: u64,
+    /// Bootstrap resamples for intervals, permutations for p-values.
+    pub boot: usize,
+    pub perms: usize,
+    /// Significance level of "there is a gap" and of the candidates' intervals.
+    pub alpha: f64,
+    /// Smallest held-out shrink that names an effect.
+    pub min_shrink: f64,
+    /// Grid points of the 1-D search and golden-section refinements after it.
+    pub grid: usize,
+    pub refine: usize,
+    /// Effects already in the model (the `--effect` flags of the baseline).
+    pub baseline: Effects,
+    /// Pairs of the top effects to test for interaction.
+    pub pairs: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            candidates: ALL.to_vec(),
+            holdout: 0.3,
+            seed: 1,
+            n_sim: 1000,
+            boot: 200,
+            perms: 199,
+            alpha: 0.01,
+            min_shrink: 0.25,
+            grid: 6,
+            refine: 5,
+            baseline: Effects::default(),
+            pairs: true,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ObservableGap {
+    pub gap: f64,
+    pub ks: Option<f64>,
+    pub p_value: Option<f64>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GapReport {
+    pub total: f64,
+    pub per_observable: BTreeMap<String, ObservableGap>,
+    /// Permutation (impacts) or parametric-bootstrap (summary) p-value of the total gap.
+    pub p_value: f64,
+    pub significant: bool,
+    /// The total gap two samples of these sizes from one distribution show on average.
+    pub noise_floor: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Candidate {
+    pub effect: String,
+    pub strength: f64,
+    pub unit: String,
+    pub gap_before: f64,
+    pub gap_after: f64,
+    /// 1 - gap_after / gap_before on the held-out part.
+    pub shrink: f64,
+    /// 90 % bootstrap interval of the shrink.
+    pub interval: [f64; 2],
+    /// Per observable: [before, after].
+    pub per_observable: BTreeMap<String, [f64; 2]>,
+    /// Calibration objective at the fitted strength and at 0.
+    pub calibration: [f64; 2],
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Pair {
+    pub effects: [String; 2],
+    pub strengths: [f64; 2],
+    pub gap_after: f64,
+    pub shrink: f64,
+    pub interval: [f64; 2],
+    /// Shrink of the pair minus that of its better member, with a 90 % interval.
+    pub gain: f64,
+    pub gain_interval: [f64; 2],
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Verdict {
+    /// An effect name, `none` or `unexplained`.
+    pub effect: String,
+    pub strength: Option<f64>,
+    pub shrink: Option<f64>,
+    /// Share of bootstrap resamples in which the named effect shrinks the gap most (for `none`,
+    /// 1 - p-value of the gap).
+    pub confidence: f64,
+    pub reason: String,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Diagnosis {
+    /// `impacts` or `summary` (distances on published statistics).
+    pub mode: String,
+    pub notes: Vec<String>,
+    pub observables: Vec<String>,
+    pub measured_n: usize,
+    pub calibration_n: usize,
+    pub holdout_n: usize,
+    pub gap: GapReport,
+    #[serde(rename = "where")]
+    pub where_: Vec<WhereEntry>,
+    pub candidates: Vec<Candidate>,
+    pub pairs: Vec<Pair>,
+    pub verdict: Verdict,
+    pub seconds: f64,
+}
+
+/// The samples behind a diagnosis (for the plots): the held-out measured impacts (empty in
+/// summary mode), the baseline and the best candidate's simulated impacts.
+#[derive(Clone, Debug, Default)]
+pub struct Samples {
+    pub measured: Vec<CollisionRow>,
+    pub baseline: Vec<CollisionRow>,
+    pub best: Vec<CollisionRow>,
+    pub best_label: String,
+}

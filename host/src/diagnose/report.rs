@@ -1,0 +1,166 @@
+//! What `analyse diagnose` writes: `diagnosis.json`, a readable `report.md` and the plots.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use super::plot::plots;
+use super::{Diagnosis, Samples};
+
+/// Write `diagnosis.json`, `report.md` and the SVG plots into `dir` (created if missing).
+pub fn write_outputs(dir: &Path, d: &Diagnosis, s: &Samples) -> Result<(), String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let json = serde_json::to_string_pretty(d).map_err(|e| e.to_string())?;
+    std::fs::write(dir.join("diagnosis.json"), json).map_err(|e| format!("diagnosis.json: {e}"))?;
+    let x50: Vec<(String, f64)> = d
+        .where_
+        .iter()
+        .filter(|w| w.condition == "statistic x50")
+        .filter_map(|w| w.measured.map(|m| (w.observable.clone(), m)))
+        .collect();
+    let figures = plots(dir, d, s, &x50)?;
+    std::fs::write(dir.join("report.md"), markdown(d, &figures))
+        .map_err(|e| format!("report.md: {e}"))?;
+    Ok(())
+}
+
+fn pct(x: f64) -> String {
+    if x.is_finite() {
+        format!("{:.0} %", 100.0 * x)
+    } else {
+        "-".into()
+    }
+}
+
+/// A few lines for the terminal.
+pub fn short(d: &Diagnosis) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "gap ({}): total {:.3} (noise floor {:.3}), p = {:.3}",
+        d.mode, d.gap.total, d.gap.noise_floor, d.gap.p_value
+    );
+    for (k, g) in &d.gap.per_observable {
+        let _ = writeln!(
+            s,
+            "  {k:7} {:.3}{}",
+            g.gap,
+            g.p_value.map_or(String::new(), |p| format!("  p {p:.3}"))
+        );
+    }
+    for c in d.candidates.iter().take(4) {
+        let _ = writeln!(
+            s,
+            "  {:20} {:>9.4} {:18} gap {:.3} -> {:.3}  shrink {} [{}, {}]",
+            c.effect,
+            c.strength,
+            c.unit,
+            c.gap_before,
+            c.gap_after,
+            pct(c.shrink),
+            pct(c.interval[0]),
+            pct(c.interval[1])
+        );
+    }
+    let _ = writeln!(s, "verdict: {} ({})", d.verdict.effect, d.verdict.reason);
+    s
+}
+
+/// The readable report.
+pub fn markdown(d: &Diagnosis, figures: &[String]) -> String {
+    let mut s = String::from("# Sim-to-real diagnosis\n\n");
+    let _ = writeln!(
+        s,
+        "Mode: **{}**; {} measured impacts ({} for calibration, {} held out); {:.1} s.\n",
+        d.mode, d.measured_n, d.calibration_n, d.holdout_n, d.seconds
+    );
+    for n in &d.notes {
+        let _ = writeln!(s, "> {n}\n");
+    }
+    let _ = writeln!(
+        s,
+        "## Verdict\n\n**{}** — {} (confidence {:.2}).\n",
+        d.verdict.effect, d.verdict.reason, d.verdict.confidence
+    );
+    let _ = writeln!(
+        s,
+        "## Gap of the baseline\n\nTotal {:.3} (mean of the per-observable distances in units of the measured spread; two samples of one distribution show {:.3} on average), p = {:.3}.\n",
+        d.gap.total, d.gap.noise_floor, d.gap.p_value
+    );
+    s += "| observable | scaled W1 | KS | p (KS, permutation) |\n|---|---|---|---|\n";
+    for (k, g) in &d.gap.per_observable {
+        let f = |x: Option<f64>| x.map_or("-".into(), |v| format!("{v:.3}"));
+        let _ = writeln!(s, "| {k} | {:.3} | {} | {} |", g.gap, f(g.ks), f(g.p_value));
+    }
+    s += "\n## Where it lies\n\n| observable | condition | gap | p | measured | simulated | shift (deciles 1, 5, 9: sim - meas [90 % CI]) |\n|---|---|---|---|---|---|---|\n";
+    for w in d.where_.iter().take(16) {
+        let f = |x: Option<f64>| x.map_or("-".into(), |v| format!("{v:.4}"));
+        let shift = [0usize, 4, 8]
+            .iter()
+            .filter_map(|&k| w.shift.get(k))
+            .map(|x| format!("{:.3} [{:.3}, {:.3}]", x.diff, x.lo, x.hi))
+            .collect::<Vec<_>>()
+            .join("; ");
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:.3} | {} | {} | {} | {} |",
+            w.observable,
+            w.condition,
+            w.gap,
+            f(w.p_value),
+            f(w.measured),
+            f(w.simulated),
+            shift
+        );
+    }
+    s += "\n## Candidates (held-out shrink, best first)\n\n| effect | fitted strength | gap before | gap after | shrink [90 % CI] |\n|---|---|---|---|---|\n";
+    for c in &d.candidates {
+        let _ = writeln!(
+            s,
+            "| {} | {:.4} {} | {:.3} | {:.3} | {} [{}, {}] |",
+            c.effect,
+            c.strength,
+            c.unit,
+            c.gap_before,
+            c.gap_after,
+            pct(c.shrink),
+            pct(c.interval[0]),
+            pct(c.interval[1])
+        );
+    }
+    if let Some(best) = d.candidates.first() {
+        let _ = writeln!(
+            s,
+            "\n### How far the best candidate shrinks the gap, per observable\n\n| observable | before | after | shrink |\n|---|---|---|---|"
+        );
+        for (k, [b, a]) in &best.per_observable {
+            let _ = writeln!(s, "| {k} | {b:.3} | {a:.3} | {} |", pct(1.0 - a / b));
+        }
+    }
+    if !d.pairs.is_empty() {
+        s += "\n## Pairs of the top effects\n\n| effects | strengths | shrink [90 % CI] | gain over the better single [90 % CI] |\n|---|---|---|---|\n";
+        for p in &d.pairs {
+            let _ = writeln!(
+                s,
+                "| {} + {} | {:.4}, {:.4} | {} [{}, {}] | {} [{}, {}] |",
+                p.effects[0],
+                p.effects[1],
+                p.strengths[0],
+                p.strengths[1],
+                pct(p.shrink),
+                pct(p.interval[0]),
+                pct(p.interval[1]),
+                pct(p.gain),
+                pct(p.gain_interval[0]),
+                pct(p.gain_interval[1])
+            );
+        }
+    }
+    if !figures.is_empty() {
+        s += "\n## Figures\n\n";
+        s += "Black: measured; red: baseline; blue: baseline with the best candidate.\n\n";
+        for f in figures.iter().filter(|f| f.ends_with(".svg")) {
+            let _ = writeln!(s, "![{f}]({f})");
+        }
+    }
+    s
+}

@@ -1,0 +1,156 @@
+//! Proof on withheld effects: "measured" data are simulated with a hidden effect at a random
+//! strength (or with none), with seeds the diagnosis never sees, and the diagnosis runs blind.
+
+use std::collections::BTreeMap;
+
+use rand::RngExt;
+use rand_pcg::Pcg64;
+use serde::Serialize;
+
+use super::Options;
+use super::measured::Measured;
+use super::run::diagnose;
+use crate::dem::effects::Effect;
+use crate::dem::effects::run::{Setup, qualified_rows, simulate};
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Trial {
+    pub hidden: String,
+    pub strength: f64,
+    /// Strength in the upper half of the effect's range.
+    pub upper_half: bool,
+    pub verdict: String,
+    /// Rank (1 = best) of the hidden effect among the candidates.
+    pub rank: Option<usize>,
+    pub fitted: Option<f64>,
+    /// Held-out shrink of the hidden effect's candidate.
+    pub shrink: Option<f64>,
+    pub p_value: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SelfCheck {
+    pub trials: Vec<Trial>,
+    /// hidden -> verdict -> count.
+    pub confusion: BTreeMap<String, BTreeMap<String, usize>>,
+    /// Upper-half trials whose hidden effect ranked first.
+    pub ranked_first_upper: f64,
+    /// Effect trials whose verdict names the hidden effect.
+    pub identified: f64,
+    /// No-effect trials with verdict `none`.
+    pub none_correct: f64,
+    /// Median held-out shrink of the hidden effect over effect trials.
+    pub median_shrink: f64,
+    pub seconds: f64,
+}
+
+fn share(v: impl Iterator<Item = bool>) -> f64 {
+    let (mut n, mut k) = (0usize, 0usize);
+    for b in v {
+        n += 1;
+        k += usize::from(b);
+    }
+    if n == 0 {
+        f64::NAN
+    } else {
+        k as f64 / n as f64
+    }
+}
+
+/// Run `trials` blind diagnoses: trial t hides candidate (t + offset) mod (k + 1), where index k
+/// means no effect, at a strength uniform over the effect's range; measured impacts `n_meas`.
+pub fn self_check(
+    setup: &Setup,
+    opt: &Options,
+    trials: usize,
+    n_meas: u64,
+) -> Result<SelfCheck, String> {
+    let t0 = std::time::Instant::now();
+    let mut rng = Pcg64::new(u128::from(opt.seed) | (0x5e1f << 64), 0xc4ec);
+    let k = opt.candidates.len();
+    let offset = rng.random_range(0..=k);
+    let mut out = Vec::new();
+    for t in 0..trials {
+        let slot = (t + offset) % (k + 1);
+        let hidden: Option<Effect> = opt.candidates.get(slot).copied();
+        let strength = hidden.map_or(0.0, |e| {
+            let [lo, hi] = e.spec().range;
+            lo + (hi - lo) * rng.random::<f64>()
+        });
+        let fx = hidden.map_or(opt.baseline, |e| opt.baseline.with(e, strength));
+        let meas_seed = 0x00ff_0000_0000 + opt.seed * 1000 + t as u64;
+        let rows = qualified_rows(&simulate(setup, &fx, meas_seed, 0..n_meas)?);
+        let dopt = Options {
+            seed: opt.seed.wrapping_add(7919 * (t as u64 + 1)),
+            ..opt.clone()
+        };
+        let (d, _) = diagnose(setup, &Measured::Impacts(rows), &dopt)?;
+        let name = hidden.map_or("none", |e| e.name());
+        let pos = d.candidates.iter().position(|c| c.effect == name);
+        out.push(Trial {
+            hidden: name.into(),
+            strength,
+            upper_half: hidden.is_some_and(|e| strength >= 0.5 * e.spec().range[1]),
+            verdict: d.verdict.effect.clone(),
+            rank: pos.map(|p| p + 1),
+            fitted: pos.map(|p| d.candidates[p].strength),
+            shrink: pos.map(|p| d.candidates[p].shrink),
+            p_value: d.gap.p_value,
+        });
+    }
+    let mut confusion: BTreeMap<String, BTreeMap<String, usize>> = BTreeMap::new();
+    for t in &out {
+        *confusion
+            .entry(t.hidden.clone())
+            .or_default()
+            .entry(t.verdict.clone())
+            .or_default() += 1;
+    }
+    let effect_trials = || out.iter().filter(|t| t.hidden != "none");
+    let mut shrinks: Vec<f64> = effect_trials()
+        .filter_map(|t| t.shrink)
+        .filter(|s| s.is_finite())
+        .collect();
+    shrinks.sort_by(f64::total_cmp);
+    Ok(SelfCheck {
+        ranked_first_upper: share(
+            out.iter()
+                .filter(|t| t.upper_half)
+                .map(|t| t.rank == Some(1)),
+        ),
+        identified: share(effect_trials().map(|t| t.verdict == t.hidden)),
+        none_correct: share(
+            out.iter()
+                .filter(|t| t.hidden == "none")
+                .map(|t| t.verdict == "none"),
+        ),
+        median_shrink: crate::stats::quantile_sorted(&shrinks, 0.5).unwrap_or(f64::NAN),
+        confusion,
+        trials: out,
+        seconds: t0.elapsed().as_secs_f64(),
+    })
+}
+
+/// The confusion matrix as text (rows hidden, columns verdict).
+pub fn confusion_text(s: &SelfCheck) -> String {
+    let mut cols: Vec<String> = s
+        .confusion
+        .values()
+        .flat_map(|m| m.keys().cloned())
+        .collect();
+    cols.sort();
+    cols.dedup();
+    let mut out = format!("{:>20} |", "hidden \\ verdict");
+    for c in &cols {
+        out += &format!(" {:>10.10}", c);
+    }
+    out.push('\n');
+    for (h, m) in &s.confusion {
+        out += &format!("{h:>20} |");
+        for c in &cols {
+            out += &format!(" {:>10}", m.get(c).copied().unwrap_or(0));
+        }
+        out.push('\n');
+    }
+    out
+}
