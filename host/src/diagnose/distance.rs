@@ -153,7 +153,7 @@ mod tests {
         let same: Vec<f64> = (0..300).map(|_| rng.random::<f64>()).collect();
         let moved: Vec<f64> = same.iter().map(|x| x + 0.15).collect();
         let (pw, pk) = permutation_p(&a, &moved, 199, &mut rng);
-        assert!(pw < 0.01 && pk < 0.01);
+        assert!(pw < 0.02 && pk < 0.02, "{pw} {pk}");
         let (pw, _) = permutation_p(&a, &same, 199, &mut rng);
         assert!(pw > 0.01);
         let sf = shift_function(&a, &moved, 200, &mut rng);

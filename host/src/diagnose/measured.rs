@@ -104,7 +104,7 @@ fn summary_from(v: &serde_json::Value, path: &str) -> Result<Measured, MeasuredE
 }
 
 /// Read the measurement: `.csv` as impacts (qualified rows), `.json` as a summary, `.toml` as the
-/// `[measured.TABLE]` table (`table` defaults to the only or the first one).
+/// `[measured.TABLE]` table (`table` may be left out when the file holds one).
 pub fn load(path: &Path, table: Option<&str>) -> Result<Measured, MeasuredError> {
     let name = path.display().to_string();
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
@@ -125,8 +125,19 @@ pub fn load(path: &Path, table: Option<&str>) -> Result<Measured, MeasuredError>
                     Some(t) => tables.get(t).cloned().ok_or_else(|| {
                         MeasuredError::Format(name.clone(), format!("no table [measured.{t}]"))
                     })?,
-                    None => match tables.as_object().and_then(|o| o.values().next()) {
-                        Some(first) if first.get("e").is_some() => first.clone(),
+                    None => match tables.as_object() {
+                        Some(o) if o.values().all(|t| t.get("e").is_some()) && o.len() > 1 => {
+                            let names: Vec<&String> = o.keys().collect();
+                            return Err(MeasuredError::Format(
+                                name.clone(),
+                                format!(
+                                    "several [measured.X] tables ({names:?}): choose one with --table"
+                                ),
+                            ));
+                        }
+                        Some(o) if o.len() == 1 && o.values().all(|t| t.get("e").is_some()) => {
+                            o.values().next().cloned().unwrap_or_default()
+                        }
                         _ => tables,
                     },
                 }
@@ -166,8 +177,9 @@ mod tests {
         };
         assert_eq!(n, 395);
         assert_eq!(stats["dtheta"].x50, 17.69);
-        let Ok(Measured::Summary { n, .. }) = load(&p, None) else {
-            panic!("first table not read");
+        assert!(load(&p, None).unwrap_err().to_string().contains("--table"));
+        let Ok(Measured::Summary { n, .. }) = load(&p, Some("tablet")) else {
+            panic!("tablet table not read");
         };
         assert_eq!(n, 808);
         let dir = std::env::temp_dir().join(format!("rebound_measured_{}", std::process::id()));
