@@ -156,11 +156,15 @@ mod tests {
         assert!(pw < 0.02 && pk < 0.02, "{pw} {pk}");
         let (pw, _) = permutation_p(&a, &same, 199, &mut rng);
         assert!(pw > 0.01);
-        let sf = shift_function(&a, &moved, 200, &mut rng);
+        let far: Vec<f64> = same.iter().map(|x| x + 0.3).collect();
+        let sf = shift_function(&a, &far, 200, &mut rng);
         assert_eq!(sf.len(), 9);
         assert!(
             sf.iter()
-                .all(|d| d.lo > 0.05 && d.hi < 0.25 && d.lo <= d.diff && d.diff <= d.hi)
+                .all(|d| d.lo > 0.0 && d.lo <= d.diff && d.diff <= d.hi)
         );
+        // The deciles share one sample each, so their errors move together: check the mean shift.
+        let mean = sf.iter().map(|d| d.diff).sum::<f64>() / 9.0;
+        assert!((mean - 0.3).abs() < 0.06, "{mean}");
     }
 }

@@ -32,7 +32,8 @@ pub struct Options {
     /// Bootstrap resamples for intervals, permutations for p-values.
     pub boot: usize,
     pub perms: usize,
-    /// Significance level of "there is a gap" and of the candidates' intervals.
+    /// Significance level of "there is a gap" (p <= alpha; with permutations the smallest p is
+    /// 1 / (perms + 1), so perms must be at least 1 / alpha - 1).
     pub alpha: f64,
     /// Smallest held-out shrink that names an effect.
     pub min_shrink: f64,

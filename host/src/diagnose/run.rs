@@ -231,7 +231,7 @@ pub fn diagnose(
         total: total_all,
         per_observable,
         p_value: p_total,
-        significant: p_total < opt.alpha,
+        significant: p_total <= opt.alpha,
         noise_floor: floor,
     };
 
@@ -352,7 +352,7 @@ pub fn diagnose(
             strength: None,
             shrink: None,
             confidence: 1.0 - p_total,
-            reason: format!("no significant gap (p = {p_total:.3} >= {})", opt.alpha),
+            reason: format!("no significant gap (p = {p_total:.3} > {})", opt.alpha),
         }
     } else {
         match candidates.first() {
