@@ -27,7 +27,7 @@ pub struct Options {
     /// Share of the measured impacts held out (by impact) for the before/after comparison.
     pub holdout: f64,
     pub seed: u64,
-    /// Simulated impacts per evaluation.
+    /// Qualified simulated impacts per evaluation (more are drawn when the lens rejects some).
     pub n_sim: u64,
     /// Bootstrap resamples for intervals, permutations for p-values.
     pub boot: usize,
@@ -76,11 +76,15 @@ pub struct ObservableGap {
 pub struct GapReport {
     pub total: f64,
     pub per_observable: BTreeMap<String, ObservableGap>,
-    /// Permutation (impacts) or parametric-bootstrap (summary) p-value of the total gap.
+    /// Permutation (impacts) or parametric-bootstrap (summary) p-value of the largest
+    /// per-observable gap (max statistic, so one observable's gap is not diluted by the others).
     pub p_value: f64,
     pub significant: bool,
     /// The total gap two samples of these sizes from one distribution show on average.
     pub noise_floor: f64,
+    /// The same for the held-out part against a simulated batch (scaled from `noise_floor` by
+    /// sqrt(1/n_holdout + 1/n_sim) / sqrt(1/n_measured + 1/n_sim)).
+    pub holdout_noise_floor: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -92,6 +96,8 @@ pub struct Candidate {
     pub gap_after: f64,
     /// 1 - gap_after / gap_before on the held-out part.
     pub shrink: f64,
+    /// The shrink of the gap above the held-out noise floor: (before - after) / (before - floor).
+    pub excess_shrink: f64,
     /// 90 % bootstrap interval of the shrink.
     pub interval: [f64; 2],
     /// Per observable: [before, after].

@@ -119,9 +119,20 @@ fn interval(mut v: Vec<f64>, alpha2: f64) -> [f64; 2] {
 }
 
 /// Significance of the total gap and its noise floor.
+/// The statistic of the test: the largest per-observable gap (a gap in one observable is not
+/// diluted by the others; the permutation null accounts for taking the maximum).
+fn max_gap(per: &[f64]) -> f64 {
+    per.iter()
+        .copied()
+        .filter(|x| x.is_finite())
+        .fold(0.0, f64::max)
+}
+
+/// p-value of the largest per-observable gap `observed` and the noise floor of the total gap.
 fn significance(f: &Frame, base: &[CollisionRow], observed: f64, opt: &Options) -> (f64, f64) {
     let mut r = rng(opt.seed, 2);
     let mut null = Vec::with_capacity(opt.perms);
+    let mut null_max = Vec::with_capacity(opt.perms);
     match &f.all {
         Target::Impacts(_) => {
             let mut pool: Vec<CollisionRow> = f.all_rows.iter().chain(base).cloned().collect();
@@ -129,7 +140,9 @@ fn significance(f: &Frame, base: &[CollisionRow], observed: f64, opt: &Options) 
                 pool.shuffle(&mut r);
                 let (a, b) = pool.split_at(f.all_rows.len());
                 let t = Target::Impacts(Cols::from_rows(a, &f.names));
-                null.push(gap_of(&t, &f.scale, b, &f.names).0);
+                let (tot, per) = gap_of(&t, &f.scale, b, &f.names);
+                null.push(tot);
+                null_max.push(max_gap(&per));
             }
         }
         Target::Summary(_) => {
@@ -149,11 +162,13 @@ fn significance(f: &Frame, base: &[CollisionRow], observed: f64, opt: &Options) 
                 let pick: Vec<CollisionRow> = (0..f.n_meas)
                     .map(|_| base[rand::RngExt::random_range(&mut r, 0..base.len())].clone())
                     .collect();
-                null.push(gap_of(&t, &f.scale, &pick, &f.names).0);
+                let (tot, per) = gap_of(&t, &f.scale, &pick, &f.names);
+                null.push(tot);
+                null_max.push(max_gap(&per));
             }
         }
     }
-    let hits = null.iter().filter(|&&x| x >= observed).count();
+    let hits = null_max.iter().filter(|&&x| x >= observed).count();
     let floor = null.iter().sum::<f64>() / null.len().max(1) as f64;
     ((1 + hits) as f64 / (1 + null.len()) as f64, floor)
 }
@@ -196,7 +211,15 @@ pub fn diagnose(
         opt.seed.wrapping_mul(2).wrapping_add(102),
     );
     let base_fx = opt.baseline;
-    let base_eval = sim(setup, &base_fx, seed_eval, opt.n_sim)?;
+    // n_sim counts qualified impacts: draw enough impacts for the lens's qualification rate.
+    let probe = sim(setup, &base_fx, seed_eval, opt.n_sim)?;
+    let rate = (probe.len().max(1) as f64 / opt.n_sim as f64).max(0.05);
+    let n_draw = ((opt.n_sim as f64 / rate).ceil() as u64).max(opt.n_sim);
+    let base_eval = if n_draw > opt.n_sim {
+        sim(setup, &base_fx, seed_eval, n_draw)?
+    } else {
+        probe
+    };
     if base_eval.len() < MIN_ROWS {
         return Err(format!(
             "the baseline model qualifies only {} of {} simulated impacts",
@@ -205,7 +228,7 @@ pub fn diagnose(
         ));
     }
     let (total_all, per_all) = gap_of(&f.all, &f.scale, &base_eval, &f.names);
-    let (p_total, floor) = significance(&f, &base_eval, total_all, opt);
+    let (p_total, floor) = significance(&f, &base_eval, max_gap(&per_all), opt);
     let mut r = rng(opt.seed, 4);
     let where_ = match m {
         Measured::Impacts(rows) => locate_impacts(
@@ -227,19 +250,30 @@ pub fn diagnose(
             },
         );
     }
+    let (n_all, n_hold, n_s) = (
+        f.n_meas as f64,
+        if f.holdout_rows.is_empty() {
+            f.n_meas
+        } else {
+            f.holdout_rows.len()
+        } as f64,
+        base_eval.len() as f64,
+    );
+    let holdout_floor = floor * ((1.0 / n_hold + 1.0 / n_s) / (1.0 / n_all + 1.0 / n_s)).sqrt();
     let gap = GapReport {
         total: total_all,
         per_observable,
         p_value: p_total,
         significant: p_total <= opt.alpha,
         noise_floor: floor,
+        holdout_noise_floor: holdout_floor,
     };
 
     // Fit each candidate on the calibration part; evaluate on the held-out part.
     let (before, before_per) = gap_of(&f.holdout, &f.scale, &base_eval, &f.names);
     let mut fitted: Vec<(Effect, f64, [f64; 2], Vec<CollisionRow>)> = Vec::new();
     let calib_gap = |fx: &Effects| -> f64 {
-        sim(setup, fx, seed_fit, opt.n_sim).map_or(f64::INFINITY, |rows| {
+        sim(setup, fx, seed_fit, n_draw).map_or(f64::INFINITY, |rows| {
             gap_of(&f.calib, &f.scale, &rows, &f.names).0
         })
     };
@@ -252,7 +286,7 @@ pub fn diagnose(
     };
     for &e in &opt.candidates {
         let (s, cal) = fit1(base_fx, e);
-        let rows = sim(setup, &base_fx.with(e, s), seed_eval, opt.n_sim)?;
+        let rows = sim(setup, &base_fx.with(e, s), seed_eval, n_draw)?;
         fitted.push((e, s, cal, rows));
     }
     let sims: Vec<&[CollisionRow]> = std::iter::once(base_eval.as_slice())
@@ -285,6 +319,7 @@ pub fn diagnose(
                 gap_before: before,
                 gap_after: after,
                 shrink: 1.0 - after / before,
+                excess_shrink: (before - after) / (before - holdout_floor),
                 interval: interval(shrink_b(i + 1), a2),
                 per_observable: per,
                 calibration: *cal,
@@ -317,7 +352,7 @@ pub fn diagnose(
         let (sb, _) = fit1(base_fx.with(ea, sa), eb);
         let (sa, _) = fit1(base_fx.with(eb, sb), ea);
         let fx = base_fx.with(ea, sa).with(eb, sb);
-        let rows = sim(setup, &fx, seed_eval, opt.n_sim)?;
+        let rows = sim(setup, &fx, seed_eval, n_draw)?;
         let (after, _) = gap_of(&f.holdout, &f.scale, &rows, &f.names);
         let pb = bootstrap(
             &f,

@@ -23,8 +23,10 @@ pub struct Trial {
     /// Rank (1 = best) of the hidden effect among the candidates.
     pub rank: Option<usize>,
     pub fitted: Option<f64>,
-    /// Held-out shrink of the hidden effect's candidate.
+    /// Held-out shrink of the hidden effect's candidate, of the total gap and of its part above
+    /// the noise floor.
     pub shrink: Option<f64>,
+    pub excess_shrink: Option<f64>,
     pub p_value: f64,
 }
 
@@ -39,8 +41,10 @@ pub struct SelfCheck {
     pub identified: f64,
     /// No-effect trials with verdict `none`.
     pub none_correct: f64,
-    /// Median held-out shrink of the hidden effect over effect trials.
+    /// Median held-out shrink of the hidden effect over effect trials with a significant gap
+    /// (total gap, and the part above the noise floor).
     pub median_shrink: f64,
+    pub median_excess_shrink: f64,
     pub seconds: f64,
 }
 
@@ -69,6 +73,10 @@ pub fn self_check(
     let mut rng = Pcg64::new(u128::from(opt.seed) | (0x5e1f << 64), 0xc4ec);
     let k = opt.candidates.len();
     let offset = rng.random_range(0..=k);
+    // n_meas counts qualified impacts, as a measurement reports them.
+    let probe = qualified_rows(&simulate(setup, &opt.baseline, 0x0bad_5eed, 0..500)?);
+    let rate = (probe.len().max(1) as f64 / 500.0).max(0.05);
+    let n_draw = ((n_meas as f64 / rate).ceil() as u64).max(n_meas);
     let mut out = Vec::new();
     for t in 0..trials {
         let slot = (t + offset) % (k + 1);
@@ -79,7 +87,7 @@ pub fn self_check(
         });
         let fx = hidden.map_or(opt.baseline, |e| opt.baseline.with(e, strength));
         let meas_seed = 0x00ff_0000_0000 + opt.seed * 1000 + t as u64;
-        let rows = qualified_rows(&simulate(setup, &fx, meas_seed, 0..n_meas)?);
+        let rows = qualified_rows(&simulate(setup, &fx, meas_seed, 0..n_draw)?);
         let dopt = Options {
             seed: opt.seed.wrapping_add(7919 * (t as u64 + 1)),
             ..opt.clone()
@@ -95,6 +103,7 @@ pub fn self_check(
             rank: pos.map(|p| p + 1),
             fitted: pos.map(|p| d.candidates[p].strength),
             shrink: pos.map(|p| d.candidates[p].shrink),
+            excess_shrink: pos.map(|p| d.candidates[p].excess_shrink),
             p_value: d.gap.p_value,
         });
     }
@@ -107,11 +116,15 @@ pub fn self_check(
             .or_default() += 1;
     }
     let effect_trials = || out.iter().filter(|t| t.hidden != "none");
-    let mut shrinks: Vec<f64> = effect_trials()
-        .filter_map(|t| t.shrink)
-        .filter(|s| s.is_finite())
-        .collect();
-    shrinks.sort_by(f64::total_cmp);
+    let median = |f: fn(&Trial) -> Option<f64>| {
+        let mut v: Vec<f64> = effect_trials()
+            .filter(|t| t.p_value <= opt.alpha)
+            .filter_map(f)
+            .filter(|s| s.is_finite())
+            .collect();
+        v.sort_by(f64::total_cmp);
+        crate::stats::quantile_sorted(&v, 0.5).unwrap_or(f64::NAN)
+    };
     Ok(SelfCheck {
         ranked_first_upper: share(
             out.iter()
@@ -124,7 +137,8 @@ pub fn self_check(
                 .filter(|t| t.hidden == "none")
                 .map(|t| t.verdict == "none"),
         ),
-        median_shrink: crate::stats::quantile_sorted(&shrinks, 0.5).unwrap_or(f64::NAN),
+        median_shrink: median(|t| t.shrink),
+        median_excess_shrink: median(|t| t.excess_shrink),
         confusion,
         trials: out,
         seconds: t0.elapsed().as_secs_f64(),

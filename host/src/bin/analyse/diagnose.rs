@@ -107,11 +107,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
         print!("{}", confusion_text(&s));
         println!(
-            "ranked first (upper half) {:.0} %, identified {:.0} %, none on no-effect trials {:.0} %, median held-out shrink {:.0} %, {:.1} s",
+            "ranked first (upper half) {:.0} %, identified {:.0} %, none on no-effect trials {:.0} %, median held-out shrink {:.0} % (of the gap above the noise floor {:.0} %), {:.1} s",
             100.0 * s.ranked_first_upper,
             100.0 * s.identified,
             100.0 * s.none_correct,
             100.0 * s.median_shrink,
+            100.0 * s.median_excess_shrink,
             s.seconds
         );
         if let Some(dir) = &a.out {
@@ -125,7 +126,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             "{}",
             serde_json::to_string(&serde_json::json!({
                 "trials": s.trials.len(), "ranked_first_upper": s.ranked_first_upper, "identified": s.identified,
-                "none_correct": s.none_correct, "median_shrink": s.median_shrink, "seconds": s.seconds
+                "none_correct": s.none_correct, "median_shrink": s.median_shrink,
+            "median_excess_shrink": s.median_excess_shrink, "seconds": s.seconds
             }))?
         );
         return Ok(());

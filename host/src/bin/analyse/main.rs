@@ -9,6 +9,7 @@ mod diagnose;
 mod merge;
 mod model_args;
 mod simulate;
+mod simulate_effects;
 
 use clap::{Parser, Subcommand};
 

@@ -10,6 +10,10 @@ use rebound_host::dem::material::{ContactMaterial, NormalForce};
 use rebound_host::dem::output::{Shard, write};
 use rebound_host::dem::shape::Model;
 
+use super::model_args::ObserveArg;
+use super::simulate_effects::run_with_effects;
+use rebound_host::dem::effects::{Effect, parse_effect};
+
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Shape representation: multi-sphere or superquadric.
@@ -45,6 +49,13 @@ pub struct Args {
     /// Run only the K-th of N slices of the batch (1-based), for job arrays; join with `merge`.
     #[arg(long, value_parser = parse_shard)]
     shard: Option<Shard>,
+    /// Switch on an unmodelled effect, NAME=VALUE (repeatable; `analyse diagnose --list-effects`).
+    #[arg(long = "effect", value_parser = parse_effect)]
+    effects: Vec<(Effect, f64)>,
+    /// none: ideal camera-plane records; lens: the statistical stand-in of the camera
+    /// (25-frame windows under gravity, jitter, qualification filters).
+    #[arg(long, value_enum, default_value_t = ObserveArg::None)]
+    observe: ObserveArg,
 }
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
@@ -126,6 +137,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         let r = s.range(a.n);
         r.end - r.start
     });
+    if !a.effects.is_empty() || a.observe == ObserveArg::Lens {
+        return run_with_effects(&batch, &a.effects, a.observe == ObserveArg::Lens, &a.out);
+    }
     let bar = ProgressBar::new(count);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} impacts  {elapsed} (eta {eta})")

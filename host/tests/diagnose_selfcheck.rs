@@ -1,0 +1,96 @@
+//! The diagnosis finds an effect it was not told about, says `none` when there is none, and the
+//! self-check reports its trials (small sizes, so CI stays fast).
+
+use rebound_host::dem::drop::{VN_DEFAULT, VT_DEFAULT};
+use rebound_host::dem::effects::lens::LensSetup;
+use rebound_host::dem::effects::run::{Setup, qualified_rows, simulate};
+use rebound_host::dem::effects::{Effect, Effects};
+use rebound_host::dem::material::ContactMaterial;
+use rebound_host::dem::shape::{Model, builtin};
+use rebound_host::diagnose::Options;
+use rebound_host::diagnose::measured::Measured;
+use rebound_host::diagnose::run::diagnose;
+use rebound_host::diagnose::selfcheck::self_check;
+
+fn setup() -> Setup {
+    Setup {
+        shape: builtin("P1", Model::MultiSphere).unwrap(),
+        material: ContactMaterial::default(),
+        vn: VN_DEFAULT,
+        vt: VT_DEFAULT,
+        lens: LensSetup {
+            baseline_lens: false,
+        },
+    }
+}
+
+fn options() -> Options {
+    Options {
+        candidates: vec![
+            Effect::SubstrateRoughness,
+            Effect::Adhesion,
+            Effect::RollingResistance,
+        ],
+        n_sim: 300,
+        boot: 40,
+        perms: 99,
+        grid: 4,
+        refine: 4,
+        pairs: false,
+        ..Options::default()
+    }
+}
+
+fn measured(fx: Effects, seed: u64) -> Measured {
+    Measured::Impacts(qualified_rows(
+        &simulate(&setup(), &fx, seed, 0..600).unwrap(),
+    ))
+}
+
+#[test]
+fn hidden_roughness_is_found_and_its_strength_recovered() {
+    let m = measured(
+        Effects::default().with(Effect::SubstrateRoughness, 14.0),
+        777,
+    );
+    let (d, s) = diagnose(&setup(), &m, &options()).unwrap();
+    assert!(d.gap.significant, "p = {}", d.gap.p_value);
+    assert_eq!(
+        d.verdict.effect, "substrate_roughness",
+        "{:?}",
+        d.candidates
+    );
+    let best = &d.candidates[0];
+    assert!(
+        (best.strength - 14.0).abs() < 4.0,
+        "fitted {}",
+        best.strength
+    );
+    assert!(best.shrink > 0.4 && best.interval[0] > 0.0, "{best:?}");
+    // Where: dtheta (or theta2) carries the largest per-observable gap.
+    assert!(["dtheta", "theta2"].contains(&d.where_[0].observable.as_str()));
+    assert_eq!(
+        d.holdout_n,
+        (s.measured.len() as f64 * 0.3).round() as usize
+    );
+}
+
+#[test]
+fn no_effect_gives_none_and_the_self_check_counts_its_trials() {
+    let m = measured(Effects::default(), 778);
+    let (d, _) = diagnose(&setup(), &m, &options()).unwrap();
+    assert_eq!(d.verdict.effect, "none", "p = {}", d.gap.p_value);
+    let opt = Options {
+        candidates: vec![Effect::SubstrateRoughness],
+        ..options()
+    };
+    let s = self_check(&setup(), &opt, 2, 300).unwrap();
+    assert_eq!(s.trials.len(), 2);
+    let counted: usize = s.confusion.values().flat_map(|m| m.values()).sum();
+    assert_eq!(counted, 2);
+    // One trial hides roughness, the other nothing; each must be diagnosed as a real outcome.
+    assert!(s.trials.iter().any(|t| t.hidden == "none"));
+    for t in &s.trials {
+        assert!(["none", "substrate_roughness", "unexplained"].contains(&t.verdict.as_str()));
+    }
+}
