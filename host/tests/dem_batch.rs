@@ -142,7 +142,8 @@ fn merged_shards_equal_one_run() {
     let csv = |d: &Path| std::fs::read(d.join("collisions.csv")).unwrap();
     assert_eq!(csv(&whole), csv(&merged));
     assert_eq!(without_wall_time(&whole), without_wall_time(&merged));
-    assert!(without_wall_time(&whole).contains("stand-in"));
+    // The built-in clump is the clustering method's (shape::builtin), and the output says so.
+    assert!(without_wall_time(&whole).contains("clustering method"));
     // A missing shard is an error, not a silently short table.
     let out = Command::new(env!("CARGO_BIN_EXE_analyse"))
         .args([
@@ -158,4 +159,29 @@ fn merged_shards_equal_one_run() {
     for d in shards.iter().chain([&whole, &merged]) {
         let _ = std::fs::remove_dir_all(d);
     }
+}
+
+#[test]
+fn demo_prints_the_dem_batch_beside_the_seed_values() {
+    let out = Command::new(env!("CARGO_BIN_EXE_analyse"))
+        .arg("demo")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    // Seed Table 5 (ms P1 e mean 0.488) and Table 7 (sq P1 omega2 mean 154) beside the run.
+    assert!(
+        text.contains(" 0.488)") && text.contains("(154.000)"),
+        "{text}"
+    );
+    assert!(
+        text.contains("ms P1: 200 impacts") && text.contains("sq P1: 200 impacts"),
+        "{text}"
+    );
+    // The built-in clump note (the clustering method's clumps, shape::builtin).
+    assert!(text.contains("clustering method"));
 }

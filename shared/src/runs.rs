@@ -1,9 +1,11 @@
-//! Thresholding a row into runs of foreground pixels, branch-light: 32 pixels at a time become a
-//! bit mask (a vectorisable compare-and-pack), and runs are read off the mask with
-//! trailing-zero counts, so an empty stretch of background costs one compare per pixel and one
-//! test per 32 pixels.
+//! Thresholding a row into runs of particle pixels, branch-light: per 32 pixels a few lane-wise
+//! min/max vector operations decide whether the chunk holds a particle pixel at all; only then do
+//! its 32 compares become a bit mask, and runs are read off the mask with trailing-zero counts.
+//! An empty stretch of background costs a fraction of an instruction per pixel and one
+//! well-predicted branch per 32 pixels.
 
 use crate::labeller::Run;
+use crate::threshold::Histogram;
 
 const CHUNK: usize = 32;
 
@@ -70,7 +72,9 @@ impl RunWriter<'_> {
 }
 
 /// Writes the runs of `row` (width <= 65535) into `out` in increasing x; returns (runs written,
-/// runs that did not fit). `DARK`: particle pixels are `v <= t`, else `v > t`.
+/// runs that did not fit). `DARK`: particle pixels are `v <= t`, else `v > t`. The plain
+/// mask-every-chunk version, for the tests of the run reading.
+#[cfg(test)]
 pub(crate) fn extract_runs<const DARK: bool>(row: &[u16], t: u16, out: &mut [Run]) -> (usize, u32) {
     let mut w = RunWriter {
         out,
@@ -90,6 +94,130 @@ pub(crate) fn extract_runs<const DARK: bool>(row: &[u16], t: u16, out: &mut [Run
         w.push(start, row.len() as u32 - 1);
     }
     (w.n, w.dropped)
+}
+
+/// What [`scan_row`] found in a row.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct RowScan {
+    pub runs: usize,
+    pub runs_dropped: u32,
+    pub bad_pixels: u32,
+}
+
+/// Lane-wise minimum and maximum of a 32-pixel chunk over its four 8-lane quarters: a few vector
+/// operations, no horizontal reduction.
+#[inline(always)]
+fn lanes(c: &[u16; CHUNK]) -> ([u16; 8], [u16; 8]) {
+    let lo = core::array::from_fn(|j| c[j].min(c[j + 8]).min(c[j + 16].min(c[j + 24])));
+    let hi = core::array::from_fn(|j| c[j].max(c[j + 8]).max(c[j + 16].max(c[j + 24])));
+    (lo, hi)
+}
+
+/// The per-pixel work of the front end, in two tight passes over the row: the histogram (one
+/// load and one increment per pixel), then, with the row in L1, lane-wise extremes per 32 pixels,
+/// which both check the range and tell whether the chunk holds a particle pixel; only such chunks
+/// (or chunks that continue a run) become bit masks and runs. A row with pixels above
+/// `max_value` = 2^bits - 1 is taken back from the histogram and redone on a slow path that counts
+/// them and treats them as `max_value`. `segment = false` only histograms (bootstrap frame).
+pub(crate) fn scan_row<const DARK: bool>(
+    row: &[u16],
+    t: u16,
+    segment: bool,
+    max_value: u16,
+    hist: &mut Histogram,
+    out: &mut [Run],
+) -> RowScan {
+    hist.add_row(row);
+    let mut w = RunWriter {
+        out,
+        n: 0,
+        dropped: 0,
+        open: None,
+    };
+    let mut row_hi = [0u16; 8];
+    let mut chunks = row.chunks_exact(CHUNK);
+    let mut base = 0u32;
+    for c in &mut chunks {
+        let Ok(c) = <&[u16; CHUNK]>::try_from(c) else {
+            continue;
+        };
+        let (lo, hi) = lanes(c);
+        for (r, h) in row_hi.iter_mut().zip(hi) {
+            *r = (*r).max(h);
+        }
+        if segment {
+            let any = if DARK {
+                lo.iter().any(|&v| v <= t)
+            } else {
+                hi.iter().any(|&v| v > t)
+            };
+            if any {
+                w.chunk(mask::<DARK>(c, t), CHUNK as u32, base);
+            } else if w.open.is_some() {
+                w.chunk(0, CHUNK as u32, base);
+            }
+        }
+        base += CHUNK as u32;
+    }
+    let rem = chunks.remainder();
+    let rem_hi = rem.iter().copied().max().unwrap_or(0);
+    if row_hi.iter().any(|&h| h > max_value) || rem_hi > max_value {
+        hist.remove_row(row);
+        let RunWriter { out, .. } = w;
+        return scan_row_clamped::<DARK>(row, t, segment, max_value, hist, out);
+    }
+    if segment {
+        w.chunk(mask::<DARK>(rem, t), rem.len() as u32, base);
+        if let Some(start) = w.open {
+            w.push(start, row.len() as u32 - 1);
+        }
+    }
+    RowScan {
+        runs: w.n,
+        runs_dropped: w.dropped,
+        bad_pixels: 0,
+    }
+}
+
+/// The rare row with out-of-range pixels: clamp chunk by chunk, count them.
+#[cold]
+fn scan_row_clamped<const DARK: bool>(
+    row: &[u16],
+    t: u16,
+    segment: bool,
+    max_value: u16,
+    hist: &mut Histogram,
+    out: &mut [Run],
+) -> RowScan {
+    let mut w = RunWriter {
+        out,
+        n: 0,
+        dropped: 0,
+        open: None,
+    };
+    let mut bad = 0;
+    let mut base = 0u32;
+    for c in row.chunks(CHUNK) {
+        let mut clamped = [0u16; CHUNK];
+        for (d, &v) in clamped.iter_mut().zip(c) {
+            bad += u32::from(v > max_value);
+            *d = v.min(max_value);
+        }
+        let c = clamped.get(..c.len()).unwrap_or(&[]);
+        hist.add_row(c);
+        if segment {
+            w.chunk(mask::<DARK>(c, t), c.len() as u32, base);
+        }
+        base += CHUNK as u32;
+    }
+    if let Some(start) = w.open {
+        w.push(start, row.len() as u32 - 1);
+    }
+    RowScan {
+        runs: w.n,
+        runs_dropped: w.dropped,
+        bad_pixels: bad,
+    }
 }
 
 #[cfg(test)]

@@ -13,4 +13,5 @@ pub mod effects;
 pub mod material;
 pub mod observe;
 pub mod output;
+pub mod set_batch;
 pub mod shape;

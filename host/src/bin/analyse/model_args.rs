@@ -8,7 +8,7 @@ use rebound_host::dem::effects::lens::LensSetup;
 use rebound_host::dem::effects::run::Setup;
 use rebound_host::dem::effects::{Effect, Effects, parse_effect};
 use rebound_host::dem::material::{ContactMaterial, NormalForce};
-use rebound_host::dem::shape::Model;
+use rebound_host::dem::shape::{ClumpMass, Model};
 
 use super::simulate::parse_spread;
 
@@ -59,7 +59,7 @@ impl ModelArgs {
             ModelArg::Ms => Model::MultiSphere,
             ModelArg::Sq => Model::Superquadric,
         };
-        let (shape, note) = resolve_shape(&self.shape, model)?;
+        let (shape, note) = resolve_shape(&self.shape, model, ClumpMass::SumOfSpheres)?;
         if let Some(n) = note {
             eprintln!("note: {n}");
         }

@@ -10,9 +10,11 @@
 //! - Jitter: centroid noise of 0.15 px per frame (a sqrt2 sigma / T error on each windowed
 //!   velocity component) and the spin from frame-to-frame orientation of 3-7 px blobs, whose
 //!   jitter gives about 100 rev/s RMS on omega2; both scale with the jitter factor.
-//! - Qualification (cv(area) and cv(aspect) < 10 %): a particle drifting through the 0.1 mm depth
-//!   of field (|v1z| + |v2z|) T > 0.1 mm blurs, and one turning about an in-plane axis by more than
-//!   1 rad within a window changes its silhouette; both are rejected.
+//! - Qualification (cv(area) and cv(aspect) < 10 %): a particle drifting out of the focal plane by
+//!   more than FOCUS_TOLERANCE within the windows ((|v1z| + |v2z|) T) blurs, and one turning about
+//!   an in-plane axis by more than TUMBLE_LIMIT_RAD within a window changes its silhouette; both
+//!   are rejected. Both limits are stand-in assumptions (the tolerance of the cv filter to defocus
+//!   blur is taken as 10 times the 0.1 mm depth of field), to be replaced by the rendered lens.
 
 use nalgebra::Vector3;
 use rand_distr::{Distribution, StandardNormal};
@@ -34,8 +36,10 @@ pub const CENTROID_JITTER_PX: f64 = 0.15;
 pub const SPIN_JITTER_REV_S: f64 = 100.0;
 pub const PX_PER_M: f64 = 28.4e3;
 pub const DEPTH_OF_FIELD: f64 = 1.0e-4;
-/// Largest in-plane-axis rotation within one window that keeps cv(area) under 10 %.
-pub const TUMBLE_LIMIT_RAD: f64 = 1.0;
+/// Out-of-plane drift the cv(area) filter tolerates (stand-in: 10 depths of field).
+pub const FOCUS_TOLERANCE: f64 = 10.0 * DEPTH_OF_FIELD;
+/// Largest in-plane-axis rotation within one window that keeps cv(area) under 10 % (stand-in).
+pub const TUMBLE_LIMIT_RAD: f64 = 3.0;
 
 const TAG_LENS: u64 = 10;
 
@@ -135,7 +139,7 @@ pub fn measure(
     let mut reject = (!o.finished).then_some(Rejection::Unfinished);
     if lens_on && reject.is_none() {
         let in_plane = |w: &Vector3<f64>| w.x.hypot(w.y);
-        if (o.v1.z.abs() + o.v2.z.abs()) * t > DEPTH_OF_FIELD {
+        if (o.v1.z.abs() + o.v2.z.abs()) * t > FOCUS_TOLERANCE {
             reject = Some(Rejection::OutOfFocus);
         } else if in_plane(&o.w1).max(in_plane(&o.w2)) * t > TUMBLE_LIMIT_RAD {
             reject = Some(Rejection::Tumbling);

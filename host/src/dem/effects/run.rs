@@ -65,7 +65,7 @@ fn impactors(setup: &Setup, fx: &Effects) -> Result<Vec<(Impactor, Flyer)>, Stri
         .into_iter()
         .map(|s| {
             let fl = flyer(&s, setup.material.density);
-            let mut imp = Impactor::new(s, setup.material)?;
+            let mut imp = Impactor::new(s, setup.material).map_err(|e| e.to_string())?;
             imp.contact_effects.surface_energy = fx.adhesion;
             imp.contact_effects.rolling = fx.rolling_resistance;
             Ok((imp, fl))

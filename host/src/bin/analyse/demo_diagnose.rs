@@ -1,0 +1,43 @@
+//! The demo's last step: a short sim-to-real diagnosis of the seed's Table 4 tablet measurement
+//! (summary mode) against the multi-sphere P1 model observed through the lens stand-in.
+
+use rebound_host::dem::batch::resolve_shape;
+use rebound_host::dem::drop::{VN_DEFAULT, VT_DEFAULT};
+use rebound_host::dem::effects::lens::LensSetup;
+use rebound_host::dem::effects::run::Setup;
+use rebound_host::dem::material::ContactMaterial;
+use rebound_host::dem::shape::{ClumpMass, Model};
+use rebound_host::diagnose::Options;
+use rebound_host::diagnose::measured::load;
+use rebound_host::diagnose::report::short;
+use rebound_host::diagnose::run::diagnose;
+
+pub fn run() -> anyhow::Result<()> {
+    println!("\n== sim-to-real diagnosis: seed Table 4 (tablet) against ms P1 through the lens ==");
+    let table = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/seed_table4.toml");
+    let m = load(std::path::Path::new(table), Some("tablet"))?;
+    let setup = Setup {
+        shape: resolve_shape("P1", Model::MultiSphere, ClumpMass::SumOfSpheres)?.0,
+        material: ContactMaterial::default(),
+        vn: VN_DEFAULT,
+        vt: VT_DEFAULT,
+        lens: LensSetup {
+            baseline_lens: true,
+        },
+    };
+    let opt = Options {
+        n_sim: 300,
+        boot: 50,
+        perms: 99,
+        grid: 4,
+        refine: 3,
+        pairs: false,
+        ..Options::default()
+    };
+    let (d, _) = diagnose(&setup, &m, &opt).map_err(anyhow::Error::msg)?;
+    print!("{}", short(&d));
+    println!(
+        "(full run: analyse diagnose --measured host/assets/seed_table4.toml --table tablet --out DIR)"
+    );
+    Ok(())
+}
