@@ -86,7 +86,15 @@ pub fn markdown(d: &Diagnosis, figures: &[String]) -> String {
         "## Gap of the baseline\n\nTotal {:.3} (mean of the per-observable distances in units of the measured spread; two samples of one distribution show {:.3} on average), p = {:.3}.\n",
         d.gap.total, d.gap.noise_floor, d.gap.p_value
     );
-    s += "| observable | scaled W1 | KS | p (KS, permutation) |\n|---|---|---|---|\n";
+    let unit = if d.mode == "summary" {
+        "distance of matched normals"
+    } else {
+        "scaled W1"
+    };
+    let _ = writeln!(
+        s,
+        "| observable | {unit} | KS | p (KS, permutation) |\n|---|---|---|---|"
+    );
     for (k, g) in &d.gap.per_observable {
         let f = |x: Option<f64>| x.map_or("-".into(), |v| format!("{v:.3}"));
         let _ = writeln!(s, "| {k} | {:.3} | {} | {} |", g.gap, f(g.ks), f(g.p_value));
