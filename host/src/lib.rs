@@ -8,6 +8,7 @@ pub mod analysis;
 pub mod camera;
 pub mod collisions;
 pub mod dem;
+pub mod diagnose;
 pub mod feeder;
 pub mod frames;
 pub mod frontend;

@@ -10,6 +10,7 @@ pub mod body;
 pub mod contact;
 pub mod drag;
 pub mod drop;
+pub mod effects;
 pub mod flight;
 pub mod material;
 pub mod observe;

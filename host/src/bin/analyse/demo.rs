@@ -8,6 +8,7 @@ pub fn run() -> anyhow::Result<()> {
     front_end()?;
     super::demo_dem::run()?;
     super::demo_camera::run()?;
+    super::demo_diagnose::run()?;
     Ok(())
 }
 

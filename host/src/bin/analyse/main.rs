@@ -13,14 +13,18 @@ mod bench_tracker;
 mod demo;
 mod demo_camera;
 mod demo_dem;
+mod demo_diagnose;
+mod diagnose;
 mod feeder;
 mod frames;
 mod merge;
+mod model_args;
 mod records;
 mod render;
 mod report_args;
 mod shape;
 mod simulate;
+mod simulate_effects;
 
 use clap::{Parser, Subcommand};
 
@@ -46,6 +50,8 @@ enum Command {
     },
     /// DEM batch of the seed's drop experiment: writes collisions.csv and summary.json.
     Simulate(simulate::Args),
+    /// Sim-to-real gap: where it lies, which unmodelled effect explains it, how far it shrinks.
+    Diagnose(diagnose::Args),
     /// Join the outputs of `simulate --shard K/N` runs into what one run would have written.
     Merge(merge::Args),
     /// Run the shared analyser on recorded frames (PGM/TIFF/PNG folders, multi-page TIFF) and
@@ -71,6 +77,7 @@ fn main() -> anyhow::Result<()> {
         Command::Bench { which } => bench::run(which),
         Command::Simulate(a) => simulate::run(a),
         Command::Merge(a) => merge::run(a),
+        Command::Diagnose(a) => diagnose::run(a),
         Command::Frames(args) => frames::run(&args),
         Command::Records(args) => records::run(&args),
         Command::Feeder(a) => feeder::run_cmd(a),

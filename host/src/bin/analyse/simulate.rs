@@ -12,6 +12,10 @@ use rebound_host::dem::set_batch::{clumps_of, run_set};
 use rebound_host::dem::shape::{ClumpMass, Model};
 use rebound_host::shape::set::load_dir;
 
+use super::model_args::ObserveArg;
+use super::simulate_effects::run_with_effects;
+use rebound_host::dem::effects::{Effect, parse_effect};
+
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Shape representation: multi-sphere or superquadric.
@@ -59,17 +63,15 @@ pub struct Args {
     /// Run only the K-th of N slices of the batch (1-based), for job arrays; join with `merge`.
     #[arg(long, value_parser = parse_shard)]
     shard: Option<Shard>,
-    /// What is reported: `none` the ideal camera-plane values of the DEM; `camera` each impact
-    /// seen through the simulated camera and the shared analyser (collisions.csv measured, the
-    /// ideal table moved to collisions_ideal.csv).
+    /// Switch on an unmodelled effect, NAME=VALUE (repeatable; `analyse diagnose --list-effects`).
+    #[arg(long = "effect", value_parser = parse_effect)]
+    effects: Vec<(Effect, f64)>,
+    /// none: ideal camera-plane records; lens: the statistical stand-in of the camera
+    /// (25-frame windows under gravity, jitter, qualification filters); camera: each impact seen
+    /// through the simulated camera and the shared analyser (collisions.csv measured, the ideal
+    /// table moved to collisions_ideal.csv).
     #[arg(long, value_enum, default_value_t = ObserveArg::None)]
     observe: ObserveArg,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-enum ObserveArg {
-    None,
-    Camera,
 }
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
@@ -91,7 +93,7 @@ enum NormalForceArg {
     ClampedCorrected,
 }
 
-fn parse_spread(s: &str) -> Result<Spread, String> {
+pub(crate) fn parse_spread(s: &str) -> Result<Spread, String> {
     let (m, sd) = s
         .split_once(',')
         .ok_or_else(|| format!("expected MEAN,SD in m/s, got `{s}`"))?;
@@ -175,6 +177,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         let r = s.range(a.n);
         r.end - r.start
     });
+    if !a.effects.is_empty() && a.observe == ObserveArg::Camera {
+        bail!("--effect with --observe camera is not supported yet: use --observe lens or none");
+    }
+    if !a.effects.is_empty() || a.observe == ObserveArg::Lens {
+        return run_with_effects(&batch, &a.effects, a.observe == ObserveArg::Lens, &a.out);
+    }
     let bar = ProgressBar::new(count);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} impacts  {elapsed} (eta {eta})")
