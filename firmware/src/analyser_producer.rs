@@ -1,17 +1,18 @@
 //! The shared analyser behind the producer seam: the very `Analyser` that `analyse frames` runs.
 
 use rebound_shared::analyser::{Analyser, AnalyserConfig, AnalyserError};
-use rebound_shared::record::Record;
+use rebound_shared::record::{FrameRecord, Record};
 
 use crate::feeder::FrameObservation;
 use crate::producer::{FrameReport, RecordProducer};
+use crate::records::to_link_dropped;
 
 /// `rebound_shared::analyser::Analyser` as a [`RecordProducer`].
 ///
-/// The record format (`FrameRecord` v1) has no field for what only the firmware knows (link drops
-/// and the kind of line fault), so those stay in the station's counters; a line fault still shows
-/// on the wire under the default `FaultPolicy::Truncate` as a truncated frame (`rows` short, the
-/// front end's `TRUNCATED` flag).
+/// The firmware's link drops go into the frame record's `link_dropped` (the analyser leaves it
+/// zero). The kind of line fault has no field, so it stays in the station's counters; a line fault
+/// still shows on the wire under the default `FaultPolicy::Truncate` as a truncated frame (`rows`
+/// short, the front end's `TRUNCATED` flag).
 #[derive(Debug)]
 pub struct AnalyserProducer<const W: usize, const B: usize, const T: usize> {
     analyser: Analyser<W, B, T>,
@@ -54,7 +55,11 @@ impl<const W: usize, const B: usize, const T: usize> RecordProducer for Analyser
         report: &FrameReport,
         sink: &mut F,
     ) -> FrameObservation {
-        let rec = self.analyser.end_frame(sink);
+        let link_dropped = to_link_dropped(&report.link_drops);
+        let rec = self.analyser.end_frame(&mut |r: &Record| match r {
+            Record::Frame(f) => sink(&Record::Frame(FrameRecord { link_dropped, ..*f })),
+            other => sink(other),
+        });
         FrameObservation {
             frame: rec.frame,
             blobs: rec.blobs,

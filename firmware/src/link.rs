@@ -49,6 +49,11 @@ impl DropCounts {
         let c = &mut self.0[p.index()];
         *c = c.saturating_add(1);
     }
+    fn add(&mut self, other: DropCounts) {
+        for (c, o) in self.0.iter_mut().zip(other.0) {
+            *c = c.saturating_add(o);
+        }
+    }
 }
 
 /// What became of a record offered to the queue.
@@ -80,6 +85,8 @@ pub struct LinkStats {
 #[derive(Debug, Clone)]
 struct Slot<const M: usize> {
     priority: Priority,
+    /// Drop counts the record reports (a frame summary); given back if the record is lost.
+    carried: DropCounts,
     bytes: heapless::Vec<u8, M>,
 }
 
@@ -114,6 +121,7 @@ impl<const N: usize, const M: usize> RecordLink<N, M> {
         Self {
             slots: core::array::from_fn(|_| Slot {
                 priority: Priority::TrackPoint,
+                carried: DropCounts::default(),
                 bytes: heapless::Vec::new(),
             }),
             order: heapless::Vec::new(),
@@ -133,9 +141,25 @@ impl<const N: usize, const M: usize> RecordLink<N, M> {
         self.order.len()
     }
 
+    /// Drops no summary has taken yet (what the next one will report).
+    pub fn pending_drops(&self) -> DropCounts {
+        self.since_taken
+    }
+
     /// Drops since the previous call, for the next frame summary; resets the count.
     pub fn take_drops(&mut self) -> DropCounts {
         core::mem::take(&mut self.since_taken)
+    }
+
+    /// Like [`Self::take_drops`], but at most `cap` per class (what a summary field holds); the
+    /// rest stays for the following summary, so a saturated field loses nothing.
+    pub fn take_drops_capped(&mut self, cap: u32) -> DropCounts {
+        let mut out = DropCounts::default();
+        for (o, c) in out.0.iter_mut().zip(self.since_taken.0.iter_mut()) {
+            *o = (*c).min(cap);
+            *c -= *o;
+        }
+        out
     }
 
     /// Counts a record lost before it reached the queue (e.g. it could not be encoded).
@@ -148,11 +172,30 @@ impl<const N: usize, const M: usize> RecordLink<N, M> {
         self.since_taken.bump(p);
     }
 
+    /// Counts a record lost before it reached the queue that carried the drop counts `carried`
+    /// (taken with [`Self::take_drops`]): they go back to the next summary with the loss itself.
+    pub fn count_lost_carrying(&mut self, p: Priority, carried: DropCounts) {
+        self.since_taken.add(carried);
+        self.count_drop(p);
+    }
+
     /// Offers an encoded record (one complete frame of bytes, delimiter included).
     pub fn enqueue(&mut self, priority: Priority, bytes: &[u8]) -> Enqueued {
+        self.enqueue_carrying(priority, bytes, DropCounts::default())
+    }
+
+    /// Offers an encoded record that reports the drop counts `carried` (a frame summary, with
+    /// what [`Self::take_drops`] gave): if the record is dropped or evicted before it is sent,
+    /// those counts go back to the next summary, so no drop goes unreported or is reported twice.
+    pub fn enqueue_carrying(
+        &mut self,
+        priority: Priority,
+        bytes: &[u8],
+        carried: DropCounts,
+    ) -> Enqueued {
         if bytes.len() > M {
             self.stats.oversize = self.stats.oversize.saturating_add(1);
-            self.count_drop(priority);
+            self.count_lost_carrying(priority, carried);
             return Enqueued::Dropped;
         }
         let mut outcome = Enqueued::Queued;
@@ -160,23 +203,25 @@ impl<const N: usize, const M: usize> RecordLink<N, M> {
             match self.victim(priority) {
                 Some(pos) => {
                     let idx = self.order.remove(pos);
-                    let evicted = self.slots[usize::from(idx)].priority;
-                    self.count_drop(evicted);
+                    let slot = &self.slots[usize::from(idx)];
+                    let (evicted, back) = (slot.priority, slot.carried);
+                    self.count_lost_carrying(evicted, back);
                     let _ = self.free.push(idx);
                     outcome = Enqueued::QueuedEvicting(evicted);
                 }
                 None => {
-                    self.count_drop(priority);
+                    self.count_lost_carrying(priority, carried);
                     return Enqueued::Dropped;
                 }
             }
         }
         let Some(idx) = self.free.pop() else {
-            self.count_drop(priority);
+            self.count_lost_carrying(priority, carried);
             return Enqueued::Dropped;
         };
         let slot = &mut self.slots[usize::from(idx)];
         slot.priority = priority;
+        slot.carried = carried;
         slot.bytes.clear();
         // Cannot fail: checked against M above.
         let _ = slot.bytes.extend_from_slice(bytes);
@@ -275,6 +320,59 @@ mod tests {
         assert_eq!(&w.out[..], &[1, 2, 0, 3, 0]);
         assert_eq!(link.queued(), 0);
         assert_eq!(link.stats().records_sent, 2);
+    }
+
+    #[test]
+    fn a_lost_summary_gives_its_counts_back_once_and_caps_keep_the_rest() {
+        let mut link = RecordLink::<2, 4>::new();
+        let mut w = Throttled {
+            budget: 0,
+            out: heapless::Vec::new(),
+        };
+        // Two track points lost, then a summary reporting them.
+        link.enqueue(Priority::Impact, &[1]);
+        link.enqueue(Priority::Impact, &[2]);
+        link.enqueue(Priority::TrackPoint, &[3]);
+        link.enqueue(Priority::TrackPoint, &[4]);
+        let carried = link.take_drops();
+        assert_eq!(carried.0, [2, 0, 0]);
+        // The summary cannot even be queued: its counts come back with its own loss.
+        assert_eq!(
+            link.enqueue_carrying(Priority::FrameSummary, &[5], carried),
+            Enqueued::Dropped
+        );
+        let carried = link.take_drops();
+        assert_eq!(carried.0, [2, 1, 0]);
+        // Queued this time, then evicted by an impact (the one on the wire stays).
+        link.pump(&mut w).unwrap();
+        w.budget = 1;
+        link.pump(&mut w).unwrap();
+        assert_eq!(
+            link.enqueue_carrying(Priority::FrameSummary, &[6], carried),
+            Enqueued::Queued
+        );
+        assert_eq!(
+            link.enqueue(Priority::Impact, &[7]),
+            Enqueued::QueuedEvicting(Priority::FrameSummary)
+        );
+        let carried = link.take_drops();
+        assert_eq!(carried.0, [2, 2, 0]);
+        // Every loss is counted once in the totals; the carried counts are not new losses.
+        assert_eq!(link.stats().dropped.0, [2, 2, 0]);
+        // A summary that is sent keeps its counts: nothing comes back.
+        w.budget = 100;
+        link.pump(&mut w).unwrap();
+        link.enqueue_carrying(Priority::FrameSummary, &[8], carried);
+        link.pump(&mut w).unwrap();
+        assert_eq!(&w.out[..], &[1, 2, 7, 8]);
+        assert_eq!(link.take_drops().total(), 0);
+        // Capped taking leaves the excess for the next summary.
+        for _ in 0..5 {
+            link.count_lost(Priority::TrackPoint);
+        }
+        assert_eq!(link.take_drops_capped(3).0, [3, 0, 0]);
+        assert_eq!(link.take_drops_capped(3).0, [2, 0, 0]);
+        assert_eq!(link.take_drops_capped(3).total(), 0);
     }
 
     #[test]

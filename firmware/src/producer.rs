@@ -13,6 +13,11 @@ pub trait OutgoingRecord {
     fn priority(&self) -> Priority;
     /// Encodes the complete wire frame (delimiters included) into `out`; `None` if it does not fit.
     fn encode_into(&self, out: &mut [u8]) -> Option<usize>;
+    /// Link drops this record reports (a frame summary carrying [`FrameReport::link_drops`]); the
+    /// link gives them back to the next summary if this record is lost.
+    fn carried_drops(&self) -> DropCounts {
+        DropCounts::default()
+    }
 }
 
 /// What the firmware knows about the frame that ends.
@@ -23,7 +28,9 @@ pub struct FrameReport {
     pub fault: Option<LineFault>,
     /// Rows of the frame that were analysed (filled-in rows included).
     pub rows: u16,
-    /// Records dropped on the link since the previous report.
+    /// Records dropped on the link since the previous report (at most `u16::MAX` per class, what
+    /// a frame record holds; the rest comes with the next report). A summary that reports them
+    /// must return them from [`OutgoingRecord::carried_drops`].
     pub link_drops: DropCounts,
     /// Records dropped on the link since start-up (survives the loss of a summary).
     pub link_drops_total: DropCounts,

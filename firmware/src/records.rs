@@ -1,9 +1,30 @@
 //! The shared record format on the link: priorities of the record kinds and their wire encoding.
 
-use rebound_shared::record::{self, MAX_ENCODED_LEN, Record};
+use rebound_shared::record::{
+    self, LINK_FRAMES, LINK_IMPACTS, LINK_TRACK_POINTS, MAX_ENCODED_LEN, Record,
+};
 
-use crate::link::Priority;
+use crate::link::{DropCounts, Priority};
 use crate::producer::OutgoingRecord;
+
+/// Link drops as a frame record holds them (`FrameRecord::link_dropped`, saturating).
+pub fn to_link_dropped(d: &DropCounts) -> [u16; 3] {
+    let sat = |p: Priority| u16::try_from(d.get(p)).unwrap_or(u16::MAX);
+    let mut out = [0u16; 3];
+    out[LINK_TRACK_POINTS] = sat(Priority::TrackPoint);
+    out[LINK_IMPACTS] = sat(Priority::Impact);
+    out[LINK_FRAMES] = sat(Priority::FrameSummary);
+    out
+}
+
+/// The link drops a frame record reports, by link priority class.
+pub fn from_link_dropped(l: &[u16; 3]) -> DropCounts {
+    let mut d = DropCounts::default();
+    d.0[Priority::TrackPoint.index()] = u32::from(l[LINK_TRACK_POINTS]);
+    d.0[Priority::Impact.index()] = u32::from(l[LINK_IMPACTS]);
+    d.0[Priority::FrameSummary.index()] = u32::from(l[LINK_FRAMES]);
+    d
+}
 
 /// Bytes of one link slot: the longest encoded record, delimiters included.
 pub const SLOT_LEN: usize = MAX_ENCODED_LEN;
@@ -19,6 +40,13 @@ impl OutgoingRecord for Record {
 
     fn encode_into(&self, out: &mut [u8]) -> Option<usize> {
         record::encode(self, out).ok()
+    }
+
+    fn carried_drops(&self) -> DropCounts {
+        match self {
+            Record::Frame(f) => from_link_dropped(&f.link_dropped),
+            _ => DropCounts::default(),
+        }
     }
 }
 

@@ -326,11 +326,11 @@ impl<P: RecordProducer, const W: usize, const N: usize, const M: usize> Station<
             frame,
             fault,
             rows,
-            link_drops: self.link.take_drops(),
+            link_drops: self.link.take_drops_capped(u32::from(u16::MAX)),
             link_drops_total: self.link.stats().dropped,
         };
         if report.link_drops.total() > 0 {
-            // The record format has no field for these yet: the log and the counters carry them.
+            // The frame summary carries them too (`FrameRecord::link_dropped`).
             let d = report.link_drops.0;
             log::warn!(
                 "frame {}: link dropped {} track points, {} frame records, {} impacts",
@@ -370,12 +370,12 @@ fn enqueue<R: OutgoingRecord, const N: usize, const M: usize>(
 ) {
     match record.encode_into(scratch) {
         Some(n) if n <= M => {
-            link.enqueue(record.priority(), &scratch[..n]);
+            link.enqueue_carrying(record.priority(), &scratch[..n], record.carried_drops());
         }
         _ => {
             stats.encode_failures = stats.encode_failures.saturating_add(1);
-            // Counted as a drop so the next summary reports it.
-            link.count_lost(record.priority());
+            // Counted as a drop so the next summary reports it (with what this one carried).
+            link.count_lost_carrying(record.priority(), record.carried_drops());
         }
     }
 }

@@ -9,6 +9,7 @@ use rebound_firmware::deploy::{self, SeedAnalyser, SeedStation};
 use rebound_firmware::link::{LinkStats, Priority};
 use rebound_firmware::pattern::{PatternConfig, TestPattern};
 use rebound_firmware::producer::OutgoingRecord;
+use rebound_firmware::records::from_link_dropped;
 use rebound_firmware::station::{FaultPolicy, StationStats};
 use rebound_shared::FrameSummary;
 use rebound_shared::analyser::AnalyserConfig;
@@ -52,6 +53,8 @@ struct Run {
     decode: DecodeStats,
     station: StationStats,
     link: LinkStats,
+    /// Link drops after the last frame record was made (no summary left to report them).
+    unreported: [u32; 3],
 }
 
 /// The firmware: frames `0..FRAMES` acquired, frame `FRAMES` with the trigger released (which ends
@@ -80,6 +83,7 @@ fn firmware(policy: FaultPolicy, per_poll: usize, inject: Vec<Inject>) -> Run {
         decode: dec.finish(),
         station: *st.stats(),
         link: *st.link().stats(),
+        unreported: st.link().pending_drops().0,
     }
 }
 
@@ -135,13 +139,30 @@ fn firmware_records_equal_the_analyser_on_the_same_frames() {
 fn slow_link_drops_whole_records_by_priority_and_counts_them() {
     let want = reference();
     // One byte per poll, i.e. per line: about 390 bytes per frame for ~40 track points (37 bytes
-    // each), a frame record (52) and the odd impact (124).
+    // each), a frame record (63) and the odd impact (124).
     let got = firmware(FaultPolicy::Truncate, 1, Vec::new());
     let (produced, received, dropped) = (count(&want), count(&got.records), got.link.dropped.0);
+    // What the decoded frame records say was lost, by kind.
+    let mut reported = [0u32; 3];
+    for f in frame_records(&got.records) {
+        let d = from_link_dropped(&f.link_dropped);
+        reported.iter_mut().zip(d.0).for_each(|(r, d)| *r += d);
+    }
+    eprintln!(
+        "dropped {dropped:?}, reported {reported:?}, unreported {:?}",
+        got.unreported
+    );
     for c in Priority::ALL {
         let i = c.index();
         assert_eq!(produced[i], received[i] + dropped[i], "{c:?}");
+        // Every drop is reported once, in a frame record, except those after the last one.
+        assert_eq!(
+            produced[i] - received[i],
+            reported[i] + got.unreported[i],
+            "{c:?}"
+        );
     }
+    assert!(reported[Priority::TrackPoint.index()] > 0);
     assert!(
         dropped[Priority::TrackPoint.index()] > produced[0] / 2,
         "{dropped:?}"
@@ -149,10 +170,17 @@ fn slow_link_drops_whole_records_by_priority_and_counts_them() {
     assert_eq!(dropped[Priority::Impact.index()], 0, "{dropped:?}");
     assert_eq!(dropped[Priority::FrameSummary.index()], 0, "{dropped:?}");
     // Whole records only: the decoder saw no damaged frame, and what arrived is what the analyser
-    // made, in its order.
+    // made, in its order (frame records differ only by the link drops they carry).
     assert_eq!(got.decode.dropped_frames, 0);
+    let no_link = |r: &Record| match r {
+        Record::Frame(f) => Record::Frame(FrameRecord {
+            link_dropped: [0; 3],
+            ..*f
+        }),
+        other => *other,
+    };
     let mut it = want.iter();
-    assert!(got.records.iter().all(|g| it.any(|w| w == g)));
+    assert!(got.records.iter().all(|g| it.any(|w| *w == no_link(g))));
 }
 
 const BROKEN: [u32; 2] = [30, 50];

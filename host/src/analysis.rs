@@ -66,6 +66,9 @@ pub fn counts_from_totals(t: &FrameTotals, extra_dropped: &BTreeMap<String, u64>
         ("bad_pixels", t.bad_pixels),
         ("rejected_rows", t.rejected_rows),
         ("abandoned_blobs", t.abandoned_blobs),
+        ("link_dropped_track_points", t.link_dropped_track_points),
+        ("link_dropped_impacts", t.link_dropped_impacts),
+        ("link_dropped_frames", t.link_dropped_frames),
     ]
     .into_iter()
     .filter(|(_, v)| *v > 0)
@@ -188,12 +191,14 @@ mod tests {
             births: 2,
             bad_pixels: 4,
             merges: 1,
+            link_dropped_impacts: 5,
             ..Default::default()
         };
         let extra = [("stream_frames".to_string(), 2u64)].into_iter().collect();
         let c = counts_from_totals(&t, &extra);
         assert_eq!((c.frames, c.detected, c.tracked), (3, 10, 2));
-        assert_eq!(c.dropped.len(), 2);
+        assert_eq!(c.dropped.len(), 3);
+        assert_eq!(c.dropped["link_dropped_impacts"], 5);
         assert_eq!(c.dropped["bad_pixels"], 4);
         assert_eq!(c.dropped["stream_frames"], 2);
         assert_eq!(c.events.len(), 1);

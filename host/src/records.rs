@@ -8,8 +8,10 @@
 use std::io::Write;
 
 use rebound_shared::record::{
-    Estimator, FrameRecord, ImpactRecord, RATIO_UNDEFINED, Record, Reject, TrackPoint, Velocities,
+    Estimator, FrameRecord, ImpactRecord, LINK_FRAMES, LINK_IMPACTS, LINK_TRACK_POINTS,
+    RATIO_UNDEFINED, Record, Reject, TrackPoint, Velocities,
 };
+use rebound_shared::threshold::Polarity;
 use serde::Serialize;
 
 use crate::collisions::{CollisionRow, CollisionTable, CollisionsError};
@@ -260,6 +262,10 @@ pub struct FrameRow {
     pub merges: u32,
     pub group_overflow: u32,
     pub impacts: u32,
+    /// Records the sender dropped on its link since its previous frame record, by kind.
+    pub link_dropped_track_points: u32,
+    pub link_dropped_impacts: u32,
+    pub link_dropped_frames: u32,
 }
 
 impl From<&FrameRecord> for FrameRow {
@@ -267,7 +273,12 @@ impl From<&FrameRecord> for FrameRow {
         Self {
             frame: u64::from(f.frame),
             threshold: f.threshold,
-            polarity: if f.polarity == 0 { "dark" } else { "bright" },
+            polarity: match f.polarity() {
+                Ok(Polarity::DarkOnBright) => "dark",
+                Ok(Polarity::BrightOnDark) => "bright",
+                // The decoder refuses other codes; only a record built in memory can have one.
+                Err(_) => "invalid",
+            },
             blobs: u32::from(f.blobs),
             runs_dropped: f.runs_dropped,
             blobs_dropped: f.blobs_dropped,
@@ -283,6 +294,9 @@ impl From<&FrameRecord> for FrameRow {
             merges: u32::from(f.merges),
             group_overflow: u32::from(f.group_overflow),
             impacts: u32::from(f.impacts),
+            link_dropped_track_points: u32::from(f.link_dropped[LINK_TRACK_POINTS]),
+            link_dropped_impacts: u32::from(f.link_dropped[LINK_IMPACTS]),
+            link_dropped_frames: u32::from(f.link_dropped[LINK_FRAMES]),
         }
     }
 }
@@ -305,6 +319,9 @@ pub struct FrameTotals {
     pub merges: u64,
     pub group_overflow: u64,
     pub impacts: u64,
+    pub link_dropped_track_points: u64,
+    pub link_dropped_impacts: u64,
+    pub link_dropped_frames: u64,
 }
 
 impl FrameTotals {
@@ -324,6 +341,9 @@ impl FrameTotals {
         self.merges += u64::from(f.merges);
         self.group_overflow += u64::from(f.group_overflow);
         self.impacts += u64::from(f.impacts);
+        self.link_dropped_track_points += u64::from(f.link_dropped_track_points);
+        self.link_dropped_impacts += u64::from(f.link_dropped_impacts);
+        self.link_dropped_frames += u64::from(f.link_dropped_frames);
     }
 }
 

@@ -153,7 +153,15 @@ fn clean_stream_from_file_writes_every_output() {
 #[test]
 fn damaged_stream_from_stdin_counts_drops_and_keeps_the_rest() {
     let d = temp("damaged");
-    let recs = records();
+    let mut recs = records();
+    // The sender reports link drops in its frame records (every tenth: 2 track points, 1 impact).
+    for r in recs.iter_mut() {
+        if let Record::Frame(f) = r
+            && f.frame % 10 == 5
+        {
+            f.link_dropped = [2, 1, 0];
+        }
+    }
     let (mut bytes, ranges) = encode(&recs);
     // Flip a byte inside impact 4 (record 3*4+2) and a track point (record 7), then cut the tail
     // in the middle of the last record.
@@ -187,6 +195,17 @@ fn damaged_stream_from_stdin_counts_drops_and_keeps_the_rest() {
     assert_eq!(tracks, want);
     let s = summary(&out);
     assert_eq!(s["counts"]["dropped"]["stream_frames"], 3);
+    assert_eq!(s["counts"]["dropped"]["link_dropped_track_points"], 6);
+    assert_eq!(s["counts"]["dropped"]["link_dropped_impacts"], 3);
+    assert!(s["counts"]["dropped"].get("link_dropped_frames").is_none());
+    let frames = std::fs::read_to_string(out.join("frames.csv")).unwrap();
+    assert!(
+        frames
+            .lines()
+            .next()
+            .unwrap()
+            .contains("link_dropped_track_points")
+    );
     assert!(out.join("cdf_cor.png").exists() && out.join("trend_omega2.svg").exists());
     let _ = std::fs::remove_dir_all(&d);
 }

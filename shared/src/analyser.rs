@@ -15,7 +15,6 @@ use crate::blob::Blob;
 use crate::frontend::{ConfigError, FrameSummary, FrontEnd, FrontEndConfig, RowError};
 use crate::impact::{ImpactAnalyser, ImpactConfig, ImpactConfigError};
 use crate::record::{FrameRecord, Record, TrackPoint};
-use crate::threshold::Polarity;
 use crate::track::{Observation, StepStats, TrackEvent, Tracker, TrackerConfig};
 
 /// Everything the analyser is configured with.
@@ -181,10 +180,7 @@ fn frame_record(s: &FrameSummary, t: &StepStats, unprocessed: u32, impacts: u16)
     FrameRecord {
         frame: s.frame,
         threshold: s.threshold,
-        polarity: match s.polarity {
-            Polarity::DarkOnBright => 0,
-            Polarity::BrightOnDark => 1,
-        },
+        polarity: u8::from(s.polarity),
         flags: s.flags,
         rows: s.rows,
         blobs: sat16(s.blobs),
@@ -202,6 +198,8 @@ fn frame_record(s: &FrameSummary, t: &StepStats, unprocessed: u32, impacts: u16)
         bad_pixels: s.bad_pixels,
         rejected_rows: sat16(s.rejected_rows),
         abandoned_blobs: sat16(s.abandoned_blobs),
+        // Filled in by a sender with a link of its own (the firmware).
+        link_dropped: [0; 3],
     }
 }
 

@@ -10,13 +10,18 @@
 //! damage inside one record's bytes never costs a neighbour. A decoder accepts a frame only if the
 //! COBS decoding, the CRC, the tag, the version and the body length for that tag all check.
 //!
+//! Versions: 2 (written) added `link_dropped` to the frame record; the decoder still accepts
+//! version 1 (frame body 48 bytes, read with `link_dropped` = 0; the other bodies are unchanged).
+//!
 //! Body layouts (offsets in bytes, all little-endian; `q8` = 1/256, `q16` = 1/65536):
 //!
-//! * tag 1, [`FrameRecord`], 48 bytes: frame u32 @0, threshold u16 @4, polarity u8 @6, flags u8 @7,
+//! * tag 1, [`FrameRecord`], 54 bytes: frame u32 @0, threshold u16 @4, polarity u8 @6 (0 = dark on
+//!   bright, 1 = bright on dark: `u8::from(Polarity)`), flags u8 @7,
 //!   rows u16 @8, blobs u16 @10, runs_dropped u32 @12, blobs_dropped u32 @16, tracks_live u16 @20,
 //!   births u16 @22, deaths u16 @24, births_dropped u16 @26, ambiguous u16 @28, merges u16 @30,
 //!   group_overflow u16 @32, impacts u16 @34, blobs_unprocessed u32 @36, bad_pixels u32 @40,
-//!   rejected_rows u16 @44, abandoned_blobs u16 @46.
+//!   rejected_rows u16 @44, abandoned_blobs u16 @46, link_dropped 3 x u16 @48 (track points,
+//!   impacts, frame records; new in version 2).
 //! * tag 2, [`TrackPoint`], 29 bytes: track u32 @0, frame u32 @4, cx_q8 i32 @8, cy_q8 i32 @12,
 //!   area u32 @16, aspect_q16 u32 @20, orientation_mdeg i32 @24, flags u8 @28.
 //! * tag 3, [`ImpactRecord`], 112 bytes: track u32 @0, impact_frame u32 @4, estimator u8 @8,
@@ -27,6 +32,8 @@
 //!   aspect_mean_q16 u32 @92, aspect_cv_q16 u32 @96, samples u32 @100, guard u8 @104,
 //!   pad 3 x u8 @105 (zero), fit_points u32 @108 (before in the low u16, after in the high u16).
 
+use crate::threshold::{InvalidPolarity, Polarity};
+
 mod layout;
 pub mod wire;
 
@@ -35,14 +42,18 @@ pub(crate) use layout::PayloadError;
 pub use wire::{DecodeStats, Decoder, EncodeError, MAX_ENCODED_LEN, encode};
 
 /// Layout version of every record type (bumped on any change of a body).
-pub const VERSION: u8 = 1;
+pub const VERSION: u8 = 2;
+/// Oldest version the decoder accepts.
+pub const VERSION_MIN: u8 = 1;
 
 /// Type tags.
 pub const TAG_FRAME: u8 = 1;
 pub const TAG_TRACK_POINT: u8 = 2;
 pub const TAG_IMPACT: u8 = 3;
 
-pub const FRAME_BODY_LEN: usize = 48;
+pub const FRAME_BODY_LEN: usize = 54;
+/// Frame body of version 1 (without `link_dropped`).
+pub const FRAME_BODY_LEN_V1: usize = 48;
 pub const TRACK_POINT_BODY_LEN: usize = 29;
 pub const IMPACT_BODY_LEN: usize = 112;
 /// Largest body of any record.
@@ -65,7 +76,8 @@ pub struct FrameRecord {
     pub frame: u32,
     /// Threshold applied to this frame (raw grey level).
     pub threshold: u16,
-    /// 0 = dark particles on a bright background (the seed's), 1 = bright on dark.
+    /// [`Polarity`] code: `u8::from(polarity)`, read back with [`FrameRecord::polarity`]
+    /// (0 = dark particles on a bright back-light, the seed's; 1 = bright on dark).
     pub polarity: u8,
     /// Front-end flags of the frame ([`crate::frontend::FrameSummary`]`::TRUNCATED` etc.).
     pub flags: u8,
@@ -96,6 +108,22 @@ pub struct FrameRecord {
     pub rejected_rows: u16,
     /// Blobs of an unfinished previous frame discarded.
     pub abandoned_blobs: u16,
+    /// Records the sender dropped (link too slow) since its previous frame record, by kind
+    /// (index [`LINK_TRACK_POINTS`], [`LINK_IMPACTS`], [`LINK_FRAMES`]); saturating. Zero for
+    /// an analyser without a link and for version-1 records.
+    pub link_dropped: [u16; 3],
+}
+
+/// Indices of [`FrameRecord::link_dropped`].
+pub const LINK_TRACK_POINTS: usize = 0;
+pub const LINK_IMPACTS: usize = 1;
+pub const LINK_FRAMES: usize = 2;
+
+impl FrameRecord {
+    /// The decoded polarity code (the decoder accepts only valid codes).
+    pub fn polarity(&self) -> Result<Polarity, InvalidPolarity> {
+        Polarity::try_from(self.polarity)
+    }
 }
 
 /// One measured point of a track (coasted frames have none).

@@ -38,6 +38,33 @@ pub enum Polarity {
     BrightOnDark,
 }
 
+/// The one definition of the polarity code in records ([`crate::record::FrameRecord::polarity`]):
+/// 0 = dark particles on a bright back-light, 1 = bright particles on a dark background.
+impl From<Polarity> for u8 {
+    fn from(p: Polarity) -> u8 {
+        match p {
+            Polarity::DarkOnBright => 0,
+            Polarity::BrightOnDark => 1,
+        }
+    }
+}
+
+/// A polarity code other than 0 or 1.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct InvalidPolarity(pub u8);
+
+impl TryFrom<u8> for Polarity {
+    type Error = InvalidPolarity;
+    fn try_from(code: u8) -> Result<Self, InvalidPolarity> {
+        match code {
+            0 => Ok(Self::DarkOnBright),
+            1 => Ok(Self::BrightOnDark),
+            c => Err(InvalidPolarity(c)),
+        }
+    }
+}
+
 /// How the front end chooses the polarity.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]

@@ -102,11 +102,30 @@ fn rows_from_records_and_tracks_csv() {
         frame: 10,
         blobs: 3,
         merges: 1,
+        polarity: 1,
+        link_dropped: [4, 1, 2],
+        ..FrameRecord::default()
+    }));
+    rows.push(&Record::Frame(FrameRecord {
+        frame: 11,
+        link_dropped: [3, 0, 0],
         ..FrameRecord::default()
     }));
     rows.push(&Record::Impact(impact()));
-    assert_eq!(rows.totals.frames, 1);
+    assert_eq!(rows.totals.frames, 2);
     assert_eq!(rows.totals.merges, 1);
+    assert_eq!(
+        (
+            rows.totals.link_dropped_track_points,
+            rows.totals.link_dropped_impacts,
+            rows.totals.link_dropped_frames
+        ),
+        (7, 1, 2)
+    );
+    assert_eq!(
+        (rows.frames[0].polarity, rows.frames[1].polarity),
+        ("bright", "dark")
+    );
     let by = rows.rejected_by_reason();
     assert_eq!(by[0], ("area_cv", 1));
     assert_eq!(by[1], ("aspect_cv", 0));

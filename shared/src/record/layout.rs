@@ -1,8 +1,9 @@
 //! Writing and reading the fixed little-endian bodies (offsets in the parent module's docs).
 
 use super::{
-    Estimator, FRAME_BODY_LEN, FrameRecord, IMPACT_BODY_LEN, ImpactRecord, Record, Reject,
-    TAG_FRAME, TAG_IMPACT, TAG_TRACK_POINT, TRACK_POINT_BODY_LEN, TrackPoint, VERSION, Velocities,
+    Estimator, FRAME_BODY_LEN, FRAME_BODY_LEN_V1, FrameRecord, IMPACT_BODY_LEN, ImpactRecord,
+    Polarity, Record, Reject, TAG_FRAME, TAG_IMPACT, TAG_TRACK_POINT, TRACK_POINT_BODY_LEN,
+    TrackPoint, VERSION, VERSION_MIN, Velocities,
 };
 
 pub(crate) struct Put<'a> {
@@ -106,6 +107,9 @@ impl Record {
                 p.u32(f.bad_pixels);
                 p.u16(f.rejected_rows);
                 p.u16(f.abandoned_blobs);
+                for v in f.link_dropped {
+                    p.u16(v);
+                }
             }
             Self::TrackPoint(t) => {
                 p.u32(t.track);
@@ -156,10 +160,11 @@ impl Record {
     pub(crate) fn read_payload(payload: &[u8]) -> Result<Self, PayloadError> {
         let (&tag, rest) = payload.split_first().ok_or(PayloadError::Length)?;
         let (&version, body) = rest.split_first().ok_or(PayloadError::Length)?;
-        if version != VERSION {
+        if !(VERSION_MIN..=VERSION).contains(&version) {
             return Err(PayloadError::Version);
         }
         let want = match tag {
+            TAG_FRAME if version == 1 => FRAME_BODY_LEN_V1,
             TAG_FRAME => FRAME_BODY_LEN,
             TAG_TRACK_POINT => TRACK_POINT_BODY_LEN,
             TAG_IMPACT => IMPACT_BODY_LEN,
@@ -173,7 +178,11 @@ impl Record {
             TAG_FRAME => Self::Frame(FrameRecord {
                 frame: g.u32(),
                 threshold: g.u16(),
-                polarity: g.u8(),
+                polarity: {
+                    let code = g.u8();
+                    Polarity::try_from(code).map_err(|_| PayloadError::Field)?;
+                    code
+                },
                 flags: g.u8(),
                 rows: g.u16(),
                 blobs: g.u16(),
@@ -191,6 +200,12 @@ impl Record {
                 bad_pixels: g.u32(),
                 rejected_rows: g.u16(),
                 abandoned_blobs: g.u16(),
+                // Version 1 ends here: it carried no link drops.
+                link_dropped: if version == 1 {
+                    [0; 3]
+                } else {
+                    [g.u16(), g.u16(), g.u16()]
+                },
             }),
             TAG_TRACK_POINT => Self::TrackPoint(TrackPoint {
                 track: g.u32(),

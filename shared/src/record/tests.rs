@@ -16,30 +16,37 @@ fn arb_velocities() -> impl Strategy<Value = Velocities> {
 }
 
 fn arb_record() -> impl Strategy<Value = Record> {
-    let frame = (any::<[u32; 5]>(), any::<[u16; 12]>(), any::<[u8; 2]>()).prop_map(|(w, h, b)| {
-        Record::Frame(FrameRecord {
-            frame: w[0],
-            threshold: h[0],
-            polarity: b[0],
-            flags: b[1],
-            rows: h[1],
-            blobs: h[2],
-            runs_dropped: w[1],
-            blobs_dropped: w[2],
-            tracks_live: h[3],
-            births: h[4],
-            deaths: h[5],
-            births_dropped: h[6],
-            ambiguous: h[7],
-            merges: h[8],
-            group_overflow: h[9],
-            impacts: h[10],
-            blobs_unprocessed: w[3],
-            bad_pixels: w[4],
-            rejected_rows: h[11],
-            abandoned_blobs: h[0] ^ h[1],
-        })
-    });
+    let frame = (
+        any::<[u32; 5]>(),
+        any::<[u16; 12]>(),
+        any::<[u8; 2]>(),
+        any::<[u16; 3]>(),
+    )
+        .prop_map(|(w, h, b, l)| {
+            Record::Frame(FrameRecord {
+                frame: w[0],
+                threshold: h[0],
+                polarity: b[0] & 1,
+                flags: b[1],
+                rows: h[1],
+                blobs: h[2],
+                runs_dropped: w[1],
+                blobs_dropped: w[2],
+                tracks_live: h[3],
+                births: h[4],
+                deaths: h[5],
+                births_dropped: h[6],
+                ambiguous: h[7],
+                merges: h[8],
+                group_overflow: h[9],
+                impacts: h[10],
+                blobs_unprocessed: w[3],
+                bad_pixels: w[4],
+                rejected_rows: h[11],
+                abandoned_blobs: h[0] ^ h[1],
+                link_dropped: l,
+            })
+        });
     let point = (any::<[u32; 4]>(), any::<[i32; 3]>(), any::<u8>()).prop_map(|(u, i, f)| {
         Record::TrackPoint(TrackPoint {
             track: u[0],
@@ -148,6 +155,87 @@ fn small_buffer_is_an_error_and_mid_stream_start_is_counted() {
     assert_eq!(stats.dropped_frames, 1);
     assert_eq!(stats.truncated, 1);
     assert!(stats.dropped_bytes >= 4);
+}
+
+/// A payload with a valid CRC, framed for the wire.
+fn frame_payload(payload: &[u8]) -> Vec<u8> {
+    let mut full = payload.to_vec();
+    full.extend_from_slice(&super::wire::crc32_for_tests(payload).to_le_bytes());
+    let mut enc = [0u8; MAX_ENCODED_LEN];
+    let len = cobs::encode(&full, &mut enc[1..]);
+    enc[..len + 2].to_vec()
+}
+
+#[test]
+fn version_1_frame_records_decode_with_no_link_drops() {
+    let r = FrameRecord {
+        frame: 41,
+        threshold: 500,
+        polarity: 1,
+        abandoned_blobs: 3,
+        link_dropped: [7, 8, 9],
+        ..FrameRecord::default()
+    };
+    let mut payload = [0u8; 2 + MAX_BODY_LEN];
+    let n = Record::Frame(r).write_payload(&mut payload);
+    assert_eq!(n, 2 + FRAME_BODY_LEN);
+    // Version 1: the same body without the trailing link drops.
+    payload[1] = 1;
+    let v1 = frame_payload(&payload[..2 + FRAME_BODY_LEN_V1]);
+    // A version-1 frame body of the version-2 length, and a version-2 body of the v1 length, are
+    // refused.
+    let v1_long = frame_payload(&payload[..n]);
+    payload[1] = VERSION;
+    let v2_short = frame_payload(&payload[..2 + FRAME_BODY_LEN_V1]);
+    let v1_point = {
+        let mut p = [0u8; 2 + MAX_BODY_LEN];
+        let m = Record::TrackPoint(TrackPoint::default()).write_payload(&mut p);
+        p[1] = 1;
+        frame_payload(&p[..m])
+    };
+    let stream = [v1, v1_long, v2_short, v1_point].concat();
+    let (got, stats) = decode_all(&stream);
+    let want = FrameRecord {
+        link_dropped: [0; 3],
+        ..r
+    };
+    assert_eq!(
+        got,
+        std::vec![
+            Record::Frame(want),
+            Record::TrackPoint(TrackPoint::default())
+        ]
+    );
+    assert_eq!(stats.dropped_frames, 2);
+}
+
+#[test]
+fn polarity_code_has_one_definition() {
+    use crate::threshold::{InvalidPolarity, Polarity};
+    for p in [Polarity::DarkOnBright, Polarity::BrightOnDark] {
+        assert_eq!(Polarity::try_from(u8::from(p)), Ok(p));
+    }
+    // The documented codes: 0 = dark on bright (the seed's), 1 = bright on dark.
+    assert_eq!(u8::from(Polarity::DarkOnBright), 0);
+    assert_eq!(Polarity::try_from(1), Ok(Polarity::BrightOnDark));
+    assert_eq!(Polarity::try_from(2), Err(InvalidPolarity(2)));
+    // Through the wire: a valid code survives, an invalid one is refused as a bad field.
+    let good = FrameRecord {
+        polarity: u8::from(Polarity::BrightOnDark),
+        ..FrameRecord::default()
+    };
+    let mut payload = [0u8; 2 + MAX_BODY_LEN];
+    let n = Record::Frame(good).write_payload(&mut payload);
+    payload[2 + 6] = 2;
+    let bad = frame_payload(&payload[..n]);
+    let (ok, _) = encode_all(&[Record::Frame(good)]);
+    let (got, stats) = decode_all(&[bad, ok].concat());
+    assert_eq!(got, std::vec![Record::Frame(good)]);
+    assert_eq!(stats.dropped_frames, 1);
+    match got[0] {
+        Record::Frame(f) => assert_eq!(f.polarity(), Ok(Polarity::BrightOnDark)),
+        _ => unreachable!(),
+    }
 }
 
 #[test]
