@@ -183,17 +183,18 @@ fn slow_link_drops_whole_records_by_priority_and_counts_them() {
     assert!(got.records.iter().all(|g| it.any(|w| *w == no_link(g))));
 }
 
-const BROKEN: [u32; 2] = [30, 50];
+const BROKEN: [u32; 3] = [30, 40, 50];
 
-/// A dropped and a repeated line. Both cut their frame below some particles: a truncated frame
-/// whose rows hold only back-light sets a threshold inside the noise for the next frame (the front
-/// end's rule on a one-mode histogram: the case of an empty frame, not of a line fault).
+/// Two dropped lines and a repeated one. Frames 30 and 50 are cut below some particles; frame 40
+/// is cut after its first row, so what arrived holds only back-light: the front end holds the
+/// threshold (`THRESHOLD_HELD`) instead of taking one that splits the noise.
 fn corrupted() -> Vec<Inject> {
     vec![
         Inject::Drop {
             frame: 30,
             row: 200,
         },
+        Inject::Drop { frame: 40, row: 1 },
         Inject::Repeat {
             frame: 50,
             row: 300,
@@ -205,13 +206,17 @@ fn corrupted() -> Vec<Inject> {
 fn corrupted_lines_truncate_and_flag_the_frame_and_the_next_frames_recover() {
     let want = reference();
     let got = firmware(FaultPolicy::Truncate, usize::MAX, corrupted());
-    assert_eq!(got.station.frames_faulty, 2);
+    assert_eq!(got.station.frames_faulty, 3);
     let (w, g) = (frame_records(&want), frame_records(&got.records));
     assert_eq!(g.len(), FRAMES as usize);
     for (w, g) in w.iter().zip(&g) {
         let truncated = g.flags & FrameSummary::TRUNCATED != 0;
         match g.frame {
             30 => assert!(truncated && g.rows == 200, "{g:?}"),
+            40 => {
+                assert!(truncated && g.rows == 1 && g.blobs == 0, "{g:?}");
+                assert!(g.flags & FrameSummary::THRESHOLD_HELD != 0, "{g:?}");
+            }
             50 => assert!(truncated && g.rows == 301, "{g:?}"),
             f => {
                 assert!(!truncated && g.rows == 384, "{g:?}");
@@ -236,8 +241,8 @@ fn corrupted_lines_truncate_and_flag_the_frame_and_the_next_frames_recover() {
 fn fill_policy_keeps_the_frame_geometry_through_corrupted_lines() {
     let want = reference();
     let got = firmware(FaultPolicy::Fill, usize::MAX, corrupted());
-    assert_eq!(got.station.frames_faulty, 2);
-    assert_eq!(got.station.rows_filled, 1);
+    assert_eq!(got.station.frames_faulty, 3);
+    assert_eq!(got.station.rows_filled, 2);
     assert_eq!(got.station.rows_discarded, 1 + 384);
     let g = frame_records(&got.records);
     assert!(
@@ -245,7 +250,8 @@ fn fill_policy_keeps_the_frame_geometry_through_corrupted_lines() {
             .all(|f| f.rows == 384 && f.flags & FrameSummary::TRUNCATED == 0)
     );
     // A repeated line is dropped, so frame 50 and everything after it is as the reference, except
-    // where the one filled line of frame 30 cut through a particle.
+    // where the filled line of frame 30 cut through a particle (frame 40's, a copy of its
+    // particle-free first row, changes nothing).
     for f in 0..FRAMES {
         if f != 30 {
             assert_eq!(points(&got.records, f), points(&want, f), "frame {f}");

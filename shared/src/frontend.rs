@@ -12,8 +12,11 @@
 //! cannot wait for the end of a frame. The first frame uses [`FrontEndConfig::first_threshold`]
 //! (with the configured polarity, or dark-on-bright under `Auto`); without one it is a *bootstrap
 //! frame*: histogram only, no blobs, flagged [`FrameSummary::BOOTSTRAP`] (at 5000 fps it costs
-//! 0.2 ms of recording). A frame whose histogram yields no threshold (fewer than two grey levels)
-//! leaves the threshold as it was ([`FrameSummary::NO_NEW_THRESHOLD`]).
+//! 0.2 ms of recording). A frame whose histogram yields no threshold (fewer than two grey levels),
+//! or one that does not separate two populations (class means closer than
+//! [`FrontEndConfig::min_contrast`], or a minority under [`FrontEndConfig::min_minority`]: a frame
+//! of back-light noise with no particle, e.g. an empty or truncated frame), leaves the threshold
+//! as it was ([`FrameSummary::THRESHOLD_HELD`]); a blank bootstrap frame keeps bootstrapping.
 
 use crate::blob::{Blob, BlobFlags};
 use crate::labeller::{Frame, Labeller, NO_LABEL, Run};
@@ -36,6 +39,12 @@ pub struct FrontEndConfig {
     pub first_threshold: Option<u16>,
     /// Blobs with fewer pixels are not emitted (counted in [`FrameSummary::small_blobs`]).
     pub min_area: u32,
+    /// A frame's threshold replaces the current one only if its two classes' means differ by at
+    /// least this many grey levels ([`Histogram::separates`]); otherwise the frame holds only one
+    /// population (back-light noise, no particle) and the current threshold is kept.
+    pub min_contrast: u16,
+    /// ... and the smaller class has at least this many pixels.
+    pub min_minority: u32,
 }
 
 impl FrontEndConfig {
@@ -51,6 +60,11 @@ impl FrontEndConfig {
             initial: InitialThreshold::MidRange,
             first_threshold: None,
             min_area: 3,
+            // 5 % of the 10-bit full scale: twice the synthetic camera's noise half-width (24),
+            // far below a particle's contrast on the back-light (~600).
+            min_contrast: 51,
+            // One smallest emitted blob.
+            min_minority: 3,
         }
     }
 
@@ -133,8 +147,12 @@ impl FrameSummary {
     pub const ABANDONED_PREVIOUS: u8 = 1 << 5;
     /// `end_frame` without `begin_frame` (an empty summary).
     pub const NOT_STARTED: u8 = 1 << 6;
-    /// This frame's histogram gave no threshold; the next frame keeps the current one.
+    /// This frame's histogram gave no valid threshold (fewer than two grey levels, or a split
+    /// below `min_contrast` / `min_minority`: no particle in the frame); the next frame keeps
+    /// the current one (the threshold is *held*).
     pub const NO_NEW_THRESHOLD: u8 = 1 << 7;
+    /// The same bit under the name of what it does to the next frame.
+    pub const THRESHOLD_HELD: u8 = Self::NO_NEW_THRESHOLD;
 }
 
 /// The streaming front end for rows of at most `W` pixels and at most `B` open blobs.
@@ -318,9 +336,12 @@ impl<const W: usize, const B: usize> FrontEnd<W, B> {
         s.small_blobs = st.small_blobs;
         s.runs_dropped = st.runs_dropped;
         s.blobs_dropped = st.blobs_dropped;
+        let (min_contrast, min_minority) = (self.cfg.min_contrast, self.cfg.min_minority);
         match self.hist.threshold(self.cfg.initial, self.cfg.polarity) {
-            Some(next) => self.threshold = Some(next),
-            None => s.flags |= FrameSummary::NO_NEW_THRESHOLD,
+            Some(next) if self.hist.separates(next.0, min_contrast, min_minority) => {
+                self.threshold = Some(next)
+            }
+            _ => s.flags |= FrameSummary::NO_NEW_THRESHOLD,
         }
         s.next_threshold = self.threshold;
         *s

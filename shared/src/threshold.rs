@@ -301,6 +301,58 @@ impl Histogram {
         let t = ((u32::from(t_bin) + 1) << self.shift) - 1;
         Some((u16::try_from(t).unwrap_or(u16::MAX), polarity))
     }
+
+    /// The split of these pixels at `t` (grey levels, low class `I <= t`): pixels in the low and
+    /// the high class, and the difference of the class means in grey levels (rounded down; in bins
+    /// of `2^shift` levels for deep pixels). `None` if a class is empty.
+    pub fn split(&self, t: u16) -> Option<Split> {
+        let t_bin = usize::from(t >> self.shift);
+        let (mut n_low, mut s_low, mut n_high, mut s_high) = (0u128, 0u128, 0u128, 0u128);
+        for (i, &c) in self.bins.iter().enumerate() {
+            let (n, s) = (u128::from(c), u128::from(c) * i as u128);
+            if i <= t_bin {
+                (n_low, s_low) = (n_low + n, s_low + s);
+            } else {
+                (n_high, s_high) = (n_high + n, s_high + s);
+            }
+        }
+        if n_low == 0 || n_high == 0 {
+            return None;
+        }
+        // mean_high - mean_low = (s_high n_low - s_low n_high) / (n_low n_high), >= 0 by the split.
+        let diff = (s_high * n_low).saturating_sub(s_low * n_high) / (n_low * n_high);
+        Some(Split {
+            low: u64::try_from(n_low).unwrap_or(u64::MAX),
+            high: u64::try_from(n_high).unwrap_or(u64::MAX),
+            contrast: u32::try_from(diff << self.shift).unwrap_or(u32::MAX),
+        })
+    }
+
+    /// Whether the split at `t` separates two real populations: the class means differ by at least
+    /// `min_contrast` grey levels and the smaller class has at least `min_minority` pixels.
+    ///
+    /// The iterative rule always splits, even a histogram of back-light noise alone (a frame with
+    /// no particles, or a truncated frame whose rows hold none): it then cuts the noise near its
+    /// middle, the class means lie about one noise half-width apart, and a frame segmented with
+    /// that threshold is full of noise blobs. Real particles on the back-light are far darker
+    /// than the noise is wide, so a minimum contrast tells the two cases apart.
+    pub fn separates(&self, t: u16, min_contrast: u16, min_minority: u32) -> bool {
+        self.split(t).is_some_and(|s| {
+            s.contrast >= u32::from(min_contrast) && s.low.min(s.high) >= u64::from(min_minority)
+        })
+    }
+}
+
+/// Two classes of a histogram split at a threshold ([`Histogram::split`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Split {
+    /// Pixels with `I <= T`.
+    pub low: u64,
+    /// Pixels with `I > T`.
+    pub high: u64,
+    /// Mean of the high class minus mean of the low class, grey levels.
+    pub contrast: u32,
 }
 
 #[cfg(test)]
@@ -313,6 +365,41 @@ mod tests {
             h[v.min(len - 1)] += 1;
         }
         h
+    }
+
+    #[test]
+    fn split_measures_the_contrast_and_the_gate_holds_on_noise_alone() {
+        let mut h = Histogram::new(10);
+        // Back-light noise alone: uniform 776..=824.
+        let noise: [u16; 49 * 4] = core::array::from_fn(|i| 776 + (i % 49) as u16);
+        h.add_row(&noise);
+        let (t, _) = h
+            .threshold(InitialThreshold::MidRange, PolarityMode::Auto)
+            .unwrap();
+        assert!((790..810).contains(&t), "{t}");
+        let s = h.split(t).unwrap();
+        // The halves of the noise: means about a half-width (24) apart.
+        assert!((20..=26).contains(&s.contrast), "{s:?}");
+        assert!(!h.separates(t, 51, 3));
+        assert!(h.separates(t, 20, 3));
+        // Add one particle of 20 pixels at 150: a real split, kept.
+        h.add_row(&[150; 20]);
+        let (t, p) = h
+            .threshold(InitialThreshold::MidRange, PolarityMode::Auto)
+            .unwrap();
+        assert_eq!(p, Polarity::DarkOnBright);
+        let s = h.split(t).unwrap();
+        assert_eq!((s.low, s.high), (20, 196));
+        assert_eq!(s.contrast, 800 - 150);
+        assert!(h.separates(t, 51, 3));
+        // A minority below the limit is not a particle.
+        assert!(!h.separates(t, 51, 21));
+        // An empty class has no split.
+        assert_eq!(h.split(1023), None);
+        // Deep pixels: contrast in grey levels, at the bins' resolution.
+        let mut d = Histogram::new(12);
+        d.add_row(&[4 * 150, 4 * 150, 4 * 800 + 3]);
+        assert_eq!(d.split(4 * 400).unwrap().contrast, 4 * 650);
     }
 
     #[test]

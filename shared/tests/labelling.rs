@@ -31,6 +31,7 @@ fn stream<const B: usize>(img: &Binary, bright: bool) -> (Vec<(Blob, usize)>, Fr
         initial: InitialThreshold::MidRange,
         first_threshold: Some(500),
         min_area: 0,
+        ..FrontEndConfig::seed_camera()
     };
     let mut fe = FrontEnd::<W, B>::new(cfg).unwrap();
     let mut out = Vec::new();

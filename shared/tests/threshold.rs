@@ -5,7 +5,8 @@ mod reference;
 
 use proptest::prelude::*;
 use rebound_shared::{
-    FrontEnd, FrontEndConfig, InitialThreshold, Polarity, PolarityMode, iterative_threshold,
+    FrameSummary, FrontEnd, FrontEndConfig, InitialThreshold, Polarity, PolarityMode,
+    iterative_threshold,
 };
 use reference::seed_threshold;
 
@@ -38,8 +39,67 @@ fn pixels() -> impl Strategy<Value = Vec<u16>> {
     prop_oneof![mixture, proptest::collection::vec(0u16..1024, 1..600)]
 }
 
+/// The hold rule on the pixel list: class means at least `min_contrast` apart, minority at least
+/// `min_minority` pixels.
+fn separates(px: &[u16], t: u16, min_contrast: u16, min_minority: u32) -> bool {
+    let (lo, hi): (Vec<u16>, Vec<u16>) = px.iter().partition(|&&v| v <= t);
+    if lo.is_empty() || hi.is_empty() {
+        return false;
+    }
+    let mean = |v: &[u16]| v.iter().map(|&x| f64::from(x)).sum::<f64>() / v.len() as f64;
+    (mean(&hi) - mean(&lo)).floor() >= f64::from(min_contrast)
+        && lo.len().min(hi.len()) >= min_minority as usize
+}
+
+/// Back-light noise alone (uniform, half-width `noise`), or with a dark particle of `n` pixels.
+fn backlit(noise: u16, particle: usize) -> impl Strategy<Value = Vec<u16>> {
+    (
+        proptest::collection::vec(800 - noise..=800 + noise, 64 - particle),
+        proptest::collection::vec(100u16..200, particle),
+    )
+        .prop_map(|(a, b)| [a, b].concat())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+
+    /// The hold rule itself: noise alone never replaces the threshold; a particle always does,
+    /// with the seed's threshold. Also the front end against the reference rule on arbitrary
+    /// contrast (the minority and contrast limits varied).
+    #[test]
+    fn noise_alone_holds_the_threshold_and_a_particle_replaces_it(
+        (particle, px) in (1u16..=24, prop_oneof![Just(0usize), 3usize..20])
+            .prop_flat_map(|(noise, particle)| (Just(particle), backlit(noise, particle))),
+        min_contrast in 0u16..200,
+        min_minority in 0u32..10,
+    ) {
+        let run = |px: &[u16], min_contrast: u16, min_minority: u32| {
+            let cfg = FrontEndConfig {
+                width: 8, height: 8, first_threshold: Some(300), min_contrast, min_minority,
+                ..FrontEndConfig::seed_camera()
+            };
+            let mut fe = FrontEnd::<8, 16>::new(cfg).unwrap();
+            let sink = &mut |_b| {};
+            fe.begin_frame(0);
+            for row in px.chunks(8) {
+                fe.push_row(row, sink).unwrap();
+            }
+            fe.end_frame(sink)
+        };
+        let d = FrontEndConfig::seed_camera();
+        let s = run(&px, d.min_contrast, d.min_minority);
+        let seed = iterative_threshold(&histogram(&px), InitialThreshold::MidRange);
+        if particle == 0 {
+            prop_assert_eq!(s.next_threshold.map(|t| t.0), Some(300));
+            prop_assert!(s.flags & FrameSummary::THRESHOLD_HELD != 0);
+        } else {
+            prop_assert_eq!(s.next_threshold.map(|t| t.0), seed);
+            prop_assert!(s.flags & FrameSummary::THRESHOLD_HELD == 0);
+        }
+        let s = run(&px, min_contrast, min_minority);
+        let want = seed.filter(|&t| separates(&px, t, min_contrast, min_minority));
+        prop_assert_eq!(s.next_threshold.map(|t| t.0), want.or(Some(300)));
+    }
 
     #[test]
     fn equals_the_seed_rule_on_pixels(px in pixels()) {
@@ -60,8 +120,11 @@ proptest! {
         }
         let s0 = fe.end_frame(sink);
         prop_assert_eq!(s0.threshold, 300);
-        let want = iterative_threshold(&histogram(&px), InitialThreshold::MidRange);
+        // The seed's rule, then the hold rule on the pixel list (reference: float class means).
+        let want = iterative_threshold(&histogram(&px), InitialThreshold::MidRange)
+            .filter(|&t| separates(&px, t, cfg.min_contrast, cfg.min_minority));
         prop_assert_eq!(s0.next_threshold.map(|t| t.0), want.or(Some(300)));
+        prop_assert_eq!(s0.flags & FrameSummary::THRESHOLD_HELD != 0, want.is_none());
         if let Some(t) = want {
             let low = px.iter().filter(|&&v| v <= t).count();
             let p = if low <= 32 { Polarity::DarkOnBright } else { Polarity::BrightOnDark };
@@ -104,6 +167,8 @@ fn polarity_fixed_is_kept_and_bit_depth_12_is_binned() {
         height: 1,
         bit_depth: 12,
         polarity: PolarityMode::Fixed(Polarity::DarkOnBright),
+        // One dark pixel is the whole minority here.
+        min_minority: 1,
         ..FrontEndConfig::seed_camera()
     };
     let mut fe = FrontEnd::<4, 4>::new(cfg).unwrap();

@@ -177,3 +177,72 @@ fn bootstrap_then_threshold_of_previous_frame_with_auto_polarity() {
 fn state_fits_the_seed_sensor_budget() {
     assert!(core::mem::size_of::<FrontEnd<384, 64>>() <= 16 * 1024);
 }
+
+/// A 16 x 16 frame of back-light noise (900 +- 24) with, optionally, a dark 3 x 3 particle.
+fn noisy_frame<const B: usize>(
+    fe: &mut FrontEnd<64, B>,
+    frame: u32,
+    particle: Option<(usize, usize)>,
+) -> ([Blob; 16], usize, FrameSummary) {
+    let mut out = [Blob::default(); 16];
+    let mut n = 0;
+    let mut sink = |b: Blob| {
+        if let Some(o) = out.get_mut(n) {
+            *o = b;
+        }
+        n += 1;
+    };
+    fe.begin_frame(frame);
+    for y in 0..16 {
+        let mut row = [0u16; 16];
+        for (x, px) in row.iter_mut().enumerate() {
+            let noise = ((x * 7 + y * 13 + frame as usize * 5) % 49) as u16;
+            *px = BG - 24 + noise;
+            if particle.is_some_and(|(px0, py0)| {
+                (px0..px0 + 3).contains(&x) && (py0..py0 + 3).contains(&y)
+            }) {
+                *px = FG;
+            }
+        }
+        fe.push_row(&row, &mut sink).unwrap();
+    }
+    let s = fe.end_frame(&mut sink);
+    (out, n, s)
+}
+
+#[test]
+fn a_blank_noisy_frame_holds_the_threshold_and_the_next_frame_is_unchanged() {
+    let c = FrontEndConfig {
+        min_area: 1,
+        ..cfg(16, 16)
+    };
+    let mut direct = FrontEnd::<64, 32>::new(c).unwrap();
+    let mut gapped = FrontEnd::<64, 32>::new(c).unwrap();
+    let first = noisy_frame(&mut direct, 0, Some((4, 4)));
+    assert_eq!(noisy_frame(&mut gapped, 0, Some((4, 4))).1, first.1);
+    // Back-light alone: its iterative threshold cuts the noise, so it is not taken over.
+    let (_, n, blank) = noisy_frame(&mut gapped, 1, None);
+    assert_eq!(n, 0);
+    assert!(blank.flags & FrameSummary::THRESHOLD_HELD != 0, "{blank:?}");
+    assert_eq!(blank.next_threshold, first.2.next_threshold);
+    let want = noisy_frame(&mut direct, 2, Some((9, 6)));
+    let got = noisy_frame(&mut gapped, 2, Some((9, 6)));
+    assert_eq!((want.1, got.1), (1, 1));
+    assert_eq!(got.0, want.0);
+    assert_eq!(got.2.threshold, want.2.threshold);
+    // Without the hold rule the blank frame's threshold would sit inside the noise.
+    let mut no_gate = FrontEnd::<64, 32>::new(FrontEndConfig {
+        min_contrast: 0,
+        min_minority: 0,
+        ..c
+    })
+    .unwrap();
+    noisy_frame(&mut no_gate, 0, Some((4, 4)));
+    noisy_frame(&mut no_gate, 1, None);
+    let (_, n, s) = noisy_frame(&mut no_gate, 2, Some((9, 6)));
+    assert!(
+        s.threshold > BG - 24 && n > 1,
+        "{n} blobs at {}",
+        s.threshold
+    );
+}
