@@ -1,18 +1,19 @@
 //! The shared analyser behind the producer seam: the very `Analyser` that `analyse frames` runs.
 
 use rebound_shared::analyser::{Analyser, AnalyserConfig, AnalyserError};
-use rebound_shared::record::Record;
+use rebound_shared::record::{FrameRecord, Record};
 use rebound_shared::signals::FrameCounts;
 
 use crate::feeder::FrameObservation;
 use crate::producer::{FrameReport, RecordProducer};
+use crate::records::to_link_dropped;
 
 /// `rebound_shared::analyser::Analyser` as a [`RecordProducer`].
 ///
-/// The record format (`FrameRecord` v1) has no field for what only the firmware knows (link drops
-/// and the kind of line fault), so those stay in the station's counters; a line fault still shows
-/// on the wire under the default `FaultPolicy::Truncate` as a truncated frame (`rows` short, the
-/// front end's `TRUNCATED` flag).
+/// The firmware's link drops go into the frame record's `link_dropped` (the analyser leaves it
+/// zero). The kind of line fault has no field, so it stays in the station's counters; a line fault
+/// still shows on the wire under the default `FaultPolicy::Truncate` as a truncated frame (`rows`
+/// short, the front end's `TRUNCATED` flag).
 #[derive(Debug)]
 pub struct AnalyserProducer<const W: usize, const B: usize, const T: usize> {
     analyser: Analyser<W, B, T>,
@@ -56,13 +57,17 @@ impl<const W: usize, const B: usize, const T: usize> RecordProducer for Analyser
         sink: &mut F,
     ) -> FrameObservation {
         // The frame's impact records pass through here on their way to the link: tally them for
-        // the feeder controller's signals.
+        // the feeder controller's signals. The frame record carries the link's drops.
+        let link_dropped = to_link_dropped(&report.link_drops);
         let mut impacts = FrameCounts::default();
-        let rec = self.analyser.end_frame(&mut |r| {
-            if let Record::Impact(i) = r {
-                impacts.add_impact(i.reject);
+        let rec = self.analyser.end_frame(&mut |r: &Record| match r {
+            Record::Frame(f) => sink(&Record::Frame(FrameRecord { link_dropped, ..*f })),
+            other => {
+                if let Record::Impact(i) = other {
+                    impacts.add_impact(i.reject);
+                }
+                sink(other)
             }
-            sink(r);
         });
         let mut counts = FrameCounts::from_frame(&rec);
         counts.impacts = impacts.impacts;
