@@ -1,31 +1,29 @@
 //! Vertical flight with air drag: the numbers behind the kinematic stand-in of the feeder model.
 //!
-//! Drag on the volume-equivalent sphere by Schiller-Naumann, `C_d = 24/Re (1 + 0.15 Re^0.687)`
-//! (Re < 1000, 0.44 above), air at 20 C (1.204 kg/m3, 1.813e-5 Pa s); explicit midpoint steps of
-//! 10 us. The stand-in takes from here the fall time from the channel tip to the view, the speed on
+//! Drag on the volume-equivalent sphere is the flights' law ([`Air`], Schiller-Naumann, air at
+//! 20 C, defined once in `dem::drag`); explicit midpoint steps of 10 us. The stand-in takes from here the fall time from the channel tip to the view, the speed on
 //! entering it, and the dwell in view: down to the substrate, then the first two rebound flights
 //! (normal restitution e, then e^2) after which the particle has left the analysed track (it
 //! rolls or bounces out of the view, or the track's windows are complete).
 
-use super::scenario::Flight;
+use nalgebra::Vector3;
 
-pub const AIR_DENSITY: f64 = 1.204;
-pub const AIR_VISCOSITY: f64 = 1.813e-5;
-pub const G: f64 = 9.81;
+use super::scenario::Flight;
+use crate::dem::drag::Air;
+pub use crate::dem::drag::GRAVITY as G;
+
 const DT: f64 = 1e-5;
+
+fn mass(f: &Flight) -> f64 {
+    f.density_kg_m3 * std::f64::consts::PI / 6.0 * f.diameter_m.powi(3)
+}
 
 /// Acceleration (downward positive) of a particle moving down at `v` (m/s, negative = up).
 fn accel(f: &Flight, v: f64) -> f64 {
-    let re = AIR_DENSITY * v.abs() * f.diameter_m / AIR_VISCOSITY;
-    let cd = if re < 1e-9 {
-        0.0
-    } else if re < 1000.0 {
-        24.0 / re * (1.0 + 0.15 * re.powf(0.687))
-    } else {
-        0.44
-    };
-    let drag = 0.75 * cd * AIR_DENSITY * v * v.abs() / (f.density_kg_m3 * f.diameter_m);
-    G * (1.0 - AIR_DENSITY / f.density_kg_m3) - drag
+    // World y points up: moving down at v is a velocity of -v along y.
+    -Air::default()
+        .acceleration(mass(f), f.diameter_m, &Vector3::new(0.0, -v, 0.0))
+        .y
 }
 
 fn step(f: &Flight, y: f64, v: f64) -> (f64, f64) {
@@ -55,18 +53,9 @@ pub fn rebound_flight(f: &Flight, v_up: f64) -> f64 {
     }
 }
 
-/// Terminal speed (m/s): where drag balances buoyancy-corrected gravity.
+/// Terminal speed (m/s): where drag balances gravity.
 pub fn terminal_speed(f: &Flight) -> f64 {
-    let (mut lo, mut hi) = (0.0, 100.0);
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if accel(f, mid) > 0.0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    0.5 * (lo + hi)
+    Air::default().terminal_velocity(mass(f), f.diameter_m)
 }
 
 /// What the stand-in needs from the flight.
@@ -114,6 +103,38 @@ mod tests {
             k.entry_speed > 0.9 * vt && k.entry_speed <= vt * 1.001,
             "{vt} {k:?}"
         );
+    }
+
+    /// The stand-in against the simulated camera's flights (`dem::flight`): the same sphere
+    /// released from the tip reaches the substrate at the same time and speed.
+    #[test]
+    fn stand_in_matches_the_dem_flight_of_the_same_sphere() {
+        use crate::dem::body::RigidBody;
+        use crate::dem::drop::Impactor;
+        use crate::dem::flight::Flyer;
+        use crate::dem::material::ContactMaterial;
+        use crate::dem::shape::{Shape, Sphere};
+        let f = Flight::default();
+        let material = ContactMaterial {
+            density: f.density_kg_m3,
+            ..ContactMaterial::default()
+        };
+        let shape = Shape::Sphere(Sphere {
+            radius: f.diameter_m / 2.0,
+        });
+        let imp = Impactor::new(shape, material).unwrap();
+        let fl = Flyer::new(&imp, Air::default());
+        let h = f.drop_height_m + f.substrate_depth_m;
+        let mut b = RigidBody::new(imp.mass, imp.inertia);
+        b.x = Vector3::new(0.0, h + f.diameter_m / 2.0, 0.0);
+        let times: Vec<f64> = (1..=4000).map(|i| f64::from(i) * 2e-4).collect();
+        let flight = fl.fly(b, 0.0, &times, &|_, n| n >= 1);
+        let hit = &flight.impacts[0];
+        let k = Kinematics::of(&f);
+        let (t_stand_in, _) = fall(&f, h, 0.0);
+        assert!((hit.outcome.v1.norm() - k.impact_speed).abs() / k.impact_speed < 0.01);
+        let t = hit.touch.t;
+        assert!((t - t_stand_in).abs() < 2e-3, "{t} vs {t_stand_in}");
     }
 
     #[test]

@@ -27,10 +27,7 @@ use crate::dem::observe::observe;
 /// Frames per averaging window and the frame interval (Table 1).
 pub const WINDOW_FRAMES: f64 = 25.0;
 pub const FRAME_INTERVAL: f64 = 2.0e-4;
-pub const GRAVITY: f64 = 9.81;
-/// Air at 20 C: density (kg/m^3) and dynamic viscosity (Pa s).
-pub const AIR_DENSITY: f64 = 1.204;
-pub const AIR_VISCOSITY: f64 = 1.81e-5;
+pub use crate::dem::drag::GRAVITY;
 /// Nominal segmentation jitter: centroid (px) and spin (rev/s RMS).
 pub const CENTROID_JITTER_PX: f64 = 0.15;
 pub const SPIN_JITTER_REV_S: f64 = 100.0;
@@ -66,16 +63,13 @@ pub enum Rejection {
     Tumbling,
 }
 
-/// Schiller-Naumann drag deceleration (m/s^2, world) at velocity `v`, times `k`.
+/// Drag deceleration (m/s^2, world) at velocity `v`, times `k`: the flights' law
+/// ([`Air`](crate::dem::drag::Air), Schiller-Naumann in still air at 20 C).
 pub fn drag_acceleration(v: &Vector3<f64>, p: &Flyer, k: f64) -> Vector3<f64> {
-    let s = v.norm();
-    if k <= 0.0 || s == 0.0 {
+    if k <= 0.0 {
         return Vector3::zeros();
     }
-    let re = AIR_DENSITY * s * p.diameter / AIR_VISCOSITY;
-    let cd = 24.0 / re * (1.0 + 0.15 * re.powf(0.687));
-    let area = std::f64::consts::PI / 4.0 * p.diameter * p.diameter;
-    -v * (k * 0.5 * AIR_DENSITY * cd * area * s / p.mass)
+    crate::dem::drag::Air::default().drag_force(p.diameter, v) * (k / p.mass)
 }
 
 /// Mean velocity over a window of `t` seconds starting (`dir` = 1) or ending (`dir` = -1) at the
