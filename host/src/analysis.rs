@@ -9,8 +9,9 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
-use crate::collisions::CollisionsError;
+use crate::collisions::{CollisionTable, CollisionsError};
 use crate::records::{FrameRow, FrameTotals, RecordRows, Units, write_tracks};
+use crate::report::truth::{compare, format_truth};
 use crate::report::{
     Counts, Reference, ReportError, Summary, TrendConfig, format_table, summarise, write_plots,
     write_summary,
@@ -102,6 +103,19 @@ pub fn write_outputs(
     dir: &Path,
     opts: &ReportOptions,
 ) -> Result<Written, OutputError> {
+    write_outputs_with_truth(rows, units, extra_dropped, dir, opts, None)
+}
+
+/// [`write_outputs`], plus, given the truth of a rendered scenario (`gt_particles.csv`), the
+/// "measured against truth" section in `summary.json` and the printed report.
+pub fn write_outputs_with_truth(
+    rows: &RecordRows,
+    units: &Units,
+    extra_dropped: &BTreeMap<String, u64>,
+    dir: &Path,
+    opts: &ReportOptions,
+    truth: Option<&CollisionTable>,
+) -> Result<Written, OutputError> {
     let io = |p: &Path| {
         let path = p.display().to_string();
         move |source| OutputError::Io { path, source }
@@ -139,11 +153,15 @@ pub fn write_outputs(
     files.push(path.clone());
 
     let counts = counts_from_totals(&rows.totals, extra_dropped);
-    let summary = summarise(&table, counts, &opts.trend);
+    let mut summary = summarise(&table, counts, &opts.trend);
+    summary.truth = truth.map(|t| compare(&table, t));
     write_summary(&summary, dir)?;
     files.push(dir.join("summary.json"));
 
-    let text = format_table(&summary, opts.reference);
+    let mut text = format_table(&summary, opts.reference);
+    if let Some(c) = &summary.truth {
+        text.push_str(&format_truth(c));
+    }
     let path = dir.join("report.txt");
     std::fs::write(&path, &text).map_err(io(&path))?;
     files.push(path);

@@ -4,12 +4,13 @@
 use std::path::PathBuf;
 
 use rebound_host::camera::frames::write_render;
-use rebound_host::camera::truth::{TruthPoint, points};
+use rebound_host::camera::truth::{TruthPoint, particles_table, points};
 use rebound_host::camera::{Population, Scenario};
 use rebound_host::collisions::CollisionRow;
 use rebound_host::dem::observe::observe;
 use rebound_host::frames::{FramesOptions, analyse_frames};
 use rebound_host::records::{RecordRows, Units, collision_row};
+use rebound_host::report::truth::compare;
 
 const FRAMES: u32 = 400;
 
@@ -252,4 +253,17 @@ fn rendered_scenario_through_the_analyser_matches_the_truth() {
             "qualified impact of a particle blurred by {near} px"
         );
     }
+    // The report's "measured against truth" section on the same run: the impacts are matched by
+    // frame, and the matched e reads low as above.
+    let measured = r.rows.collision_table(&r.units).expect("collision table");
+    let c = compare(&measured, &particles_table(&r.pop));
+    let n = &c.counts;
+    eprintln!("truth comparison counts {n:?}");
+    assert_eq!(n.matched + n.unmatched_truth, n.truth_impacts);
+    assert_eq!(n.matched + n.unmatched_measured, n.measured_impacts);
+    assert!(n.matched * 2 >= n.truth_impacts, "{n:?}");
+    let e = &c.observables["e"];
+    let ratio = e.ratio_median.expect("e ratio");
+    assert!((0.5..1.05).contains(&ratio), "median e ratio {ratio}");
+    assert_eq!(e.truth_matched.map(|d| d.n), Some(n.matched as usize));
 }

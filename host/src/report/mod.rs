@@ -9,6 +9,7 @@ mod plots;
 pub(crate) use plots::register_font;
 mod table;
 mod trend;
+pub mod truth;
 
 pub use plots::{PlotError, write_plots};
 pub use table::{REFERENCES, Reference, ReferenceStat, format_table};
@@ -91,6 +92,9 @@ pub struct Summary {
     /// Linear fits y = k1 x + k2 through the bin means, by trend name ("en_vs_omega2", ...).
     pub fits: BTreeMap<String, Option<LineFit>>,
     pub trends: BTreeMap<String, Trend>,
+    /// Measured against the truth of a rendered scenario, when one was given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub truth: Option<truth::TruthComparison>,
 }
 
 #[derive(Debug, Error)]
@@ -181,6 +185,7 @@ pub fn summarise(table: &CollisionTable, mut counts: Counts, trend: &TrendConfig
         counts,
         fits,
         trends,
+        truth: None,
     }
 }
 

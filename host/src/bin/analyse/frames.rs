@@ -6,7 +6,8 @@ use std::path::PathBuf;
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rebound_host::analysis::write_outputs;
+use rebound_host::analysis::write_outputs_with_truth;
+use rebound_host::collisions::CollisionTable;
 use rebound_host::frames::{FramesOptions, analyse_frames};
 use rebound_host::record_stream::{StreamError, StreamWriter};
 use rebound_host::records::RecordRows;
@@ -73,6 +74,11 @@ pub struct FramesArgs {
     /// Also write the record stream (what the firmware would send) to this file.
     #[arg(long)]
     pub records: Option<PathBuf>,
+    /// Truth of a rendered scenario (the `gt_particles.csv` of `analyse render`): adds "measured
+    /// against truth" per observable to the report and summary.json (impacts matched by impact
+    /// frame within +-3 frames, nearest first, one-to-one).
+    #[arg(long)]
+    pub truth: Option<PathBuf>,
 }
 
 impl FramesArgs {
@@ -119,6 +125,11 @@ fn progress_bar() -> ProgressBar {
 pub fn run(args: &FramesArgs) -> Result<()> {
     let opts = args.options()?;
     let report = args.report.options()?;
+    let truth = args
+        .truth
+        .as_deref()
+        .map(CollisionTable::read)
+        .transpose()?;
     let mut rows = RecordRows::default();
     let mut stream = match &args.records {
         Some(p) => {
@@ -168,12 +179,13 @@ pub fn run(args: &FramesArgs) -> Result<()> {
                 .map_or_else(|| "(none found)".to_string(), |y| format!("{y} px"))
         );
     }
-    let written = write_outputs(
+    let written = write_outputs_with_truth(
         &rows,
         &opts.units,
         &Default::default(),
         &args.report.out,
         &report,
+        truth.as_ref(),
     )?;
     print!("{}", written.table);
     eprintln!(
