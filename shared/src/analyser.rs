@@ -204,4 +204,5 @@ fn frame_record(s: &FrameSummary, t: &StepStats, unprocessed: u32, impacts: u16)
 }
 
 #[cfg(test)]
+#[path = "../unit_tests/analyser.rs"]
 mod tests;

@@ -422,4 +422,5 @@ fn sat_u32(v: u64) -> u32 {
 }
 
 #[cfg(test)]
+#[path = "../unit_tests/feeder.rs"]
 mod tests;

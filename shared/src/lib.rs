@@ -6,6 +6,9 @@
 //!
 //! Rules this crate keeps: `#![no_std]`, no `alloc`, capacities in the types (const generics), full
 //! tables return errors or are counted, time is passed in, no floats per pixel.
+//!
+//! Unit tests that need `std` (collections, printing) live in `shared/unit_tests/` and are linked
+//! in as child modules with `#[path]` under `cfg(test)`, so `src/` holds only the `no_std` library.
 #![no_std]
 #![forbid(unsafe_code)]
 

@@ -273,4 +273,5 @@ pub struct ImpactRecord {
 pub const RATIO_UNDEFINED: u32 = u32::MAX;
 
 #[cfg(test)]
+#[path = "../unit_tests/record.rs"]
 mod tests;

@@ -258,4 +258,5 @@ impl<const K: usize> Signals<K> {
 }
 
 #[cfg(test)]
+#[path = "../unit_tests/signals.rs"]
 mod tests;

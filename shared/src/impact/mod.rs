@@ -363,4 +363,5 @@ pub fn chosen(rec: &ImpactRecord) -> &Velocities {
 }
 
 #[cfg(test)]
+#[path = "../../unit_tests/impact.rs"]
 mod tests;

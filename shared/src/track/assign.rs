@@ -295,4 +295,5 @@ impl<const T: usize> Assigner<T> {
 }
 
 #[cfg(test)]
+#[path = "../../unit_tests/track_assign.rs"]
 mod tests;

@@ -376,4 +376,5 @@ fn clamp_i32(v: i64) -> i32 {
 }
 
 #[cfg(test)]
+#[path = "../../unit_tests/track.rs"]
 mod tests;
