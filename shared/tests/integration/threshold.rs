@@ -1,7 +1,7 @@
 //! The iterative threshold against a straightforward implementation of the seed's rule on the
 //! pixel list (both readings of T0), and the frame-to-frame hand-over inside the front end.
 
-mod reference;
+use crate::reference;
 
 use proptest::prelude::*;
 use rebound_shared::{

@@ -2,7 +2,7 @@
 //! tolerances: centroid and axes to the 1/256 px rounding (plus 1e-6 relative), orientation to
 //! 1 millidegree, aspect to its 1/65536 rounding (plus 1e-5 relative, for minor axes >= 0.5 px).
 
-mod reference;
+use crate::reference;
 
 use proptest::prelude::*;
 use reference::{Binary, blob_of, components, features_of};

@@ -2,7 +2,7 @@
 //! border flags, each blob emitted on the first row that no longer touches it; under capacity
 //! overflow nothing but the affected blobs changes, and those are flagged.
 
-mod reference;
+use crate::reference;
 
 use proptest::prelude::*;
 use rebound_shared::{

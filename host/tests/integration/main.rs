@@ -1,0 +1,12 @@
+//! One integration-test binary per crate: each module was its own binary, and linking a dozen
+//! copies of the host library cost minutes and gigabytes on CI.
+
+mod dem_batch;
+mod dem_verification;
+mod diagnose_selfcheck;
+mod feeder;
+mod frames_cli;
+mod records_cli;
+mod records_pipeline;
+mod shape;
+mod shape_cli;
