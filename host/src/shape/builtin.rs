@@ -17,66 +17,68 @@ use rand::{RngExt, SeedableRng};
 use rayon::prelude::*;
 use std::sync::OnceLock;
 
-/// Pixel size of the generated silhouettes.
-pub const UM_PER_PX: f64 = 1.0;
+/// Pixel size of the generated silhouettes: the grid the clustering runs on.
+///
+/// The clustering's sphere count depends on the grid much more than on the outline: for the same
+/// fitted outlines the count falls as the grid is refined (about 45 spheres at 3 um/px, 30 at 1 um,
+/// 22 at 0.5 um for P1) and d_min/d_max tends to about 0.2, because finer centres and radii pack
+/// the body more tightly. The seed does not state the pixel size of its SEM silhouettes; 3 um/px
+/// (P1 66 px along its major axis, P3 40 px) is the one value used for all three, chosen as the grid
+/// on which the generated outlines give sphere counts near the seed's. See the README, "Shapes".
+pub const UM_PER_PX: f64 = 3.0;
 
-/// Figure 3 of the seed for one shape.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// Figure 3 of the seed for one shape (from `assets/seed_figure3.toml`) and the generator's seed.
+#[derive(Clone, Debug, PartialEq, serde::Deserialize, serde::Serialize)]
 pub struct Target {
-    pub name: &'static str,
+    #[serde(skip_deserializing)]
+    pub name: String,
     pub major_um: f64,
     pub minor_um: f64,
+    /// Lmajor / Lminor as the seed prints it.
+    pub aspect: f64,
     pub sphericity: f64,
     pub n_spheres: usize,
     pub dmin_over_dmax: f64,
     /// "Porosity in MS" of Figure 3.
+    #[serde(rename = "porosity_ms")]
     pub porosity: f64,
     /// Table 6: mean radius of the spheres touching the wall in the seed's DEM, um.
     pub rs_c_mean_um: f64,
     /// Seed of the harmonic phases and notch angles (fixed: the shape is part of the tool). Chosen
-    /// among 1..=12 by `cargo run --release --example shape_phase_search`: the sphere count closest
-    /// to the seed's with a centroid offset S1 - G_c under 10 % of Lmajor.
-    phase_seed: u64,
+    /// among 1..=64 by `cargo run --release --example shape_phase_search`: with a centroid offset
+    /// S1 - G_c under 4.5 % of Lmajor, the smallest |dN|/N + |dq|/q against the seed's sphere count N
+    /// and d_min/d_max q.
+    #[serde(skip_deserializing)]
+    pub phase_seed: u64,
 }
 
-pub const TARGETS: [Target; 3] = [
-    Target {
-        name: "P1",
-        major_um: 199.0,
-        minor_um: 148.0,
-        sphericity: 0.75,
-        n_spheres: 51,
-        dmin_over_dmax: 0.092,
-        porosity: 0.395,
-        rs_c_mean_um: 21.6,
-        phase_seed: 8,
-    },
-    Target {
-        name: "P2",
-        major_um: 150.0,
-        minor_um: 98.0,
-        sphericity: 0.82,
-        n_spheres: 48,
-        dmin_over_dmax: 0.117,
-        porosity: 0.398,
-        rs_c_mean_um: 11.8,
-        phase_seed: 9,
-    },
-    Target {
-        name: "P3",
-        major_um: 119.0,
-        minor_um: 98.0,
-        sphericity: 0.77,
-        n_spheres: 33,
-        dmin_over_dmax: 0.154,
-        porosity: 0.396,
-        rs_c_mean_um: 11.5,
-        phase_seed: 8,
-    },
-];
+/// Phase seeds of P1, P2, P3 (see `Target::phase_seed`).
+const PHASE_SEEDS: [(&str, u64); 3] = [("P1", 51), ("P2", 26), ("P3", 29)];
+
+/// The three built-in shapes with the seed's figures.
+pub fn targets() -> &'static [Target] {
+    static T: OnceLock<Vec<Target>> = OnceLock::new();
+    T.get_or_init(|| {
+        #[derive(serde::Deserialize)]
+        struct File {
+            shapes: std::collections::BTreeMap<String, Target>,
+        }
+        // A fixed asset of the crate: a parse failure is a build defect, caught by the tests.
+        let file: File = toml::from_str(include_str!("../../assets/seed_figure3.toml"))
+            .expect("assets/seed_figure3.toml parses");
+        PHASE_SEEDS
+            .iter()
+            .map(|&(name, phase_seed)| Target {
+                name: name.to_string(),
+                phase_seed,
+                ..file.shapes[name].clone()
+            })
+            .collect()
+    })
+}
 
 pub fn target(name: &str) -> Result<&'static Target, ShapeError> {
-    TARGETS
+    targets()
         .iter()
         .find(|t| t.name.eq_ignore_ascii_case(name))
         .ok_or_else(|| ShapeError::UnknownBuiltin(name.to_string()))
@@ -150,12 +152,17 @@ pub fn silhouette(name: &str) -> Result<Mask, ShapeError> {
 
 /// The silhouette fitted to `t`'s figures with another phase seed (to compare outlines).
 pub fn silhouette_with_phases(t: &Target, phase_seed: u64) -> Result<Mask, ShapeError> {
+    silhouette_at(t, phase_seed, UM_PER_PX)
+}
+
+/// The silhouette fitted to `t`'s figures, rasterised at `um_per_px` (to compare grids).
+pub fn silhouette_at(t: &Target, phase_seed: u64, um_per_px: f64) -> Result<Mask, ShapeError> {
     let shape = Outline2::new(phase_seed);
-    let (mut s, mut q, mut g) = (t.major_um / 2.0 / UM_PER_PX, t.major_um / t.minor_um, 0.5);
+    let (mut s, mut q, mut g) = (t.major_um / 2.0 / um_per_px, t.major_um / t.minor_um, 0.5);
     let mut mask = shape.raster(s, q, g);
     for _ in 0..40 {
         let o = Outline::of(&mask);
-        let major_err = t.major_um / (o.major_px * UM_PER_PX);
+        let major_err = t.major_um / (o.major_px * um_per_px);
         let aspect_err = (t.major_um / t.minor_um) / o.aspect();
         let sph_err = o.sphericity() - t.sphericity;
         if (major_err - 1.0).abs() < 1e-4 && (aspect_err - 1.0).abs() < 1e-4 && sph_err.abs() < 1e-3
@@ -174,14 +181,14 @@ pub fn silhouette_with_phases(t: &Target, phase_seed: u64) -> Result<Mask, Shape
 fn cache(name: &str) -> Result<&'static ShapeModel, ShapeError> {
     static MODELS: [OnceLock<Result<ShapeModel, ShapeError>>; 3] = [const { OnceLock::new() }; 3];
     let t = target(name)?;
-    let idx = TARGETS.iter().position(|x| x.name == t.name).unwrap_or(0);
+    let idx = targets().iter().position(|x| x.name == t.name).unwrap_or(0);
     MODELS[idx]
         .get_or_init(|| {
             from_silhouette(
-                &silhouette(t.name)?,
+                &silhouette(&t.name)?,
                 UM_PER_PX,
                 &ShapeParams::default(),
-                t.name,
+                &t.name,
             )
         })
         .as_ref()

@@ -6,6 +6,7 @@
 pub mod body;
 pub mod builtin;
 pub mod cluster;
+pub mod compare;
 pub mod contour;
 pub mod edt;
 pub mod mask;

@@ -48,7 +48,7 @@ pub fn report_md(model: &ShapeModel, reference: Option<&super::builtin::Target>)
         (
             "aspect ratio",
             format!("{:.3}", r.aspect),
-            seed(&|t| format!("{:.3}", t.major_um / t.minor_um)),
+            seed(&|t| format!("{:.2}", t.aspect)),
         ),
         (
             "sphericity 4 pi A / C^2",
@@ -90,14 +90,30 @@ pub fn report_md(model: &ShapeModel, reference: Option<&super::builtin::Target>)
         ),
         ("stop", format!("{:?}", r.stop), None),
     ];
+    // "How close": (this - seed) / seed per figure, in the order of `compare::compare`.
+    let rel: Vec<String> = reference.map_or_else(Vec::new, |t| {
+        super::compare::compare(r, t)
+            .iter()
+            .map(|c| format!("{:+.1} %", 100.0 * c.rel_diff))
+            .collect()
+    });
     let mut s = format!(
         "# Shape {}\n\nPixel size {} um. Axes are full axes (twice Eq. 8-9); perimeter by the \
-         Vossepoel-Smeulders chain length + pi px.\n\n| figure | this | seed |\n|---|---|---|\n",
+         Vossepoel-Smeulders chain length + pi px.\n\n| figure | this | seed | (this - seed) / seed |\n\
+         |---|---|---|---|\n",
         r.source, r.um_per_px
     );
-    for (name, value, seed) in rows {
-        let seed = seed.unwrap_or_default();
-        s.push_str(&format!("| {name} | {value} | {seed} |\n"));
+    for (i, (name, value, seed)) in rows.into_iter().enumerate() {
+        let diff = rel.get(i).filter(|_| seed.is_some()).cloned();
+        let (seed, diff) = (seed.unwrap_or_default(), diff.unwrap_or_default());
+        s.push_str(&format!("| {name} | {value} | {seed} | {diff} |\n"));
+    }
+    if reference.is_some() {
+        let ok = r.centroid_offset_rel < super::compare::SEED_CENTROID_OFFSET_MAX;
+        s.push_str(&format!(
+            "\nCentroid offset {} the seed's 5 % bound.\n",
+            if ok { "within" } else { "OUTSIDE" }
+        ));
     }
     let q = &model.superquadric;
     s.push_str(&format!(
@@ -200,7 +216,11 @@ pub fn write_all(
         &dir.join("superquadric.json"),
         &to_json(&model.superquadric, dir)?,
     )?;
-    write(&dir.join("report.json"), &to_json(&model.report, dir)?)?;
+    let json = match reference {
+        Some(t) => to_json(&super::compare::report_vs_seed(&model.report, t), dir)?,
+        None => to_json(&model.report, dir)?,
+    };
+    write(&dir.join("report.json"), &json)?;
     write(&dir.join("report.md"), &report_md(model, reference))?;
     write(&dir.join("overlay.svg"), &overlay_svg(model))?;
     overlay_png(model, &dir.join("overlay.png"))

@@ -1,4 +1,4 @@
-//! Issue 5: the clustering method and the shape figures on known shapes.
+//! The clustering method and the shape figures on known shapes, and the built-in P1-P3 against the seed.
 
 use rebound_host::shape::builtin;
 use rebound_host::shape::mask::Mask;
@@ -144,8 +144,8 @@ fn interrupted_lines(mask: &Mask) -> usize {
 
 #[test]
 fn builtins_match_figure_3() {
-    for t in builtin::TARGETS {
-        let r = &builtin::model(t.name).unwrap().report;
+    for t in builtin::targets() {
+        let r = &builtin::model(&t.name).unwrap().report;
         assert!(
             (r.major_um - t.major_um).abs() < 2.0,
             "{} major {}",
@@ -171,9 +171,9 @@ fn builtins_match_figure_3() {
             r.sphericity
         );
         assert!(r.fill >= 0.6 && r.porosity <= 0.4);
-        let sq = builtin::superquadric(t.name).unwrap();
+        let sq = builtin::superquadric(&t.name).unwrap();
         assert!((sq.c * 2e6 - r.major_um).abs() < 1e-6 && (sq.a * 2e6 - r.minor_um).abs() < 1e-6);
-        let mask = builtin::silhouette(t.name).unwrap();
+        let mask = builtin::silhouette(&t.name).unwrap();
         assert!(interrupted_lines(&mask) > 0, "{} has no concavity", t.name);
     }
     assert!(builtin::clump_spheres("P4").is_err());
@@ -201,4 +201,72 @@ fn ct_stack_of_a_ball_gives_one_sphere() {
         "{}",
         m.spheres[0].radius
     );
+}
+
+/// How close the built-in clumps come to the seed's Figure 3 (the README states these bounds): sphere
+/// count within 20 %, d_min/d_max between the seed's and 1.8 times it, porosity within 0.01, and the
+/// S1 - G_c offset under the seed's 5 %.
+#[test]
+fn builtin_clumps_come_close_to_the_seed() {
+    for t in builtin::targets() {
+        let r = &builtin::model(&t.name).unwrap().report;
+        let dn = (r.n_spheres as f64 - t.n_spheres as f64) / t.n_spheres as f64;
+        assert!(
+            dn.abs() <= 0.2,
+            "{}: {} spheres vs {}",
+            t.name,
+            r.n_spheres,
+            t.n_spheres
+        );
+        let q = r.dmin_over_dmax / t.dmin_over_dmax;
+        assert!(
+            (0.9..1.8).contains(&q),
+            "{}: d_min/d_max {} vs {}",
+            t.name,
+            r.dmin_over_dmax,
+            t.dmin_over_dmax
+        );
+        assert!(
+            (r.porosity - t.porosity).abs() < 0.01,
+            "{} porosity {}",
+            t.name,
+            r.porosity
+        );
+        assert!(
+            r.centroid_offset_rel < 0.05,
+            "{} offset {}",
+            t.name,
+            r.centroid_offset_rel
+        );
+    }
+}
+
+#[test]
+fn builtin_report_carries_the_seed_values_and_the_differences() {
+    let t = builtin::target("P3").unwrap();
+    let m = builtin::model("P3").unwrap();
+    let dir = std::env::temp_dir().join(format!("rebound-shape-ref-{}", std::process::id()));
+    rebound_host::shape::output::write_all(m, &dir, Some(t)).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
+    assert_eq!(json["seed"]["n_spheres"], 33);
+    assert_eq!(json["seed"]["dmin_over_dmax"], 0.154);
+    assert_eq!(json["n_spheres"], m.report.n_spheres);
+    let rows = json["vs_seed"].as_array().unwrap();
+    let n = rows.iter().find(|r| r["figure"] == "n_spheres").unwrap();
+    let expected = (m.report.n_spheres as f64 - 33.0) / 33.0;
+    assert!((n["rel_diff"].as_f64().unwrap() - expected).abs() < 1e-12);
+    assert_eq!(
+        json["centroid_offset_within_seed_bound"],
+        m.report.centroid_offset_rel < 0.05
+    );
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(
+        md.contains("| spheres | ") && md.contains("| 33 | "),
+        "{md}"
+    );
+    // A user image has no seed values: the plain report.
+    let plain = rebound_host::shape::output::report_md(m, None);
+    assert!(!plain.contains(" %  |") && !plain.contains("within the seed"));
+    std::fs::remove_dir_all(&dir).ok();
 }

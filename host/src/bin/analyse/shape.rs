@@ -58,8 +58,8 @@ pub fn run(args: ShapeArgs) -> Result<()> {
     let model: ShapeModel = if let Some(name) = &args.builtin {
         let t = builtin::target(name)?;
         reference = Some(t);
-        let mask = builtin::silhouette(t.name)?;
-        from_silhouette(&mask, builtin::UM_PER_PX, &params, t.name)?
+        let mask = builtin::silhouette(&t.name)?;
+        from_silhouette(&mask, builtin::UM_PER_PX, &params, &t.name)?
     } else if let Some(stack) = &args.ct {
         let um = args.um_per_voxel.context("--ct needs --um-per-voxel")?;
         let (inside, dims) = read_stack(stack)?;
