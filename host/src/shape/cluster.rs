@@ -8,6 +8,11 @@
 //! updates F only where the new sphere can lower it: a voxel p changes only if F(p) > |p - c| - r,
 //! so only voxels within r_new + max F of the centre, and within a row only those within r_new + the
 //! row's maximum. Per-row maxima also make the arg-max a scan of rows, not voxels.
+//!
+//! Readings of the seed's text (README, "Shapes"): spheres touch but never overlap the chosen ones
+//! ("the boundary of S1 is considered to constrain the expansion"); every voxel centre of the body
+//! is a candidate (mid-plane-only candidates cap the fill near 0.42, below the stop rule); V_P is the
+//! body's volume (area x d(S1) for a silhouette), the "3D structure of the irregular particle".
 
 use super::body::{Body, VoxSphere};
 use rayon::prelude::*;

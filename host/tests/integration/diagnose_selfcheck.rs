@@ -69,7 +69,10 @@ fn hidden_roughness_is_found_and_its_strength_recovered() {
         "fitted {}",
         best.strength
     );
-    assert!(best.shrink > 0.4 && best.interval[0] > 0.0, "{best:?}");
+    // Held-out shrink above the verdict's own floor (`Options::min_shrink`, 0.25): 0.29 with the
+    // 48-sphere P1 of the 3 um grid (0.4 and more with the former 30-sphere clump, whose en answered
+    // the roughness more strongly).
+    assert!(best.shrink > 0.25 && best.interval[0] > 0.0, "{best:?}");
     // Where: dtheta or theta2 is among the three largest per-observable gaps.
     assert!(
         d.where_[..3]

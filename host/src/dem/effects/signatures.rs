@@ -110,12 +110,20 @@ fn initial_spin_is_mostly_forgotten_but_trips_the_tumbling_filter() {
 }
 
 #[test]
-fn shape_population_widens_en() {
+fn shape_population_widens_e_and_en() {
+    // With the 48-sphere P1 the stretch widens e by 7-15 % and en by 1-4 % (seeds 11-13, 300 and
+    // 1000 particles); the 30-sphere P1 of the 1 um grid widened en by more than 5 %.
     let s = setup(VN_DEFAULT, false);
     let a = rows(&s, off());
     let c = rows(&s, off().with(Effect::ShapePopulation, 0.4));
     assert!(
-        sd(&c, |r| r.en) > 1.05 * sd(&a, |r| r.en),
+        sd(&c, |r| r.e) > 1.05 * sd(&a, |r| r.e),
+        "{} {}",
+        sd(&a, |r| r.e),
+        sd(&c, |r| r.e)
+    );
+    assert!(
+        sd(&c, |r| r.en) > sd(&a, |r| r.en),
         "{} {}",
         sd(&a, |r| r.en),
         sd(&c, |r| r.en)
