@@ -19,10 +19,10 @@ use std::sync::OnceLock;
 
 /// Pixel size of the generated silhouettes: the grid the clustering runs on.
 ///
-/// The clustering's sphere count depends on the grid much more than on the outline: for the same
-/// fitted outlines the count falls as the grid is refined (about 45 spheres at 3 um/px, 30 at 1 um,
-/// 22 at 0.5 um for P1) and d_min/d_max tends to about 0.2, because finer centres and radii pack
-/// the body more tightly. The seed does not state the pixel size of its SEM silhouettes; 3 um/px
+/// The clustering's sphere count depends on the grid more than on the outline: for the same fitted
+/// outlines the count falls as the grid is refined (P1's: 28-48 spheres at 3 um/px, 23-33 at 1 um,
+/// 21-23 at 0.5 um) and d_min/d_max tends to about 0.21, because finer centres and radii pack the
+/// body more tightly; at 1 um/px no outline tried brought d_min/d_max below 0.18. The seed does not state the pixel size of its SEM silhouettes; 3 um/px
 /// (P1 66 px along its major axis, P3 40 px) is the one value used for all three, chosen as the grid
 /// on which the generated outlines give sphere counts near the seed's. See the README, "Shapes".
 pub const UM_PER_PX: f64 = 3.0;
