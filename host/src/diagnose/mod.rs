@@ -11,6 +11,7 @@ pub mod report;
 pub mod run;
 pub mod search;
 pub mod selfcheck;
+pub mod sims;
 
 use std::collections::BTreeMap;
 

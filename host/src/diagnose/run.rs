@@ -5,19 +5,22 @@
 //! held-out comparison uses a second, independent seed for the baseline and every fitted effect,
 //! so a strength that fitted the first seed's noise gains nothing there.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
+use std::sync::Arc;
 use std::time::Instant;
 
 use rand::seq::SliceRandom;
 use rand_pcg::Pcg64;
+use rayon::prelude::*;
 
 use super::gap::{Cols, Target, per_observable, scales, total};
 use super::locate::{locate_impacts, locate_summary};
 use super::measured::{Measured, OBSERVABLES, Stats};
 use super::search::minimise;
+use super::sims::Simulator;
 use super::{Candidate, Diagnosis, GapReport, ObservableGap, Options, Pair, Samples, Verdict};
 use crate::collisions::CollisionRow;
-use crate::dem::effects::run::{Setup, qualified_rows, simulate};
+use crate::dem::effects::run::{Setup, simulate};
 use crate::dem::effects::{Effect, Effects};
 use crate::stats::quantile_sorted;
 
@@ -95,10 +98,6 @@ fn frame(m: &Measured, opt: &Options) -> Result<Frame, String> {
             })
         }
     }
-}
-
-fn sim(setup: &Setup, fx: &Effects, seed: u64, n: u64) -> Result<Vec<CollisionRow>, String> {
-    Ok(qualified_rows(&simulate(setup, fx, seed, 0..n)?))
 }
 
 fn gap_of(t: &Target, scale: &[f64], rows: &[CollisionRow], names: &[&str]) -> (f64, Vec<f64>) {
@@ -211,20 +210,28 @@ pub fn diagnose(
         opt.seed.wrapping_mul(2).wrapping_add(102),
     );
     let base_fx = opt.baseline;
-    // n_sim counts qualified impacts: draw enough impacts for the lens's qualification rate.
-    let probe = sim(setup, &base_fx, seed_eval, opt.n_sim)?;
-    let rate = (probe.len().max(1) as f64 / opt.n_sim as f64).max(0.05);
+    // n_sim counts qualified impacts: draw enough impacts for the lens's qualification rate (the
+    // probe's particles are the first of the evaluation batch, so they are not simulated twice).
+    let mut eval_batch = simulate(setup, &base_fx, seed_eval, 0..opt.n_sim)?;
+    let qualified = eval_batch.iter().filter(|s| s.row.qualified).count();
+    let rate = (qualified.max(1) as f64 / opt.n_sim as f64).max(0.05);
     let n_draw = ((opt.n_sim as f64 / rate).ceil() as u64).max(opt.n_sim);
-    let base_eval = if n_draw > opt.n_sim {
-        sim(setup, &base_fx, seed_eval, n_draw)?
-    } else {
-        probe
-    };
+    if n_draw > opt.n_sim {
+        eval_batch.extend(simulate(setup, &base_fx, seed_eval, opt.n_sim..n_draw)?);
+    }
+    let fit_batch = simulate(setup, &base_fx, seed_fit, 0..n_draw)?;
+    let sims = Simulator::with_base(
+        setup,
+        base_fx,
+        n_draw,
+        HashMap::from([(seed_eval, eval_batch), (seed_fit, fit_batch)]),
+    );
+    let base_eval = sims.rows(&base_fx, seed_eval)?;
     if base_eval.len() < MIN_ROWS {
         return Err(format!(
             "the baseline model qualifies only {} of {} simulated impacts",
             base_eval.len(),
-            opt.n_sim
+            n_draw
         ));
     }
     let (total_all, per_all) = gap_of(&f.all, &f.scale, &base_eval, &f.names);
@@ -271,9 +278,8 @@ pub fn diagnose(
 
     // Fit each candidate on the calibration part; evaluate on the held-out part.
     let (before, before_per) = gap_of(&f.holdout, &f.scale, &base_eval, &f.names);
-    let mut fitted: Vec<(Effect, f64, [f64; 2], Vec<CollisionRow>)> = Vec::new();
     let calib_gap = |fx: &Effects| -> f64 {
-        sim(setup, fx, seed_fit, n_draw).map_or(f64::INFINITY, |rows| {
+        sims.rows(fx, seed_fit).map_or(f64::INFINITY, |rows| {
             gap_of(&f.calib, &f.scale, &rows, &f.names).0
         })
     };
@@ -284,15 +290,19 @@ pub fn diagnose(
         let at0 = found.trace.first().map_or(f64::NAN, |p| p.1);
         (found.x, [found.value, at0])
     };
-    for &e in &opt.candidates {
-        let (s, cal) = fit1(base_fx, e);
-        let rows = sim(setup, &base_fx.with(e, s), seed_eval, n_draw)?;
-        fitted.push((e, s, cal, rows));
-    }
-    let sims: Vec<&[CollisionRow]> = std::iter::once(base_eval.as_slice())
+    // Candidates in parallel (each fit is deterministic, so the order of work does not matter).
+    let fitted: Vec<(Effect, f64, [f64; 2], Arc<Vec<CollisionRow>>)> = opt
+        .candidates
+        .par_iter()
+        .map(|&e| {
+            let (s, cal) = fit1(base_fx, e);
+            Ok((e, s, cal, sims.rows(&base_fx.with(e, s), seed_eval)?))
+        })
+        .collect::<Result<_, String>>()?;
+    let batches: Vec<&[CollisionRow]> = std::iter::once(base_eval.as_slice())
         .chain(fitted.iter().map(|x| x.3.as_slice()))
         .collect();
-    let boots = bootstrap(&f, &sims, opt);
+    let boots = bootstrap(&f, &batches, opt);
     let shrink_b = |k: usize| -> Vec<f64> {
         boots[0]
             .iter()
@@ -352,15 +362,15 @@ pub fn diagnose(
         let (sb, _) = fit1(base_fx.with(ea, sa), eb);
         let (sa, _) = fit1(base_fx.with(eb, sb), ea);
         let fx = base_fx.with(ea, sa).with(eb, sb);
-        let rows = sim(setup, &fx, seed_eval, n_draw)?;
+        let rows = sims.rows(&fx, seed_eval)?;
         let (after, _) = gap_of(&f.holdout, &f.scale, &rows, &f.names);
         let pb = bootstrap(
             &f,
             &[
                 base_eval.as_slice(),
                 rows.as_slice(),
-                sims[good[0].1],
-                sims[good[1].1],
+                batches[good[0].1],
+                batches[good[1].1],
             ],
             opt,
         );
@@ -420,7 +430,7 @@ pub fn diagnose(
     };
     let best_rows = candidates
         .first()
-        .map(|c| sims[c.1].to_vec())
+        .map(|c| batches[c.1].to_vec())
         .unwrap_or_default();
     let mut notes = Vec::new();
     if matches!(m, Measured::Summary { .. }) {
@@ -432,7 +442,7 @@ pub fn diagnose(
         } else {
             f.all_rows.clone()
         },
-        baseline: base_eval.clone(),
+        baseline: base_eval.to_vec(),
         best_label: candidates
             .first()
             .map(|c| format!("{}={:.4}", c.0.effect, c.0.strength))

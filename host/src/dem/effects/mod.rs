@@ -183,6 +183,11 @@ impl Effects {
         self
     }
 
+    /// The strengths' bits in `ALL` order (a hashable key of the set).
+    pub fn bits(&self) -> [u64; 8] {
+        ALL.map(|e| self.get(e).to_bits())
+    }
+
     /// The effects that are on, with their strengths.
     pub fn active(&self) -> Vec<(Effect, f64)> {
         ALL.into_iter()

@@ -125,6 +125,47 @@ pub fn simulate(
         .collect())
 }
 
+/// The batch `sims` (simulated with effects that differ from `fx` only in the measurement-side
+/// `drag` and `lens`) observed again with `fx`: the DEM outcomes are reused and only the camera's
+/// record is redone, which is what those two effects change.
+pub fn remeasure(
+    setup: &Setup,
+    fx: &Effects,
+    seed: u64,
+    sims: &[Simulated],
+) -> Result<Vec<Simulated>, String> {
+    let imps = impactors(setup, fx)?;
+    Ok(sims
+        .par_iter()
+        .map(|s| {
+            let k = if imps.len() > 1 {
+                shape_level(seed, s.index)
+            } else {
+                0
+            };
+            let fl = &imps[k.min(imps.len() - 1)].1;
+            let (row, rejection) =
+                measure(s.index, seed, &s.start, &s.outcome, fl, &setup.lens, fx);
+            Simulated {
+                row,
+                rejection,
+                ..s.clone()
+            }
+        })
+        .collect())
+}
+
+/// Whether `a` and `b` differ only in the measurement-side effects (`drag`, `lens`), so one's DEM
+/// outcomes serve the other ([`remeasure`]).
+pub fn same_impacts(a: &Effects, b: &Effects) -> bool {
+    let strip = |e: &Effects| Effects {
+        drag: 0.0,
+        lens: 0.0,
+        ..*e
+    };
+    strip(a) == strip(b)
+}
+
 /// The qualified records of a batch.
 pub fn qualified_rows(sims: &[Simulated]) -> Vec<CollisionRow> {
     sims.iter()
