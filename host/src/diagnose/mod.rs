@@ -4,6 +4,7 @@
 
 pub mod distance;
 pub mod gap;
+pub mod identify;
 pub mod locate;
 pub mod measured;
 pub mod plot;

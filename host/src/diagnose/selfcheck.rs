@@ -1,5 +1,9 @@
 //! Proof on withheld effects: "measured" data are simulated with a hidden effect at a random
 //! strength (or with none), with seeds the diagnosis never sees, and the diagnosis runs blind.
+//! Before the trials, [`identifiability`] says which candidates these observables and sample sizes
+//! can identify at all; the target shares are given over all trials and over the trials of
+//! identifiable effects (where a confusable partner ranking first counts as the class found), and
+//! both are printed.
 
 use std::collections::BTreeMap;
 
@@ -8,6 +12,7 @@ use rand_pcg::Pcg64;
 use serde::Serialize;
 
 use super::Options;
+use super::identify::{IdentifiabilityReport, identifiability};
 use super::measured::Measured;
 use super::run::diagnose;
 use crate::dem::effects::Effect;
@@ -20,6 +25,12 @@ pub struct Trial {
     /// Strength in the upper half of the effect's range.
     pub upper_half: bool,
     pub verdict: String,
+    /// The candidate ranked first.
+    pub top: String,
+    /// The hidden effect is detectable at these sizes (see `identifiability`); `none` counts as such.
+    pub identifiable: bool,
+    /// The top candidate is the hidden effect or one it is confusable with.
+    pub class_first: bool,
     /// Rank (1 = best) of the hidden effect among the candidates.
     pub rank: Option<usize>,
     pub fitted: Option<f64>,
@@ -32,6 +43,7 @@ pub struct Trial {
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct SelfCheck {
+    pub identifiability: IdentifiabilityReport,
     pub trials: Vec<Trial>,
     /// hidden -> verdict -> count.
     pub confusion: BTreeMap<String, BTreeMap<String, usize>>,
@@ -45,7 +57,21 @@ pub struct SelfCheck {
     /// (total gap, and the part above the noise floor).
     pub median_shrink: f64,
     pub median_excess_shrink: f64,
+    /// The same over the trials of identifiable effects: ranked first (the hidden effect itself,
+    /// and its class: it or a confusable partner), identified, median shrinks.
+    pub identifiable: Shares,
     pub seconds: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Shares {
+    pub effects: Vec<String>,
+    pub upper_trials: usize,
+    pub ranked_first_upper: f64,
+    pub class_first_upper: f64,
+    pub identified: f64,
+    pub median_shrink: f64,
+    pub median_excess_shrink: f64,
 }
 
 fn share(v: impl Iterator<Item = bool>) -> f64 {
@@ -61,17 +87,27 @@ fn share(v: impl Iterator<Item = bool>) -> f64 {
     }
 }
 
-/// Run `trials` blind diagnoses: trial t hides candidate (t + offset) mod (k + 1), where index k
-/// means no effect, at a strength uniform over the effect's range; measured impacts `n_meas`.
+/// Run `trials` blind diagnoses: trial t hides effect (t + offset) mod (k + 1) of the k hidden
+/// ones, where index k means no effect, at a strength uniform over the effect's range; measured
+/// impacts `n_meas`. The hidden effects are all candidates, or with `identifiable_only` those the
+/// identifiability check finds detectable (every candidate is still offered to the diagnosis).
 pub fn self_check(
     setup: &Setup,
     opt: &Options,
     trials: usize,
     n_meas: u64,
+    identifiable_only: bool,
 ) -> Result<SelfCheck, String> {
     let t0 = std::time::Instant::now();
+    let ident = identifiability(setup, opt, n_meas)?;
     let mut rng = Pcg64::new(u128::from(opt.seed) | (0x5e1f << 64), 0xc4ec);
-    let k = opt.candidates.len();
+    let pool: Vec<Effect> = opt
+        .candidates
+        .iter()
+        .copied()
+        .filter(|e| !identifiable_only || ident.get(e.name()).is_some_and(|i| i.detectable))
+        .collect();
+    let k = pool.len();
     let offset = rng.random_range(0..=k);
     // n_meas counts qualified impacts, as a measurement reports them.
     let probe = qualified_rows(&simulate(setup, &opt.baseline, 0x0bad_5eed, 0..500)?);
@@ -80,7 +116,7 @@ pub fn self_check(
     let mut out = Vec::new();
     for t in 0..trials {
         let slot = (t + offset) % (k + 1);
-        let hidden: Option<Effect> = opt.candidates.get(slot).copied();
+        let hidden: Option<Effect> = pool.get(slot).copied();
         let strength = hidden.map_or(0.0, |e| {
             let [lo, hi] = e.spec().range;
             lo + (hi - lo) * rng.random::<f64>()
@@ -95,11 +131,16 @@ pub fn self_check(
         let (d, _) = diagnose(setup, &Measured::Impacts(rows), &dopt)?;
         let name = hidden.map_or("none", |e| e.name());
         let pos = d.candidates.iter().position(|c| c.effect == name);
+        let top = d.candidates.first().map_or(String::new(), |c| c.effect.clone());
+        let id = ident.get(name);
         out.push(Trial {
             hidden: name.into(),
             strength,
             upper_half: hidden.is_some_and(|e| strength >= 0.5 * e.spec().range[1]),
             verdict: d.verdict.effect.clone(),
+            identifiable: hidden.is_none() || id.is_some_and(|i| i.detectable),
+            class_first: top == name || id.is_some_and(|i| i.confusable_with.contains(&top)),
+            top,
             rank: pos.map(|p| p + 1),
             fitted: pos.map(|p| d.candidates[p].strength),
             shrink: pos.map(|p| d.candidates[p].shrink),
@@ -116,9 +157,10 @@ pub fn self_check(
             .or_default() += 1;
     }
     let effect_trials = || out.iter().filter(|t| t.hidden != "none");
-    let median = |f: fn(&Trial) -> Option<f64>| {
+    let id_upper = || out.iter().filter(|t| t.upper_half && t.identifiable);
+    let median = |f: fn(&Trial) -> Option<f64>, only_identifiable: bool| {
         let mut v: Vec<f64> = effect_trials()
-            .filter(|t| t.p_value <= opt.alpha)
+            .filter(|t| t.p_value <= opt.alpha && (t.identifiable || !only_identifiable))
             .filter_map(f)
             .filter(|s| s.is_finite())
             .collect();
@@ -137,8 +179,27 @@ pub fn self_check(
                 .filter(|t| t.hidden == "none")
                 .map(|t| t.verdict == "none"),
         ),
-        median_shrink: median(|t| t.shrink),
-        median_excess_shrink: median(|t| t.excess_shrink),
+        median_shrink: median(|t| t.shrink, false),
+        median_excess_shrink: median(|t| t.excess_shrink, false),
+        identifiable: Shares {
+            effects: ident
+                .effects
+                .iter()
+                .filter(|i| i.detectable)
+                .map(|i| i.effect.clone())
+                .collect(),
+            upper_trials: id_upper().count(),
+            ranked_first_upper: share(id_upper().map(|t| t.rank == Some(1))),
+            class_first_upper: share(id_upper().map(|t| t.class_first)),
+            identified: share(
+                effect_trials()
+                    .filter(|t| t.identifiable)
+                    .map(|t| t.verdict == t.hidden),
+            ),
+            median_shrink: median(|t| t.shrink, true),
+            median_excess_shrink: median(|t| t.excess_shrink, true),
+        },
+        identifiability: ident,
         confusion,
         trials: out,
         seconds: t0.elapsed().as_secs_f64(),

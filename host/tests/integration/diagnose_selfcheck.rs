@@ -97,7 +97,7 @@ fn no_effect_gives_none_and_the_self_check_counts_its_trials() {
         candidates: vec![Effect::SubstrateRoughness],
         ..options()
     };
-    let s = self_check(&setup(), &opt, 2, 300).unwrap();
+    let s = self_check(&setup(), &opt, 2, 300, false).unwrap();
     assert_eq!(s.trials.len(), 2);
     let counted: usize = s.confusion.values().flat_map(|m| m.values()).sum();
     assert_eq!(counted, 2);

@@ -50,6 +50,10 @@ pub struct Args {
     /// Trials of the self-check.
     #[arg(long, default_value_t = 18)]
     trials: usize,
+    /// Self-check: hide only the effects the identifiability check finds detectable at these sizes
+    /// (all candidates are still offered to the diagnosis).
+    #[arg(long)]
+    identifiable_only: bool,
     /// Measured impacts per self-check trial.
     #[arg(long, default_value_t = 1000)]
     n_meas: u64,
@@ -92,19 +96,30 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         ..Options::default()
     };
     if a.self_check {
-        let s = self_check(&setup, &opt, a.trials.max(1), a.n_meas).map_err(anyhow::Error::msg)?;
+        let s = self_check(&setup, &opt, a.trials.max(1), a.n_meas, a.identifiable_only).map_err(anyhow::Error::msg)?;
+        let id = &s.identifiability;
+        println!(
+            "identifiability at {} measured / {} simulated qualified impacts (gap-test critical value {:.3}):",
+            id.n_measured, id.n_simulated, id.critical
+        );
+        for e in &id.effects {
+            println!("  {:>20}: {}", e.effect, e.reason);
+        }
         for t in &s.trials {
             println!(
-                "hidden {:>20} {:>9.4} -> verdict {:>20}  rank {:?}  fitted {:?}  shrink {:?}  p {:.3}",
+                "hidden {:>20} {:>9.4}{} -> verdict {:>20}  top {:>20}  rank {:?}  fitted {:?}  shrink {:?}  p {:.3}",
                 t.hidden,
                 t.strength,
+                if t.identifiable { " " } else { "*" },
                 t.verdict,
+                t.top,
                 t.rank,
                 t.fitted.map(|x| (x * 1e4).round() / 1e4),
                 t.shrink.map(|x| (x * 1e3).round() / 1e3),
                 t.p_value
             );
         }
+        println!("(* not identifiable at these sizes)");
         print!("{}", confusion_text(&s));
         println!(
             "ranked first (upper half) {:.0} %, identified {:.0} %, none on no-effect trials {:.0} %, median held-out shrink {:.0} % (of the gap above the noise floor {:.0} %), {:.1} s",
@@ -114,6 +129,18 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             100.0 * s.median_shrink,
             100.0 * s.median_excess_shrink,
             s.seconds
+        );
+        let i = &s.identifiable;
+        println!(
+            "over the {} identifiable effects ({}; the others are listed above as not identifiable from these observables): ranked first in {:.0} % of {} upper-half trials ({:.0} % counting a confusable partner as its class), identified {:.0} %, median held-out shrink {:.0} % (above the noise floor {:.0} %)",
+            i.effects.len(),
+            i.effects.join(", "),
+            100.0 * i.ranked_first_upper,
+            i.upper_trials,
+            100.0 * i.class_first_upper,
+            100.0 * i.identified,
+            100.0 * i.median_shrink,
+            100.0 * i.median_excess_shrink
         );
         if let Some(dir) = &a.out {
             std::fs::create_dir_all(dir)?;
@@ -127,7 +154,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             serde_json::to_string(&serde_json::json!({
                 "trials": s.trials.len(), "ranked_first_upper": s.ranked_first_upper, "identified": s.identified,
                 "none_correct": s.none_correct, "median_shrink": s.median_shrink,
-            "median_excess_shrink": s.median_excess_shrink, "seconds": s.seconds
+            "median_excess_shrink": s.median_excess_shrink, "identifiable": s.identifiable, "seconds": s.seconds
             }))?
         );
         return Ok(());

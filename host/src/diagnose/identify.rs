@@ -1,0 +1,197 @@
+//! Which candidate effects data of a given size can identify at all, computed before the self-check
+//! counts its successes (so an effect that no statistic of these observables resolves is reported
+//! as such, with the figures, rather than counted as a miss or silently left out).
+//!
+//! Criterion (a lower bound on power from the triangle inequality of W1): let N_k be the scaled W1
+//! of observable k between two baseline samples of the diagnosis's sizes (measured n, simulated n),
+//! q the (1 - alpha) quantile of max_k N_k (the gap test's critical value) and q90_k the 0.9
+//! quantile of N_k. An effect whose pure signal S_k (W1 between the effect and the baseline on the
+//! same particles, common random numbers) satisfies S_k >= q + q90_k for some k is detected by the
+//! gap test in at least 90 % of trials: the measured statistic is at least S_k - N_k. It is tested
+//! at the lower end of the upper half of its range (half its maximum), the target's weakest case.
+//! Two detectable effects A, B are *confusable* (B may rank above a hidden A) when B's strength
+//! fitted to A's data (at 3/4 of A's range) leaves no observable with D_k >= q + q90_k.
+
+use rand::seq::SliceRandom;
+use rand_pcg::Pcg64;
+use serde::Serialize;
+
+use super::Options;
+use super::gap::{Cols, Target, per_observable, scales, total};
+use super::measured::OBSERVABLES;
+use super::search::minimise;
+use super::sims::Simulator;
+use crate::collisions::CollisionRow;
+use crate::dem::effects::Effect;
+use crate::dem::effects::run::{Setup, simulate};
+use crate::stats::{quantile_sorted, sorted_finite};
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Identifiability {
+    pub effect: String,
+    /// The strength tested for detection (half the range's maximum).
+    pub strength: f64,
+    /// The observable with the largest margin S_k - (q + q90_k), its signal and threshold.
+    pub observable: String,
+    pub signal: f64,
+    pub threshold: f64,
+    pub detectable: bool,
+    /// Detectable effects whose best fit to this effect's data the observables cannot reject.
+    pub confusable_with: Vec<String>,
+    pub reason: String,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct IdentifiabilityReport {
+    pub n_measured: u64,
+    pub n_simulated: u64,
+    /// The gap test's critical value q (max statistic, level alpha).
+    pub critical: f64,
+    pub effects: Vec<Identifiability>,
+}
+
+impl IdentifiabilityReport {
+    pub fn get(&self, name: &str) -> Option<&Identifiability> {
+        self.effects.iter().find(|e| e.effect == name)
+    }
+}
+
+fn draws_for(setup: &Setup, opt: &Options, n: u64) -> Result<u64, String> {
+    let probe = simulate(setup, &opt.baseline, 0x1d_5eed, 0..400)?;
+    let q = probe.iter().filter(|s| s.row.qualified).count();
+    let rate = (q.max(1) as f64 / 400.0).max(0.05);
+    Ok(((n as f64 / rate).ceil() as u64).max(n))
+}
+
+fn scaled(t: &Target, scale: &[f64], rows: &[CollisionRow]) -> Vec<f64> {
+    per_observable(t, scale, &Cols::from_rows(rows, &OBSERVABLES))
+}
+
+/// The identifiability of every candidate of `opt` for `n_meas` measured and `opt.n_sim` simulated
+/// qualified impacts.
+pub fn identifiability(
+    setup: &Setup,
+    opt: &Options,
+    n_meas: u64,
+) -> Result<IdentifiabilityReport, String> {
+    let (seed_a, seed_b) = (0x1d_000a, 0x1d_000b);
+    let draw_a = draws_for(setup, opt, n_meas)?;
+    let draw_b = draws_for(setup, opt, opt.n_sim)?;
+    let sim_a = Simulator::new(setup, opt.baseline, draw_a, &[seed_a])?;
+    let base_a = sim_a.rows(&opt.baseline, seed_a)?;
+    let sim_b = Simulator::new(setup, opt.baseline, draw_b, &[seed_b])?;
+    let base_b = sim_b.rows(&opt.baseline, seed_b)?;
+    let names = OBSERVABLES.to_vec();
+    let target = Target::Impacts(Cols::from_rows(base_a.iter(), &names));
+    let scale = scales(&target);
+    // Null of the gap test: relabel the pooled baseline samples.
+    let mut rng = Pcg64::new(u128::from(opt.seed) | (0x1d << 64), 0x1d);
+    let mut pool: Vec<CollisionRow> = base_a.iter().chain(base_b.iter()).cloned().collect();
+    let mut per_k: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+    let mut maxes = Vec::new();
+    for _ in 0..opt.perms.max(99) {
+        pool.shuffle(&mut rng);
+        let (a, b) = pool.split_at(base_a.len());
+        let t = Target::Impacts(Cols::from_rows(a, &names));
+        let per = scaled(&t, &scale, b);
+        maxes.push(per.iter().copied().fold(0.0, f64::max));
+        for (k, v) in per.into_iter().enumerate() {
+            per_k[k].push(v);
+        }
+    }
+    let critical = quantile_sorted(&sorted_finite(maxes), 1.0 - opt.alpha).unwrap_or(f64::NAN);
+    let q90: Vec<f64> = per_k
+        .into_iter()
+        .map(|v| quantile_sorted(&sorted_finite(v), 0.9).unwrap_or(f64::NAN))
+        .collect();
+    // The largest margin over the observables of a distance vector.
+    let margin = |d: &[f64]| -> (usize, f64) {
+        (0..d.len())
+            .map(|k| (k, d[k] - (critical + q90[k])))
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap_or((0, f64::NEG_INFINITY))
+    };
+    let mut out = Vec::new();
+    for &e in &opt.candidates {
+        let s = 0.5 * e.spec().range[1];
+        let rows = sim_a.rows(&opt.baseline.with(e, s), seed_a)?;
+        let d = scaled(&target, &scale, &rows);
+        let (k, m) = margin(&d);
+        out.push(Identifiability {
+            effect: e.name().into(),
+            strength: s,
+            observable: names[k].into(),
+            signal: d[k],
+            threshold: critical + q90[k],
+            detectable: m >= 0.0,
+            confusable_with: Vec::new(),
+            reason: String::new(),
+        });
+    }
+    // Confusion among the detectable effects: fit each other one to A's data on the same particles
+    // (half the particles suffice: with common random numbers the distance is hardly noisy).
+    let detectable: Vec<Effect> = opt
+        .candidates
+        .iter()
+        .copied()
+        .filter(|e| out.iter().any(|o| o.effect == e.name() && o.detectable))
+        .collect();
+    let half = Simulator::new(setup, opt.baseline, (draw_a / 2).max(100), &[seed_a])?;
+    for (i, &a) in opt.candidates.iter().enumerate() {
+        if !out[i].detectable {
+            let o = &mut out[i];
+            o.reason = format!(
+                "not identifiable from these observables: at {} {} its largest signal ({} {:.3} measured SDs) stays below the {:.3} that {} measured and {} simulated impacts resolve with 90 % power",
+                o.strength,
+                a.spec().unit,
+                o.observable,
+                o.signal,
+                o.threshold,
+                n_meas,
+                opt.n_sim
+            );
+            continue;
+        }
+        let rows_a = half.rows(&opt.baseline.with(a, 0.75 * a.spec().range[1]), seed_a)?;
+        let t = Target::Impacts(Cols::from_rows(rows_a.iter(), &names));
+        let mut conf = Vec::new();
+        for &b in detectable.iter().filter(|&&b| b != a) {
+            let [lo, hi] = b.spec().range;
+            let mut obj = |s: f64| {
+                half.rows(&opt.baseline.with(b, s), seed_a)
+                    .map_or(f64::INFINITY, |r| total(&scaled(&t, &scale, &r)))
+            };
+            let found = minimise(&mut obj, lo, hi, 4, 3);
+            let rows_b = half.rows(&opt.baseline.with(b, found.x), seed_a)?;
+            if margin(&scaled(&t, &scale, &rows_b)).1 < 0.0 {
+                conf.push(b.name().to_string());
+            }
+        }
+        let o = &mut out[i];
+        o.reason = if conf.is_empty() {
+            format!(
+                "identifiable: {} {:.3} >= {:.3} at {} {}; no other detectable effect fits its data",
+                o.observable,
+                o.signal,
+                o.threshold,
+                o.strength,
+                a.spec().unit
+            )
+        } else {
+            format!(
+                "detectable ({} {:.3} >= {:.3}) but confusable with {}: their best fit to its data leaves no observable gap the data resolve",
+                o.observable,
+                o.signal,
+                o.threshold,
+                conf.join(", ")
+            )
+        };
+        o.confusable_with = conf;
+    }
+    Ok(IdentifiabilityReport {
+        n_measured: n_meas,
+        n_simulated: opt.n_sim,
+        critical,
+        effects: out,
+    })
+}
