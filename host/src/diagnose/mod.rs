@@ -2,6 +2,7 @@
 //! candidate unmodelled effect explains the difference (its strength fitted on a calibration part
 //! of the impacts with common random numbers), and how far the gap shrinks on the held-out part.
 
+pub mod camera;
 pub mod distance;
 pub mod gap;
 pub mod identify;
@@ -46,6 +47,9 @@ pub struct Options {
     pub baseline: Effects,
     /// Pairs of the top effects to test for interaction.
     pub pairs: bool,
+    /// Particles per batch of the held-out check through the rendered lens (`--observe camera`);
+    /// None: the statistical stand-in only.
+    pub camera: Option<u64>,
 }
 
 impl Default for Options {
@@ -63,6 +67,7 @@ impl Default for Options {
             refine: 5,
             baseline: Effects::default(),
             pairs: true,
+            camera: None,
         }
     }
 }
@@ -147,6 +152,8 @@ pub struct Diagnosis {
     pub candidates: Vec<Candidate>,
     pub pairs: Vec<Pair>,
     pub verdict: Verdict,
+    /// The held-out check through the rendered lens (`--observe camera`).
+    pub camera: Option<camera::CameraCheck>,
     pub seconds: f64,
 }
 

@@ -62,6 +62,30 @@ pub fn short(d: &Diagnosis) -> String {
         );
     }
     let _ = writeln!(s, "verdict: {} ({})", d.verdict.effect, d.verdict.reason);
+    if let Some(c) = &d.camera {
+        let _ = writeln!(s, "{}", camera_line(c));
+    }
+    s
+}
+
+/// One line on the held-out check through the rendered lens.
+pub fn camera_line(c: &super::camera::CameraCheck) -> String {
+    let mut s = format!(
+        "rendered lens ({} particles per batch, {:.0} s): baseline {} qualified, held-out gap {:.3}",
+        c.particles, c.seconds, c.baseline_qualified, c.gap_before
+    );
+    if let (Some(e), Some(st)) = (&c.effect, c.strength) {
+        let _ = write!(
+            s,
+            "; {e} at {st:.4}: {} qualified, gap {} (shrink {})",
+            c.qualified.unwrap_or(0),
+            c.gap_after.map_or("-".into(), |g| format!("{g:.3}")),
+            c.shrink.map_or("-".into(), pct)
+        );
+    }
+    for n in &c.notes {
+        let _ = write!(s, "; {n}");
+    }
     s
 }
 
@@ -81,6 +105,13 @@ pub fn markdown(d: &Diagnosis, figures: &[String]) -> String {
         "## Verdict\n\n**{}** — {} (confidence {:.2}).\n",
         d.verdict.effect, d.verdict.reason, d.verdict.confidence
     );
+    if let Some(c) = &d.camera {
+        let _ = writeln!(
+            s,
+            "## Held-out check through the rendered lens\n\nStrengths were fitted through the statistical stand-in; {}.\n",
+            camera_line(c)
+        );
+    }
     let _ = writeln!(
         s,
         "## Gap of the baseline\n\nTotal {:.3} (mean of the per-observable distances in units of the measured spread; two samples of one distribution show {:.3} on average), p = {:.3}.\n",

@@ -13,6 +13,7 @@ use rand::seq::SliceRandom;
 use rand_pcg::Pcg64;
 use rayon::prelude::*;
 
+use super::camera::{camera_check, expressible};
 use super::gap::{Cols, Target, per_observable, scales, total};
 use super::locate::{locate_impacts, locate_summary};
 use super::measured::{Measured, OBSERVABLES, Stats};
@@ -428,6 +429,24 @@ pub fn diagnose(
             },
         }
     };
+    let camera = match opt.camera {
+        None => None,
+        Some(n) => {
+            let pos = candidates
+                .iter()
+                .position(|c| Effect::from_name(&c.0.effect).is_some_and(expressible));
+            let skipped: Vec<String> = candidates[..pos.unwrap_or(candidates.len())]
+                .iter()
+                .map(|c| c.0.effect.clone())
+                .collect();
+            let best = pos.and_then(|p| {
+                Effect::from_name(&candidates[p].0.effect).map(|e| (e, candidates[p].0.strength))
+            });
+            Some(camera_check(
+                setup, &base_fx, best, &skipped, &f.holdout, &f.scale, &f.names, seed_eval, n,
+            )?)
+        }
+    };
     let best_rows = candidates
         .first()
         .map(|c| batches[c.1].to_vec())
@@ -473,6 +492,7 @@ pub fn diagnose(
         candidates: candidates.into_iter().map(|c| c.0).collect(),
         pairs,
         verdict,
+        camera,
         seconds: t0.elapsed().as_secs_f64(),
     };
     Ok((d, samples))

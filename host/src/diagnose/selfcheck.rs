@@ -131,7 +131,10 @@ pub fn self_check(
         let (d, _) = diagnose(setup, &Measured::Impacts(rows), &dopt)?;
         let name = hidden.map_or("none", |e| e.name());
         let pos = d.candidates.iter().position(|c| c.effect == name);
-        let top = d.candidates.first().map_or(String::new(), |c| c.effect.clone());
+        let top = d
+            .candidates
+            .first()
+            .map_or(String::new(), |c| c.effect.clone());
         let id = ident.get(name);
         out.push(Trial {
             hidden: name.into(),

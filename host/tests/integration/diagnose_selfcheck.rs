@@ -9,6 +9,7 @@ use rebound_host::dem::effects::{Effect, Effects};
 use rebound_host::dem::material::ContactMaterial;
 use rebound_host::dem::shape::{ClumpMass, Model};
 use rebound_host::diagnose::Options;
+use rebound_host::diagnose::identify::identifiability;
 use rebound_host::diagnose::measured::Measured;
 use rebound_host::diagnose::run::diagnose;
 use rebound_host::diagnose::selfcheck::self_check;
@@ -99,6 +100,8 @@ fn no_effect_gives_none_and_the_self_check_counts_its_trials() {
     };
     let s = self_check(&setup(), &opt, 2, 300, false).unwrap();
     assert_eq!(s.trials.len(), 2);
+    assert_eq!(s.identifiability.effects.len(), 1);
+    assert!(!s.identifiability.effects[0].reason.is_empty());
     let counted: usize = s.confusion.values().flat_map(|m| m.values()).sum();
     assert_eq!(counted, 2);
     // One trial hides roughness, the other nothing; each must be diagnosed as a real outcome.
@@ -106,4 +109,21 @@ fn no_effect_gives_none_and_the_self_check_counts_its_trials() {
     for t in &s.trials {
         assert!(["none", "substrate_roughness", "unexplained"].contains(&t.verdict.as_str()));
     }
+}
+
+#[test]
+fn identifiability_separates_a_strong_signature_from_a_forgotten_one() {
+    // Adhesion at 0.25 J/m^2 lowers en by far more than 300 impacts resolve; a feeder spin of
+    // 30 rev/s is forgotten by the rebound (friction brings the contact to rolling).
+    let opt = Options {
+        candidates: vec![Effect::Adhesion, Effect::InitialSpin],
+        ..options()
+    };
+    let r = identifiability(&setup(), &opt, 300).unwrap();
+    let get = |n: &str| r.get(n).unwrap();
+    assert!(get("adhesion").detectable, "{:?}", get("adhesion"));
+    assert!(!get("initial_spin").detectable, "{:?}", get("initial_spin"));
+    assert!(get("initial_spin").reason.starts_with("not identifiable"));
+    assert!(get("adhesion").signal > get("adhesion").threshold);
+    assert!(get("adhesion").confusable_with.is_empty());
 }

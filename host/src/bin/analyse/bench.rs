@@ -26,6 +26,8 @@ pub enum Which {
     Render,
     /// The measurement lens over 1000 DEM impacts.
     Lens,
+    /// `analyse diagnose` on 1000 measured impacts with all candidates (target < 60 s).
+    Diagnose(super::bench_diagnose::Args),
 }
 
 #[derive(Debug, Args)]
@@ -54,6 +56,7 @@ pub fn run(which: Which) -> anyhow::Result<()> {
     match which {
         Which::Frontend(a) => frontend(a),
         Which::Dem => super::bench_dem::run(),
+        Which::Diagnose(a) => super::bench_diagnose::run(a),
         Which::Firmware(a) => super::bench_firmware::run(a),
         Which::Tracker => super::bench_tracker::run(),
         Which::Frames(a) => super::bench_frames::run(a),

@@ -10,7 +10,7 @@ use rebound_host::diagnose::report::write_outputs;
 use rebound_host::diagnose::run::diagnose;
 use rebound_host::diagnose::selfcheck::{confusion_text, self_check};
 
-use super::model_args::ModelArgs;
+use super::model_args::{ModelArgs, ObserveArg};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -38,6 +38,10 @@ pub struct Args {
     boot: usize,
     #[arg(long, default_value_t = 199)]
     perms: usize,
+    /// `--observe camera`: particles rendered per batch of the held-out check (the rendered lens
+    /// qualifies a few % of them).
+    #[arg(long, default_value_t = rebound_host::diagnose::camera::CAMERA_PARTICLES)]
+    camera_n: u64,
     /// Output directory (diagnosis.json, report.md, plots).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -93,10 +97,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         boot: a.boot.max(20),
         perms: a.perms.max(19),
         baseline,
+        camera: (a.model.observe == ObserveArg::Camera).then_some(a.camera_n.max(100)),
         ..Options::default()
     };
     if a.self_check {
-        let s = self_check(&setup, &opt, a.trials.max(1), a.n_meas, a.identifiable_only).map_err(anyhow::Error::msg)?;
+        let s = self_check(&setup, &opt, a.trials.max(1), a.n_meas, a.identifiable_only)
+            .map_err(anyhow::Error::msg)?;
         let id = &s.identifiability;
         println!(
             "identifiability at {} measured / {} simulated qualified impacts (gap-test critical value {:.3}):",

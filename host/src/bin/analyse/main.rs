@@ -3,6 +3,7 @@
 
 mod bench;
 mod bench_dem;
+mod bench_diagnose;
 mod bench_feeder;
 mod bench_firmware;
 mod bench_frames;

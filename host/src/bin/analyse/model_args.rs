@@ -36,7 +36,10 @@ pub struct ModelArgs {
     #[arg(long = "effect", value_parser = parse_effect)]
     pub effects: Vec<(Effect, f64)>,
     /// How the simulated impacts are observed: `lens` (the statistical stand-in for the camera:
-    /// 25-frame windows under gravity, jitter, qualification) or `none` (ideal camera-plane records).
+    /// 25-frame windows under gravity, jitter, qualification; the default, fast enough for the
+    /// strength search), `camera` (the stand-in for the search, then the baseline and the best
+    /// expressible candidate rendered through the camera and the shared analyser for the held-out
+    /// check) or `none` (ideal camera-plane records).
     #[arg(long, value_enum, default_value_t = ObserveArg::Lens)]
     pub observe: ObserveArg,
 }
@@ -51,17 +54,12 @@ pub enum ModelArg {
 pub enum ObserveArg {
     None,
     Lens,
-    /// The rendered camera and the shared analyser (`simulate` only, for now).
+    /// The rendered camera and the shared analyser.
     Camera,
 }
 
 impl ModelArgs {
     pub fn setup(&self) -> anyhow::Result<(Setup, Effects)> {
-        if self.observe == ObserveArg::Camera {
-            anyhow::bail!(
-                "diagnose with --observe camera is not wired yet: use --observe lens (the statistical stand-in) or none"
-            );
-        }
         let model = match self.model {
             ModelArg::Ms => Model::MultiSphere,
             ModelArg::Sq => Model::Superquadric,
@@ -91,7 +89,7 @@ impl ModelArgs {
                 vn: self.vn.unwrap_or(VN_DEFAULT),
                 vt: self.vt.unwrap_or(VT_DEFAULT),
                 lens: LensSetup {
-                    baseline_lens: self.observe == ObserveArg::Lens,
+                    baseline_lens: self.observe != ObserveArg::None,
                 },
             },
             fx,

@@ -1,0 +1,230 @@
+//! The rendered measurement lens in the diagnosis (`--observe camera`): the baseline and the best
+//! candidate the rendered camera can express, each observed through `camera::lens::Lens` (flight
+//! in air, rendering, the shared analyser and its qualification), compared with the held-out
+//! measured impacts. The strength search stays on the statistical stand-in: the rendered lens
+//! costs ~10 ms of CPU per particle and qualifies few of them, too slow for ~100 batches.
+//!
+//! What the rendered scene can express: contact effects (adhesion, rolling resistance), the
+//! speed-dependent COR (plasticity), the shape population and the feeder's spin. It cannot express
+//! a rough substrate (its wall is flat), drag other than the real air it always flies in, nor a
+//! multiple of the stand-in's jitter (it has its own sensor noise): those are skipped with a note.
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::gap::{Cols, Target, per_observable, total};
+use crate::camera::lens::{Lens, LensConfig};
+use crate::collisions::CollisionRow;
+use crate::dem::contact::hertz::HertzLaw;
+use crate::dem::drop::{ImpactStart, Impactor, draw_start};
+use crate::dem::effects::run::Setup;
+use crate::dem::effects::start::{SHAPE_LEVELS, feeder_spin, plastic_cor, shape_level, stretch};
+use crate::dem::effects::{Effect, Effects};
+use crate::dem::material::ContactMaterial;
+
+/// Particles drawn per rendered batch by default.
+pub const CAMERA_PARTICLES: u64 = 2000;
+
+/// Whether the rendered lens can show effect `e`.
+pub fn expressible(e: Effect) -> bool {
+    !matches!(e, Effect::SubstrateRoughness | Effect::Drag | Effect::Lens)
+}
+
+/// Qualified records of particles `range` of batch `seed` with effects `fx`, through the rendered
+/// lens. Errors when `fx` holds an effect the rendered scene cannot express.
+pub fn camera_rows(
+    setup: &Setup,
+    fx: &Effects,
+    seed: u64,
+    range: std::ops::Range<u64>,
+    lens: &Lens,
+) -> Result<Vec<CollisionRow>, String> {
+    if let Some((e, _)) = fx.active().into_iter().find(|(e, _)| !expressible(*e)) {
+        return Err(format!("the rendered lens cannot express {}", e.name()));
+    }
+    let shapes = if fx.shape_population > 0.0 {
+        SHAPE_LEVELS
+            .iter()
+            .map(|z| {
+                stretch(
+                    &setup.shape,
+                    (fx.shape_population * z).exp(),
+                    setup.material.density,
+                )
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| e.to_string())?
+    } else {
+        vec![setup.shape.clone()]
+    };
+    let imps = shapes
+        .into_iter()
+        .map(|s| {
+            let mut imp = Impactor::new(s, setup.material).map_err(|e| e.to_string())?;
+            imp.contact_effects.surface_energy = fx.adhesion;
+            imp.contact_effects.rolling = fx.rolling_resistance;
+            Ok(imp)
+        })
+        .collect::<Result<Vec<_>, String>>()?;
+    Ok(range
+        .into_par_iter()
+        .filter_map(|i| {
+            let s0 = draw_start(seed, i, setup.vn, setup.vt);
+            let start = ImpactStart {
+                spin: s0.spin + feeder_spin(seed, i, fx.initial_spin),
+                ..s0
+            };
+            let k = if imps.len() > 1 {
+                shape_level(seed, i)
+            } else {
+                0
+            };
+            let base = &imps[k.min(imps.len() - 1)];
+            let r = if fx.plasticity > 0.0 {
+                let mut imp = base.clone();
+                let cor = plastic_cor(setup.material.cor, -start.velocity.y, fx.plasticity);
+                imp.law = HertzLaw::new(&ContactMaterial {
+                    cor,
+                    ..imp.material
+                });
+                lens.observe(&imp, &start, i)
+            } else {
+                lens.observe(base, &start, i)
+            };
+            r.measured.filter(|m| m.qualified)
+        })
+        .collect())
+}
+
+/// The held-out comparison through the rendered lens.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CameraCheck {
+    pub particles: u64,
+    pub baseline_qualified: usize,
+    pub gap_before: f64,
+    /// The best-ranked candidate the rendered lens can express, its strength and result.
+    pub effect: Option<String>,
+    pub strength: Option<f64>,
+    pub qualified: Option<usize>,
+    pub gap_after: Option<f64>,
+    pub shrink: Option<f64>,
+    pub notes: Vec<String>,
+    pub seconds: f64,
+}
+
+/// Observe the baseline and `best` (effect, strength), the best-ranked expressible candidate,
+/// through the rendered lens (`particles` drawn each, batch `seed`) against `holdout`.
+#[allow(clippy::too_many_arguments)]
+pub fn camera_check(
+    setup: &Setup,
+    base_fx: &Effects,
+    best: Option<(Effect, f64)>,
+    skipped: &[String],
+    holdout: &Target,
+    scale: &[f64],
+    names: &[&str],
+    seed: u64,
+    particles: u64,
+) -> Result<CameraCheck, String> {
+    let t0 = std::time::Instant::now();
+    let lens = Lens::new(LensConfig {
+        seed,
+        ..LensConfig::default()
+    });
+    let mut notes: Vec<String> = skipped
+        .iter()
+        .map(|n| {
+            format!(
+                "{n} is not expressible through the rendered lens (see --list-effects); skipped"
+            )
+        })
+        .collect();
+    let gap = |rows: &[CollisionRow]| -> Option<f64> {
+        (rows.len() >= 20).then(|| {
+            total(&per_observable(
+                holdout,
+                scale,
+                &Cols::from_rows(rows, names),
+            ))
+        })
+    };
+    let base_fx = Effects {
+        substrate_roughness: 0.0,
+        drag: 0.0,
+        lens: 0.0,
+        ..*base_fx
+    };
+    let base = camera_rows(setup, &base_fx, seed, 0..particles, &lens)?;
+    let before = gap(&base);
+    if before.is_none() {
+        notes.push(format!(
+            "only {} of {particles} rendered baseline particles qualified: too few for a gap (raise --camera-n)",
+            base.len()
+        ));
+    }
+    let mut c = CameraCheck {
+        particles,
+        baseline_qualified: base.len(),
+        gap_before: before.unwrap_or(f64::NAN),
+        effect: None,
+        strength: None,
+        qualified: None,
+        gap_after: None,
+        shrink: None,
+        notes,
+        seconds: 0.0,
+    };
+    if let Some((e, s)) = best {
+        let rows = camera_rows(setup, &base_fx.with(e, s), seed, 0..particles, &lens)?;
+        let after = gap(&rows);
+        c.effect = Some(e.name().into());
+        c.strength = Some(s);
+        c.qualified = Some(rows.len());
+        c.gap_after = after;
+        c.shrink = after.zip(before).map(|(a, b)| 1.0 - a / b);
+    }
+    c.seconds = t0.elapsed().as_secs_f64();
+    Ok(c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::camera::lens_batch::observe_batch;
+    use crate::dem::drop::{VN_DEFAULT, VT_DEFAULT};
+    use crate::dem::effects::lens::LensSetup;
+    use crate::dem::shape::{Shape, Superquadric};
+
+    #[test]
+    fn rendered_rows_are_the_lens_records_and_flat_wall_effects_are_refused() {
+        let setup = Setup {
+            shape: Shape::Superquadric(Superquadric::seed_ellipsoid(150e-6, 98e-6).unwrap()),
+            material: ContactMaterial::default(),
+            vn: VN_DEFAULT,
+            vt: VT_DEFAULT,
+            lens: LensSetup {
+                baseline_lens: true,
+            },
+        };
+        let lens = Lens::new(LensConfig::default());
+        let rough = Effects::default().with(Effect::SubstrateRoughness, 5.0);
+        assert!(camera_rows(&setup, &rough, 3, 0..4, &lens).is_err());
+        let rows = camera_rows(&setup, &Effects::default(), 3, 0..12, &lens).unwrap();
+        let imp = Impactor::new(setup.shape.clone(), setup.material).unwrap();
+        let direct: Vec<u64> = observe_batch(&lens, &imp, 3, 0..12, VN_DEFAULT, VT_DEFAULT, &|| {})
+            .into_iter()
+            .filter_map(|r| r.measured.filter(|m| m.qualified).map(|m| m.e.to_bits()))
+            .collect();
+        assert_eq!(
+            rows.iter().map(|r| r.e.to_bits()).collect::<Vec<_>>(),
+            direct
+        );
+        // Adhesion reaches the rendered flight's contact: the ideal rebound changes.
+        let glue = Effects::default().with(Effect::Adhesion, 0.4);
+        let s = draw_start(3, 0, VN_DEFAULT, VT_DEFAULT);
+        let mut sticky = imp.clone();
+        sticky.contact_effects.surface_energy = 0.4;
+        assert!(expressible(Effect::Adhesion) && glue.adhesion > 0.0);
+        assert!(lens.observe(&sticky, &s, 0).ideal.en < lens.observe(&imp, &s, 0).ideal.en);
+    }
+}
