@@ -27,6 +27,9 @@ use crate::stats::quantile_sorted;
 
 const MIN_ROWS: usize = 20;
 
+/// A fitted candidate: effect, strength, calibration objective [fitted, at 0], held-out batch.
+type Fitted = (Effect, f64, [f64; 2], Arc<Vec<CollisionRow>>);
+
 fn rng(seed: u64, purpose: u64) -> Pcg64 {
     Pcg64::new(
         (u128::from(seed) << 64) | 0xd1a9_0000 | u128::from(purpose),
@@ -292,7 +295,7 @@ pub fn diagnose(
         (found.x, [found.value, at0])
     };
     // Candidates in parallel (each fit is deterministic, so the order of work does not matter).
-    let fitted: Vec<(Effect, f64, [f64; 2], Arc<Vec<CollisionRow>>)> = opt
+    let fitted: Vec<Fitted> = opt
         .candidates
         .par_iter()
         .map(|&e| {
