@@ -101,6 +101,19 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         ..Options::default()
     };
     if a.self_check {
+        // The trials' "measured" impacts are simulated through the stand-in, so a rendered
+        // held-out check would compare two different lenses.
+        let opt = if opt.camera.is_some() {
+            eprintln!(
+                "note: the self-check simulates its measured impacts through the stand-in lens; the rendered check of --observe camera is skipped"
+            );
+            Options {
+                camera: None,
+                ..opt
+            }
+        } else {
+            opt
+        };
         let s = self_check(&setup, &opt, a.trials.max(1), a.n_meas, a.identifiable_only)
             .map_err(anyhow::Error::msg)?;
         let id = &s.identifiability;
