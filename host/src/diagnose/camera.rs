@@ -13,7 +13,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::gap::{Cols, Target, per_observable, total};
-use crate::camera::lens::{Lens, LensConfig};
+use crate::camera::lens::{Lens, LensConfig, LensResult};
 use crate::collisions::CollisionRow;
 use crate::dem::contact::hertz::HertzLaw;
 use crate::dem::drop::{ImpactStart, Impactor, draw_start};
@@ -39,8 +39,31 @@ pub fn camera_rows(
     range: std::ops::Range<u64>,
     lens: &Lens,
 ) -> Result<Vec<CollisionRow>, String> {
+    Ok(camera_results(setup, fx, seed, range, lens)?
+        .into_iter()
+        .filter_map(|r| r.measured.filter(|m| m.qualified))
+        .collect())
+}
+
+/// What the rendered lens reports of each particle of `range` (in index order) with effects `fx`
+/// (`analyse simulate --effect ... --observe camera`).
+pub fn camera_results(
+    setup: &Setup,
+    fx: &Effects,
+    seed: u64,
+    range: std::ops::Range<u64>,
+    lens: &Lens,
+) -> Result<Vec<LensResult>, String> {
     if let Some((e, _)) = fx.active().into_iter().find(|(e, _)| !expressible(*e)) {
-        return Err(format!("the rendered lens cannot express {}", e.name()));
+        let why = match e {
+            Effect::SubstrateRoughness => "the rendered scene's wall is flat",
+            Effect::Drag => "the rendered flight always has the real air's drag",
+            _ => "the rendered camera has its own sensor noise",
+        };
+        return Err(format!(
+            "the rendered lens cannot express {} ({why}): use --observe lens",
+            e.name()
+        ));
     }
     let shapes = if fx.shape_population > 0.0 {
         SHAPE_LEVELS
@@ -68,7 +91,7 @@ pub fn camera_rows(
         .collect::<Result<Vec<_>, String>>()?;
     Ok(range
         .into_par_iter()
-        .filter_map(|i| {
+        .map(|i| {
             let s0 = draw_start(seed, i, setup.vn, setup.vt);
             let start = ImpactStart {
                 spin: s0.spin + feeder_spin(seed, i, fx.initial_spin),
@@ -80,7 +103,7 @@ pub fn camera_rows(
                 0
             };
             let base = &imps[k.min(imps.len() - 1)];
-            let r = if fx.plasticity > 0.0 {
+            if fx.plasticity > 0.0 {
                 let mut imp = base.clone();
                 let cor = plastic_cor(setup.material.cor, -start.velocity.y, fx.plasticity);
                 imp.law = HertzLaw::new(&ContactMaterial {
@@ -90,8 +113,7 @@ pub fn camera_rows(
                 lens.observe(&imp, &start, i)
             } else {
                 lens.observe(base, &start, i)
-            };
-            r.measured.filter(|m| m.qualified)
+            }
         })
         .collect())
 }

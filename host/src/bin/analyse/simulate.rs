@@ -178,7 +178,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         r.end - r.start
     });
     if !a.effects.is_empty() && a.observe == ObserveArg::Camera {
-        bail!("--effect with --observe camera is not supported yet: use --observe lens or none");
+        if set.is_some() {
+            bail!("--observe camera takes one shape, not a set");
+        }
+        return super::simulate_effects::run_camera_with_effects(&batch, &a.effects, &a.out);
     }
     if !a.effects.is_empty() || a.observe == ObserveArg::Lens {
         return run_with_effects(&batch, &a.effects, a.observe == ObserveArg::Lens, &a.out);

@@ -66,3 +66,60 @@ pub fn run_with_effects(
     }
     Ok(())
 }
+
+/// `--effect ... --observe camera`: the batch with effects seen through the rendered lens (effects
+/// it cannot express are refused with the reason); collisions.csv holds the measured records as
+/// `--observe camera` writes them.
+pub fn run_camera_with_effects(
+    batch: &Batch,
+    effects: &[(Effect, f64)],
+    out: &Path,
+) -> anyhow::Result<()> {
+    use rebound_host::camera::lens::{Lens, LensConfig};
+    use rebound_host::camera::lens_batch::table;
+    use rebound_host::diagnose::camera::camera_results;
+    let t0 = Instant::now();
+    let mut fx = Effects::default();
+    for (e, v) in effects {
+        fx.set(*e, *v);
+    }
+    let setup = Setup {
+        shape: batch.shape.clone(),
+        material: batch.material,
+        vn: batch.vn,
+        vt: batch.vt,
+        lens: LensSetup {
+            baseline_lens: true,
+        },
+    };
+    let lens = Lens::new(LensConfig {
+        seed: batch.seed,
+        ..LensConfig::default()
+    });
+    let range = batch.shard.map_or(0..batch.n, |s| s.range(batch.n));
+    let results =
+        camera_results(&setup, &fx, batch.seed, range, &lens).map_err(anyhow::Error::msg)?;
+    let t = table(&results);
+    let summary = summarise(
+        &t,
+        &batch.run_info(),
+        batch.shard,
+        t0.elapsed().as_secs_f64(),
+    );
+    write(out, &t, &summary).with_context(|| format!("writing {}", out.display()))?;
+    let info = serde_json::json!({ "effects": fx, "observe": "camera" });
+    std::fs::write(
+        out.join("effects.json"),
+        serde_json::to_string_pretty(&info)?,
+    )?;
+    let q = t.rows.iter().filter(|r| r.qualified).count();
+    println!(
+        "camera: {} of {} impacts measured and qualified with {:?} in {:.2} s -> {}",
+        q,
+        results.len(),
+        fx.active(),
+        summary.wall_time_s,
+        out.display()
+    );
+    Ok(())
+}
