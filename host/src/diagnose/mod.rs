@@ -2,8 +2,10 @@
 //! candidate unmodelled effect explains the difference (its strength fitted on a calibration part
 //! of the impacts with common random numbers), and how far the gap shrinks on the held-out part.
 
+pub mod camera;
 pub mod distance;
 pub mod gap;
+pub mod identify;
 pub mod locate;
 pub mod measured;
 pub mod plot;
@@ -11,6 +13,7 @@ pub mod report;
 pub mod run;
 pub mod search;
 pub mod selfcheck;
+pub mod sims;
 
 use std::collections::BTreeMap;
 
@@ -44,6 +47,9 @@ pub struct Options {
     pub baseline: Effects,
     /// Pairs of the top effects to test for interaction.
     pub pairs: bool,
+    /// Particles per batch of the held-out check through the rendered lens (`--observe camera`);
+    /// None: the statistical stand-in only.
+    pub camera: Option<u64>,
 }
 
 impl Default for Options {
@@ -61,6 +67,7 @@ impl Default for Options {
             refine: 5,
             baseline: Effects::default(),
             pairs: true,
+            camera: None,
         }
     }
 }
@@ -145,6 +152,8 @@ pub struct Diagnosis {
     pub candidates: Vec<Candidate>,
     pub pairs: Vec<Pair>,
     pub verdict: Verdict,
+    /// The held-out check through the rendered lens (`--observe camera`).
+    pub camera: Option<camera::CameraCheck>,
     pub seconds: f64,
 }
 
