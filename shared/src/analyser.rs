@@ -6,6 +6,11 @@
 //! (if enabled), impact records that became complete, and last the frame's [`FrameRecord`].
 //! At the end of a sequence `finish` ends every track and emits the impacts still open.
 //!
+//! A frame may be a window of the sensor that moves from frame to frame (a region-of-interest
+//! readout following one particle): `begin_window` gives its top-left pixel's sensor position, and
+//! blob centroids, tracks and impacts are then in sensor pixels, as if the whole frame had been
+//! read. The window's size is the configured width and height; its histogram sets the threshold.
+//!
 //! State for 384-pixel rows, 64 open blobs and 64 tracks: see `size_of` in the tests
 //! (`analyser_fits_64_kib`); it prints the figure.
 
@@ -76,11 +81,16 @@ pub struct Analyser<const W: usize, const B: usize, const T: usize> {
     blobs: Vec<Observation, T>,
     unprocessed: u32,
     track_points: bool,
+    /// Sensor position of the open frame's top-left pixel (1/256 px).
+    origin_q8: (i32, i32),
 }
 
-fn to_observation(b: &Blob) -> Observation {
+fn to_observation(b: &Blob, origin_q8: (i32, i32)) -> Observation {
+    let mut features = b.features();
+    features.cx_q8 = features.cx_q8.saturating_add(origin_q8.0);
+    features.cy_q8 = features.cy_q8.saturating_add(origin_q8.1);
     Observation {
-        features: b.features(),
+        features,
         flags: b.flags,
     }
 }
@@ -98,6 +108,7 @@ impl<const W: usize, const B: usize, const T: usize> Analyser<W, B, T> {
             blobs: Vec::new(),
             unprocessed: 0,
             track_points: cfg.track_points,
+            origin_q8: (0, 0),
         })
     }
 
@@ -112,6 +123,12 @@ impl<const W: usize, const B: usize, const T: usize> Analyser<W, B, T> {
 
     /// Start frame `frame` (frame numbers must increase; gaps are frames without data).
     pub fn begin_frame(&mut self, frame: u32) {
+        self.begin_window(frame, 0, 0);
+    }
+
+    /// Start frame `frame` of a window whose top-left pixel is sensor pixel (`x0`, `y0`).
+    pub fn begin_window(&mut self, frame: u32, x0: i32, y0: i32) {
+        self.origin_q8 = (x0.saturating_mul(256), y0.saturating_mul(256));
         self.blobs.clear();
         self.unprocessed = 0;
         self.frontend.begin_frame(frame);
@@ -124,9 +141,9 @@ impl<const W: usize, const B: usize, const T: usize> Analyser<W, B, T> {
         row: &[u16],
         _sink: &mut impl FnMut(&Record),
     ) -> Result<(), RowError> {
-        let (blobs, unprocessed) = (&mut self.blobs, &mut self.unprocessed);
+        let (blobs, unprocessed, o) = (&mut self.blobs, &mut self.unprocessed, self.origin_q8);
         self.frontend.push_row(row, &mut |b| {
-            if blobs.push(to_observation(&b)).is_err() {
+            if blobs.push(to_observation(&b, o)).is_err() {
                 *unprocessed = unprocessed.saturating_add(1);
             }
         })
@@ -134,9 +151,9 @@ impl<const W: usize, const B: usize, const T: usize> Analyser<W, B, T> {
 
     /// End the frame: track, analyse, emit the frame's records; returns its frame record.
     pub fn end_frame(&mut self, sink: &mut impl FnMut(&Record)) -> FrameRecord {
-        let (blobs, unprocessed) = (&mut self.blobs, &mut self.unprocessed);
+        let (blobs, unprocessed, o) = (&mut self.blobs, &mut self.unprocessed, self.origin_q8);
         let summary = self.frontend.end_frame(&mut |b| {
-            if blobs.push(to_observation(&b)).is_err() {
+            if blobs.push(to_observation(&b, o)).is_err() {
                 *unprocessed = unprocessed.saturating_add(1);
             }
         });

@@ -215,3 +215,63 @@ fn bad_config_is_an_error() {
         Err(AnalyserError::Impact(_))
     ));
 }
+
+/// A window that follows particle A through its impact (a moving region of interest) gives the
+/// track points and the impact record of the full frame, in sensor coordinates.
+#[test]
+fn moving_window_gives_the_full_frame_records() {
+    const WIN: usize = 40;
+    let only_a = |k: u32| {
+        scene(k)
+            .into_iter()
+            .filter(|p| p.x < 120.0)
+            .collect::<Vec<_>>()
+    };
+    let mut cfg = config(Estimator::WindowMean);
+    // The histogram of a window differs from the frame's: fix the threshold for both.
+    cfg.frontend.first_threshold = Some(500);
+    cfg.frontend.polarity =
+        crate::threshold::PolarityMode::Fixed(crate::threshold::Polarity::DarkOnBright);
+    cfg.frontend.min_contrast = u16::MAX;
+    let mut full = Analyser::<384, 64, 64>::new(cfg).unwrap();
+    cfg.frontend.width = WIN as u16;
+    cfg.frontend.height = WIN as u16;
+    let mut win = Analyser::<384, 64, 64>::new(cfg).unwrap();
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    for k in 0..120 {
+        let img = render(&only_a(k));
+        full.begin_frame(k);
+        for row in &img {
+            full.push_row(row, &mut |r| a.push(*r)).unwrap();
+        }
+        full.end_frame(&mut |r| a.push(*r));
+        // Centred on the particle, inside the image.
+        let (x, y) = only_a(k)
+            .first()
+            .map_or((0, 0), |p| (p.x as i32, p.y as i32));
+        let x0 = (x - WIN as i32 / 2).clamp(0, (SIDE - WIN) as i32);
+        let y0 = (y - WIN as i32 / 2).clamp(0, (SIDE - WIN) as i32);
+        win.begin_window(k, x0, y0);
+        for row in &img[y0 as usize..y0 as usize + WIN] {
+            win.push_row(&row[x0 as usize..x0 as usize + WIN], &mut |r| b.push(*r))
+                .unwrap();
+        }
+        win.end_frame(&mut |r| b.push(*r));
+    }
+    full.finish(&mut |r| a.push(*r));
+    win.finish(&mut |r| b.push(*r));
+    let points = |v: &[Record]| {
+        v.iter()
+            .filter_map(|r| match r {
+                Record::TrackPoint(p) => Some((p.frame, p.cx_q8, p.cy_q8, p.area)),
+                _ => None,
+            })
+            .collect::<Vec<_>>()
+    };
+    let pa = points(&a);
+    assert!(pa.len() > 100, "{}", pa.len());
+    assert_eq!(pa, points(&b));
+    let (ia, ib) = (impacts(&a), impacts(&b));
+    assert_eq!(ia.len(), 1);
+    assert_eq!(ia, ib);
+}

@@ -146,6 +146,41 @@ fn a_hard_bounce_stays_one_track() {
     assert_eq!(pts[&0].len(), 80);
 }
 
+#[test]
+fn impacts_at_every_phase_stay_one_track_beside_a_neighbour() {
+    // The prediction still falls in the frame after the touch and misses by up to |v1| + |v2|:
+    // 3.75 px/frame down, e up to 0.9 and a sideways kick of 1.5 px/frame stay inside the 8 px
+    // search radius whatever the sub-frame instant of the touch, and a particle falling 10 px to
+    // the side (passing the rebound in the other direction) never takes the track.
+    for phase in [0.0, 0.25, 0.5, 0.75, 0.95] {
+        for e in [0.3, 0.6, 0.9] {
+            for kick in [-1.5, 1.5] {
+                let frames: Vec<Vec<Observation>> = (0..80)
+                    .map(|k| {
+                        let s = f64::from(k) - 40.0 - phase;
+                        let (vx, vy) = if s <= 0.0 {
+                            (0.0, 3.75)
+                        } else {
+                            (kick, -3.75 * e)
+                        };
+                        let bouncer = obs(100.0 + vx * s, 300.0 + vy * s + 0.5 * G * s * s, 50);
+                        let neighbour = obs(110.0, 150.0 + 3.75 * f64::from(k), 50);
+                        std::vec![bouncer, neighbour]
+                    })
+                    .collect();
+                let (pts, _) = run(&frames);
+                // Two tracks of 80 points each; the neighbour's only ever at its own x.
+                assert_eq!(pts.len(), 2, "phase {phase} e {e} kick {kick}: {pts:?}");
+                for t in pts.values() {
+                    assert_eq!(t.len(), 80, "phase {phase} e {e} kick {kick}");
+                    let own = t[0].1;
+                    assert!(own != 110 * 256 || t.iter().all(|p| p.1 == own));
+                }
+            }
+        }
+    }
+}
+
 mod garbage {
     use super::*;
     use crate::impact::{ImpactAnalyser, ImpactConfig};

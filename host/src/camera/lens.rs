@@ -4,15 +4,19 @@
 //! The DEM drop experiment starts touching the wall; the lens puts that start at (x, z) of the
 //! view (focal plane by default), integrates the approach backwards in free flight with gravity
 //! and drag (`Flyer::back_trace`) for `frames_before` frames, then flies the body forward through
-//! the impact (the DEM contact again) and `frames_after` frames of rebound. Only a window around
-//! the particle is rendered: the rectangle bounding its silhouette over the whole flight plus a
-//! margin, fixed for the flight (a moving window would move the image coordinates the tracker
-//! predicts in), with the very noise the full frame would have at those pixels. The window's rows
-//! stream through the shared analyser (`frames::HostAnalyser`, the configuration of
-//! `analyse frames` with the substrate line known), and the impact record nearest the touch is
-//! the measurement, or its absence/rejection the reason.
+//! the impact (the DEM contact again) and `frames_after` frames of rebound. Only a small window
+//! that follows the particle is rendered (a region-of-interest readout): its size is the largest
+//! silhouette of the flight plus a margin on every side, its position per frame centred on that
+//! frame's silhouette and kept inside the sensor, with the very noise the full frame has at those
+//! pixels. The window's rows stream through the shared analyser (`frames::HostAnalyser`, the
+//! configuration of `analyse frames` with the substrate line known) with the window's sensor
+//! position (`Analyser::begin_window`), so centroids, tracks and the substrate line are in sensor
+//! pixels as in the full frame; the impact record nearest the touch is the measurement, or its
+//! absence/rejection the reason.
 
+use rebound_shared::analyser::AnalyserConfig;
 use rebound_shared::record::Record;
+use rebound_shared::threshold::{Histogram, PolarityMode};
 
 use super::optics::Prim;
 use super::render::{Item, Rect, Scratch, Sensor};
@@ -42,6 +46,11 @@ pub struct LensConfig {
     pub margin_px: u32,
     /// Render the whole sensor instead of the window (validation).
     pub full_frame: bool,
+    /// Segment every frame at the threshold of the first one (the particle in focus on its
+    /// approach), as a full frame's in-focus particles hold it; else each frame's own threshold,
+    /// which a window holding one particle lets follow that particle: once it drifts out of focus
+    /// its faint shadow pulls the threshold up towards the back-light and its blob grows.
+    pub hold_threshold: bool,
     /// The analysis (`analyse frames` options; the substrate line is set by the lens).
     pub options: FramesOptions,
     pub seed: u64,
@@ -57,11 +66,25 @@ impl Default for LensConfig {
             frames_before: 34,
             frames_after: 40,
             z_mm: 0.0,
-            margin_px: 8,
+            margin_px: 4,
             full_frame: false,
+            hold_threshold: true,
             options: FramesOptions::default(),
             seed: 1,
         }
+    }
+}
+
+/// Set `cfg` to segment at the threshold (and polarity) the shared rule gives for `first` (one
+/// frame's pixels) and to keep it: no later frame's split is accepted.
+fn hold_first_threshold(cfg: &mut AnalyserConfig, first: &[u16]) {
+    let fe = &mut cfg.frontend;
+    let mut hist = Histogram::new(fe.bit_depth);
+    hist.add_row(first);
+    if let Some((t, p)) = hist.threshold(fe.initial, fe.polarity) {
+        fe.first_threshold = Some(t);
+        fe.polarity = PolarityMode::Fixed(p);
+        fe.min_contrast = u16::MAX;
     }
 }
 
@@ -74,6 +97,7 @@ pub struct LensResult {
     pub measured: Option<CollisionRow>,
     /// Empty when measured and qualified; else the rejection reasons or why nothing was measured.
     pub reason: String,
+    /// The window's size and its position in the frame of the touch.
     pub window: Rect,
     pub frames: u32,
 }
@@ -134,12 +158,21 @@ impl Lens {
             },
             frames: frames.len() as u32,
         };
-        let Some(window) = self.window(imp, &frames) else {
+        let Some((size, origins)) = self.windows(imp, &frames) else {
             result.reason = "not_in_view".into();
             return result;
         };
-        result.window = window;
-        let wall_row = view.to_px(0.0, 0.0).1 - f64::from(window.y0);
+        let (x0, y0) = origins
+            .get(c.frames_before as usize)
+            .copied()
+            .unwrap_or_default();
+        result.window = Rect {
+            x0,
+            y0,
+            w: size.0,
+            h: size.1,
+        };
+        let wall_row = view.to_px(0.0, 0.0).1;
         let opts = FramesOptions {
             substrate_y_px: Some(wall_row),
             units: Units {
@@ -150,48 +183,70 @@ impl Lens {
             ..c.options
         };
         let format = FrameFormat {
-            width: window.w,
-            height: window.h,
+            width: size.0,
+            height: size.1,
             bit_depth: c.camera.bit_depth,
         };
-        let analyser = opts
-            .analyser_config(format)
-            .map_err(|e| e.to_string())
-            .and_then(|cfg| HostAnalyser::new(cfg).map_err(|e| format!("{e:?}")));
-        let mut analyser = match analyser {
-            Ok(a) => Box::new(a),
+        let mut cfg = match opts.analyser_config(format) {
+            Ok(cfg) => cfg,
             Err(e) => {
                 result.reason = format!("analyser: {e}");
                 return result;
             }
         };
+        let mut analyser: Option<Box<HostAnalyser>> = None;
         let mut rows = RecordRows::default();
         let mut sink = |r: &Record| rows.push(r);
         let mut scratch = Scratch::default();
-        let mut buf = vec![0u16; (window.w * window.h) as usize];
+        let mut buf = vec![0u16; (size.0 * size.1) as usize];
         // Distinct noise per particle: its frames are numbered from index * 2^16 for the sensor.
         let noise_base = (index as u32).wrapping_mul(1 << 16);
-        for (k, poses) in frames.iter().enumerate() {
+        for (k, (poses, &(x0, y0))) in frames.iter().zip(&origins).enumerate() {
             let items = [Item {
                 shape: &imp.shape,
                 poses,
             }];
+            let rect = Rect {
+                x0,
+                y0,
+                w: size.0,
+                h: size.1,
+            };
             self.sensor.render(
                 noise_base.wrapping_add(k as u32),
-                window,
+                rect,
                 &items,
                 &mut scratch,
                 &mut buf,
             );
-            analyser.begin_frame(k as u32);
-            for row in buf.chunks_exact(window.w as usize) {
-                if analyser.push_row(row, &mut sink).is_err() {
+            let a = match &mut analyser {
+                Some(a) => a,
+                None => {
+                    if c.hold_threshold {
+                        hold_first_threshold(&mut cfg, &buf);
+                    }
+                    match HostAnalyser::new(cfg) {
+                        Ok(a) => analyser.insert(Box::new(a)),
+                        Err(e) => {
+                            result.reason = format!("analyser: {e:?}");
+                            return result;
+                        }
+                    }
+                }
+            };
+            a.begin_window(k as u32, x0 as i32, y0 as i32);
+            for row in buf.chunks_exact(size.0 as usize) {
+                if a.push_row(row, &mut sink).is_err() {
                     result.reason = "analyser row error".into();
                     return result;
                 }
             }
-            analyser.end_frame(&mut sink);
+            a.end_frame(&mut sink);
         }
+        let Some(analyser) = analyser.as_mut() else {
+            result.reason = "no_frames".into();
+            return result;
+        };
         analyser.finish(&mut sink);
         let touch = i64::from(c.frames_before);
         let best = rows
@@ -208,15 +263,24 @@ impl Lens {
         result
     }
 
-    /// The rectangle bounding the flight's primitives plus the margin (None: outside the sensor).
-    fn window(&self, imp: &Impactor, frames: &[[Pose; 3]]) -> Option<Rect> {
-        if self.cfg.full_frame {
-            return Some(self.sensor.full());
-        }
+    /// The window size (px) and its top-left pixel in each frame: the largest bounding box of a
+    /// frame's primitives (its three exposure samples) plus the margin on every side, centred on
+    /// each frame's box and kept inside the sensor; the whole sensor under `full_frame`. None when
+    /// the flight never reaches the sensor.
+    #[allow(clippy::type_complexity)]
+    fn windows(
+        &self,
+        imp: &Impactor,
+        frames: &[[Pose; 3]],
+    ) -> Option<((u32, u32), Vec<(u32, u32)>)> {
         let view = &self.sensor.view;
+        let (sw, sh) = (view.width as f32, view.height as f32);
         let mut prims: Vec<Prim> = Vec::new();
-        let mut bb = [f32::MAX, f32::MAX, f32::MIN, f32::MIN];
+        let mut boxes = Vec::with_capacity(frames.len());
+        let (mut bw, mut bh) = (0f32, 0f32);
+        let mut seen = false;
         for poses in frames {
+            let mut bb = [f32::MAX, f32::MAX, f32::MIN, f32::MIN];
             for p in poses {
                 prims.clear();
                 super::optics::project(&imp.shape, p, view, &mut prims);
@@ -230,18 +294,34 @@ impl Lens {
                     ];
                 }
             }
+            seen |= bb[2] >= 0.0 && bb[3] >= 0.0 && bb[0] <= sw - 1.0 && bb[1] <= sh - 1.0;
+            bw = bw.max(bb[2] - bb[0]);
+            bh = bh.max(bb[3] - bb[1]);
+            boxes.push(bb);
         }
-        let m = self.cfg.margin_px as f32;
-        let x0 = (bb[0] - m).floor().max(0.0);
-        let y0 = (bb[1] - m).floor().max(0.0);
-        let x1 = (bb[2] + m).ceil().min(view.width as f32 - 1.0);
-        let y1 = (bb[3] + m).ceil().min(view.height as f32 - 1.0);
-        (x1 > x0 && y1 > y0).then(|| Rect {
-            x0: x0 as u32,
-            y0: y0 as u32,
-            w: (x1 - x0) as u32 + 1,
-            h: (y1 - y0) as u32 + 1,
-        })
+        if !seen {
+            return None;
+        }
+        if self.cfg.full_frame {
+            return Some(((view.width, view.height), vec![(0, 0); frames.len()]));
+        }
+        let m = 2.0 * self.cfg.margin_px as f32;
+        let w = ((bw + m).ceil() as u32 + 1).min(view.width);
+        let h = ((bh + m).ceil() as u32 + 1).min(view.height);
+        let place = |centre: f32, size: u32, sensor: u32| {
+            let x0 = (centre - 0.5 * size as f32).round();
+            x0.clamp(0.0, (sensor - size) as f32) as u32
+        };
+        let origins = boxes
+            .iter()
+            .map(|bb| {
+                (
+                    place(0.5 * (bb[0] + bb[2]), w, view.width),
+                    place(0.5 * (bb[1] + bb[3]), h, view.height),
+                )
+            })
+            .collect();
+        Some(((w, h), origins))
     }
 }
 
@@ -266,38 +346,52 @@ mod tests {
             full_frame: true,
             ..LensConfig::default()
         });
-        let mut compared = 0;
-        for i in 0..6 {
+        let (mut compared, mut complete) = (0, 0);
+        for i in 0..40 {
             let s = draw_start(3, i, VN_DEFAULT, VT_DEFAULT);
             let a = window.observe(&imp, &s, i);
-            let b = full.observe(&imp, &s, i);
-            assert!(a.window.w < 120 && a.window.h < 384, "{:?}", a.window);
+            assert!(a.window.w < 80 && a.window.h < 80, "{:?}", a.window);
             assert_eq!(a.frames, 75);
+            // Both windows filled: the particle stayed in view and in focus for 25 frames after
+            // (most rebounds leave the 0.1 mm depth of field sooner).
+            let filled = |m: &CollisionRow| m.v2 > 0.0 && m.e.is_finite();
+            if i >= 8 && !a.measured.as_ref().is_some_and(filled) {
+                continue;
+            }
+            let b = full.observe(&imp, &s, i);
             // Same physics on both paths.
             assert!((a.ideal.e - b.ideal.e).abs() < 1e-12);
-            if let (Some(ma), Some(mb)) = (&a.measured, &b.measured) {
-                compared += 1;
-                assert!((ma.e - mb.e).abs() < 0.02, "{} {}", ma.e, mb.e);
-                assert!((ma.en - mb.en).abs() < 0.02, "{} {}", ma.en, mb.en);
-                assert_eq!(ma.qualified, mb.qualified);
-                // The 25-frame mean near terminal velocity reads low, by ~5-30 %.
-                assert!(
-                    ma.e < a.ideal.e && ma.e > 0.6 * a.ideal.e,
-                    "{} {}",
-                    ma.e,
-                    a.ideal.e
-                );
-            } else {
-                assert_eq!(
-                    a.measured.is_some(),
-                    b.measured.is_some(),
-                    "{} / {}",
-                    a.reason,
-                    b.reason
-                );
+            let (ma, mb) = match (&a.measured, &b.measured) {
+                (Some(ma), Some(mb)) => (ma, mb),
+                (None, None) => continue,
+                _ => panic!("{i}: {} / {}", a.reason, b.reason),
+            };
+            compared += 1;
+            assert_eq!(
+                ma.qualified, mb.qualified,
+                "{i}: {} / {}",
+                a.reason, b.reason
+            );
+            assert!((ma.area_cv - mb.area_cv).abs() < 0.05, "{i}");
+            assert_eq!(filled(ma), filled(mb), "{i}: {} / {}", a.reason, b.reason);
+            if !filled(ma) {
+                continue;
             }
+            complete += 1;
+            assert!((ma.e - mb.e).abs() < 0.02, "{} {}", ma.e, mb.e);
+            assert!((ma.en - mb.en).abs() < 0.02, "{} {}", ma.en, mb.en);
+            // The 25-frame mean near terminal velocity reads low, by ~5-30 %.
+            assert!(
+                ma.e < a.ideal.e && ma.e > 0.6 * a.ideal.e,
+                "{} {}",
+                ma.e,
+                a.ideal.e
+            );
         }
-        assert!(compared >= 4, "only {compared} measured");
+        assert!(
+            compared >= 10 && complete >= 3,
+            "{compared} compared, {complete} complete"
+        );
     }
 
     #[test]

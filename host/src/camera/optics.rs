@@ -14,6 +14,11 @@
 //! gives; the depth of field is the figure the seed measured, so it sets the blur.) A blurred
 //! primitive smaller than its blur circle therefore never reaches full shadow, as a real one.
 //! Beyond MERGE_BLUR_PX of blur a clump is drawn as one disc of its volume.
+//!
+//! Blur conserves the shadow: a defocused image spreads the light a body blocks, it does not block
+//! more. A ramp centred on the outline alone would (its integral grows as the ramp widens, to
+//! ~w^2 for w >> r, so an out-of-focus particle would cast a large dark blob); each primitive's
+//! coverage is therefore scaled by [`shadow_gain`], the body's true shadow area over the ramp's.
 
 use nalgebra::{Matrix2, Matrix3, Vector2};
 
@@ -103,6 +108,28 @@ pub struct Prim {
     pub q: Option<[f32; 3]>,
     /// Edge ramp width (px).
     pub w: f32,
+    /// Peak coverage (1 for a sharp body; below 1 when the blur spreads the shadow).
+    pub gain: f32,
+    /// Quadratic form value (|p|^2 for a disc, q(p) for an ellipse) at or below which the
+    /// coverage is surely full (-1: nowhere) and at or above which it is surely 0: only the band
+    /// between needs the signed distance.
+    full_q: f32,
+    zero_q: f32,
+}
+
+/// The factor that makes the ramped shadow of a disc of radius `r` (px) with ramp width `w` (px)
+/// as large as the disc: pi r^2 over the ramp profile's integral, which is pi (r^2 + w^2 / 12)
+/// while the ramp leaves a full core (w <= 2 r) and pi L^3 / (3 w), L = r + w / 2, beyond.
+pub fn shadow_gain(r: f64, w: f64) -> f64 {
+    if r <= 0.0 || w <= 0.0 {
+        return 1.0;
+    }
+    if w <= 2.0 * r {
+        r * r / (r * r + w * w / 12.0)
+    } else {
+        let l = r + 0.5 * w;
+        3.0 * w * r * r / (l * l * l)
+    }
 }
 
 impl Prim {
@@ -125,16 +152,45 @@ impl Prim {
         }
     }
 
-    /// Coverage 0..1 with the edge ramp.
+    /// A disc of radius `r` (q None) or an ellipse q(p) = 1 whose smallest semi-axis is
+    /// `minor` (px), with ramp width `w` and shadow gain `gain`.
+    fn new(cx: f32, cy: f32, r: f32, q: Option<[f32; 3]>, w: f32, gain: f32, minor: f32) -> Self {
+        // The signed distance d and rho = sqrt(q) (rho = |p| / r for a disc) satisfy
+        // |d| >= |rho - 1| * minor, so |rho - 1| * minor >= w / 2 settles the coverage.
+        let h = 0.5 * w / minor.max(1e-6);
+        let scale = if q.is_some() { 1.0 } else { r * r };
+        Self {
+            cx,
+            cy,
+            r,
+            q,
+            w,
+            gain,
+            full_q: if h < 1.0 {
+                (1.0 - h) * (1.0 - h) * scale
+            } else {
+                -1.0
+            },
+            zero_q: (1.0 + h) * (1.0 + h) * scale,
+        }
+    }
+
+    /// Coverage 0..gain with the edge ramp.
     #[inline]
     pub fn coverage(&self, x: f32, y: f32) -> f32 {
         let dx = x - self.cx;
         let dy = y - self.cy;
-        let reach = self.r + 0.5 * self.w;
-        if dx * dx + dy * dy >= reach * reach {
+        let qv = match self.q {
+            None => dx * dx + dy * dy,
+            Some([a, b, c]) => a * dx * dx + 2.0 * b * dx * dy + c * dy * dy,
+        };
+        if qv >= self.zero_q {
             return 0.0;
         }
-        (0.5 - self.signed_distance(x, y) / self.w).clamp(0.0, 1.0)
+        if qv <= self.full_q {
+            return self.gain;
+        }
+        self.gain * (0.5 - self.signed_distance(x, y) / self.w).clamp(0.0, 1.0)
     }
 
     /// Pixel bounds (x0, y0, x1, y1) of where the coverage can be non-zero.
@@ -154,15 +210,19 @@ pub fn project(shape: &Shape, pose: &Pose, view: &View, out: &mut Vec<Prim>) {
     let rot = *pose.q.to_rotation_matrix().matrix();
     let s = view.scale;
     match shape {
-        Shape::Sphere(sp) => push_disc(view, &pose.x, sp.radius, out),
+        Shape::Sphere(sp) => push_disc(view, &pose.x, sp.radius, None, out),
         Shape::Clump(c) if view.blur_px(pose.x.z) > MERGE_BLUR_PX => {
             // Far out of focus the members' detail is gone: one disc of the clump's volume.
             let r = c.radii.iter().map(|r| r * r * r).sum::<f64>().cbrt();
-            push_disc(view, &pose.x, r, out);
+            push_disc(view, &pose.x, r, None, out);
         }
         Shape::Clump(c) => {
+            // The members overlap (their coverage is a union), so the gain is the whole clump's,
+            // that of its volume-equivalent disc, not each member's.
+            let r = c.radii.iter().map(|r| r * r * r).sum::<f64>().cbrt();
+            let gain = shadow_gain(r * s, view.ramp_px(pose.x.z));
             for (centre, r) in c.centers.iter().zip(&c.radii) {
-                push_disc(view, &(pose.x + rot * centre), *r, out);
+                push_disc(view, &(pose.x + rot * centre), *r, Some(gain), out);
             }
         }
         Shape::Superquadric(sq) => {
@@ -184,26 +244,45 @@ pub fn project(shape: &Shape, pose: &Pose, view: &View, out: &mut Vec<Prim>) {
                 (-m[(0, 1)] / (s * s)) as f32,
                 (m[(1, 1)] / (s * s)) as f32,
             ];
-            out.push(Prim {
-                cx: cx as f32,
-                cy: cy as f32,
-                r: (sq.a.max(sq.b).max(sq.c) * s) as f32,
-                q: Some(q),
-                w: view.ramp_px(pose.x.z) as f32,
-            });
+            // Silhouette semi-axes (px) multiply to det(Q)^(-1/2): the equivalent disc's r^2;
+            // the smallest is 1/sqrt of Q's largest eigenvalue.
+            let (qa, qb, qc) = (f64::from(q[0]), f64::from(q[1]), f64::from(q[2]));
+            let det = qa * qc - qb * qb;
+            let lmax = 0.5 * (qa + qc) + (0.25 * (qa - qc) * (qa - qc) + qb * qb).sqrt();
+            let w = view.ramp_px(pose.x.z);
+            out.push(Prim::new(
+                cx as f32,
+                cy as f32,
+                (sq.a.max(sq.b).max(sq.c) * s) as f32,
+                Some(q),
+                w as f32,
+                shadow_gain(det.max(1e-12).powf(-0.25), w) as f32,
+                (1.0 / lmax.max(1e-12).sqrt()) as f32,
+            ));
         }
     }
 }
 
-fn push_disc(view: &View, c: &nalgebra::Vector3<f64>, r: f64, out: &mut Vec<Prim>) {
+/// A disc of radius `r` (m) at `c`, with the given shadow gain or (None) its own.
+fn push_disc(
+    view: &View,
+    c: &nalgebra::Vector3<f64>,
+    r: f64,
+    gain: Option<f64>,
+    out: &mut Vec<Prim>,
+) {
     let (cx, cy) = view.to_px(c.x, c.y);
-    out.push(Prim {
-        cx: cx as f32,
-        cy: cy as f32,
-        r: (r * view.scale) as f32,
-        q: None,
-        w: view.ramp_px(c.z) as f32,
-    });
+    let (r, w) = (r * view.scale, view.ramp_px(c.z));
+    let gain = gain.unwrap_or_else(|| shadow_gain(r, w));
+    out.push(Prim::new(
+        cx as f32,
+        cy as f32,
+        r as f32,
+        None,
+        w as f32,
+        gain as f32,
+        r as f32,
+    ));
 }
 
 #[cfg(test)]
@@ -234,6 +313,41 @@ mod tests {
     }
 
     #[test]
+    fn blur_conserves_the_shadow() {
+        let v = View::new(&Camera::default());
+        let sq = Superquadric::new(60e-6, 60e-6, 100e-6, 2.0, 2.0).unwrap();
+        let area = |z: f64| {
+            let mut p = pose(UnitQuaternion::identity());
+            p.x.z = z;
+            let mut out = Vec::new();
+            project(&Shape::Superquadric(sq), &p, &v, &mut out);
+            let p = out[0];
+            let (mut sum, step) = (0.0, 0.1f32);
+            let n = (2.0 * (p.r + p.w) / step) as i32;
+            for i in 0..n {
+                for j in 0..n {
+                    let x = p.cx - p.r - p.w + i as f32 * step;
+                    let y = p.cy - p.r - p.w + j as f32 * step;
+                    sum += f64::from(p.coverage(x, y) * step * step);
+                }
+            }
+            (sum, p.gain)
+        };
+        let sharp = std::f64::consts::PI * (60e-6 * v.scale) * (60e-6 * v.scale);
+        for z in [0.0, 0.05e-3, 0.2e-3, 0.5e-3] {
+            let (a, gain) = area(z);
+            assert!((a / sharp - 1.0).abs() < 0.03, "z {z}: {a} vs {sharp}");
+            // Far out of focus the shadow is spread thin, not dark.
+            if z > 0.4e-3 {
+                assert!(gain < 0.3, "{gain}");
+            }
+        }
+        assert!((shadow_gain(3.0, 1e-6) - 1.0).abs() < 1e-9);
+        assert!((shadow_gain(3.0, 6.0) - 0.75).abs() < 1e-9);
+        assert!((shadow_gain(3.0, 6.0 + 1e-9) - 0.75).abs() < 1e-6);
+    }
+
+    #[test]
     fn ellipsoid_silhouette_axes() {
         let v = View::new(&Camera::default());
         let sq = Superquadric::new(50e-6, 50e-6, 100e-6, 2.0, 2.0).unwrap();
@@ -249,6 +363,7 @@ mod tests {
         assert!(p.signed_distance(p.cx, p.cy).abs() > 0.5);
         // Signed distance is ~Euclidean near the outline.
         assert!((p.signed_distance(p.cx + ax + 0.5, p.cy) - 0.5).abs() < 0.05);
-        assert!((p.coverage(p.cx + ax, p.cy) - 0.5).abs() < 1e-3);
+        assert!((p.coverage(p.cx + ax, p.cy) - 0.5 * p.gain).abs() < 1e-3);
+        assert!(p.gain > 0.97 && p.gain < 1.0, "{}", p.gain);
     }
 }

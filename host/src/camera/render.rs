@@ -3,21 +3,19 @@
 //! read noise, quantisation to the bit depth.
 //!
 //! Speed: only each particle's bounding box is shaded; the rest of the frame is the background
-//! plus noise drawn from a few precomputed standard-normal fields, picked and cyclically shifted
-//! per frame by a hash of (seed, frame). So a pixel's noise depends only on (seed, frame, pixel):
-//! a window rendered alone (the lens) has the very noise of the same pixels of the full frame.
-
-use rand::RngExt;
-use rand_distr::{Distribution, StandardNormal};
-use rand_pcg::Pcg64;
+//! plus noise. A pixel's standard-normal deviate is a table lookup indexed by a hash of (seed,
+//! frame, pixel): no stored noise field to stream through the cache, and a window rendered alone
+//! (the lens) has the very noise of the same pixels of the full frame. The table holds the normal
+//! quantiles at the midpoints of 2^12 equal-probability bins (tails cut at 3.7 sd, variance
+//! rescaled to 1).
 
 use super::optics::{EXPOSURE_WEIGHTS, Prim, View, project};
 use super::scenario::Camera;
 use crate::dem::flight::Pose;
 use crate::dem::shape::Shape;
 
-/// Number of precomputed noise fields.
-const NOISE_FIELDS: usize = 4;
+/// Bits of the noise table index.
+const NOISE_BITS: u32 = 12;
 
 /// A rectangle of sensor pixels.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -50,7 +48,7 @@ pub struct Sensor {
     seed: u64,
     background: Vec<f32>,
     background_sd: Vec<f32>,
-    noise: Vec<Vec<f32>>,
+    normal: Box<[f32; 1 << NOISE_BITS]>,
     shadow: f32,
     gain: f32,
     read2: f32,
@@ -74,21 +72,13 @@ impl Sensor {
             .iter()
             .map(|b| (gain * b + read2).sqrt())
             .collect();
-        let noise = (0..NOISE_FIELDS)
-            .map(|j| {
-                let mut rng = Pcg64::new(u128::from(seed) << 64 | 0x0015e, j as u128);
-                (0..w * h)
-                    .map(|_| StandardNormal.sample(&mut rng))
-                    .collect()
-            })
-            .collect();
         Self {
             view,
             max_value: ((1u32 << cam.bit_depth) - 1) as u16,
             seed,
             background,
             background_sd,
-            noise,
+            normal: normal_table(),
             shadow: (1.0 - cam.shadow_transmission) as f32,
             gain,
             read2,
@@ -104,12 +94,10 @@ impl Sensor {
         }
     }
 
-    /// The noise field and shift of frame `k`.
-    fn noise_of(&self, k: u32) -> (&[f32], usize) {
-        let mut rng = Pcg64::new(u128::from(self.seed) << 64 | 0xf4a3e, u128::from(k));
-        let n = self.background.len();
-        let j = rng.random_range(0..NOISE_FIELDS);
-        (&self.noise[j], rng.random_range(0..n))
+    /// The noise key of frame `k`.
+    fn frame_key(&self, k: u32) -> u32 {
+        let h = mix(self.seed ^ mix(u64::from(k) ^ 0x000f_4a3e_0000_0000));
+        (h ^ (h >> 32)) as u32
     }
 
     /// Render `rect` of frame `k` with `items` into `out` (rect.w * rect.h values, row-major).
@@ -120,30 +108,37 @@ impl Sensor {
         for it in items {
             self.shade(rect, it, s);
         }
-        let (field, shift) = self.noise_of(k);
-        let n = field.len();
+        let key = self.frame_key(k);
         let width = self.view.width as usize;
         let maxv = f32::from(self.max_value);
-        for y in 0..rh {
+        let (gain, read2) = (self.gain, self.read2);
+        let table = &*self.normal;
+        for (y, (att, out)) in s
+            .att
+            .chunks_exact(rw)
+            .zip(out.chunks_exact_mut(rw))
+            .enumerate()
+        {
             let row0 = (rect.y0 as usize + y) * width + rect.x0 as usize;
-            let mut ni = (row0 + shift) % n;
-            for x in 0..rw {
-                let p = row0 + x;
-                let a = s.att[y * rw + x];
+            let (Some(bg), Some(bg_sd)) = (
+                self.background.get(row0..row0 + rw),
+                self.background_sd.get(row0..row0 + rw),
+            ) else {
+                continue;
+            };
+            for (x, (((o, &a), &b), &b_sd)) in
+                out.iter_mut().zip(att).zip(bg).zip(bg_sd).enumerate()
+            {
                 let (i, sd) = if a == 1.0 {
-                    (self.background[p], self.background_sd[p])
+                    (b, b_sd)
                 } else {
-                    let i = self.background[p] * a;
-                    (i, (self.gain * i + self.read2).sqrt())
+                    let i = b * a;
+                    (i, (gain * i + read2).sqrt())
                 };
-                let v = (i + sd * field[ni]).round().clamp(0.0, maxv);
-                if let Some(o) = out.get_mut(y * rw + x) {
-                    *o = v as u16;
-                }
-                ni += 1;
-                if ni == n {
-                    ni = 0;
-                }
+                let z = table[noise_index(key, (row0 + x) as u32)];
+                // Round half up after the clamp: the same as round() for values >= 0, without
+                // the libm call.
+                *o = ((i + sd * z).clamp(0.0, maxv) + 0.5) as u16;
             }
         }
     }
@@ -211,6 +206,91 @@ impl Sensor {
                 }
             }
         }
+    }
+}
+
+/// The noise table index of `pixel` (its index in the sensor) under frame key `key`: a 32-bit
+/// mixer (lowbias32) of both, top NOISE_BITS bits.
+#[inline]
+fn noise_index(key: u32, pixel: u32) -> usize {
+    let mut h = key ^ pixel.wrapping_mul(0x9e37_79b9);
+    h ^= h >> 16;
+    h = h.wrapping_mul(0x7feb_352d);
+    h ^= h >> 15;
+    h = h.wrapping_mul(0x846c_a68b);
+    h ^= h >> 16;
+    (h >> (32 - NOISE_BITS)) as usize
+}
+
+/// A 64-bit mixer (the finaliser of splitmix64): every input bit reaches every output bit.
+#[inline]
+fn mix(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// Standard-normal quantiles at the midpoints of 2^NOISE_BITS equal-probability bins, scaled to
+/// unit variance.
+fn normal_table() -> Box<[f32; 1 << NOISE_BITS]> {
+    let n = 1usize << NOISE_BITS;
+    let q: Vec<f64> = (0..n)
+        .map(|i| normal_quantile((i as f64 + 0.5) / n as f64))
+        .collect();
+    let sd = (q.iter().map(|x| x * x).sum::<f64>() / n as f64).sqrt();
+    let mut t = Box::new([0f32; 1 << NOISE_BITS]);
+    for (t, x) in t.iter_mut().zip(&q) {
+        *t = (x / sd) as f32;
+    }
+    t
+}
+
+/// The standard-normal quantile function (Acklam's rational approximation, relative error below
+/// 1.2e-9 on (0, 1)).
+fn normal_quantile(p: f64) -> f64 {
+    const A: [f64; 6] = [
+        -3.969683028665376e1,
+        2.209460984245205e2,
+        -2.759285104469687e2,
+        1.383_577_518_672_69e2,
+        -3.066479806614716e1,
+        2.506628277459239,
+    ];
+    const B: [f64; 5] = [
+        -5.447609879822406e1,
+        1.615858368580409e2,
+        -1.556989798598866e2,
+        6.680131188771972e1,
+        -1.328068155288572e1,
+    ];
+    const C: [f64; 6] = [
+        -7.784894002430293e-3,
+        -3.223964580411365e-1,
+        -2.400758277161838,
+        -2.549732539343734,
+        4.374664141464968,
+        2.938163982698783,
+    ];
+    const D: [f64; 4] = [
+        7.784695709041462e-3,
+        3.224671290700398e-1,
+        2.445134137142996,
+        3.754408661907416,
+    ];
+    let tail = |q: f64| {
+        (((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5])
+            / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
+    };
+    const P_LOW: f64 = 0.02425;
+    if p < P_LOW {
+        tail((-2.0 * p.ln()).sqrt())
+    } else if p > 1.0 - P_LOW {
+        -tail((-2.0 * (1.0 - p).ln()).sqrt())
+    } else {
+        let q = p - 0.5;
+        let r = q * q;
+        (((((A[0] * r + A[1]) * r + A[2]) * r + A[3]) * r + A[4]) * r + A[5]) * q
+            / (((((B[0] * r + B[1]) * r + B[2]) * r + B[3]) * r + B[4]) * r + 1.0)
     }
 }
 
@@ -285,4 +365,62 @@ pub fn silhouette(shape: &Shape, pose: &Pose, view: &View) -> Option<Silhouette>
         orientation_deg: o,
         aspect: (l1 / l2).sqrt(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn noise_table_is_a_unit_normal() {
+        let t = normal_table();
+        let n = t.len() as f64;
+        let mean = t.iter().map(|&x| f64::from(x)).sum::<f64>() / n;
+        let var = t.iter().map(|&x| f64::from(x).powi(2)).sum::<f64>() / n;
+        assert!(
+            mean.abs() < 1e-6 && (var - 1.0).abs() < 1e-5,
+            "{mean} {var}"
+        );
+        assert!((normal_quantile(0.975) - 1.959_963_985).abs() < 1e-8);
+        assert!((normal_quantile(0.001) + 3.090_232_306).abs() < 1e-8);
+        // 68.3 % within one sd.
+        let inside = t.iter().filter(|x| x.abs() < 1.0).count() as f64 / n;
+        assert!((inside - 0.6827).abs() < 0.002, "{inside}");
+    }
+
+    #[test]
+    fn pixel_noise_is_independent_of_the_window() {
+        let cam = Camera::default();
+        let sensor = Sensor::new(&cam, 7);
+        let (mut s, full) = (Scratch::default(), sensor.full());
+        let mut a = vec![0u16; (full.w * full.h) as usize];
+        sensor.render(3, full, &[], &mut s, &mut a);
+        let win = Rect {
+            x0: 100,
+            y0: 200,
+            w: 17,
+            h: 9,
+        };
+        let mut b = vec![0u16; (win.w * win.h) as usize];
+        sensor.render(3, win, &[], &mut s, &mut b);
+        for y in 0..9 {
+            for x in 0..17 {
+                assert_eq!(b[y * 17 + x], a[(200 + y) * 384 + 100 + x]);
+            }
+        }
+        // The background's noise has the camera's sd (shot + read) at the centre.
+        let c: Vec<f64> = (180..204)
+            .flat_map(|y| (180..204).map(move |x| (y, x)))
+            .map(|(y, x)| f64::from(a[y * 384 + x]))
+            .collect();
+        let m = c.iter().sum::<f64>() / c.len() as f64;
+        let sd = (c.iter().map(|v| (v - m).powi(2)).sum::<f64>() / c.len() as f64).sqrt();
+        let expect = (cam.gain * cam.background + cam.read_noise.powi(2)).sqrt();
+        assert!((sd / expect - 1.0).abs() < 0.1, "{sd} vs {expect}");
+        // Another frame has other noise.
+        let mut d = vec![0u16; a.len()];
+        sensor.render(4, full, &[], &mut s, &mut d);
+        let same = a.iter().zip(&d).filter(|(x, y)| x == y).count() as f64 / a.len() as f64;
+        assert!(same < 0.2, "{same}");
+    }
 }

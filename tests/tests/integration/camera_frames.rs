@@ -159,6 +159,7 @@ fn rendered_scenario_through_the_analyser_matches_the_truth() {
         testable.len()
     );
     let (mut found, mut located, mut continuous) = (0, 0, 0);
+    let mut sharp_after = Vec::new();
     let mut ratios = Vec::new();
     for ti in &testable {
         // The track passing through the touch position at the touch frame.
@@ -180,7 +181,22 @@ fn rendered_scenario_through_the_analyser_matches_the_truth() {
             .map(|p| p.frame)
             .collect();
         located += 1;
-        if (k - 25..=k + 25).all(|f| frames.contains(&f)) {
+        // The track must hold the particle through the impact for as long as it is sharp (blur
+        // under 2 px, as `must_see`). Most rebounds leave the 0.1 mm depth of field within a few
+        // frames and then fade (the blur spreads their shadow), which ends their tracks, as it
+        // would in the seed's camera.
+        let sharp_frames: Vec<u64> = (k - 25..=k + 25)
+            .filter(|&f| {
+                r.truth.iter().any(|t| {
+                    t.particle == ti.particle
+                        && u64::from(t.frame) == f
+                        && t.blur_px < 2.0
+                        && t.area_px > 6.0
+                })
+            })
+            .collect();
+        sharp_after.push(sharp_frames.iter().filter(|&&f| f > k).count());
+        if sharp_frames.iter().all(|f| frames.contains(f)) {
             continuous += 1;
         } else {
             eprintln!("track of particle {} broken near its impact", ti.particle);
@@ -212,9 +228,12 @@ fn rendered_scenario_through_the_analyser_matches_the_truth() {
         "impacts: {} testable, {found} found, e/en ratios {ratios:?}",
         testable.len()
     );
-    eprintln!("tracks through impacts: {continuous} continuous of {located} located");
+    eprintln!(
+        "tracks through impacts: {continuous} of {located} continuous while sharp (sharp frames \
+         after the touch: {sharp_after:?})"
+    );
     assert!(
-        f64::from(continuous) >= f64::from(located) / 3.0,
+        f64::from(continuous) >= 0.85 * f64::from(located),
         "{continuous} of {located}"
     );
     let share = f64::from(found) / testable.len() as f64;
@@ -263,7 +282,16 @@ fn rendered_scenario_through_the_analyser_matches_the_truth() {
     assert_eq!(n.matched + n.unmatched_measured, n.measured_impacts);
     assert!(n.matched * 2 >= n.truth_impacts, "{n:?}");
     let e = &c.observables["e"];
-    let ratio = e.ratio_median.expect("e ratio");
-    assert!((0.5..1.05).contains(&ratio), "median e ratio {ratio}");
     assert_eq!(e.truth_matched.map(|d| d.n), Some(n.matched as usize));
+    // Over the impacts with both windows filled (a rebound that fades gives e = 0).
+    let mut filled = measured.clone();
+    let keep: Vec<bool> = filled.rows.iter().map(|m| m.v2 > 0.0).collect();
+    let mut it = keep.iter();
+    filled.rows.retain(|_| *it.next().unwrap_or(&false));
+    let mut it = keep.iter();
+    filled.extra.retain(|_| *it.next().unwrap_or(&false));
+    let c = compare(&filled, &particles_table(&r.pop));
+    eprintln!("filled: counts {:?}", c.counts);
+    let ratio = c.observables["e"].ratio_median.expect("e ratio");
+    assert!((0.6..1.0).contains(&ratio), "median e ratio {ratio}");
 }
