@@ -307,15 +307,24 @@ impl Histogram {
     /// of `2^shift` levels for deep pixels). `None` if a class is empty.
     pub fn split(&self, t: u16) -> Option<Split> {
         let t_bin = usize::from(t >> self.shift);
-        let (mut n_low, mut s_low, mut n_high, mut s_high) = (0u128, 0u128, 0u128, 0u128);
-        for (i, &c) in self.bins.iter().enumerate() {
-            let (n, s) = (u128::from(c), u128::from(c) * i as u128);
-            if i <= t_bin {
-                (n_low, s_low) = (n_low + n, s_low + s);
-            } else {
-                (n_high, s_high) = (n_high + n, s_high + s);
-            }
-        }
+        // Sums of 1024 u32 bins times bin index stay below 2^52: u64 is exact; the products
+        // below need u128.
+        let sums = |bins: &[u32], first: usize| {
+            bins.iter()
+                .enumerate()
+                .fold((0u64, 0u64), |(n, s), (i, &c)| {
+                    (n + u64::from(c), s + u64::from(c) * (first + i) as u64)
+                })
+        };
+        let cut = (t_bin + 1).min(HIST_BINS);
+        let (low, high) = self.bins.split_at(cut);
+        let ((n_low, s_low), (n_high, s_high)) = (sums(low, 0), sums(high, cut));
+        let (n_low, s_low, n_high, s_high) = (
+            u128::from(n_low),
+            u128::from(s_low),
+            u128::from(n_high),
+            u128::from(s_high),
+        );
         if n_low == 0 || n_high == 0 {
             return None;
         }

@@ -175,6 +175,36 @@ impl Prim {
         }
     }
 
+    /// The x-interval of row `y` where the quadratic form is below `lim` (None: empty).
+    fn span(&self, y: f32, lim: f32) -> Option<(f32, f32)> {
+        let dy = y - self.cy;
+        let (a, b, c) = match self.q {
+            None => (1.0, 0.0, 1.0),
+            Some([a, b, c]) => (a, b, c),
+        };
+        let bd = b * dy;
+        let disc = bd * bd - a * (c * dy * dy - lim);
+        if disc <= 0.0 || a <= 0.0 {
+            return None;
+        }
+        let r = disc.sqrt();
+        Some((self.cx + (-bd - r) / a, self.cx + (-bd + r) / a))
+    }
+
+    /// Where on row `y` the coverage can be non-zero.
+    pub fn outer_span(&self, y: f32) -> Option<(f32, f32)> {
+        self.span(y, self.zero_q)
+    }
+
+    /// Where on row `y` the coverage is surely full (the gain).
+    pub fn full_span(&self, y: f32) -> Option<(f32, f32)> {
+        if self.full_q < 0.0 {
+            None
+        } else {
+            self.span(y, self.full_q)
+        }
+    }
+
     /// Coverage 0..gain with the edge ramp.
     #[inline]
     pub fn coverage(&self, x: f32, y: f32) -> f32 {

@@ -182,9 +182,25 @@ impl Sensor {
                 let py1 = (b[3].ceil() as i64).min(y1);
                 for py in py0..=py1 {
                     let row = (py - y0) as usize * bw;
-                    for px in px0..=px1 {
-                        let c = p.coverage(px as f32, py as f32);
+                    // Only the row's span where the coverage can be non-zero is evaluated, and
+                    // inside its full span the coverage is the gain.
+                    let Some((lo, hi)) = p.outer_span(py as f32) else {
+                        continue;
+                    };
+                    let (f0, f1) = p.full_span(py as f32).unwrap_or((f32::MAX, f32::MIN));
+                    let a = ((lo - 1e-3).ceil() as i64).max(px0);
+                    let b = ((hi + 1e-3).floor() as i64).min(px1);
+                    for px in a..=b {
+                        let x = px as f32;
                         let slot = &mut cov[row + (px - x0) as usize];
+                        if *slot >= p.gain {
+                            continue;
+                        }
+                        let c = if x > f0 + 1e-3 && x < f1 - 1e-3 {
+                            p.gain
+                        } else {
+                            p.coverage(x, py as f32)
+                        };
                         if c > *slot {
                             *slot = c;
                         }
