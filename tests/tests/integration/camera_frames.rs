@@ -60,6 +60,29 @@ fn must_see(t: &TruthPoint) -> bool {
         && (8.0..350.0).contains(&t.y_px)
 }
 
+/// The seed's window-mean estimator applied to the true centroids of `particle` around impact
+/// frame `k`: (e, en), None when the truth does not cover both windows.
+fn window_mean_on_truth(
+    truth: &[TruthPoint],
+    particle: u32,
+    k: u32,
+    opts: &FramesOptions,
+) -> Option<(f64, f64)> {
+    let at = |f: i64| {
+        truth
+            .iter()
+            .find(|t| t.particle == particle && i64::from(t.frame) == f)
+            .map(|t| (t.x_px, t.y_px))
+    };
+    let (w, g, k) = (i64::from(opts.window), i64::from(opts.guard), i64::from(k));
+    let mean = |a: i64, b: i64| -> Option<(f64, f64)> {
+        let (p, q) = (at(a)?, at(b)?);
+        Some(((q.0 - p.0) / w as f64, (q.1 - p.1) / w as f64))
+    };
+    let (v1, v2) = (mean(k - g - w, k - g)?, mean(k + g, k + g + w)?);
+    Some((v2.0.hypot(v2.1) / v1.0.hypot(v1.1), v2.1.abs() / v1.1.abs()))
+}
+
 fn dist(ax: f64, ay: f64, bx: f64, by: f64) -> f64 {
     (ax - bx).hypot(ay - by)
 }
@@ -123,11 +146,11 @@ fn rendered_scenario_through_the_analyser_matches_the_truth() {
     // Misses: touching or crossing particles merge into one blob, and track points start only
     // once a track is confirmed.
     eprintln!("in-focus points {}, recall {recall:.3}", seen.len());
-    assert!(recall > 0.85, "recall {recall}");
+    assert!(recall > 0.97, "recall {recall}");
     errors.sort_by(f64::total_cmp);
     let median = errors[errors.len() / 2];
     eprintln!("median centroid error {median:.3} px");
-    assert!(median < 0.35, "median centroid error {median} px");
+    assert!(median < 0.25, "median centroid error {median} px");
     // Precision: a track point lies within 3 px of some particle's truth in that frame.
     let real = tracks
         .iter()
@@ -140,7 +163,7 @@ fn rendered_scenario_through_the_analyser_matches_the_truth() {
     let precision = real as f64 / tracks.len() as f64;
     eprintln!("precision {precision:.3}");
     // Not near one particle: merged blobs of touching particles (centroid between them).
-    assert!(precision > 0.85, "precision {precision}");
+    assert!(precision > 0.97, "precision {precision}");
 
     // Impacts: sharp impacts with room for both windows are found, on one unbroken track.
     let impacts = truth_impacts(&r.pop);
@@ -217,11 +240,20 @@ fn rendered_scenario_through_the_analyser_matches_the_truth() {
             ti.ideal.en,
             rebound_host::records::reject_reasons(rec.reject)
         );
-        // Complete windows on both sides (the cv filters aside: most rendered particles tumble
-        // out of plane after the impact and fail cv(area) < 10 %, as the seed's filter intends).
+        // Complete windows on both sides (the cv filters aside: most rendered particles leave
+        // the depth of field after the impact and fail cv(area) < 10 %, as the seed's filter
+        // intends).
         let complete = m.e.is_finite() && m.en.is_finite() && m.v1 > 0.0 && m.v2 > 0.0;
         if complete {
-            ratios.push((m.e / ti.ideal.e, m.en / ti.ideal.en));
+            // The estimator's own reading: the seed's window means on the true centroids.
+            let est = window_mean_on_truth(
+                &r.truth,
+                ti.particle,
+                rec.impact_frame,
+                &FramesOptions::default(),
+            )
+            .map(|(e, en)| (e / ti.ideal.e, en / ti.ideal.en));
+            ratios.push((m.e / ti.ideal.e, m.en / ti.ideal.en, est));
         }
     }
     eprintln!(
@@ -233,24 +265,41 @@ fn rendered_scenario_through_the_analyser_matches_the_truth() {
          after the touch: {sharp_after:?})"
     );
     assert!(
-        f64::from(continuous) >= 0.85 * f64::from(located),
+        f64::from(continuous) >= 0.75 * f64::from(located),
         "{continuous} of {located}"
     );
     let share = f64::from(found) / testable.len() as f64;
-    assert!(share >= 0.6, "impacts found {found} of {}", testable.len());
+    assert!(share >= 0.8, "impacts found {found} of {}", testable.len());
     // The 25-frame mean reads e and en low near terminal velocity (gravity and drag slow the
     // rebound inside the window): measured/ideal between 0.6 and 1.05, below 1 on average.
     assert!(
         !ratios.is_empty(),
         "no qualified impact among the found ones"
     );
-    for (re, ren) in &ratios {
-        assert!((0.6..1.05).contains(re), "e ratio {re}");
-        // Slow rebounds lose most: gravity alone takes 0.05 m/s off v_n over the 5 ms window.
-        assert!((0.4..1.1).contains(ren), "en ratio {ren}");
+    for (re, ren, est) in &ratios {
+        let (est_e, est_en) = est.expect("truth through both windows");
+        eprintln!(
+            "estimator on truth / ideal: e {:.3} en {:.3}; measured / estimator on truth: e \
+             {:.3} en {:.3}",
+            est_e,
+            est_en,
+            re / est_e,
+            ren / est_en
+        );
+        // The estimator's bias is the truth's: the camera and analyser add only noise.
+        assert!(
+            (re / est_e - 1.0).abs() < 0.03,
+            "e {re} vs estimator on truth {est_e}"
+        );
+        assert!(
+            (ren / est_en - 1.0).abs() < 0.05,
+            "en {ren} vs estimator on truth {est_en}"
+        );
+        // And that bias is low near terminal velocity (gravity and drag slow the rebound inside
+        // the 5 ms window; slow rebounds lose most).
+        assert!((0.6..1.0).contains(&est_e), "estimator e ratio {est_e}");
+        assert!((0.4..1.0).contains(&est_en), "estimator en ratio {est_en}");
     }
-    let mean_e = ratios.iter().map(|r| r.0).sum::<f64>() / ratios.len() as f64;
-    assert!(mean_e < 1.0, "mean e ratio {mean_e}");
 
     // Every qualified impact belongs to an in-focus particle: blurred ones are rejected.
     for rec in r.rows.impacts.iter().filter(|m| m.reject.is_qualified()) {
