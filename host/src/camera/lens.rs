@@ -75,6 +75,12 @@ impl Default for LensConfig {
     }
 }
 
+/// Coverage below which a pixel is left out of the window's box: a 5 % shadow darkens the
+/// back-light by ~35 grey (5 noise sd), far above the held threshold's ~35 % coverage, so such a
+/// pixel is background in the full frame as well; leaving it out keeps a fading rebound's window
+/// from growing with its blur.
+const VISIBLE_COVERAGE: f32 = 0.05;
+
 /// Set `cfg` to segment at the threshold (and polarity) the shared rule gives for `first` (one
 /// frame's pixels) and to keep it: no later frame's split is accepted.
 fn hold_first_threshold(cfg: &mut AnalyserConfig, first: &[u16]) {
@@ -264,7 +270,8 @@ impl Lens {
     }
 
     /// The window size (px) and its top-left pixel in each frame: the largest bounding box of a
-    /// frame's primitives (its three exposure samples) plus the margin on every side, centred on
+    /// frame's primitives (its three exposure samples; where their coverage reaches
+    /// VISIBLE_COVERAGE) plus the margin on every side, centred on
     /// each frame's box and kept inside the sensor; the whole sensor under `full_frame`. None when
     /// the flight never reaches the sensor.
     #[allow(clippy::type_complexity)]
@@ -285,7 +292,7 @@ impl Lens {
                 prims.clear();
                 super::optics::project(&imp.shape, p, view, &mut prims);
                 for q in &prims {
-                    let b = q.bounds();
+                    let b = q.bounds_above(VISIBLE_COVERAGE);
                     bb = [
                         bb[0].min(b[0]),
                         bb[1].min(b[1]),
@@ -350,7 +357,7 @@ mod tests {
         for i in 0..40 {
             let s = draw_start(3, i, VN_DEFAULT, VT_DEFAULT);
             let a = window.observe(&imp, &s, i);
-            assert!(a.window.w < 80 && a.window.h < 80, "{:?}", a.window);
+            assert!(a.window.w < 48 && a.window.h < 48, "{:?}", a.window);
             assert_eq!(a.frames, 75);
             // Both windows filled: the particle stayed in view and in focus for 25 frames after
             // (most rebounds leave the 0.1 mm depth of field sooner).

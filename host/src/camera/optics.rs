@@ -223,6 +223,20 @@ impl Prim {
         self.gain * (0.5 - self.signed_distance(x, y) / self.w).clamp(0.0, 1.0)
     }
 
+    /// Pixel bounds (x0, y0, x1, y1) of where the coverage can reach `floor` (a defocused
+    /// primitive's faint outer ramp is left out; floor 0 gives [`Prim::bounds`]).
+    pub fn bounds_above(&self, floor: f32) -> [f32; 4] {
+        // gain (0.5 - d / w) >= floor  <=>  d <= w (0.5 - floor / gain).
+        let ramp = self.w * (0.5 - floor / self.gain.max(1e-6)).max(-0.5);
+        let reach = (self.r + ramp).max(0.0) + 0.5;
+        [
+            self.cx - reach,
+            self.cy - reach,
+            self.cx + reach,
+            self.cy + reach,
+        ]
+    }
+
     /// Pixel bounds (x0, y0, x1, y1) of where the coverage can be non-zero.
     pub fn bounds(&self) -> [f32; 4] {
         let reach = self.r + 0.5 * self.w + 0.5;

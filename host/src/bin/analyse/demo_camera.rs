@@ -77,7 +77,8 @@ pub fn run() -> anyhow::Result<()> {
     }
     println!(
         "(the seed's 25-frame mean estimator reads e and en low near terminal velocity; most \
-         rendered particles tumble out of plane after impact and fail cv(area) < 10 %)"
+         rebounds leave the 0.1 mm depth of field within a few frames and fade, so their window \
+         after impact stays short (e reads 0 in \"all\") and cv(area) < 10 % fails)"
     );
     Ok(())
 }
