@@ -337,7 +337,14 @@ impl<const W: usize, const B: usize> FrontEnd<W, B> {
         s.runs_dropped = st.runs_dropped;
         s.blobs_dropped = st.blobs_dropped;
         let (min_contrast, min_minority) = (self.cfg.min_contrast, self.cfg.min_minority);
-        match self.hist.threshold(self.cfg.initial, self.cfg.polarity) {
+        // Class means never differ by more than the grey range: a `min_contrast` above it holds
+        // the threshold for good, and the rule need not run.
+        let next = if min_contrast > self.max_value {
+            None
+        } else {
+            self.hist.threshold(self.cfg.initial, self.cfg.polarity)
+        };
+        match next {
             Some(next) if self.hist.separates(next.0, min_contrast, min_minority) => {
                 self.threshold = Some(next)
             }

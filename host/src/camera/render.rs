@@ -176,10 +176,10 @@ impl Sensor {
             let cov = &mut s.cov[t * bw * bh..(t + 1) * bw * bh];
             for p in &s.prims[t] {
                 let b = p.bounds();
-                let px0 = (b[0].floor() as i64).max(x0);
-                let px1 = (b[2].ceil() as i64).min(x1);
-                let py0 = (b[1].floor() as i64).max(y0);
-                let py1 = (b[3].ceil() as i64).min(y1);
+                let px0 = floor_i(b[0]).max(x0);
+                let px1 = ceil_i(b[2]).min(x1);
+                let py0 = floor_i(b[1]).max(y0);
+                let py1 = ceil_i(b[3]).min(y1);
                 for py in py0..=py1 {
                     let row = (py - y0) as usize * bw;
                     // Only the row's span where the coverage can be non-zero is evaluated, and
@@ -188,8 +188,8 @@ impl Sensor {
                         continue;
                     };
                     let (f0, f1) = p.full_span(py as f32).unwrap_or((f32::MAX, f32::MIN));
-                    let a = ((lo - 1e-3).ceil() as i64).max(px0);
-                    let b = ((hi + 1e-3).floor() as i64).min(px1);
+                    let a = ceil_i(lo - 1e-3).max(px0);
+                    let b = floor_i(hi + 1e-3).min(px1);
                     for px in a..=b {
                         let x = px as f32;
                         let slot = &mut cov[row + (px - x0) as usize];
@@ -223,6 +223,20 @@ impl Sensor {
             }
         }
     }
+}
+
+/// floor(x) as an integer without the libm call (x well inside the i64 range).
+#[inline]
+fn floor_i(x: f32) -> i64 {
+    let t = x as i64;
+    if (t as f32) > x { t - 1 } else { t }
+}
+
+/// ceil(x) as an integer without the libm call.
+#[inline]
+fn ceil_i(x: f32) -> i64 {
+    let t = x as i64;
+    if (t as f32) < x { t + 1 } else { t }
 }
 
 /// The noise table index of `pixel` (its index in the sensor) under frame key `key`: a 32-bit
@@ -386,6 +400,14 @@ pub fn silhouette(shape: &Shape, pose: &Pose, view: &View) -> Option<Silhouette>
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn integer_floor_and_ceil() {
+        for x in [-2.5f32, -2.0, -0.3, 0.0, 0.3, 1.0, 7.9] {
+            assert_eq!(floor_i(x), x.floor() as i64, "{x}");
+            assert_eq!(ceil_i(x), x.ceil() as i64, "{x}");
+        }
+    }
 
     #[test]
     fn noise_table_is_a_unit_normal() {
