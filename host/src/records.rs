@@ -119,8 +119,14 @@ pub fn collision_row(r: &ImpactRecord, u: &Units) -> CollisionRow {
         Estimator::WindowMean => &r.mean,
         Estimator::Fit => &r.fit,
     };
-    let [v1, v1n, v1t, v2, v2n, v2t] = velocities_si(chosen, u);
+    let [v1, v1n, v1t, mut v2, mut v2n, mut v2t] = velocities_si(chosen, u);
     let deg = |m: i32| f64::from(m) / 1000.0;
+    let (mut theta2, mut dtheta) = (deg(r.theta2_mdeg), deg(r.dtheta_mdeg));
+    // The window after impact gave no velocity (the shared analyser leaves e undefined and the
+    // velocities at 0): everything after the impact is unknown, not zero.
+    if r.e_q16 == RATIO_UNDEFINED && chosen.v2x_q16 == 0 && chosen.v2y_q16 == 0 {
+        (v2, v2n, v2t, theta2, dtheta) = (f64::NAN, f64::NAN, f64::NAN, f64::NAN, f64::NAN);
+    }
     CollisionRow {
         track: u64::from(r.track),
         impact_frame: u64::from(r.impact_frame),
@@ -129,8 +135,8 @@ pub fn collision_row(r: &ImpactRecord, u: &Units) -> CollisionRow {
         et: ratio(r.et_q16),
         omega2: u.rev_per_s(f64::from(r.omega2_q8)),
         theta1: deg(r.theta1_mdeg),
-        theta2: deg(r.theta2_mdeg),
-        dtheta: deg(r.dtheta_mdeg),
+        theta2,
+        dtheta,
         v1,
         v1n,
         v1t,

@@ -226,7 +226,8 @@ impl Reject {
 /// same track impacts again.
 ///
 /// `e_q16`, `en_q16`, `et_q16` are ratios in 1/65536 (`u32::MAX` = undefined, e.g. et with
-/// v1t = 0); angles in milli-degrees; spin rates (`*_q8`) in 1/256 milli-degree per frame: rev/s
+/// v1t = 0, or all three when the window after impact gave no velocity: the rebound faded or left
+/// the view; the velocities after impact then read 0 and `reject` says why); angles in milli-degrees; spin rates (`*_q8`) in 1/256 milli-degree per frame: rev/s
 /// = q8 / 256 / 1000 * frame_rate / 360. `spin_pre_net_q8` is signed (the unwrapped orientation
 /// change over the window before impact divided by its length), the others are means of the
 /// magnitudes of Eq. 15.

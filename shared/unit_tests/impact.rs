@@ -270,6 +270,10 @@ fn out_of_focus_rotation_before_and_short_tracks_are_rejected_with_reasons() {
     let (r, _) = analyse(&frames, cfg);
     assert_eq!(r.len(), 1);
     assert!(r[0].reject.contains(Reject::SHORT_AFTER));
+    // The window after impact is incomplete, so it gives no velocity: e, en and et are
+    // undefined, not 0 (which would read as a dead stop).
+    assert!(!r[0].reject.is_qualified());
+    assert_eq!([r[0].e_q16, r[0].en_q16, r[0].et_q16], [RATIO_UNDEFINED; 3]);
     // Born 10 frames before impact: not enough history.
     let mut frames = frames_of(&m, 130, |_| 53);
     for f in &mut frames[..50] {

@@ -54,6 +54,29 @@ fn impact_becomes_si_row() {
 }
 
 #[test]
+fn no_velocity_after_impact_is_unknown_not_zero() {
+    let mut r = impact();
+    r.fit.v2x_q16 = 0;
+    r.fit.v2y_q16 = 0;
+    (r.e_q16, r.en_q16, r.et_q16) = (RATIO_UNDEFINED, RATIO_UNDEFINED, RATIO_UNDEFINED);
+    r.reject.0 |= Reject::SHORT_AFTER;
+    let row = collision_row(&r, &Units::default());
+    assert!(
+        row.v1 > 0.0 && row.theta1 == 0.0,
+        "before impact stays known"
+    );
+    for x in [
+        row.e, row.en, row.v2, row.v2n, row.v2t, row.theta2, row.dtheta,
+    ] {
+        assert!(x.is_nan(), "{row:?}");
+    }
+    // A rebound that really stops (e = 0 with a defined ratio) keeps its zeros.
+    r.e_q16 = 0;
+    let row = collision_row(&r, &Units::default());
+    assert!(row.e == 0.0 && row.v2 == 0.0);
+}
+
+#[test]
 fn table_has_both_estimators_and_reasons() {
     let u = Units::default();
     let t = collision_table(&[impact()], &u).unwrap();

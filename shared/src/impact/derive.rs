@@ -156,9 +156,14 @@ pub fn finish_record(mut rec: ImpactRecord, post: &WindowSums, cfg: &ImpactConfi
     let v1 = magnitude(v.v1x_q16, v.v1y_q16);
     let v2 = magnitude(v.v2x_q16, v.v2y_q16);
     let n = |q: i32| u64::from(q.unsigned_abs());
-    rec.e_q16 = ratio_q16(v2, v1);
-    rec.en_q16 = ratio_q16(n(v.v2y_q16), n(v.v1y_q16));
-    rec.et_q16 = ratio_q16(n(v.v2x_q16), n(v.v1x_q16));
+    if chosen.is_ok() {
+        rec.e_q16 = ratio_q16(v2, v1);
+        rec.en_q16 = ratio_q16(n(v.v2y_q16), n(v.v1y_q16));
+        rec.et_q16 = ratio_q16(n(v.v2x_q16), n(v.v1x_q16));
+    } else {
+        // No velocity after impact: a ratio of 0 would read as a dead stop.
+        (rec.e_q16, rec.en_q16, rec.et_q16) = (RATIO_UNDEFINED, RATIO_UNDEFINED, RATIO_UNDEFINED);
+    }
     if v1 == 0 || v.v1y_q16 == 0 {
         rec.reject.0 |= Reject::DEGENERATE;
     }
