@@ -329,9 +329,9 @@ fn rendered_scenario_through_the_analyser_matches_the_truth() {
     eprintln!("truth comparison counts {n:?}");
     assert_eq!(n.matched + n.unmatched_truth, n.truth_impacts);
     assert_eq!(n.matched + n.unmatched_measured, n.measured_impacts);
-    // 40 %: 13 of 27 with the built-in clumps of the 3 um grid (18 of 22 with the former ones; the
-    // new clumps change the flights and which impacts the tracker sees).
-    assert!(n.matched * 5 >= n.truth_impacts * 2, "{n:?}");
+    // Three quarters: 25 of 27 with the shadow-conserving blur (13 of 27 before it, when
+    // defocused shadows merged with in-focus particles).
+    assert!(n.matched * 4 >= n.truth_impacts * 3, "{n:?}");
     let e = &c.observables["e"];
     assert_eq!(e.truth_matched.map(|d| d.n), Some(n.matched as usize));
     // Over the impacts with both windows filled (a rebound that fades gives e = 0).

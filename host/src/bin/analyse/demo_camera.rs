@@ -78,7 +78,8 @@ pub fn run() -> anyhow::Result<()> {
     println!(
         "(the seed's 25-frame mean estimator reads e and en low near terminal velocity; most \
          rebounds leave the 0.1 mm depth of field within a few frames and fade, so their window \
-         after impact stays short (e reads 0 in \"all\") and cv(area) < 10 % fails)"
+         after impact stays short (no e after impact: \"all\" counts only those with one) and cv(area) \
+         < 10 % fails)"
     );
     Ok(())
 }
