@@ -11,13 +11,9 @@ use rebound_host::dem::effects::run::{Setup, simulate, to_table};
 use rebound_host::dem::effects::{Effect, Effects};
 use rebound_host::dem::output::{summarise, write};
 
-pub fn run_with_effects(
-    batch: &Batch,
-    effects: &[(Effect, f64)],
-    lens: bool,
-    out: &Path,
-) -> anyhow::Result<()> {
-    let t0 = Instant::now();
+/// The effects switched on and the simulation set-up of a batch (`lens`: the baseline is observed
+/// through the lens stand-in).
+fn setup_of(batch: &Batch, effects: &[(Effect, f64)], lens: bool) -> (Effects, Setup) {
     let mut fx = Effects::default();
     for (e, v) in effects {
         fx.set(*e, *v);
@@ -31,6 +27,17 @@ pub fn run_with_effects(
             baseline_lens: lens,
         },
     };
+    (fx, setup)
+}
+
+pub fn run_with_effects(
+    batch: &Batch,
+    effects: &[(Effect, f64)],
+    lens: bool,
+    out: &Path,
+) -> anyhow::Result<()> {
+    let t0 = Instant::now();
+    let (fx, setup) = setup_of(batch, effects, lens);
     let range = batch.shard.map_or(0..batch.n, |s| s.range(batch.n));
     let sims = simulate(&setup, &fx, batch.seed, range).map_err(anyhow::Error::msg)?;
     let table = to_table(&sims);
@@ -79,19 +86,7 @@ pub fn run_camera_with_effects(
     use rebound_host::camera::lens_batch::table;
     use rebound_host::diagnose::camera::camera_results;
     let t0 = Instant::now();
-    let mut fx = Effects::default();
-    for (e, v) in effects {
-        fx.set(*e, *v);
-    }
-    let setup = Setup {
-        shape: batch.shape.clone(),
-        material: batch.material,
-        vn: batch.vn,
-        vt: batch.vt,
-        lens: LensSetup {
-            baseline_lens: true,
-        },
-    };
+    let (fx, setup) = setup_of(batch, effects, true);
     let lens = Lens::new(LensConfig {
         seed: batch.seed,
         ..LensConfig::default()
