@@ -40,6 +40,41 @@ pub fn w1_ks(a: &[f64], b: &[f64]) -> (f64, f64) {
     (w1, ks)
 }
 
+/// Energy distance (Szekely and Rizzo 2013) of two samples of points in R^d (V-statistic):
+/// 2 E|X - Y| - E|X - X'| - E|Y - Y'|. It is zero only for equal distributions and sees the joint
+/// distribution, not only the marginals; its square root is a metric, so the triangle inequality
+/// bound of the identifiability check holds for it as for W1. O((n + m)^2 d).
+pub fn energy_distance(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
+    if a.is_empty() || b.is_empty() {
+        return f64::NAN;
+    }
+    let dist = |p: &[f64], q: &[f64]| -> f64 {
+        p.iter()
+            .zip(q)
+            .map(|(x, y)| (x - y) * (x - y))
+            .sum::<f64>()
+            .sqrt()
+    };
+    // Mean distance within one sample (each unordered pair twice, the zero diagonal included).
+    let within = |s: &[Vec<f64>]| -> f64 {
+        let mut sum = 0.0;
+        for i in 0..s.len() {
+            for j in i + 1..s.len() {
+                sum += dist(&s[i], &s[j]);
+            }
+        }
+        2.0 * sum / (s.len() as f64 * s.len() as f64)
+    };
+    let mut cross = 0.0;
+    for p in a {
+        for q in b {
+            cross += dist(p, q);
+        }
+    }
+    let cross = cross / (a.len() as f64 * b.len() as f64);
+    (2.0 * cross - within(a) - within(b)).max(0.0)
+}
+
 fn sorted(v: impl IntoIterator<Item = f64>) -> Vec<f64> {
     crate::stats::sorted_finite(v)
 }
@@ -166,5 +201,54 @@ mod tests {
         // The deciles share one sample each, so their errors move together: check the mean shift.
         let mean = sf.iter().map(|d| d.diff).sum::<f64>() / 9.0;
         assert!((mean - 0.3).abs() < 0.06, "{mean}");
+    }
+
+    /// In one dimension the energy distance is 2 * integral (F - G)^2 dx (Szekely and Rizzo):
+    /// an independent reference through the empirical CDFs.
+    fn energy_1d_by_cdfs(a: &[f64], b: &[f64]) -> f64 {
+        let (sa, sb) = (sorted(a.iter().copied()), sorted(b.iter().copied()));
+        let mut xs: Vec<f64> = sa.iter().chain(&sb).copied().collect();
+        xs.sort_by(f64::total_cmp);
+        let cdf = |s: &[f64], x: f64| s.partition_point(|&v| v <= x) as f64 / s.len() as f64;
+        xs.windows(2)
+            .map(|w| 2.0 * (cdf(&sa, w[0]) - cdf(&sb, w[0])).powi(2) * (w[1] - w[0]))
+            .sum()
+    }
+
+    proptest! {
+        #[test]
+        fn energy_distance_matches_the_cdf_formula_in_1d(
+            a in prop::collection::vec(-10.0f64..10.0, 1..30),
+            b in prop::collection::vec(-10.0f64..10.0, 1..30)) {
+            let pa: Vec<Vec<f64>> = a.iter().map(|&x| vec![x]).collect();
+            let pb: Vec<Vec<f64>> = b.iter().map(|&x| vec![x]).collect();
+            let e = energy_distance(&pa, &pb);
+            let r = energy_1d_by_cdfs(&a, &b);
+            prop_assert!((e - r).abs() < 1e-9 * (1.0 + r), "{} {}", e, r);
+        }
+    }
+
+    #[test]
+    fn energy_distance_is_zero_for_identical_samples_and_grows_with_a_shift() {
+        let mut rng = Pcg64::new(9, 9);
+        let pts: Vec<Vec<f64>> = (0..200)
+            .map(|_| (0..3).map(|_| rng.random_range(-1.0..1.0)).collect())
+            .collect();
+        assert!(energy_distance(&pts, &pts).abs() < 1e-12);
+        let shifted = |d: f64| -> Vec<Vec<f64>> {
+            pts.iter()
+                .map(|p| p.iter().map(|x| x + d).collect())
+                .collect()
+        };
+        let (e1, e2) = (
+            energy_distance(&pts, &shifted(0.3)),
+            energy_distance(&pts, &shifted(0.6)),
+        );
+        assert!(e1 > 0.01 && e2 > e1, "{e1} {e2}");
+        // Same marginals, different joint: (x, x) against (x, -x) differ only in correlation.
+        let diag: Vec<Vec<f64>> = pts.iter().map(|p| vec![p[0], p[0]]).collect();
+        let anti: Vec<Vec<f64>> = pts.iter().map(|p| vec![p[0], -p[0]]).collect();
+        assert!(energy_distance(&diag, &anti) > 0.1);
+        assert!(energy_distance(&[], &pts).is_nan());
     }
 }

@@ -9,7 +9,7 @@
 use rand::RngExt;
 use rand_pcg::Pcg64;
 
-use super::distance::w1_ks;
+use super::distance::{energy_distance, w1_ks};
 use super::measured::{Stats, value};
 use crate::collisions::CollisionRow;
 use crate::stats::{quantile_sorted, sorted_finite};
@@ -92,6 +92,38 @@ pub fn per_observable(t: &Target, scale: &[f64], sim: &Cols) -> Vec<f64> {
             })
             .collect(),
     }
+}
+
+/// The observables of the joint statistic (theta1, the drop's orientation, enters through dtheta).
+pub const JOINT: [&str; 5] = ["e", "en", "omega2", "dtheta", "theta2"];
+
+/// The joint gap of two samples of impacts: the square root of the energy distance of
+/// `JOINT`, each observable divided by its measured SD (`scale`, indexed like `names`). It sees
+/// relations between the observables (omega2 at a given dtheta, theta2 at a given dtheta) that the
+/// per-observable W1 cannot. Impacts with a non-finite observable are left out; NaN when `names`
+/// lacks one of `JOINT` or a side is empty.
+pub fn joint(meas: &[CollisionRow], sim: &[CollisionRow], names: &[&str], scale: &[f64]) -> f64 {
+    let Some(cols): Option<Vec<(&str, f64)>> = JOINT
+        .iter()
+        .map(|j| {
+            let k = names.iter().position(|n| n == j)?;
+            Some((*j, *scale.get(k)?))
+        })
+        .collect()
+    else {
+        return f64::NAN;
+    };
+    let points = |rows: &[CollisionRow]| -> Vec<Vec<f64>> {
+        rows.iter()
+            .map(|r| {
+                cols.iter()
+                    .map(|(n, s)| value(r, n) / s)
+                    .collect::<Vec<f64>>()
+            })
+            .filter(|p| p.iter().all(|x| x.is_finite()))
+            .collect()
+    };
+    energy_distance(&points(meas), &points(sim)).sqrt()
 }
 
 /// Mean of the finite per-observable distances.

@@ -3,7 +3,8 @@
 //! as such, with the figures, rather than counted as a miss or silently left out).
 //!
 //! Criterion (a lower bound on power from the triangle inequality of W1): let N_k be the scaled W1
-//! of observable k between two baseline samples of the diagnosis's sizes (measured n, simulated n),
+//! of observable k between two baseline samples of the diagnosis's sizes (measured n, simulated n)
+//! or, as one more k, their joint gap (square root of the energy distance: also a metric),
 //! q the (1 - alpha) quantile of max_k N_k (the gap test's critical value) and q90_k the 0.9
 //! quantile of N_k. An effect whose pure signal S_k (W1 between the effect and the baseline on the
 //! same particles, common random numbers) satisfies S_k >= q + q90_k for some k is detected by the
@@ -17,7 +18,7 @@ use rand_pcg::Pcg64;
 use serde::Serialize;
 
 use super::Options;
-use super::gap::{Cols, Target, per_observable, scales, total};
+use super::gap::{Cols, Target, joint, per_observable, scales, total};
 use super::measured::OBSERVABLES;
 use super::search::minimise;
 use super::sims::Simulator;
@@ -67,6 +68,11 @@ fn scaled(t: &Target, scale: &[f64], rows: &[CollisionRow]) -> Vec<f64> {
     per_observable(t, scale, &Cols::from_rows(rows, &OBSERVABLES))
 }
 
+/// The name of statistic `k`: an observable, or the joint gap after the last one.
+fn stat_name<'a>(names: &[&'a str], k: usize) -> &'a str {
+    names.get(k).copied().unwrap_or("joint")
+}
+
 /// The identifiability of every candidate of `opt` for `n_meas` measured and `opt.n_sim` simulated
 /// qualified impacts.
 pub fn identifiability(
@@ -87,13 +93,14 @@ pub fn identifiability(
     // Null of the gap test: relabel the pooled baseline samples.
     let mut rng = Pcg64::new(u128::from(opt.seed) | (0x1d << 64), 0x1d);
     let mut pool: Vec<CollisionRow> = base_a.iter().chain(base_b.iter()).cloned().collect();
-    let mut per_k: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+    let mut per_k: Vec<Vec<f64>> = vec![Vec::new(); names.len() + 1];
     let mut maxes = Vec::new();
     for _ in 0..opt.perms.max(99) {
         pool.shuffle(&mut rng);
         let (a, b) = pool.split_at(base_a.len());
         let t = Target::Impacts(Cols::from_rows(a, &names));
-        let per = scaled(&t, &scale, b);
+        let mut per = scaled(&t, &scale, b);
+        per.push(joint(a, b, &names, &scale));
         maxes.push(per.iter().copied().fold(0.0, f64::max));
         for (k, v) in per.into_iter().enumerate() {
             per_k[k].push(v);
@@ -115,12 +122,13 @@ pub fn identifiability(
     for &e in &opt.candidates {
         let s = 0.5 * e.spec().range[1];
         let rows = sim_a.rows(&opt.baseline.with(e, s), seed_a)?;
-        let d = scaled(&target, &scale, &rows);
+        let mut d = scaled(&target, &scale, &rows);
+        d.push(joint(&base_a, &rows, &names, &scale));
         let (k, m) = margin(&d);
         out.push(Identifiability {
             effect: e.name().into(),
             strength: s,
-            observable: names[k].into(),
+            observable: stat_name(&names, k).into(),
             signal: d[k],
             threshold: critical + q90[k],
             detectable: m >= 0.0,
@@ -163,7 +171,9 @@ pub fn identifiability(
             };
             let found = minimise(&mut obj, lo, hi, 4, 3);
             let rows_b = half.rows(&opt.baseline.with(b, found.x), seed_a)?;
-            if margin(&scaled(&t, &scale, &rows_b)).1 < 0.0 {
+            let mut d = scaled(&t, &scale, &rows_b);
+            d.push(joint(&rows_a, &rows_b, &names, &scale));
+            if margin(&d).1 < 0.0 {
                 conf.push(b.name().to_string());
             }
         }

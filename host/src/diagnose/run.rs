@@ -14,7 +14,7 @@ use rand_pcg::Pcg64;
 use rayon::prelude::*;
 
 use super::camera::{camera_check, expressible};
-use super::gap::{Cols, Target, per_observable, scales, total};
+use super::gap::{Cols, Target, joint, per_observable, scales, total};
 use super::locate::{locate_impacts, locate_summary};
 use super::measured::{Measured, OBSERVABLES, Stats};
 use super::search::minimise;
@@ -123,7 +123,8 @@ fn interval(mut v: Vec<f64>, alpha2: f64) -> [f64; 2] {
 
 /// Significance of the total gap and its noise floor.
 /// The statistic of the test: the largest per-observable gap (a gap in one observable is not
-/// diluted by the others; the permutation null accounts for taking the maximum).
+/// diluted by the others; the permutation null accounts for taking the maximum), together with
+/// the joint gap ([`joint`]) in impact mode.
 fn max_gap(per: &[f64]) -> f64 {
     per.iter()
         .copied()
@@ -145,7 +146,7 @@ fn significance(f: &Frame, base: &[CollisionRow], observed: f64, opt: &Options) 
                 let t = Target::Impacts(Cols::from_rows(a, &f.names));
                 let (tot, per) = gap_of(&t, &f.scale, b, &f.names);
                 null.push(tot);
-                null_max.push(max_gap(&per));
+                null_max.push(max_gap(&per).max(joint(a, b, &f.names, &f.scale)));
             }
         }
         Target::Summary(_) => {
@@ -239,7 +240,10 @@ pub fn diagnose(
         ));
     }
     let (total_all, per_all) = gap_of(&f.all, &f.scale, &base_eval, &f.names);
-    let (p_total, floor) = significance(&f, &base_eval, max_gap(&per_all), opt);
+    // The test statistic: the largest of the per-observable gaps and the joint gap (NaN, so
+    // ignored, in summary mode); the permutation null takes the same maximum.
+    let joint_all = joint(&f.all_rows, &base_eval, &f.names, &f.scale);
+    let (p_total, floor) = significance(&f, &base_eval, max_gap(&per_all).max(joint_all), opt);
     let mut r = rng(opt.seed, 4);
     let where_ = match m {
         Measured::Impacts(rows) => locate_impacts(
