@@ -37,6 +37,9 @@ pub struct Identifiability {
     pub signal: f64,
     pub threshold: f64,
     pub detectable: bool,
+    /// The same margin without the joint gap (the per-observable test alone, its own critical
+    /// value): observable, signal, threshold. Shows what the joint statistic adds.
+    pub marginal: (String, f64, f64),
     /// Detectable effects whose best fit to this effect's data the observables cannot reject.
     pub confusable_with: Vec<String>,
     pub reason: String,
@@ -48,6 +51,8 @@ pub struct IdentifiabilityReport {
     pub n_simulated: u64,
     /// The gap test's critical value q (max statistic, level alpha).
     pub critical: f64,
+    /// The critical value of the per-observable maximum alone (without the joint gap).
+    pub critical_marginal: f64,
     pub effects: Vec<Identifiability>,
 }
 
@@ -94,12 +99,13 @@ pub fn identifiability(
     let mut rng = Pcg64::new(u128::from(opt.seed) | (0x1d << 64), 0x1d);
     let mut pool: Vec<CollisionRow> = base_a.iter().chain(base_b.iter()).cloned().collect();
     let mut per_k: Vec<Vec<f64>> = vec![Vec::new(); names.len() + 1];
-    let mut maxes = Vec::new();
+    let (mut maxes, mut maxes_marginal) = (Vec::new(), Vec::new());
     for _ in 0..opt.perms.max(99) {
         pool.shuffle(&mut rng);
         let (a, b) = pool.split_at(base_a.len());
         let t = Target::Impacts(Cols::from_rows(a, &names));
         let mut per = scaled(&t, &scale, b);
+        maxes_marginal.push(per.iter().copied().fold(0.0, f64::max));
         per.push(joint(a, b, &names, &scale));
         maxes.push(per.iter().copied().fold(0.0, f64::max));
         for (k, v) in per.into_iter().enumerate() {
@@ -107,6 +113,8 @@ pub fn identifiability(
         }
     }
     let critical = quantile_sorted(&sorted_finite(maxes), 1.0 - opt.alpha).unwrap_or(f64::NAN);
+    let critical_marginal =
+        quantile_sorted(&sorted_finite(maxes_marginal), 1.0 - opt.alpha).unwrap_or(f64::NAN);
     let q90: Vec<f64> = per_k
         .into_iter()
         .map(|v| quantile_sorted(&sorted_finite(v), 0.9).unwrap_or(f64::NAN))
@@ -125,6 +133,10 @@ pub fn identifiability(
         let mut d = scaled(&target, &scale, &rows);
         d.push(joint(&base_a, &rows, &names, &scale));
         let (k, m) = margin(&d);
+        let (km, _) = (0..names.len())
+            .map(|k| (k, d[k] - (critical_marginal + q90[k])))
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap_or((0, f64::NEG_INFINITY));
         out.push(Identifiability {
             effect: e.name().into(),
             strength: s,
@@ -132,6 +144,7 @@ pub fn identifiability(
             signal: d[k],
             threshold: critical + q90[k],
             detectable: m >= 0.0,
+            marginal: (names[km].into(), d[km], critical_marginal + q90[km]),
             confusable_with: Vec::new(),
             reason: String::new(),
         });
@@ -202,6 +215,7 @@ pub fn identifiability(
         n_measured: n_meas,
         n_simulated: opt.n_sim,
         critical,
+        critical_marginal,
         effects: out,
     })
 }

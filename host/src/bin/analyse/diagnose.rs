@@ -123,6 +123,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         );
         for e in &id.effects {
             println!("  {:>20}: {}", e.effect, e.reason);
+            println!(
+                "  {:>20}  without the joint gap (critical {:.3}): {} {:.3} vs {:.3} needed",
+                "", id.critical_marginal, e.marginal.0, e.marginal.1, e.marginal.2
+            );
         }
         for t in &s.trials {
             println!(
