@@ -83,8 +83,11 @@ pub struct ObservableGap {
 pub struct GapReport {
     pub total: f64,
     pub per_observable: BTreeMap<String, ObservableGap>,
+    /// The joint gap (sqrt energy distance of the standardised observables; `null` in summary
+    /// mode), one of the statistics of the test.
+    pub joint: Option<f64>,
     /// Permutation (impacts) or parametric-bootstrap (summary) p-value of the largest
-    /// per-observable gap (max statistic, so one observable's gap is not diluted by the others).
+    /// per-observable gap or the joint gap (max statistic, so one gap is not diluted by the others).
     pub p_value: f64,
     pub significant: bool,
     /// The total gap two samples of these sizes from one distribution show on average.

@@ -132,7 +132,8 @@ fn max_gap(per: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// p-value of the largest per-observable gap `observed` and the noise floor of the total gap.
+/// p-value of `observed`, the largest of the per-observable gaps and the joint gap, and the noise
+/// floor of the total gap.
 fn significance(f: &Frame, base: &[CollisionRow], observed: f64, opt: &Options) -> (f64, f64) {
     let mut r = rng(opt.seed, 2);
     let mut null = Vec::with_capacity(opt.perms);
@@ -278,6 +279,7 @@ pub fn diagnose(
     let gap = GapReport {
         total: total_all,
         per_observable,
+        joint: Some(joint_all).filter(|x| x.is_finite()),
         p_value: p_total,
         significant: p_total <= opt.alpha,
         noise_floor: floor,

@@ -59,6 +59,8 @@ fn hidden_roughness_is_found_and_its_strength_recovered() {
     );
     let (d, s) = diagnose(&setup(), &m, &options()).unwrap();
     assert!(d.gap.significant, "p = {}", d.gap.p_value);
+    // The joint gap of impact data is reported (and is one of the test's statistics).
+    assert!(d.gap.joint.is_some_and(|j| j > 0.0), "{:?}", d.gap.joint);
     assert_eq!(
         d.verdict.effect, "substrate_roughness",
         "{:?}",
