@@ -16,9 +16,9 @@ use super::gap::{Cols, Target, per_observable, total};
 use crate::camera::lens::{Lens, LensConfig, LensResult};
 use crate::collisions::CollisionRow;
 use crate::dem::contact::hertz::HertzLaw;
-use crate::dem::drop::{ImpactStart, Impactor, draw_start};
-use crate::dem::effects::run::Setup;
-use crate::dem::effects::start::{SHAPE_LEVELS, feeder_spin, plastic_cor, shape_level, stretch};
+use crate::dem::drop::Impactor;
+use crate::dem::effects::run::{Setup, particle_start};
+use crate::dem::effects::start::{SHAPE_LEVELS, plastic_cor, stretch};
 use crate::dem::effects::{Effect, Effects};
 use crate::dem::material::ContactMaterial;
 
@@ -92,17 +92,8 @@ pub fn camera_results(
     Ok(range
         .into_par_iter()
         .map(|i| {
-            let s0 = draw_start(seed, i, setup.vn, setup.vt);
-            let start = ImpactStart {
-                spin: s0.spin + feeder_spin(seed, i, fx.initial_spin),
-                ..s0
-            };
-            let k = if imps.len() > 1 {
-                shape_level(seed, i)
-            } else {
-                0
-            };
-            let base = &imps[k.min(imps.len() - 1)];
+            let (start, k) = particle_start(setup, fx, seed, i, imps.len());
+            let base = &imps[k];
             if fx.plasticity > 0.0 {
                 let mut imp = base.clone();
                 let cor = plastic_cor(setup.material.cor, -start.velocity.y, fx.plasticity);
@@ -213,7 +204,7 @@ pub fn camera_check(
 mod tests {
     use super::*;
     use crate::camera::lens_batch::observe_batch;
-    use crate::dem::drop::{VN_DEFAULT, VT_DEFAULT};
+    use crate::dem::drop::{VN_DEFAULT, VT_DEFAULT, draw_start};
     use crate::dem::effects::lens::LensSetup;
     use crate::dem::shape::{Shape, Superquadric};
 

@@ -75,6 +75,27 @@ fn impactors(setup: &Setup, fx: &Effects) -> Result<Vec<(Impactor, Flyer)>, Stri
 
 /// Simulate and observe particles `range` of the batch seeded `seed` with effects `fx`.
 /// Each particle depends only on (seed, index, fx), so any thread count gives the same result.
+/// Particle `i`'s drop start (with the feeder's spin) and which of `n_shapes` shapes it draws.
+pub fn particle_start(
+    setup: &Setup,
+    fx: &Effects,
+    seed: u64,
+    i: u64,
+    n_shapes: usize,
+) -> (ImpactStart, usize) {
+    let s0 = draw_start(seed, i, setup.vn, setup.vt);
+    let start = ImpactStart {
+        spin: s0.spin + feeder_spin(seed, i, fx.initial_spin),
+        ..s0
+    };
+    let k = if n_shapes > 1 {
+        shape_level(seed, i)
+    } else {
+        0
+    };
+    (start, k.min(n_shapes.saturating_sub(1)))
+}
+
 pub fn simulate(
     setup: &Setup,
     fx: &Effects,
@@ -85,17 +106,8 @@ pub fn simulate(
     Ok(range
         .into_par_iter()
         .map(|i| {
-            let start0 = draw_start(seed, i, setup.vn, setup.vt);
-            let start = ImpactStart {
-                spin: start0.spin + feeder_spin(seed, i, fx.initial_spin),
-                ..start0
-            };
-            let k = if imps.len() > 1 {
-                shape_level(seed, i)
-            } else {
-                0
-            };
-            let (base, fl) = &imps[k.min(imps.len() - 1)];
+            let (start, k) = particle_start(setup, fx, seed, i, imps.len());
+            let (base, fl) = &imps[k];
             let tilt = wall_tilt(seed, i, fx.substrate_roughness, &start.velocity);
             let local = into_wall_frame(&start, &tilt);
             let mut o = if fx.plasticity > 0.0 {
