@@ -15,12 +15,9 @@ use serde::Serialize;
 use super::gap::{Cols, Target, per_observable, total};
 use crate::camera::lens::{Lens, LensConfig, LensResult};
 use crate::collisions::CollisionRow;
-use crate::dem::contact::hertz::HertzLaw;
 use crate::dem::drop::Impactor;
-use crate::dem::effects::run::{Setup, particle_start};
-use crate::dem::effects::start::{SHAPE_LEVELS, plastic_cor, stretch};
+use crate::dem::effects::run::{Setup, impactors, particle_start, plastic};
 use crate::dem::effects::{Effect, Effects};
-use crate::dem::material::ContactMaterial;
 
 /// Particles drawn per rendered batch by default.
 pub const CAMERA_PARTICLES: u64 = 2000;
@@ -65,46 +62,15 @@ pub fn camera_results(
             e.name()
         ));
     }
-    let shapes = if fx.shape_population > 0.0 {
-        SHAPE_LEVELS
-            .iter()
-            .map(|z| {
-                stretch(
-                    &setup.shape,
-                    (fx.shape_population * z).exp(),
-                    setup.material.density,
-                )
-            })
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(|e| e.to_string())?
-    } else {
-        vec![setup.shape.clone()]
-    };
-    let imps = shapes
+    let imps: Vec<Impactor> = impactors(setup, fx)?
         .into_iter()
-        .map(|s| {
-            let mut imp = Impactor::new(s, setup.material).map_err(|e| e.to_string())?;
-            imp.contact_effects.surface_energy = fx.adhesion;
-            imp.contact_effects.rolling = fx.rolling_resistance;
-            Ok(imp)
-        })
-        .collect::<Result<Vec<_>, String>>()?;
+        .map(|(imp, _)| imp)
+        .collect();
     Ok(range
         .into_par_iter()
         .map(|i| {
             let (start, k) = particle_start(setup, fx, seed, i, imps.len());
-            let base = &imps[k];
-            if fx.plasticity > 0.0 {
-                let mut imp = base.clone();
-                let cor = plastic_cor(setup.material.cor, -start.velocity.y, fx.plasticity);
-                imp.law = HertzLaw::new(&ContactMaterial {
-                    cor,
-                    ..imp.material
-                });
-                lens.observe(&imp, &start, i)
-            } else {
-                lens.observe(base, &start, i)
-            }
+            lens.observe(&plastic(&imps[k], setup, fx, -start.velocity.y), &start, i)
         })
         .collect())
 }
@@ -206,6 +172,7 @@ mod tests {
     use crate::camera::lens_batch::observe_batch;
     use crate::dem::drop::{VN_DEFAULT, VT_DEFAULT, draw_start};
     use crate::dem::effects::lens::LensSetup;
+    use crate::dem::material::ContactMaterial;
     use crate::dem::shape::{Shape, Superquadric};
 
     #[test]

@@ -1,6 +1,8 @@
 //! A drop-experiment batch with effects switched on, observed as configured: what
 //! `analyse simulate --effect` writes and what the diagnosis simulates at every trial strength.
 
+use std::borrow::Cow;
+
 use rayon::prelude::*;
 
 use super::Effects;
@@ -45,7 +47,7 @@ fn flyer(shape: &Shape, density: f64) -> Flyer {
 }
 
 /// The impactors of the shape set (one per level; just the shape when the population is off).
-fn impactors(setup: &Setup, fx: &Effects) -> Result<Vec<(Impactor, Flyer)>, String> {
+pub fn impactors(setup: &Setup, fx: &Effects) -> Result<Vec<(Impactor, Flyer)>, String> {
     let shapes: Vec<Shape> = if fx.shape_population > 0.0 {
         SHAPE_LEVELS
             .iter()
@@ -96,6 +98,21 @@ pub fn particle_start(
     (start, k.min(n_shapes.saturating_sub(1)))
 }
 
+/// `base` with the input COR of plasticity at normal impact speed `vn` (borrowed when it is off).
+pub fn plastic<'a>(base: &'a Impactor, setup: &Setup, fx: &Effects, vn: f64) -> Cow<'a, Impactor> {
+    if fx.plasticity > 0.0 {
+        let mut imp = base.clone();
+        let cor = plastic_cor(setup.material.cor, vn, fx.plasticity);
+        imp.law = HertzLaw::new(&ContactMaterial {
+            cor,
+            ..imp.material
+        });
+        Cow::Owned(imp)
+    } else {
+        Cow::Borrowed(base)
+    }
+}
+
 pub fn simulate(
     setup: &Setup,
     fx: &Effects,
@@ -110,17 +127,7 @@ pub fn simulate(
             let (base, fl) = &imps[k];
             let tilt = wall_tilt(seed, i, fx.substrate_roughness, &start.velocity);
             let local = into_wall_frame(&start, &tilt);
-            let mut o = if fx.plasticity > 0.0 {
-                let mut imp = base.clone();
-                let cor = plastic_cor(setup.material.cor, -local.velocity.y, fx.plasticity);
-                imp.law = HertzLaw::new(&ContactMaterial {
-                    cor,
-                    ..imp.material
-                });
-                impact(&imp, &local)
-            } else {
-                impact(base, &local)
-            };
+            let mut o = impact(&plastic(base, setup, fx, -local.velocity.y), &local);
             o.v1 = tilt * o.v1;
             o.w1 = tilt * o.w1;
             o.v2 = tilt * o.v2;
