@@ -57,9 +57,48 @@ pub struct CollisionRow {
     pub area_cv: f64,
     pub aspect_cv: f64,
     pub qualified: bool,
+    /// |Net spin about the optical axis before impact| (rev/s; NaN when unknown). Not a base
+    /// column: read from an `omega1_net` (signed, as `analyse frames` writes it) or `omega1`
+    /// column when the file has one.
+    pub omega1: f64,
+    /// Mean silhouette aspect ratio Lmajor/Lminor over the track (NaN when unknown); read from an
+    /// `aspect` column when the file has one.
+    pub aspect: f64,
 }
 
+/// Extra columns a reader takes into [`CollisionRow::omega1`] (absolute value) and
+/// [`CollisionRow::aspect`].
+pub const OMEGA1_COLUMNS: [&str; 2] = ["omega1_net", "omega1"];
+pub const ASPECT_COLUMN: &str = "aspect";
+
 impl CollisionRow {
+    /// A row of `track` with every value unknown (NaN) and not qualified.
+    pub fn undefined(track: u64) -> Self {
+        let nan = f64::NAN;
+        Self {
+            track,
+            impact_frame: 0,
+            e: nan,
+            en: nan,
+            et: nan,
+            omega2: nan,
+            theta1: nan,
+            theta2: nan,
+            dtheta: nan,
+            v1: nan,
+            v1n: nan,
+            v1t: nan,
+            v2: nan,
+            v2n: nan,
+            v2t: nan,
+            area_cv: nan,
+            aspect_cv: nan,
+            qualified: false,
+            omega1: nan,
+            aspect: nan,
+        }
+    }
+
     /// The value of a numeric observable by its column name (`None` for an unknown name).
     pub fn get(&self, name: &str) -> Option<f64> {
         Some(match name {
@@ -80,6 +119,8 @@ impl CollisionRow {
             "v2t" => self.v2t,
             "area_cv" => self.area_cv,
             "aspect_cv" => self.aspect_cv,
+            "omega1" => self.omega1,
+            "aspect" => self.aspect,
             "qualified" => f64::from(u8::from(self.qualified)),
             _ => return None,
         })
@@ -255,6 +296,10 @@ impl CollisionTable {
             })?;
         }
         let extra_idx: Vec<usize> = (0..header.len()).filter(|i| !index.contains(i)).collect();
+        let omega1_idx = OMEGA1_COLUMNS
+            .iter()
+            .find_map(|c| header.iter().position(|h| h == *c));
+        let aspect_idx = header.iter().position(|h| h == ASPECT_COLUMN);
         let mut table = CollisionTable {
             extra_columns: extra_idx.iter().map(|&i| header[i].to_string()).collect(),
             ..Default::default()
@@ -283,6 +328,18 @@ impl CollisionTable {
                         text: rec.get(index[k]).unwrap_or("").to_string(),
                     })
                 }
+            };
+            // An optional column: NaN when absent or empty, an error when not a number.
+            let optional = |i: Option<usize>, column: &str| -> Result<f64, CollisionsError> {
+                let Some(text) = i.and_then(|i| rec.get(i)).filter(|t| !t.is_empty()) else {
+                    return Ok(f64::NAN);
+                };
+                text.parse::<f64>().map_err(|_| CollisionsError::BadValue {
+                    path: name.to_string(),
+                    line,
+                    column: column.to_string(),
+                    text: text.to_string(),
+                })
             };
             let qualified = match int(17)? {
                 0 => false,
@@ -315,6 +372,8 @@ impl CollisionTable {
                 area_cv: num(15)?,
                 aspect_cv: num(16)?,
                 qualified,
+                omega1: optional(omega1_idx, OMEGA1_COLUMNS[0])?.abs(),
+                aspect: optional(aspect_idx, ASPECT_COLUMN)?,
             });
             table.extra.push(
                 extra_idx
@@ -364,6 +423,8 @@ mod tests {
             area_cv: 0.0316,
             aspect_cv: 0.0178,
             qualified: q,
+            omega1: 3.5,
+            aspect: 1.4,
         }
     }
 
@@ -383,6 +444,21 @@ mod tests {
         assert_eq!(buf, again);
         assert_eq!(back.qualified().count(), 1);
         assert_eq!(back.extra_columns, vec!["reject_reason".to_string()]);
+        // Without the optional columns omega1 and aspect are unknown.
+        assert!(back.rows[0].omega1.is_nan() && back.rows[0].aspect.is_nan());
+        // With them: |omega1_net| and the aspect; an empty cell is unknown, a bad one an error.
+        t.push_column("omega1_net", vec!["-4.5".into(), "".into()])
+            .unwrap();
+        t.push_column("aspect", vec!["1.25".into(), "1.5".into()])
+            .unwrap();
+        let mut buf = Vec::new();
+        t.write_to(&mut buf).unwrap();
+        let back = CollisionTable::read_from(&buf[..], "mem").unwrap();
+        assert_eq!((back.rows[0].omega1, back.rows[0].aspect), (4.5, 1.25));
+        assert!(back.rows[1].omega1.is_nan() && back.rows[1].aspect == 1.5);
+        let text = String::from_utf8(buf).unwrap().replace(",1.25", ",wide");
+        let err = CollisionTable::read_from(text.as_bytes(), "z.csv").unwrap_err();
+        assert!(err.to_string().contains("aspect"), "{err}");
     }
 
     #[test]

@@ -146,6 +146,8 @@ pub fn collision_row(r: &ImpactRecord, u: &Units) -> CollisionRow {
         area_cv: ratio(r.area_cv_q16),
         aspect_cv: ratio(r.aspect_cv_q16),
         qualified: r.reject.is_qualified(),
+        omega1: u.rev_per_s(f64::from(r.spin_pre_net_q8)).abs(),
+        aspect: f64::from(r.aspect_mean_q16) / 65536.0,
     }
 }
 

@@ -10,8 +10,10 @@ use crate::collisions::{CollisionRow, CollisionTable, format_value};
 use crate::dem::drop::{Impactor, Spread, draw_start};
 
 /// Extra columns of the measured table, in order.
-pub const LENS_COLUMNS: [&str; 7] = [
+pub const LENS_COLUMNS: [&str; 9] = [
     "reason",
+    "omega1",
+    "aspect",
     "e_ideal",
     "en_ideal",
     "omega2_ideal",
@@ -43,36 +45,21 @@ pub fn observe_batch(
 
 /// The measured table of `results`.
 pub fn table(results: &[LensResult]) -> CollisionTable {
-    let nan = f64::NAN;
     let (rows, extra) = results
         .iter()
         .map(|r| {
-            let row = r.measured.clone().unwrap_or(CollisionRow {
-                track: r.ideal.track,
-                impact_frame: 0,
-                e: nan,
-                en: nan,
-                et: nan,
-                omega2: nan,
-                theta1: nan,
-                theta2: nan,
-                dtheta: nan,
-                v1: nan,
-                v1n: nan,
-                v1t: nan,
-                v2: nan,
-                v2n: nan,
-                v2t: nan,
-                area_cv: nan,
-                aspect_cv: nan,
-                qualified: false,
-            });
+            let row = r
+                .measured
+                .clone()
+                .unwrap_or_else(|| CollisionRow::undefined(r.ideal.track));
             let row = CollisionRow {
                 track: r.ideal.track,
                 ..row
             };
             let extra = vec![
                 r.reason.clone(),
+                format_value(row.omega1),
+                format_value(row.aspect),
                 format_value(r.ideal.e),
                 format_value(r.ideal.en),
                 format_value(r.ideal.omega2),

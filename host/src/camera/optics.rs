@@ -152,6 +152,17 @@ impl Prim {
         }
     }
 
+    /// Whether pixel centre (x, y) lies inside the sharp outline (the sign of the signed distance,
+    /// without its square root).
+    #[inline]
+    pub fn inside(&self, x: f32, y: f32) -> bool {
+        let (dx, dy) = (x - self.cx, y - self.cy);
+        match self.q {
+            None => dx * dx + dy * dy < self.r * self.r,
+            Some([a, b, c]) => a * dx * dx + 2.0 * b * dx * dy + c * dy * dy < 1.0,
+        }
+    }
+
     /// A disc of radius `r` (q None) or an ellipse q(p) = 1 whose smallest semi-axis is
     /// `minor` (px), with ramp width `w` and shadow gain `gain`.
     fn new(cx: f32, cy: f32, r: f32, q: Option<[f32; 3]>, w: f32, gain: f32, minor: f32) -> Self {

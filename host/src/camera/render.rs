@@ -397,6 +397,70 @@ pub fn silhouette(shape: &Shape, pose: &Pose, view: &View) -> Option<Silhouette>
     })
 }
 
+/// The aspect ratio Lmajor / Lminor of a body's blob as a thresholded camera image gives it: the
+/// pixels whose centre lies inside the sharp silhouette at orientation `q`, the body's centre at
+/// sub-pixel offset `phase` (px) from a pixel centre. A cheap stand-in for the analyser's blob
+/// moments (no blur, no noise); NaN when fewer than three pixels are inside or they form a line.
+pub fn pixel_aspect(
+    shape: &Shape,
+    q: &nalgebra::UnitQuaternion<f64>,
+    view: &View,
+    phase: [f64; 2],
+) -> f64 {
+    let pose = Pose {
+        t: 0.0,
+        x: nalgebra::Vector3::new(view.centre[0], view.centre[1], view.focus_z),
+        q: *q,
+        v: nalgebra::Vector3::zeros(),
+        omega: nalgebra::Vector3::zeros(),
+    };
+    let mut prims = Vec::new();
+    project(shape, &pose, view, &mut prims);
+    let (ox, oy) = (phase[0] as f32, phase[1] as f32);
+    let mut bb = [f32::MAX, f32::MAX, f32::MIN, f32::MIN];
+    for p in &mut prims {
+        p.cx += ox;
+        p.cy += oy;
+        let r = p.r;
+        bb = [
+            bb[0].min(p.cx - r),
+            bb[1].min(p.cy - r),
+            bb[2].max(p.cx + r),
+            bb[3].max(p.cy + r),
+        ];
+    }
+    let (mut m0, mut mx, mut my, mut mxx, mut mxy, mut myy) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    for y in floor_i(bb[1])..=ceil_i(bb[3]) {
+        for x in floor_i(bb[0])..=ceil_i(bb[2]) {
+            let (xf, yf) = (x as f32, y as f32);
+            if prims.iter().any(|p| p.inside(xf, yf)) {
+                let (xd, yd) = (x as f64, y as f64);
+                m0 += 1.0;
+                mx += xd;
+                my += yd;
+                mxx += xd * xd;
+                mxy += xd * yd;
+                myy += yd * yd;
+            }
+        }
+    }
+    if m0 < 3.0 {
+        return f64::NAN;
+    }
+    let (cx, cy) = (mx / m0, my / m0);
+    let c20 = mxx / m0 - cx * cx;
+    let c02 = myy / m0 - cy * cy;
+    let c11 = mxy / m0 - cx * cy;
+    let d = (c20 - c02).hypot(2.0 * c11);
+    let (l1, l2) = (0.5 * (c20 + c02 + d), 0.5 * (c20 + c02 - d));
+    // Pixel-centre moments, as the shared front end takes them (a line of pixels has no minor axis).
+    if l2 <= 0.0 {
+        f64::NAN
+    } else {
+        (l1 / l2).sqrt()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -62,6 +62,9 @@ pub fn observe(index: u64, _start: &ImpactStart, o: &ImpactOutcome) -> (Collisio
         area_cv: f64::NAN,
         aspect_cv: f64::NAN,
         qualified: o.finished,
+        // The ideal camera sees the spin about its axis before impact exactly.
+        omega1: o.w1.z.abs() / tau,
+        aspect: f64::NAN,
     };
     let radii: Vec<String> = o
         .contact_radii
@@ -120,6 +123,7 @@ mod tests {
         assert!((r.en - 0.5).abs() < 1e-15);
         assert!((r.et - 2.0).abs() < 1e-15);
         assert!((r.omega2 - 250.0).abs() < 1e-9);
+        assert_eq!(r.omega1, 0.0);
         let th1 = (0.1f64 / 0.6).atan().to_degrees();
         let th2 = (0.2f64 / 0.3).atan().to_degrees();
         assert!((r.dtheta - (th2 - th1)).abs() < 1e-12);

@@ -207,4 +207,51 @@ mod tests {
         assert!(expressible(Effect::Adhesion) && glue.adhesion > 0.0);
         assert!(lens.observe(&sticky, &s, 0).ideal.en < lens.observe(&imp, &s, 0).ideal.en);
     }
+
+    /// The stand-in's net spin before impact and blob aspect follow the rendered lens on the same
+    /// kind of particles (the stand-in's NET_SPIN_JITTER_REV_S is calibrated on it).
+    #[test]
+    fn stand_in_matches_the_rendered_lens() {
+        let shape = crate::dem::batch::resolve_shape(
+            "P1",
+            crate::dem::shape::Model::Superquadric,
+            crate::dem::shape::ClumpMass::SumOfSpheres,
+        )
+        .unwrap()
+        .0;
+        let setup = Setup {
+            shape,
+            material: ContactMaterial::default(),
+            vn: VN_DEFAULT,
+            vt: VT_DEFAULT,
+            lens: LensSetup {
+                baseline_lens: true,
+            },
+        };
+        let lens = Lens::new(LensConfig::default());
+        let rendered = camera_rows(&setup, &Effects::default(), 5, 0..400, &lens).unwrap();
+        let stand_in = crate::dem::effects::run::qualified_rows(
+            &crate::dem::effects::run::simulate(&setup, &Effects::default(), 5, 0..400).unwrap(),
+        );
+        assert!(
+            rendered.len() >= 30 && stand_in.len() >= 30,
+            "{} rendered, {} stand-in qualified",
+            rendered.len(),
+            stand_in.len()
+        );
+        let mean = |r: &[CollisionRow], f: fn(&CollisionRow) -> f64| {
+            r.iter().map(f).sum::<f64>() / r.len() as f64
+        };
+        let rms = |r: &[CollisionRow]| mean(r, |x| x.omega1 * x.omega1).sqrt();
+        let (a, b) = (rms(&rendered), rms(&stand_in));
+        assert!(
+            b / a > 0.7 && b / a < 1.4,
+            "net spin RMS {a} rendered vs {b} stand-in"
+        );
+        let (a, b) = (mean(&rendered, |x| x.aspect), mean(&stand_in, |x| x.aspect));
+        assert!(
+            (b / a - 1.0).abs() < 0.05,
+            "aspect {a} rendered vs {b} stand-in"
+        );
+    }
 }

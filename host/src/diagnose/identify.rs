@@ -19,7 +19,7 @@ use serde::Serialize;
 
 use super::Options;
 use super::gap::{Cols, Target, joint, per_observable, scales, total};
-use super::measured::OBSERVABLES;
+use super::measured::observables_of;
 use super::search::minimise;
 use super::sims::Simulator;
 use crate::collisions::CollisionRow;
@@ -69,8 +69,8 @@ fn draws_for(setup: &Setup, opt: &Options, n: u64) -> Result<u64, String> {
     Ok(((n as f64 / rate).ceil() as u64).max(n))
 }
 
-fn scaled(t: &Target, scale: &[f64], rows: &[CollisionRow]) -> Vec<f64> {
-    per_observable(t, scale, &Cols::from_rows(rows, &OBSERVABLES))
+fn scaled(t: &Target, scale: &[f64], rows: &[CollisionRow], names: &[&str]) -> Vec<f64> {
+    per_observable(t, scale, &Cols::from_rows(rows, names))
 }
 
 /// The name of statistic `k`: an observable, or the joint gap after the last one.
@@ -92,7 +92,7 @@ pub fn identifiability(
     let base_a = sim_a.rows(&opt.baseline, seed_a)?;
     let sim_b = Simulator::new(setup, opt.baseline, draw_b, &[seed_b])?;
     let base_b = sim_b.rows(&opt.baseline, seed_b)?;
-    let names = OBSERVABLES.to_vec();
+    let names = observables_of(&base_a);
     let target = Target::Impacts(Cols::from_rows(base_a.iter(), &names));
     let scale = scales(&target);
     // Null of the gap test: relabel the pooled baseline samples.
@@ -104,7 +104,7 @@ pub fn identifiability(
         pool.shuffle(&mut rng);
         let (a, b) = pool.split_at(base_a.len());
         let t = Target::Impacts(Cols::from_rows(a, &names));
-        let mut per = scaled(&t, &scale, b);
+        let mut per = scaled(&t, &scale, b, &names);
         maxes_marginal.push(per.iter().copied().fold(0.0, f64::max));
         per.push(joint(a, b, &names, &scale));
         maxes.push(per.iter().copied().fold(0.0, f64::max));
@@ -130,7 +130,7 @@ pub fn identifiability(
     for &e in &opt.candidates {
         let s = 0.5 * e.spec().range[1];
         let rows = sim_a.rows(&opt.baseline.with(e, s), seed_a)?;
-        let mut d = scaled(&target, &scale, &rows);
+        let mut d = scaled(&target, &scale, &rows, &names);
         d.push(joint(&base_a, &rows, &names, &scale));
         let (k, m) = margin(&d);
         let (km, _) = (0..names.len())
@@ -180,11 +180,11 @@ pub fn identifiability(
             let [lo, hi] = b.spec().range;
             let mut obj = |s: f64| {
                 half.rows(&opt.baseline.with(b, s), seed_a)
-                    .map_or(f64::INFINITY, |r| total(&scaled(&t, &scale, &r)))
+                    .map_or(f64::INFINITY, |r| total(&scaled(&t, &scale, &r, &names)))
             };
             let found = minimise(&mut obj, lo, hi, 4, 3);
             let rows_b = half.rows(&opt.baseline.with(b, found.x), seed_a)?;
-            let mut d = scaled(&t, &scale, &rows_b);
+            let mut d = scaled(&t, &scale, &rows_b, &names);
             d.push(joint(&rows_a, &rows_b, &names, &scale));
             if margin(&d).1 < 0.0 {
                 conf.push(b.name().to_string());

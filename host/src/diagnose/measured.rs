@@ -12,6 +12,23 @@ use crate::collisions::{CollisionRow, CollisionTable, CollisionsError};
 
 /// The observables the diagnosis compares, in report order.
 pub const OBSERVABLES: [&str; 6] = ["e", "en", "omega2", "dtheta", "theta1", "theta2"];
+/// Observables compared when the impacts carry them (`analyse frames` and the lens do; ideal DEM
+/// records and older files do not): the net spin before impact, which sees the spin a particle
+/// brings to the wall, and the blob's aspect ratio, which sees the shape population.
+pub const OPTIONAL_OBSERVABLES: [&str; 2] = ["omega1", "aspect"];
+
+/// The observables of `rows`: every one of [`OBSERVABLES`], and those of
+/// [`OPTIONAL_OBSERVABLES`] that at least 90 % of the rows (and 20) have.
+pub fn observables_of(rows: &[CollisionRow]) -> Vec<&'static str> {
+    let mut names = OBSERVABLES.to_vec();
+    for o in OPTIONAL_OBSERVABLES {
+        let finite = rows.iter().filter(|r| value(r, o).is_finite()).count();
+        if finite >= 20 && finite as f64 >= 0.9 * rows.len() as f64 {
+            names.push(o);
+        }
+    }
+    names
+}
 /// The ones the seed's Table 4 reports (summary mode).
 pub const SUMMARY_OBSERVABLES: [&str; 4] = ["e", "en", "omega2", "dtheta"];
 

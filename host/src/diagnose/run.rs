@@ -16,7 +16,7 @@ use rayon::prelude::*;
 use super::camera::{camera_check, expressible};
 use super::gap::{Cols, Target, joint, per_observable, scales, total};
 use super::locate::{locate_impacts, locate_summary};
-use super::measured::{Measured, OBSERVABLES, Stats};
+use super::measured::{Measured, Stats, observables_of};
 use super::search::minimise;
 use super::sims::Simulator;
 use super::{Candidate, Diagnosis, GapReport, ObservableGap, Options, Pair, Samples, Verdict};
@@ -53,7 +53,7 @@ struct Frame {
 fn frame(m: &Measured, opt: &Options) -> Result<Frame, String> {
     match m {
         Measured::Impacts(rows) => {
-            let names = OBSERVABLES.to_vec();
+            let names = observables_of(rows);
             let mut idx: Vec<usize> = (0..rows.len()).collect();
             idx.shuffle(&mut rng(opt.seed, 1));
             let n_hold = ((rows.len() as f64) * opt.holdout.clamp(0.05, 0.95)).round() as usize;

@@ -243,6 +243,8 @@ pub(crate) mod tests {
                 area_cv: 0.03,
                 aspect_cv: if qualified { 0.02 } else { 0.2 },
                 qualified,
+                omega1: f64::NAN,
+                aspect: f64::NAN,
             });
             reasons.push(match (qualified, i % 2) {
                 (true, _) => String::new(),

@@ -117,18 +117,27 @@ fn no_effect_gives_none_and_the_self_check_counts_its_trials() {
 }
 
 #[test]
-fn identifiability_separates_a_strong_signature_from_a_forgotten_one() {
-    // Adhesion at 0.25 J/m^2 lowers en by far more than 300 impacts resolve; a feeder spin of
-    // 30 rev/s is forgotten by the rebound (friction brings the contact to rolling).
+fn identifiability_separates_strong_signatures_from_a_drowned_one() {
+    // Adhesion at 0.25 J/m^2 lowers en by far more than 300 impacts resolve. A feeder spin of
+    // 30 rev/s is forgotten by the rebound (friction brings the contact to rolling) but the camera
+    // sees it before impact (net spin about its axis, ~17 rev/s RMS against 10 of jitter). A
+    // 7.5 deg RMS tilt of the wall is drowned in the scatter the irregular shape already gives.
     let opt = Options {
-        candidates: vec![Effect::Adhesion, Effect::InitialSpin],
+        candidates: vec![
+            Effect::Adhesion,
+            Effect::InitialSpin,
+            Effect::SubstrateRoughness,
+        ],
         ..options()
     };
     let r = identifiability(&setup(), &opt, 300).unwrap();
     let get = |n: &str| r.get(n).unwrap();
     assert!(get("adhesion").detectable, "{:?}", get("adhesion"));
-    assert!(!get("initial_spin").detectable, "{:?}", get("initial_spin"));
-    assert!(get("initial_spin").reason.starts_with("not identifiable"));
+    assert!(get("initial_spin").detectable, "{:?}", get("initial_spin"));
+    assert_eq!(get("initial_spin").observable, "omega1");
+    let rough = get("substrate_roughness");
+    assert!(!rough.detectable, "{rough:?}");
+    assert!(rough.reason.starts_with("not identifiable"));
     assert!(get("adhesion").signal > get("adhesion").threshold);
     assert!(get("adhesion").confusable_with.is_empty());
 }

@@ -15,14 +15,30 @@
 //!   an in-plane axis by more than TUMBLE_LIMIT_RAD within a window changes its silhouette; both
 //!   are rejected. Both limits are stand-in assumptions (the tolerance of the cv filter to defocus
 //!   blur is taken as 10 times the 0.1 mm depth of field), to be replaced by the rendered lens.
+//! - Spin before impact: the analyser's net rotation rate over the window before impact (the
+//!   unwrapped orientation change over the window's length) is the spin about the optical axis
+//!   plus NET_SPIN_JITTER_REV_S of noise (calibrated on the rendered lens); above the shared
+//!   analyser's limit (50 rev/s) the impact is rejected (`pre_rotation`), as the analyser does.
+//! - Aspect: the blob's aspect ratio is that of the pixels whose centre lies inside the sharp
+//!   silhouette (camera scale), averaged over ASPECT_POSES random sub-pixel positions of the pose
+//!   before impact and as many poses spread over the window after it (the body turning with its
+//!   rebound spin); the analyser takes the same pixel-centre moments of the thresholded blob over
+//!   the track (a stand-in: no blur, the threshold taken at the outline).
 
-use nalgebra::Vector3;
+use nalgebra::{UnitQuaternion, Vector3};
+use rand::RngExt;
 use rand_distr::{Distribution, StandardNormal};
+use rebound_shared::impact::ImpactConfig;
 
 use super::{Effects, rng_for};
+use crate::camera::optics::View;
+use crate::camera::render::pixel_aspect;
+use crate::camera::scenario::Camera;
 use crate::collisions::CollisionRow;
 use crate::dem::drop::{ImpactOutcome, ImpactStart};
 use crate::dem::observe::observe;
+use crate::dem::shape::Shape;
+use crate::records::Units;
 
 /// Frames per averaging window and the frame interval (Table 1).
 pub const WINDOW_FRAMES: f64 = 25.0;
@@ -31,6 +47,17 @@ pub use crate::dem::drag::GRAVITY;
 /// Nominal segmentation jitter: centroid (px) and spin (rev/s RMS).
 pub const CENTROID_JITTER_PX: f64 = 0.15;
 pub const SPIN_JITTER_REV_S: f64 = 100.0;
+/// RMS error of the net spin before impact (rev/s) on a particle that does not spin. White
+/// orientation jitter would give SPIN_JITTER_REV_S / WINDOW_FRAMES = 4 rev/s; the rendered lens
+/// reads 10-11 rev/s RMS on non-spinning P1 particles (multi-sphere and superquadric; the
+/// `stand_in_matches_the_rendered_lens` test re-measures it): the orientation errors of successive
+/// frames are correlated, as a blob's pixelation changes slowly while it moves by a fraction of a
+/// pixel per frame.
+pub const NET_SPIN_JITTER_REV_S: f64 = 10.0;
+/// Blob aspects averaged before impact (the one orientation at random sub-pixel positions, as the
+/// falling particle crosses pixels) and after it (poses spread over the window, the body turning
+/// with its rebound spin).
+const ASPECT_POSES: usize = 4;
 pub const PX_PER_M: f64 = 28.4e3;
 pub const DEPTH_OF_FIELD: f64 = 1.0e-4;
 /// Out-of-plane drift the cv(area) filter tolerates (stand-in: 10 depths of field).
@@ -61,6 +88,28 @@ pub enum Rejection {
     Unfinished,
     OutOfFocus,
     Tumbling,
+    PreRotation,
+}
+
+impl Rejection {
+    /// The name `collisions.csv` gives the reason.
+    pub fn name(self) -> &'static str {
+        match self {
+            Rejection::Unfinished => "unfinished",
+            Rejection::OutOfFocus => "out_of_focus",
+            Rejection::Tumbling => "tumbling",
+            Rejection::PreRotation => "pre_rotation",
+        }
+    }
+}
+
+/// The shared analyser's largest |net spin before impact| (rev/s) at the camera's frame rate.
+pub fn pre_spin_max_rev_s() -> f64 {
+    let units = Units {
+        frame_rate_hz: 1.0 / FRAME_INTERVAL,
+        scale_px_per_mm: PX_PER_M * 1e-3,
+    };
+    units.rev_per_s(f64::from(ImpactConfig::default().pre_spin_max_q8))
 }
 
 /// Drag deceleration (m/s^2, world) at velocity `v`, times `k`: the flights' law
@@ -98,13 +147,16 @@ pub fn window_mean(
     sum / steps as f64
 }
 
-/// The camera-plane record of impact `index` as the configured measurement reports it.
+/// The camera-plane record of impact `index` of a body of `shape` as the configured measurement
+/// reports it.
+#[allow(clippy::too_many_arguments)]
 pub fn measure(
     index: u64,
     seed: u64,
     start: &ImpactStart,
     o: &ImpactOutcome,
     p: &Flyer,
+    shape: &Shape,
     setup: &LensSetup,
     fx: &Effects,
 ) -> (CollisionRow, Option<Rejection>) {
@@ -117,7 +169,8 @@ pub fn measure(
         seen.v1 = window_mean(&o.v1, p, lens_on, fx.drag, t, -1.0);
         seen.v2 = window_mean(&o.v2, p, lens_on, fx.drag, t, 1.0);
     }
-    let mut spin_noise = 0.0;
+    let (mut spin_noise, mut net_noise) = (0.0, 0.0);
+    let mut phases = [[0.0; 2]; 2 * ASPECT_POSES];
     if lens_on {
         let mut rng = rng_for(seed, index, TAG_LENS);
         let mut n = || -> f64 { StandardNormal.sample(&mut rng) };
@@ -125,10 +178,32 @@ pub fn measure(
         seen.v1 += Vector3::new(n(), n(), 0.0) * sv;
         seen.v2 += Vector3::new(n(), n(), 0.0) * sv;
         spin_noise = n() * jitter * SPIN_JITTER_REV_S;
+        net_noise = n() * jitter * NET_SPIN_JITTER_REV_S;
+        for p in &mut phases {
+            *p = [rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5];
+        }
     }
     let (mut row, _) = observe(index, start, &seen);
+    let tau = std::f64::consts::TAU;
     if lens_on {
-        row.omega2 = (o.w2.z / std::f64::consts::TAU + spin_noise).abs();
+        row.omega2 = (o.w2.z / tau + spin_noise).abs();
+        row.omega1 = (o.w1.z / tau + net_noise).abs();
+        let view = View::new(&Camera::default());
+        let (pre, post) = phases.split_at(ASPECT_POSES);
+        let before = pre
+            .iter()
+            .map(|ph| pixel_aspect(shape, &start.orientation, &view, *ph))
+            .sum::<f64>();
+        let after = post
+            .iter()
+            .enumerate()
+            .map(|(k, ph)| {
+                let dt = (k as f64 + 0.5) / ASPECT_POSES as f64 * t;
+                let q = UnitQuaternion::from_scaled_axis(o.w2 * dt) * o.final_orientation;
+                pixel_aspect(shape, &q, &view, *ph)
+            })
+            .sum::<f64>();
+        row.aspect = (before + after) / (2 * ASPECT_POSES) as f64;
     }
     let mut reject = (!o.finished).then_some(Rejection::Unfinished);
     if lens_on && reject.is_none() {
@@ -137,6 +212,8 @@ pub fn measure(
             reject = Some(Rejection::OutOfFocus);
         } else if in_plane(&o.w1).max(in_plane(&o.w2)) * t > TUMBLE_LIMIT_RAD {
             reject = Some(Rejection::Tumbling);
+        } else if row.omega1 > pre_spin_max_rev_s() {
+            reject = Some(Rejection::PreRotation);
         }
     }
     row.qualified = reject.is_none();

@@ -10,7 +10,7 @@ use super::lens::{Flyer, LensSetup, Rejection, measure};
 use super::start::{
     SHAPE_LEVELS, feeder_spin, into_wall_frame, plastic_cor, shape_level, stretch, wall_tilt,
 };
-use crate::collisions::{CollisionRow, CollisionTable};
+use crate::collisions::{CollisionRow, CollisionTable, format_value};
 use crate::dem::contact::hertz::HertzLaw;
 use crate::dem::drop::{ImpactOutcome, ImpactStart, Impactor, Spread, draw_start, impact};
 use crate::dem::material::ContactMaterial;
@@ -132,7 +132,7 @@ pub fn simulate(
             o.w1 = tilt * o.w1;
             o.v2 = tilt * o.v2;
             o.w2 = tilt * o.w2;
-            let (row, rejection) = measure(i, seed, &start, &o, fl, &setup.lens, fx);
+            let (row, rejection) = measure(i, seed, &start, &o, fl, &base.shape, &setup.lens, fx);
             Simulated {
                 index: i,
                 start,
@@ -162,9 +162,17 @@ pub fn remeasure(
             } else {
                 0
             };
-            let fl = &imps[k.min(imps.len() - 1)].1;
-            let (row, rejection) =
-                measure(s.index, seed, &s.start, &s.outcome, fl, &setup.lens, fx);
+            let (imp, fl) = &imps[k.min(imps.len() - 1)];
+            let (row, rejection) = measure(
+                s.index,
+                seed,
+                &s.start,
+                &s.outcome,
+                fl,
+                &imp.shape,
+                &setup.lens,
+                fx,
+            );
             Simulated {
                 row,
                 rejection,
@@ -197,20 +205,14 @@ pub fn qualified_rows(sims: &[Simulated]) -> Vec<CollisionRow> {
 /// lens's rejection reason.
 pub fn to_table(sims: &[Simulated]) -> CollisionTable {
     let mut extra_columns: Vec<String> = EXTRA_COLUMNS.iter().map(|s| s.to_string()).collect();
-    extra_columns.push("rejected".into());
+    extra_columns.extend(["rejected", "omega1", "aspect"].map(String::from));
     let (rows, extra) = sims
         .iter()
         .map(|s| {
             let (_, mut ex) = observe(s.index, &s.start, &s.outcome);
-            ex.push(
-                match s.rejection {
-                    None => "",
-                    Some(Rejection::Unfinished) => "unfinished",
-                    Some(Rejection::OutOfFocus) => "out_of_focus",
-                    Some(Rejection::Tumbling) => "tumbling",
-                }
-                .to_string(),
-            );
+            ex.push(s.rejection.map_or("", Rejection::name).to_string());
+            ex.push(format_value(s.row.omega1));
+            ex.push(format_value(s.row.aspect));
             (s.row.clone(), ex)
         })
         .unzip();

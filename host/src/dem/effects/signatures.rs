@@ -107,10 +107,18 @@ fn initial_spin_is_mostly_forgotten_but_trips_the_tumbling_filter() {
         rows(&lensed, off().with(Effect::InitialSpin, 60.0)).len(),
     );
     assert!((qb as f64) < 0.95 * qa as f64, "{qa} {qb}");
+    // What is left after the filter shows as net spin before impact, well above the lens's
+    // 10 rev/s of jitter: 30 rev/s RMS is ~17 rev/s about the optical axis.
+    let rms = |r: &[CollisionRow]| mean(r, |x| x.omega1 * x.omega1).sqrt();
+    let (wa, wb) = (
+        rms(&rows(&lensed, off())),
+        rms(&rows(&lensed, off().with(Effect::InitialSpin, 30.0))),
+    );
+    assert!(wa < 13.0 && wb > 1.4 * wa, "{wa} {wb}");
 }
 
 #[test]
-fn shape_population_widens_e_and_en() {
+fn shape_population_widens_e_en_and_the_blob_aspect() {
     // With the 48-sphere P1 the stretch widens e by 7-15 % and en by 1-4 % (seeds 11-13, 300 and
     // 1000 particles); the 30-sphere P1 of the 1 um grid widened en by more than 5 %.
     let s = setup(VN_DEFAULT, false);
@@ -127,6 +135,18 @@ fn shape_population_widens_e_and_en() {
         "{} {}",
         sd(&a, |r| r.en),
         sd(&c, |r| r.en)
+    );
+    // The camera sees the stretched shapes directly: the blobs' aspect spreads.
+    let lensed = setup(VN_DEFAULT, true);
+    let (a, c) = (
+        rows(&lensed, off()),
+        rows(&lensed, off().with(Effect::ShapePopulation, 0.2)),
+    );
+    assert!(
+        sd(&c, |r| r.aspect) > 1.3 * sd(&a, |r| r.aspect),
+        "{} {}",
+        sd(&a, |r| r.aspect),
+        sd(&c, |r| r.aspect)
     );
 }
 

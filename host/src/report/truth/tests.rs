@@ -20,6 +20,8 @@ fn row(track: u64, frame: u64, x: f64, qualified: bool) -> CollisionRow {
         area_cv: 0.01,
         aspect_cv: 0.01,
         qualified,
+        omega1: f64::NAN,
+        aspect: f64::NAN,
     }
 }
 
