@@ -23,7 +23,9 @@
 //!   silhouette (camera scale), averaged over ASPECT_POSES random sub-pixel positions of the pose
 //!   before impact and as many poses spread over the window after it (the body turning with its
 //!   rebound spin); the analyser takes the same pixel-centre moments of the thresholded blob over
-//!   the track (a stand-in: no blur, the threshold taken at the outline).
+//!   the track (a stand-in: no blur, the threshold taken at the outline). Only qualified impacts
+//!   get one (NaN otherwise): the diagnosis compares those, and the silhouettes would otherwise
+//!   cost a fifth of a simulated batch.
 
 use nalgebra::{UnitQuaternion, Vector3};
 use rand::RngExt;
@@ -188,6 +190,21 @@ pub fn measure(
     if lens_on {
         row.omega2 = (o.w2.z / tau + spin_noise).abs();
         row.omega1 = (o.w1.z / tau + net_noise).abs();
+    }
+    let mut reject = (!o.finished).then_some(Rejection::Unfinished);
+    if lens_on && reject.is_none() {
+        let in_plane = |w: &Vector3<f64>| w.x.hypot(w.y);
+        if (o.v1.z.abs() + o.v2.z.abs()) * t > FOCUS_TOLERANCE {
+            reject = Some(Rejection::OutOfFocus);
+        } else if in_plane(&o.w1).max(in_plane(&o.w2)) * t > TUMBLE_LIMIT_RAD {
+            reject = Some(Rejection::Tumbling);
+        } else if row.omega1 > pre_spin_max_rev_s() {
+            reject = Some(Rejection::PreRotation);
+        }
+    }
+    // The blob aspect only of qualified impacts (the diagnosis compares those; the silhouettes
+    // cost more than the rest of the stand-in).
+    if lens_on && reject.is_none() {
         let view = View::new(&Camera::default());
         let (pre, post) = phases.split_at(ASPECT_POSES);
         let before = pre
@@ -204,17 +221,6 @@ pub fn measure(
             })
             .sum::<f64>();
         row.aspect = (before + after) / (2 * ASPECT_POSES) as f64;
-    }
-    let mut reject = (!o.finished).then_some(Rejection::Unfinished);
-    if lens_on && reject.is_none() {
-        let in_plane = |w: &Vector3<f64>| w.x.hypot(w.y);
-        if (o.v1.z.abs() + o.v2.z.abs()) * t > FOCUS_TOLERANCE {
-            reject = Some(Rejection::OutOfFocus);
-        } else if in_plane(&o.w1).max(in_plane(&o.w2)) * t > TUMBLE_LIMIT_RAD {
-            reject = Some(Rejection::Tumbling);
-        } else if row.omega1 > pre_spin_max_rev_s() {
-            reject = Some(Rejection::PreRotation);
-        }
     }
     row.qualified = reject.is_none();
     (row, reject)
