@@ -15,11 +15,11 @@
 //! absence/rejection the reason.
 
 use rebound_shared::analyser::AnalyserConfig;
-use rebound_shared::record::Record;
+use rebound_shared::record::{ImpactRecord, Record};
 use rebound_shared::threshold::{Histogram, PolarityMode};
 
 use super::optics::Prim;
-use super::render::{Item, Rect, Scratch, Sensor};
+use super::render::{Rect, Scratch, Sensor};
 use super::scenario::Camera;
 use crate::collisions::CollisionRow;
 use crate::dem::body::RigidBody;
@@ -30,7 +30,7 @@ use crate::dem::observe::observe;
 use crate::dem::shape::ShapeGeometry;
 use crate::frames::{FramesOptions, HostAnalyser};
 use crate::image::FrameFormat;
-use crate::records::{RecordRows, Units, collision_row, reject_reasons};
+use crate::records::{Units, collision_row, reject_reasons};
 
 #[derive(Clone, Debug)]
 pub struct LensConfig {
@@ -164,7 +164,7 @@ impl Lens {
             },
             frames: frames.len() as u32,
         };
-        let Some((size, origins)) = self.windows(imp, &frames) else {
+        let Some((size, origins, proj)) = self.windows(imp, &frames) else {
             result.reason = "not_in_view".into();
             return result;
         };
@@ -201,27 +201,34 @@ impl Lens {
             }
         };
         let mut analyser: Option<Box<HostAnalyser>> = None;
-        let mut rows = RecordRows::default();
-        let mut sink = |r: &Record| rows.push(r);
+        let touch = i64::from(c.frames_before);
+        // Only impact records matter here. Once one at the touching frame itself is out, the
+        // pick below cannot change (it takes the first of the nearest), so the rest of the
+        // flight is left unrendered.
+        let mut impacts: Vec<ImpactRecord> = Vec::new();
+        let keep = |impacts: &mut Vec<ImpactRecord>, r: &Record| {
+            if let Record::Impact(i) = r {
+                impacts.push(*i);
+            }
+        };
+        let settled =
+            |impacts: &[ImpactRecord]| impacts.iter().any(|r| i64::from(r.impact_frame) == touch);
         let mut scratch = Scratch::default();
         let mut buf = vec![0u16; (size.0 * size.1) as usize];
         // Distinct noise per particle: its frames are numbered from index * 2^16 for the sensor.
         let noise_base = (index as u32).wrapping_mul(1 << 16);
-        for (k, (poses, &(x0, y0))) in frames.iter().zip(&origins).enumerate() {
-            let items = [Item {
-                shape: &imp.shape,
-                poses,
-            }];
+        let mut done = false;
+        for (k, &(x0, y0)) in origins.iter().enumerate() {
             let rect = Rect {
                 x0,
                 y0,
                 w: size.0,
                 h: size.1,
             };
-            self.sensor.render(
+            self.sensor.render_projected(
                 noise_base.wrapping_add(k as u32),
                 rect,
-                &items,
+                proj.samples(k),
                 &mut scratch,
                 &mut buf,
             );
@@ -242,21 +249,25 @@ impl Lens {
             };
             a.begin_window(k as u32, x0 as i32, y0 as i32);
             for row in buf.chunks_exact(size.0 as usize) {
-                if a.push_row(row, &mut sink).is_err() {
+                if a.push_row(row, &mut |r| keep(&mut impacts, r)).is_err() {
                     result.reason = "analyser row error".into();
                     return result;
                 }
             }
-            a.end_frame(&mut sink);
+            a.end_frame(&mut |r| keep(&mut impacts, r));
+            if settled(&impacts) {
+                done = true;
+                break;
+            }
         }
         let Some(analyser) = analyser.as_mut() else {
             result.reason = "no_frames".into();
             return result;
         };
-        analyser.finish(&mut sink);
-        let touch = i64::from(c.frames_before);
-        let best = rows
-            .impacts
+        if !done {
+            analyser.finish(&mut |r| keep(&mut impacts, r));
+        }
+        let best = impacts
             .iter()
             .min_by_key(|r| (i64::from(r.impact_frame) - touch).abs());
         match best {
@@ -269,29 +280,33 @@ impl Lens {
         result
     }
 
-    /// The window size (px) and its top-left pixel in each frame: the largest bounding box of a
-    /// frame's primitives (its three exposure samples; where their coverage reaches
-    /// VISIBLE_COVERAGE) plus the margin on every side, centred on
-    /// each frame's box and kept inside the sensor; the whole sensor under `full_frame`. None when
-    /// the flight never reaches the sensor.
+    /// The window size (px), its top-left pixel in each frame and the frames' primitives: the
+    /// largest bounding box of a frame's primitives (its three exposure samples; where their
+    /// coverage reaches VISIBLE_COVERAGE) plus the margin on every side, centred on each frame's
+    /// box and kept inside the sensor; the whole sensor under `full_frame`. None when the flight
+    /// never reaches the sensor.
     #[allow(clippy::type_complexity)]
     fn windows(
         &self,
         imp: &Impactor,
         frames: &[[Pose; 3]],
-    ) -> Option<((u32, u32), Vec<(u32, u32)>)> {
+    ) -> Option<((u32, u32), Vec<(u32, u32)>, Projected)> {
         let view = &self.sensor.view;
         let (sw, sh) = (view.width as f32, view.height as f32);
-        let mut prims: Vec<Prim> = Vec::new();
+        let mut proj = Projected {
+            prims: Vec::new(),
+            ends: Vec::with_capacity(3 * frames.len()),
+        };
         let mut boxes = Vec::with_capacity(frames.len());
         let (mut bw, mut bh) = (0f32, 0f32);
         let mut seen = false;
         for poses in frames {
             let mut bb = [f32::MAX, f32::MAX, f32::MIN, f32::MIN];
             for p in poses {
-                prims.clear();
-                super::optics::project(&imp.shape, p, view, &mut prims);
-                for q in &prims {
+                let first = proj.prims.len();
+                super::optics::project(&imp.shape, p, view, &mut proj.prims);
+                proj.ends.push(proj.prims.len());
+                for q in &proj.prims[first..] {
                     let b = q.bounds_above(VISIBLE_COVERAGE);
                     bb = [
                         bb[0].min(b[0]),
@@ -310,7 +325,7 @@ impl Lens {
             return None;
         }
         if self.cfg.full_frame {
-            return Some(((view.width, view.height), vec![(0, 0); frames.len()]));
+            return Some(((view.width, view.height), vec![(0, 0); frames.len()], proj));
         }
         let m = 2.0 * self.cfg.margin_px as f32;
         let w = ((bw + m).ceil() as u32 + 1).min(view.width);
@@ -328,7 +343,26 @@ impl Lens {
                 )
             })
             .collect();
-        Some(((w, h), origins))
+        Some(((w, h), origins, proj))
+    }
+}
+
+/// The primitives of every exposure sample of a flight, projected once (to size the window and
+/// to render it): sample j's are `prims[ends[j - 1]..ends[j]]`.
+#[derive(Debug)]
+struct Projected {
+    prims: Vec<Prim>,
+    ends: Vec<usize>,
+}
+
+impl Projected {
+    /// Frame `k`'s three samples.
+    fn samples(&self, k: usize) -> [&[Prim]; 3] {
+        let range = |j: usize| {
+            let start = if j == 0 { 0 } else { self.ends[j - 1] };
+            &self.prims[start..self.ends[j]]
+        };
+        [range(3 * k), range(3 * k + 1), range(3 * k + 2)]
     }
 }
 

@@ -191,6 +191,12 @@ impl Prim {
         Some((self.cx + (-bd - r) / a, self.cx + (-bd + r) / a))
     }
 
+    /// The quadratic form's limits (`zero_q`, `full_q`): at or above the first the coverage is
+    /// 0, at or below the second (-1: nowhere) it is the gain.
+    pub(super) fn disc_limits(&self) -> (f32, f32) {
+        (self.zero_q, self.full_q)
+    }
+
     /// Where on row `y` the coverage can be non-zero.
     pub fn outer_span(&self, y: f32) -> Option<(f32, f32)> {
         self.span(y, self.zero_q)

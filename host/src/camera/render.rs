@@ -47,7 +47,6 @@ pub struct Sensor {
     pub max_value: u16,
     seed: u64,
     background: Vec<f32>,
-    background_sd: Vec<f32>,
     normal: Box<[f32; 1 << NOISE_BITS]>,
     shadow: f32,
     gain: f32,
@@ -68,16 +67,11 @@ impl Sensor {
             }
         }
         let (gain, read2) = (cam.gain as f32, (cam.read_noise * cam.read_noise) as f32);
-        let background_sd = background
-            .iter()
-            .map(|b| (gain * b + read2).sqrt())
-            .collect();
         Self {
             view,
             max_value: ((1u32 << cam.bit_depth) - 1) as u16,
             seed,
             background,
-            background_sd,
             normal: normal_table(),
             shadow: (1.0 - cam.shadow_transmission) as f32,
             gain,
@@ -102,39 +96,57 @@ impl Sensor {
 
     /// Render `rect` of frame `k` with `items` into `out` (rect.w * rect.h values, row-major).
     pub fn render(&self, k: u32, rect: Rect, items: &[Item<'_>], s: &mut Scratch, out: &mut [u16]) {
-        let (rw, rh) = (rect.w as usize, rect.h as usize);
         s.att.clear();
-        s.att.resize(rw * rh, 1.0);
+        s.att.resize(rect.w as usize * rect.h as usize, 1.0);
         for it in items {
-            self.shade(rect, it, s);
+            for (t, pose) in it.poses.iter().enumerate() {
+                s.prims[t].clear();
+                project(it.shape, pose, &self.view, &mut s.prims[t]);
+            }
+            let [p0, p1, p2] = &s.prims;
+            shade(rect, [p0, p1, p2], self.shadow, &mut s.cov, &mut s.att);
         }
+        self.expose(k, rect, &s.att, out);
+    }
+
+    /// Render `rect` of frame `k` with one body given by its primitives at the three exposure
+    /// samples (as [`project`] gives them): the same image as [`Sensor::render`] of its item.
+    pub fn render_projected(
+        &self,
+        k: u32,
+        rect: Rect,
+        samples: [&[Prim]; 3],
+        s: &mut Scratch,
+        out: &mut [u16],
+    ) {
+        s.att.clear();
+        s.att.resize(rect.w as usize * rect.h as usize, 1.0);
+        shade(rect, samples, self.shadow, &mut s.cov, &mut s.att);
+        self.expose(k, rect, &s.att, out);
+    }
+
+    /// The sensor's values of `rect` under attenuation `att`: back-light, noise, quantisation.
+    fn expose(&self, k: u32, rect: Rect, att: &[f32], out: &mut [u16]) {
+        let rw = rect.w as usize;
         let key = self.frame_key(k);
         let width = self.view.width as usize;
         let maxv = f32::from(self.max_value);
         let (gain, read2) = (self.gain, self.read2);
         let table = &*self.normal;
-        for (y, (att, out)) in s
-            .att
+        for (y, (att, out)) in att
             .chunks_exact(rw)
             .zip(out.chunks_exact_mut(rw))
             .enumerate()
         {
             let row0 = (rect.y0 as usize + y) * width + rect.x0 as usize;
-            let (Some(bg), Some(bg_sd)) = (
-                self.background.get(row0..row0 + rw),
-                self.background_sd.get(row0..row0 + rw),
-            ) else {
+            let Some(bg) = self.background.get(row0..row0 + rw) else {
                 continue;
             };
-            for (x, (((o, &a), &b), &b_sd)) in
-                out.iter_mut().zip(att).zip(bg).zip(bg_sd).enumerate()
-            {
-                let (i, sd) = if a == 1.0 {
-                    (b, b_sd)
-                } else {
-                    let i = b * a;
-                    (i, (gain * i + read2).sqrt())
-                };
+            for (x, ((o, &a), &b)) in out.iter_mut().zip(att).zip(bg).enumerate() {
+                // Unshadowed (a = 1): i = b exactly and sd is the background's, the same f32
+                // expression `background_sd` holds, so one branch-free formula serves both.
+                let i = b * a;
+                let sd = (gain * i + read2).sqrt();
                 let z = table[noise_index(key, (row0 + x) as u32)];
                 // Round half up after the clamp: the same as round() for values >= 0, without
                 // the libm call.
@@ -142,84 +154,162 @@ impl Sensor {
             }
         }
     }
+}
 
-    /// Multiply the attenuation of `rect` by the shadow of one item.
-    fn shade(&self, rect: Rect, it: &Item<'_>, s: &mut Scratch) {
-        let mut bb = [f32::MAX, f32::MAX, f32::MIN, f32::MIN];
-        for (t, pose) in it.poses.iter().enumerate() {
-            s.prims[t].clear();
-            project(it.shape, pose, &self.view, &mut s.prims[t]);
-            for p in &s.prims[t] {
-                let b = p.bounds();
-                bb = [
-                    bb[0].min(b[0]),
-                    bb[1].min(b[1]),
-                    bb[2].max(b[2]),
-                    bb[3].max(b[3]),
-                ];
+/// Multiply the attenuation `att` of `rect` by the shadow of one body: the primitives of its
+/// three exposure samples, each sample's coverage the largest of its primitives', the samples
+/// weighted by EXPOSURE_WEIGHTS.
+fn shade(rect: Rect, samples: [&[Prim]; 3], shadow: f32, cov: &mut Vec<f32>, att: &mut [f32]) {
+    let mut bb = [f32::MAX, f32::MAX, f32::MIN, f32::MIN];
+    for p in samples.iter().flat_map(|s| s.iter()) {
+        let b = p.bounds();
+        bb = [
+            bb[0].min(b[0]),
+            bb[1].min(b[1]),
+            bb[2].max(b[2]),
+            bb[3].max(b[3]),
+        ];
+    }
+    let clip = |lo: f32, hi: f32, start: u32, len: u32| {
+        let a = (lo.floor().max(start as f32)) as i64;
+        let b = (hi.ceil().min((start + len) as f32 - 1.0)) as i64;
+        (a, b)
+    };
+    let (x0, x1) = clip(bb[0], bb[2], rect.x0, rect.w);
+    let (y0, y1) = clip(bb[1], bb[3], rect.y0, rect.h);
+    if x1 < x0 || y1 < y0 {
+        return;
+    }
+    let (bw, bh) = ((x1 - x0 + 1) as usize, (y1 - y0 + 1) as usize);
+    let n = bw * bh;
+    cov.clear();
+    cov.resize(3 * n, 0.0);
+    for (t, prims) in samples.iter().enumerate() {
+        let cov = &mut cov[t * n..(t + 1) * n];
+        for p in prims.iter() {
+            let b = p.bounds();
+            let px0 = floor_i(b[0]).max(x0);
+            let px1 = ceil_i(b[2]).min(x1);
+            let py0 = floor_i(b[1]).max(y0);
+            let py1 = ceil_i(b[3]).min(y1);
+            let area = Area { x0, y0, bw };
+            if p.q.is_none() {
+                disc(p, &area, (px0, px1), (py0, py1), cov);
+            } else {
+                generic(p, &area, (px0, px1), (py0, py1), cov);
             }
         }
-        let clip = |lo: f32, hi: f32, start: u32, len: u32| {
-            let a = (lo.floor().max(start as f32)) as i64;
-            let b = (hi.ceil().min((start + len) as f32 - 1.0)) as i64;
-            (a, b)
+    }
+    let rw = rect.w as usize;
+    let (c0, rest) = cov.split_at(n);
+    let (c1, c2) = rest.split_at(n);
+    for py in 0..bh {
+        let ay = (y0 - i64::from(rect.y0)) as usize + py;
+        let ax = (x0 - i64::from(rect.x0)) as usize;
+        let row = py * bw..(py + 1) * bw;
+        let Some(att) = att.get_mut(ay * rw + ax..ay * rw + ax + bw) else {
+            continue;
         };
-        let (x0, x1) = clip(bb[0], bb[2], rect.x0, rect.w);
-        let (y0, y1) = clip(bb[1], bb[3], rect.y0, rect.h);
-        if x1 < x0 || y1 < y0 {
-            return;
+        for (a, ((&v0, &v1), &v2)) in att
+            .iter_mut()
+            .zip(c0[row.clone()].iter().zip(&c1[row.clone()]).zip(&c2[row]))
+        {
+            let c = EXPOSURE_WEIGHTS[0] * v0 + EXPOSURE_WEIGHTS[1] * v1 + EXPOSURE_WEIGHTS[2] * v2;
+            // c = 0 multiplies by exactly 1.
+            *a *= 1.0 - shadow * c;
         }
-        let (bw, bh) = ((x1 - x0 + 1) as usize, (y1 - y0 + 1) as usize);
-        s.cov.clear();
-        s.cov.resize(3 * bw * bh, 0.0);
-        for t in 0..3 {
-            let cov = &mut s.cov[t * bw * bh..(t + 1) * bw * bh];
-            for p in &s.prims[t] {
-                let b = p.bounds();
-                let px0 = floor_i(b[0]).max(x0);
-                let px1 = ceil_i(b[2]).min(x1);
-                let py0 = floor_i(b[1]).max(y0);
-                let py1 = ceil_i(b[3]).min(y1);
-                for py in py0..=py1 {
-                    let row = (py - y0) as usize * bw;
-                    // Only the row's span where the coverage can be non-zero is evaluated, and
-                    // inside its full span the coverage is the gain.
-                    let Some((lo, hi)) = p.outer_span(py as f32) else {
-                        continue;
-                    };
-                    let (f0, f1) = p.full_span(py as f32).unwrap_or((f32::MAX, f32::MIN));
-                    let a = ceil_i(lo - 1e-3).max(px0);
-                    let b = floor_i(hi + 1e-3).min(px1);
-                    for px in a..=b {
-                        let x = px as f32;
-                        let slot = &mut cov[row + (px - x0) as usize];
-                        if *slot >= p.gain {
-                            continue;
-                        }
-                        let c = if x > f0 + 1e-3 && x < f1 - 1e-3 {
-                            p.gain
-                        } else {
-                            p.coverage(x, py as f32)
-                        };
-                        if c > *slot {
-                            *slot = c;
-                        }
-                    }
-                }
+    }
+}
+
+/// The shaded box: its top-left pixel and width.
+struct Area {
+    x0: i64,
+    y0: i64,
+    bw: usize,
+}
+
+/// Raise `cov` to the coverage of primitive `p` over pixels `xs` x `ys` (inclusive): only each
+/// row's span where the coverage can be non-zero is evaluated, and inside its full span the
+/// coverage is the gain.
+fn generic(p: &Prim, area: &Area, xs: (i64, i64), ys: (i64, i64), cov: &mut [f32]) {
+    for py in ys.0..=ys.1 {
+        let row = (py - area.y0) as usize * area.bw;
+        let Some((lo, hi)) = p.outer_span(py as f32) else {
+            continue;
+        };
+        let (f0, f1) = p.full_span(py as f32).unwrap_or((f32::MAX, f32::MIN));
+        let a = ceil_i(lo - 1e-3).max(xs.0);
+        let b = floor_i(hi + 1e-3).min(xs.1);
+        for px in a..=b {
+            let x = px as f32;
+            let slot = &mut cov[row + (px - area.x0) as usize];
+            if *slot >= p.gain {
+                continue;
+            }
+            let c = if x > f0 + 1e-3 && x < f1 - 1e-3 {
+                p.gain
+            } else {
+                p.coverage(x, py as f32)
+            };
+            if c > *slot {
+                *slot = c;
             }
         }
-        let rw = rect.w as usize;
-        for py in 0..bh {
-            for px in 0..bw {
-                let i = py * bw + px;
-                let c = EXPOSURE_WEIGHTS[0] * s.cov[i]
-                    + EXPOSURE_WEIGHTS[1] * s.cov[bw * bh + i]
-                    + EXPOSURE_WEIGHTS[2] * s.cov[2 * bw * bh + i];
-                if c > 0.0 {
-                    let ay = (y0 - i64::from(rect.y0)) as usize + py;
-                    let ax = (x0 - i64::from(rect.x0)) as usize + px;
-                    s.att[ay * rw + ax] *= 1.0 - self.shadow * c;
+    }
+}
+
+/// [`generic`] for a disc, with the disc's span and coverage written out (the same f32
+/// operations as `Prim::outer_span`, `Prim::full_span` and `Prim::coverage`, so the same values).
+fn disc(p: &Prim, area: &Area, xs: (i64, i64), ys: (i64, i64), cov: &mut [f32]) {
+    let (zero_q, full_q) = p.disc_limits();
+    let (gain, r, w) = (p.gain, p.r, p.w);
+    for py in ys.0..=ys.1 {
+        let dy = py as f32 - p.cy;
+        let dd = dy * dy;
+        // span(): disc = lim - dy^2 (its b = 0, a = c = 1), the half-width its root.
+        let outer = zero_q - dd;
+        if outer <= 0.0 {
+            continue;
+        }
+        let half = outer.sqrt();
+        let (lo, hi) = (p.cx - half, p.cx + half);
+        let full = full_q - dd;
+        let (f0, f1) = if full_q >= 0.0 && full > 0.0 {
+            let half = full.sqrt();
+            (p.cx - half + 1e-3, p.cx + half - 1e-3)
+        } else {
+            (f32::MAX, f32::MIN)
+        };
+        let a = ceil_i(lo - 1e-3).max(xs.0);
+        let b = floor_i(hi + 1e-3).min(xs.1);
+        if b < a {
+            continue;
+        }
+        let row = (py - area.y0) as usize * area.bw;
+        let Some(slots) = cov.get_mut(row + (a - area.x0) as usize..=row + (b - area.x0) as usize)
+        else {
+            continue;
+        };
+        for (px, slot) in (a..=b).zip(slots) {
+            if *slot >= gain {
+                continue;
+            }
+            let x = px as f32;
+            let c = if x > f0 && x < f1 {
+                gain
+            } else {
+                let dx = x - p.cx;
+                let qv = dx * dx + dd;
+                if qv >= zero_q {
+                    0.0
+                } else if qv <= full_q {
+                    gain
+                } else {
+                    gain * (0.5 - (qv.sqrt() - r) / w).clamp(0.0, 1.0)
                 }
+            };
+            if c > *slot {
+                *slot = c;
             }
         }
     }
