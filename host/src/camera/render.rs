@@ -258,59 +258,40 @@ fn generic(p: &Prim, area: &Area, xs: (i64, i64), ys: (i64, i64), cov: &mut [f32
     }
 }
 
-/// [`generic`] for a disc, with the disc's span and coverage written out (the same f32
-/// operations as `Prim::outer_span`, `Prim::full_span` and `Prim::coverage`, so the same values).
+/// [`generic`] for a disc, pixel by pixel over the square around it: its span and full-core
+/// shortcuts only skip work (outside the span the coverage is 0, inside the full core the gain,
+/// and where the slot holds the gain already the maximum stays), so each pixel gets the same f32
+/// value as `Prim::coverage`. Most of a clump's members are sub-pixel, 2 x 2 to 3 x 3 pixels: a
+/// branch-free pass over those beats finding spans row by row.
 fn disc(p: &Prim, area: &Area, xs: (i64, i64), ys: (i64, i64), cov: &mut [f32]) {
     let (zero_q, full_q) = p.disc_limits();
     let (gain, r, w) = (p.gain, p.r, p.w);
-    for py in ys.0..=ys.1 {
+    // Where |p - c|^2 < zero_q, with a margin far above the f32 rounding of the root.
+    let reach = zero_q.sqrt() + 1e-3;
+    let ax = ceil_i(p.cx - reach).max(xs.0);
+    let bx = floor_i(p.cx + reach).min(xs.1);
+    let ay = ceil_i(p.cy - reach).max(ys.0);
+    let by = floor_i(p.cy + reach).min(ys.1);
+    if bx < ax {
+        return;
+    }
+    let (i0, i1) = ((ax - area.x0) as usize, (bx - area.x0) as usize);
+    for py in ay..=by {
         let dy = py as f32 - p.cy;
         let dd = dy * dy;
-        // span(): disc = lim - dy^2 (its b = 0, a = c = 1), the half-width its root.
-        let outer = zero_q - dd;
-        if outer <= 0.0 {
-            continue;
-        }
-        let half = outer.sqrt();
-        let (lo, hi) = (p.cx - half, p.cx + half);
-        let full = full_q - dd;
-        let (f0, f1) = if full_q >= 0.0 && full > 0.0 {
-            let half = full.sqrt();
-            (p.cx - half + 1e-3, p.cx + half - 1e-3)
-        } else {
-            (f32::MAX, f32::MIN)
-        };
-        let a = ceil_i(lo - 1e-3).max(xs.0);
-        let b = floor_i(hi + 1e-3).min(xs.1);
-        if b < a {
-            continue;
-        }
         let row = (py - area.y0) as usize * area.bw;
-        let Some(slots) = cov.get_mut(row + (a - area.x0) as usize..=row + (b - area.x0) as usize)
-        else {
+        let Some(slots) = cov.get_mut(row + i0..=row + i1) else {
             continue;
         };
-        for (px, slot) in (a..=b).zip(slots) {
-            if *slot >= gain {
-                continue;
-            }
-            let x = px as f32;
-            let c = if x > f0 && x < f1 {
-                gain
-            } else {
-                let dx = x - p.cx;
-                let qv = dx * dx + dd;
-                if qv >= zero_q {
-                    0.0
-                } else if qv <= full_q {
-                    gain
-                } else {
-                    gain * (0.5 - (qv.sqrt() - r) / w).clamp(0.0, 1.0)
-                }
-            };
-            if c > *slot {
-                *slot = c;
-            }
+        for (px, slot) in (ax..=bx).zip(slots) {
+            let dx = px as f32 - p.cx;
+            let qv = dx * dx + dd;
+            // Branch-free: the outcome of each test is a coin flip over a disc's few pixels.
+            let ramp = gain * (0.5 - (qv.sqrt() - r) / w).clamp(0.0, 1.0);
+            let c = if qv <= full_q { gain } else { ramp };
+            let c = if qv >= zero_q { 0.0 } else { c };
+            // c >= +0 and no NaN: the maximum is the `if c > slot` of `generic`.
+            *slot = slot.max(c);
         }
     }
 }
