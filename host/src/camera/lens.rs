@@ -27,7 +27,7 @@ use crate::dem::drag::Air;
 use crate::dem::drop::{ImpactStart, Impactor};
 use crate::dem::flight::{Flyer, Pose};
 use crate::dem::observe::observe;
-use crate::dem::shape::{Shape, ShapeGeometry};
+use crate::dem::shape::ShapeGeometry;
 use crate::frames::{FramesOptions, HostAnalyser};
 use crate::image::FrameFormat;
 use crate::records::{Units, collision_row, reject_reasons};
@@ -297,17 +297,6 @@ impl Lens {
             prims: Vec::new(),
             ends: Vec::with_capacity(3 * frames.len()),
         };
-        // A clump's discs largest first: the coverage is their maximum, the same in any order,
-        // and the large discs' full cores make the small ones' pixels a quick skip.
-        let order: Vec<usize> = match &imp.shape {
-            Shape::Clump(c) => {
-                let mut o: Vec<usize> = (0..c.radii.len()).collect();
-                o.sort_by(|&a, &b| c.radii[b].total_cmp(&c.radii[a]));
-                o
-            }
-            _ => Vec::new(),
-        };
-        let mut tmp: Vec<Prim> = Vec::new();
         let mut boxes = Vec::with_capacity(frames.len());
         let (mut bw, mut bh) = (0f32, 0f32);
         let mut seen = false;
@@ -315,13 +304,7 @@ impl Lens {
             let mut bb = [f32::MAX, f32::MAX, f32::MIN, f32::MIN];
             for p in poses {
                 let first = proj.prims.len();
-                tmp.clear();
-                super::optics::project(&imp.shape, p, view, &mut tmp);
-                if tmp.len() == order.len() {
-                    proj.prims.extend(order.iter().map(|&i| tmp[i]));
-                } else {
-                    proj.prims.extend_from_slice(&tmp);
-                }
+                super::optics::project(&imp.shape, p, view, &mut proj.prims);
                 proj.ends.push(proj.prims.len());
                 for q in &proj.prims[first..] {
                     let b = q.bounds_above(VISIBLE_COVERAGE);

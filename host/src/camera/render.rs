@@ -181,7 +181,10 @@ fn shade(rect: Rect, samples: [&[Prim]; 3], shadow: f32, cov: &mut Vec<f32>, att
         return;
     }
     let (bw, bh) = ((x1 - x0 + 1) as usize, (y1 - y0 + 1) as usize);
-    let n = bw * bh;
+    // Rows padded by LANES - 1 columns (never combined) so that a disc's row is covered in whole
+    // groups of LANES pixels.
+    let stride = bw + LANES - 1;
+    let n = stride * bh;
     cov.clear();
     cov.resize(3 * n, 0.0);
     for (t, prims) in samples.iter().enumerate() {
@@ -192,7 +195,7 @@ fn shade(rect: Rect, samples: [&[Prim]; 3], shadow: f32, cov: &mut Vec<f32>, att
             let px1 = ceil_i(b[2]).min(x1);
             let py0 = floor_i(b[1]).max(y0);
             let py1 = ceil_i(b[3]).min(y1);
-            let area = Area { x0, y0, bw };
+            let area = Area { x0, y0, stride };
             if p.q.is_none() {
                 disc(p, &area, (px0, px1), (py0, py1), cov);
             } else {
@@ -206,7 +209,7 @@ fn shade(rect: Rect, samples: [&[Prim]; 3], shadow: f32, cov: &mut Vec<f32>, att
     for py in 0..bh {
         let ay = (y0 - i64::from(rect.y0)) as usize + py;
         let ax = (x0 - i64::from(rect.x0)) as usize;
-        let row = py * bw..(py + 1) * bw;
+        let row = py * stride..py * stride + bw;
         let Some(att) = att.get_mut(ay * rw + ax..ay * rw + ax + bw) else {
             continue;
         };
@@ -225,7 +228,7 @@ fn shade(rect: Rect, samples: [&[Prim]; 3], shadow: f32, cov: &mut Vec<f32>, att
 struct Area {
     x0: i64,
     y0: i64,
-    bw: usize,
+    stride: usize,
 }
 
 /// Raise `cov` to the coverage of primitive `p` over pixels `xs` x `ys` (inclusive): only each
@@ -233,7 +236,7 @@ struct Area {
 /// coverage is the gain.
 fn generic(p: &Prim, area: &Area, xs: (i64, i64), ys: (i64, i64), cov: &mut [f32]) {
     for py in ys.0..=ys.1 {
-        let row = (py - area.y0) as usize * area.bw;
+        let row = (py - area.y0) as usize * area.stride;
         let Some((lo, hi)) = p.outer_span(py as f32) else {
             continue;
         };
@@ -275,26 +278,41 @@ fn disc(p: &Prim, area: &Area, xs: (i64, i64), ys: (i64, i64), cov: &mut [f32]) 
     if bx < ax {
         return;
     }
-    let (i0, i1) = ((ax - area.x0) as usize, (bx - area.x0) as usize);
+    let cover = |qv: f32| {
+        // Branch-free: the outcome of each test is a coin flip over a disc's few pixels.
+        let ramp = gain * (0.5 - (qv.sqrt() - r) / w).clamp(0.0, 1.0);
+        let c = if qv <= full_q { gain } else { ramp };
+        if qv >= zero_q { 0.0 } else { c }
+    };
+    // Pixels right of bx within a group are outside the disc (coverage 0) or in the padding.
+    let i0 = (ax - area.x0) as usize;
+    let len = ((bx - ax + 1) as usize).next_multiple_of(LANES);
+    let axf = ax as f32;
     for py in ay..=by {
         let dy = py as f32 - p.cy;
         let dd = dy * dy;
-        let row = (py - area.y0) as usize * area.bw;
-        let Some(slots) = cov.get_mut(row + i0..=row + i1) else {
+        let row = (py - area.y0) as usize * area.stride + i0;
+        let Some(slots) = cov.get_mut(row..row + len) else {
             continue;
         };
-        for (px, slot) in (ax..=bx).zip(slots) {
-            let dx = px as f32 - p.cx;
-            let qv = dx * dx + dd;
-            // Branch-free: the outcome of each test is a coin flip over a disc's few pixels.
-            let ramp = gain * (0.5 - (qv.sqrt() - r) / w).clamp(0.0, 1.0);
-            let c = if qv <= full_q { gain } else { ramp };
-            let c = if qv >= zero_q { 0.0 } else { c };
-            // c >= +0 and no NaN: the maximum is the `if c > slot` of `generic`.
-            *slot = slot.max(c);
+        for (j, group) in slots.chunks_exact_mut(LANES).enumerate() {
+            // (ax + j LANES + l) as f32, exactly (integers far below 2^24).
+            let gx = axf + (j * LANES) as f32;
+            let mut c = [0f32; LANES];
+            for (l, c) in c.iter_mut().enumerate() {
+                let dx = (gx + l as f32) - p.cx;
+                *c = cover(dx * dx + dd);
+            }
+            for (slot, &c) in group.iter_mut().zip(&c) {
+                // c >= +0 and no NaN: the maximum is the `if c > slot` of `generic`.
+                *slot = slot.max(c);
+            }
         }
     }
 }
+
+/// Pixels of a row covered at once (SIMD roots and quotients).
+const LANES: usize = 4;
 
 /// floor(x) as an integer without the libm call (x well inside the i64 range).
 #[inline]
