@@ -490,6 +490,109 @@ pub fn silhouette(shape: &Shape, pose: &Pose, view: &View) -> Option<Silhouette>
 mod tests {
     use super::*;
 
+    /// Sphere primitives of radius 0.1-6 px, in and out of focus, at pseudo-random sub-pixel
+    /// positions (a clump's members are such discs).
+    fn discs() -> Vec<Prim> {
+        let view = View::new(&Camera::default());
+        let mut out = Vec::new();
+        for i in 0..300u64 {
+            let u = |k: u64| (mix(i * 7 + k) >> 11) as f64 / (1u64 << 53) as f64;
+            let pose = Pose {
+                t: 0.0,
+                x: nalgebra::Vector3::new(
+                    view.centre[0] + (u(1) - 0.5) * 1e-3,
+                    view.centre[1] + (u(2) - 0.5) * 1e-3,
+                    (u(3) - 0.5) * 0.6e-3,
+                ),
+                q: nalgebra::UnitQuaternion::identity(),
+                v: nalgebra::Vector3::zeros(),
+                omega: nalgebra::Vector3::zeros(),
+            };
+            let radius = (0.1 + 6.0 * u(4) * u(4)) / view.scale;
+            let shape = Shape::Sphere(crate::dem::shape::Sphere { radius });
+            project(&shape, &pose, &view, &mut out);
+        }
+        out
+    }
+
+    #[test]
+    fn disc_kernel_gives_the_coverage_bit_for_bit() {
+        for (i, p) in discs().iter().enumerate() {
+            let b = p.bounds();
+            let (x0, y0) = (floor_i(b[0]), floor_i(b[1]));
+            // Every third disc clipped on the right and at the bottom, as by the window's edge.
+            let cut = if i % 3 == 0 { 2 } else { 0 };
+            let (x1, y1) = (ceil_i(b[2]) - cut, ceil_i(b[3]) - cut);
+            let (bw, bh) = ((x1 - x0 + 1) as usize, (y1 - y0 + 1) as usize);
+            let stride = bw + LANES - 1;
+            let area = Area { x0, y0, stride };
+            let (mut fast, mut slow) = (vec![0f32; stride * bh], vec![0f32; stride * bh]);
+            disc(p, &area, (x0, x1), (y0, y1), &mut fast);
+            generic(p, &area, (x0, x1), (y0, y1), &mut slow);
+            for y in 0..bh {
+                for x in 0..bw {
+                    let (f, s) = (fast[y * stride + x], slow[y * stride + x]);
+                    assert_eq!(f.to_bits(), s.to_bits(), "disc {i} at ({x}, {y})");
+                    let c = p.coverage((x0 + x as i64) as f32, (y0 + y as i64) as f32);
+                    assert_eq!(f.to_bits(), c.to_bits(), "disc {i} at ({x}, {y})");
+                }
+            }
+            assert!(
+                cut > 0 || slow.iter().any(|&c| c > 0.0),
+                "disc {i} covers nothing"
+            );
+        }
+    }
+
+    #[test]
+    fn projected_and_item_rendering_agree() {
+        let cam = Camera::default();
+        let sensor = Sensor::new(&cam, 7);
+        let prims = discs();
+        let rect = Rect {
+            x0: 150,
+            y0: 160,
+            w: 70,
+            h: 60,
+        };
+        let mut s = Scratch::default();
+        let mut a = vec![0u16; (rect.w * rect.h) as usize];
+        let samples = [&prims[..100], &prims[100..200], &prims[200..]];
+        sensor.render_projected(5, rect, samples, &mut s, &mut a);
+        let mut b = vec![0u16; a.len()];
+        sensor.render(5, rect, &[], &mut s, &mut b);
+        // The discs darken the window (against the empty frame's same noise).
+        let darker = a.iter().zip(&b).filter(|(x, y)| x < y).count();
+        assert!(darker > 100, "{darker}");
+        // One body through `render`: the same values as its projected primitives.
+        let shape = Shape::Sphere(crate::dem::shape::Sphere { radius: 80e-6 });
+        let pose = |dx: f64| Pose {
+            t: 0.0,
+            x: nalgebra::Vector3::new(sensor.view.centre[0] - 1.3e-3 + dx, 5.3e-3, 2e-5),
+            q: nalgebra::UnitQuaternion::identity(),
+            v: nalgebra::Vector3::zeros(),
+            omega: nalgebra::Vector3::zeros(),
+        };
+        let poses = [pose(0.0), pose(1e-5), pose(2e-5)];
+        sensor.render(
+            5,
+            rect,
+            &[Item {
+                shape: &shape,
+                poses: &poses,
+            }],
+            &mut s,
+            &mut b,
+        );
+        let mut p: [Vec<Prim>; 3] = Default::default();
+        for (p, pose) in p.iter_mut().zip(&poses) {
+            project(&shape, pose, &sensor.view, p);
+        }
+        sensor.render_projected(5, rect, [&p[0], &p[1], &p[2]], &mut s, &mut a);
+        assert_eq!(a, b);
+        assert!(b.iter().any(|&v| v < 500), "the sphere is in the window");
+    }
+
     #[test]
     fn integer_floor_and_ceil() {
         for x in [-2.5f32, -2.0, -0.3, 0.0, 0.3, 1.0, 7.9] {
