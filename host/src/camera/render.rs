@@ -189,18 +189,19 @@ fn shade(rect: Rect, samples: [&[Prim]; 3], shadow: f32, cov: &mut Vec<f32>, att
     cov.resize(3 * n, 0.0);
     for (t, prims) in samples.iter().enumerate() {
         let cov = &mut cov[t * n..(t + 1) * n];
+        let area = Area { x0, y0, stride };
         for p in prims.iter() {
+            if p.q.is_none() {
+                // The disc finds its own square (inside its bounds).
+                disc(p, &area, (x0, x1), (y0, y1), cov);
+                continue;
+            }
             let b = p.bounds();
             let px0 = floor_i(b[0]).max(x0);
             let px1 = ceil_i(b[2]).min(x1);
             let py0 = floor_i(b[1]).max(y0);
             let py1 = ceil_i(b[3]).min(y1);
-            let area = Area { x0, y0, stride };
-            if p.q.is_none() {
-                disc(p, &area, (px0, px1), (py0, py1), cov);
-            } else {
-                generic(p, &area, (px0, px1), (py0, py1), cov);
-            }
+            generic(p, &area, (px0, px1), (py0, py1), cov);
         }
     }
     let rw = rect.w as usize;
@@ -269,8 +270,9 @@ fn generic(p: &Prim, area: &Area, xs: (i64, i64), ys: (i64, i64), cov: &mut [f32
 fn disc(p: &Prim, area: &Area, xs: (i64, i64), ys: (i64, i64), cov: &mut [f32]) {
     let (zero_q, full_q) = p.disc_limits();
     let (gain, r, w) = (p.gain, p.r, p.w);
-    // Where |p - c|^2 < zero_q, with a margin far above the f32 rounding of the root.
-    let reach = zero_q.sqrt() + 1e-3;
+    // Where |p - c|^2 < zero_q = (r + w / 2)^2 (below it for r < 1e-6 px), with a margin far
+    // above the f32 rounding.
+    let reach = r + 0.5 * w + 1e-3;
     let ax = ceil_i(p.cx - reach).max(xs.0);
     let bx = floor_i(p.cx + reach).min(xs.1);
     let ay = ceil_i(p.cy - reach).max(ys.0);
