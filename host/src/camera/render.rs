@@ -184,7 +184,8 @@ fn shade(rect: Rect, samples: [&[Prim]; 3], shadow: f32, cov: &mut Vec<f32>, att
     // Rows padded by LANES - 1 columns (never combined) so that a disc's row is covered in whole
     // groups of LANES pixels.
     let stride = bw + LANES - 1;
-    let n = stride * bh;
+    // And one padding row below, for a disc's 2 x 2 square.
+    let n = stride * (bh + 1);
     cov.clear();
     cov.resize(3 * n, 0.0);
     for (t, prims) in samples.iter().enumerate() {
@@ -277,7 +278,7 @@ fn disc(p: &Prim, area: &Area, xs: (i64, i64), ys: (i64, i64), cov: &mut [f32]) 
     let bx = floor_i(p.cx + reach).min(xs.1);
     let ay = ceil_i(p.cy - reach).max(ys.0);
     let by = floor_i(p.cy + reach).min(ys.1);
-    if bx < ax {
+    if bx < ax || by < ay {
         return;
     }
     let cover = |qv: f32| {
@@ -286,8 +287,28 @@ fn disc(p: &Prim, area: &Area, xs: (i64, i64), ys: (i64, i64), cov: &mut [f32]) 
         let c = if qv <= full_q { gain } else { ramp };
         if qv >= zero_q { 0.0 } else { c }
     };
-    // Pixels right of bx within a group are outside the disc (coverage 0) or in the padding.
+    // Pixels right of bx or below by within a group are outside the disc (coverage 0) or in the
+    // padding.
     let i0 = (ax - area.x0) as usize;
+    if bx - ax <= 1 && by - ay <= 1 {
+        // Most members (reach < 1 px): the 2 x 2 square in one group.
+        let (dy0, dy1) = (ay as f32 - p.cy, (ay + 1) as f32 - p.cy);
+        let (dx0, dx1) = (ax as f32 - p.cx, (ax + 1) as f32 - p.cx);
+        let q = [
+            dx0 * dx0 + dy0 * dy0,
+            dx1 * dx1 + dy0 * dy0,
+            dx0 * dx0 + dy1 * dy1,
+            dx1 * dx1 + dy1 * dy1,
+        ];
+        let c = q.map(cover);
+        let row = (ay - area.y0) as usize * area.stride + i0;
+        for (k, &c) in c.iter().enumerate() {
+            if let Some(slot) = cov.get_mut(row + (k / 2) * area.stride + k % 2) {
+                *slot = slot.max(c);
+            }
+        }
+        return;
+    }
     let len = ((bx - ax + 1) as usize).next_multiple_of(LANES);
     let axf = ax as f32;
     for py in ay..=by {
@@ -528,7 +549,8 @@ mod tests {
             let (bw, bh) = ((x1 - x0 + 1) as usize, (y1 - y0 + 1) as usize);
             let stride = bw + LANES - 1;
             let area = Area { x0, y0, stride };
-            let (mut fast, mut slow) = (vec![0f32; stride * bh], vec![0f32; stride * bh]);
+            let len = stride * (bh + 1);
+            let (mut fast, mut slow) = (vec![0f32; len], vec![0f32; len]);
             disc(p, &area, (x0, x1), (y0, y1), &mut fast);
             generic(p, &area, (x0, x1), (y0, y1), &mut slow);
             for y in 0..bh {
