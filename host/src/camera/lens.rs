@@ -13,6 +13,10 @@
 //! position (`Analyser::begin_window`), so centroids, tracks and the substrate line are in sensor
 //! pixels as in the full frame; the impact record nearest the touch is the measurement, or its
 //! absence/rejection the reason.
+//!
+//! Speed: every exposure sample is projected once, for the window's size and for rendering, and
+//! the frames after the analyser has emitted a record at the touching frame are not rendered
+//! (the first record nearest the touch is picked, so later ones cannot change the result).
 
 use rebound_shared::analyser::AnalyserConfig;
 use rebound_shared::record::{ImpactRecord, Record};

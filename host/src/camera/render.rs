@@ -3,7 +3,8 @@
 //! read noise, quantisation to the bit depth.
 //!
 //! Speed: only each particle's bounding box is shaded; the rest of the frame is the background
-//! plus noise. A pixel's standard-normal deviate is a table lookup indexed by a hash of (seed,
+//! plus noise. A disc (a clump's members are mostly sub-pixel) is covered over its small square,
+//! four pixels at a time without branches, with the very f32 values of `Prim::coverage`. A pixel's standard-normal deviate is a table lookup indexed by a hash of (seed,
 //! frame, pixel): no stored noise field to stream through the cache, and a window rendered alone
 //! (the lens) has the very noise of the same pixels of the full frame. The table holds the normal
 //! quantiles at the midpoints of 2^12 equal-probability bins (tails cut at 3.7 sd, variance
