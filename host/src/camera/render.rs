@@ -3,7 +3,8 @@
 //! read noise, quantisation to the bit depth.
 //!
 //! Speed: only each particle's bounding box is shaded; the rest of the frame is the background
-//! plus noise. A pixel's standard-normal deviate is a table lookup indexed by a hash of (seed,
+//! plus noise. A disc (a clump's members are mostly sub-pixel) is covered over its small square,
+//! four pixels at a time without branches, with the very f32 values of `Prim::coverage`. A pixel's standard-normal deviate is a table lookup indexed by a hash of (seed,
 //! frame, pixel): no stored noise field to stream through the cache, and a window rendered alone
 //! (the lens) has the very noise of the same pixels of the full frame. The table holds the normal
 //! quantiles at the midpoints of 2^12 equal-probability bins (tails cut at 3.7 sd, variance
@@ -47,7 +48,6 @@ pub struct Sensor {
     pub max_value: u16,
     seed: u64,
     background: Vec<f32>,
-    background_sd: Vec<f32>,
     normal: Box<[f32; 1 << NOISE_BITS]>,
     shadow: f32,
     gain: f32,
@@ -68,16 +68,11 @@ impl Sensor {
             }
         }
         let (gain, read2) = (cam.gain as f32, (cam.read_noise * cam.read_noise) as f32);
-        let background_sd = background
-            .iter()
-            .map(|b| (gain * b + read2).sqrt())
-            .collect();
         Self {
             view,
             max_value: ((1u32 << cam.bit_depth) - 1) as u16,
             seed,
             background,
-            background_sd,
             normal: normal_table(),
             shadow: (1.0 - cam.shadow_transmission) as f32,
             gain,
@@ -102,39 +97,57 @@ impl Sensor {
 
     /// Render `rect` of frame `k` with `items` into `out` (rect.w * rect.h values, row-major).
     pub fn render(&self, k: u32, rect: Rect, items: &[Item<'_>], s: &mut Scratch, out: &mut [u16]) {
-        let (rw, rh) = (rect.w as usize, rect.h as usize);
         s.att.clear();
-        s.att.resize(rw * rh, 1.0);
+        s.att.resize(rect.w as usize * rect.h as usize, 1.0);
         for it in items {
-            self.shade(rect, it, s);
+            for (t, pose) in it.poses.iter().enumerate() {
+                s.prims[t].clear();
+                project(it.shape, pose, &self.view, &mut s.prims[t]);
+            }
+            let [p0, p1, p2] = &s.prims;
+            shade(rect, [p0, p1, p2], self.shadow, &mut s.cov, &mut s.att);
         }
+        self.expose(k, rect, &s.att, out);
+    }
+
+    /// Render `rect` of frame `k` with one body given by its primitives at the three exposure
+    /// samples (as [`project`] gives them): the same image as [`Sensor::render`] of its item.
+    pub fn render_projected(
+        &self,
+        k: u32,
+        rect: Rect,
+        samples: [&[Prim]; 3],
+        s: &mut Scratch,
+        out: &mut [u16],
+    ) {
+        s.att.clear();
+        s.att.resize(rect.w as usize * rect.h as usize, 1.0);
+        shade(rect, samples, self.shadow, &mut s.cov, &mut s.att);
+        self.expose(k, rect, &s.att, out);
+    }
+
+    /// The sensor's values of `rect` under attenuation `att`: back-light, noise, quantisation.
+    fn expose(&self, k: u32, rect: Rect, att: &[f32], out: &mut [u16]) {
+        let rw = rect.w as usize;
         let key = self.frame_key(k);
         let width = self.view.width as usize;
         let maxv = f32::from(self.max_value);
         let (gain, read2) = (self.gain, self.read2);
         let table = &*self.normal;
-        for (y, (att, out)) in s
-            .att
+        for (y, (att, out)) in att
             .chunks_exact(rw)
             .zip(out.chunks_exact_mut(rw))
             .enumerate()
         {
             let row0 = (rect.y0 as usize + y) * width + rect.x0 as usize;
-            let (Some(bg), Some(bg_sd)) = (
-                self.background.get(row0..row0 + rw),
-                self.background_sd.get(row0..row0 + rw),
-            ) else {
+            let Some(bg) = self.background.get(row0..row0 + rw) else {
                 continue;
             };
-            for (x, (((o, &a), &b), &b_sd)) in
-                out.iter_mut().zip(att).zip(bg).zip(bg_sd).enumerate()
-            {
-                let (i, sd) = if a == 1.0 {
-                    (b, b_sd)
-                } else {
-                    let i = b * a;
-                    (i, (gain * i + read2).sqrt())
-                };
+            for (x, ((o, &a), &b)) in out.iter_mut().zip(att).zip(bg).enumerate() {
+                // Unshadowed (a = 1): i = b exactly and sd is the background's, the same f32
+                // expression `background_sd` holds, so one branch-free formula serves both.
+                let i = b * a;
+                let sd = (gain * i + read2).sqrt();
                 let z = table[noise_index(key, (row0 + x) as u32)];
                 // Round half up after the clamp: the same as round() for values >= 0, without
                 // the libm call.
@@ -142,88 +155,188 @@ impl Sensor {
             }
         }
     }
+}
 
-    /// Multiply the attenuation of `rect` by the shadow of one item.
-    fn shade(&self, rect: Rect, it: &Item<'_>, s: &mut Scratch) {
-        let mut bb = [f32::MAX, f32::MAX, f32::MIN, f32::MIN];
-        for (t, pose) in it.poses.iter().enumerate() {
-            s.prims[t].clear();
-            project(it.shape, pose, &self.view, &mut s.prims[t]);
-            for p in &s.prims[t] {
-                let b = p.bounds();
-                bb = [
-                    bb[0].min(b[0]),
-                    bb[1].min(b[1]),
-                    bb[2].max(b[2]),
-                    bb[3].max(b[3]),
-                ];
+/// Multiply the attenuation `att` of `rect` by the shadow of one body: the primitives of its
+/// three exposure samples, each sample's coverage the largest of its primitives', the samples
+/// weighted by EXPOSURE_WEIGHTS.
+fn shade(rect: Rect, samples: [&[Prim]; 3], shadow: f32, cov: &mut Vec<f32>, att: &mut [f32]) {
+    let mut bb = [f32::MAX, f32::MAX, f32::MIN, f32::MIN];
+    for p in samples.iter().flat_map(|s| s.iter()) {
+        let b = p.bounds();
+        bb = [
+            bb[0].min(b[0]),
+            bb[1].min(b[1]),
+            bb[2].max(b[2]),
+            bb[3].max(b[3]),
+        ];
+    }
+    let clip = |lo: f32, hi: f32, start: u32, len: u32| {
+        let a = (lo.floor().max(start as f32)) as i64;
+        let b = (hi.ceil().min((start + len) as f32 - 1.0)) as i64;
+        (a, b)
+    };
+    let (x0, x1) = clip(bb[0], bb[2], rect.x0, rect.w);
+    let (y0, y1) = clip(bb[1], bb[3], rect.y0, rect.h);
+    if x1 < x0 || y1 < y0 {
+        return;
+    }
+    let (bw, bh) = ((x1 - x0 + 1) as usize, (y1 - y0 + 1) as usize);
+    // Rows padded by LANES - 1 columns (never combined) so that a disc's row is covered in whole
+    // groups of LANES pixels.
+    let stride = bw + LANES - 1;
+    // And one padding row below, for a disc's 2 x 2 square.
+    let n = stride * (bh + 1);
+    cov.clear();
+    cov.resize(3 * n, 0.0);
+    for (t, prims) in samples.iter().enumerate() {
+        let cov = &mut cov[t * n..(t + 1) * n];
+        let area = Area { x0, y0, stride };
+        for p in prims.iter() {
+            if p.q.is_none() {
+                // The disc finds its own square (inside its bounds).
+                disc(p, &area, (x0, x1), (y0, y1), cov);
+                continue;
             }
+            let b = p.bounds();
+            let px0 = floor_i(b[0]).max(x0);
+            let px1 = ceil_i(b[2]).min(x1);
+            let py0 = floor_i(b[1]).max(y0);
+            let py1 = ceil_i(b[3]).min(y1);
+            generic(p, &area, (px0, px1), (py0, py1), cov);
         }
-        let clip = |lo: f32, hi: f32, start: u32, len: u32| {
-            let a = (lo.floor().max(start as f32)) as i64;
-            let b = (hi.ceil().min((start + len) as f32 - 1.0)) as i64;
-            (a, b)
+    }
+    let rw = rect.w as usize;
+    let (c0, rest) = cov.split_at(n);
+    let (c1, c2) = rest.split_at(n);
+    for py in 0..bh {
+        let ay = (y0 - i64::from(rect.y0)) as usize + py;
+        let ax = (x0 - i64::from(rect.x0)) as usize;
+        let row = py * stride..py * stride + bw;
+        let Some(att) = att.get_mut(ay * rw + ax..ay * rw + ax + bw) else {
+            continue;
         };
-        let (x0, x1) = clip(bb[0], bb[2], rect.x0, rect.w);
-        let (y0, y1) = clip(bb[1], bb[3], rect.y0, rect.h);
-        if x1 < x0 || y1 < y0 {
-            return;
+        for (a, ((&v0, &v1), &v2)) in att
+            .iter_mut()
+            .zip(c0[row.clone()].iter().zip(&c1[row.clone()]).zip(&c2[row]))
+        {
+            let c = EXPOSURE_WEIGHTS[0] * v0 + EXPOSURE_WEIGHTS[1] * v1 + EXPOSURE_WEIGHTS[2] * v2;
+            // c = 0 multiplies by exactly 1.
+            *a *= 1.0 - shadow * c;
         }
-        let (bw, bh) = ((x1 - x0 + 1) as usize, (y1 - y0 + 1) as usize);
-        s.cov.clear();
-        s.cov.resize(3 * bw * bh, 0.0);
-        for t in 0..3 {
-            let cov = &mut s.cov[t * bw * bh..(t + 1) * bw * bh];
-            for p in &s.prims[t] {
-                let b = p.bounds();
-                let px0 = floor_i(b[0]).max(x0);
-                let px1 = ceil_i(b[2]).min(x1);
-                let py0 = floor_i(b[1]).max(y0);
-                let py1 = ceil_i(b[3]).min(y1);
-                for py in py0..=py1 {
-                    let row = (py - y0) as usize * bw;
-                    // Only the row's span where the coverage can be non-zero is evaluated, and
-                    // inside its full span the coverage is the gain.
-                    let Some((lo, hi)) = p.outer_span(py as f32) else {
-                        continue;
-                    };
-                    let (f0, f1) = p.full_span(py as f32).unwrap_or((f32::MAX, f32::MIN));
-                    let a = ceil_i(lo - 1e-3).max(px0);
-                    let b = floor_i(hi + 1e-3).min(px1);
-                    for px in a..=b {
-                        let x = px as f32;
-                        let slot = &mut cov[row + (px - x0) as usize];
-                        if *slot >= p.gain {
-                            continue;
-                        }
-                        let c = if x > f0 + 1e-3 && x < f1 - 1e-3 {
-                            p.gain
-                        } else {
-                            p.coverage(x, py as f32)
-                        };
-                        if c > *slot {
-                            *slot = c;
-                        }
-                    }
-                }
+    }
+}
+
+/// The shaded box: its top-left pixel and width.
+struct Area {
+    x0: i64,
+    y0: i64,
+    stride: usize,
+}
+
+/// Raise `cov` to the coverage of primitive `p` over pixels `xs` x `ys` (inclusive): only each
+/// row's span where the coverage can be non-zero is evaluated, and inside its full span the
+/// coverage is the gain.
+fn generic(p: &Prim, area: &Area, xs: (i64, i64), ys: (i64, i64), cov: &mut [f32]) {
+    for py in ys.0..=ys.1 {
+        let row = (py - area.y0) as usize * area.stride;
+        let Some((lo, hi)) = p.outer_span(py as f32) else {
+            continue;
+        };
+        let (f0, f1) = p.full_span(py as f32).unwrap_or((f32::MAX, f32::MIN));
+        let a = ceil_i(lo - 1e-3).max(xs.0);
+        let b = floor_i(hi + 1e-3).min(xs.1);
+        for px in a..=b {
+            let x = px as f32;
+            let slot = &mut cov[row + (px - area.x0) as usize];
+            if *slot >= p.gain {
+                continue;
             }
-        }
-        let rw = rect.w as usize;
-        for py in 0..bh {
-            for px in 0..bw {
-                let i = py * bw + px;
-                let c = EXPOSURE_WEIGHTS[0] * s.cov[i]
-                    + EXPOSURE_WEIGHTS[1] * s.cov[bw * bh + i]
-                    + EXPOSURE_WEIGHTS[2] * s.cov[2 * bw * bh + i];
-                if c > 0.0 {
-                    let ay = (y0 - i64::from(rect.y0)) as usize + py;
-                    let ax = (x0 - i64::from(rect.x0)) as usize + px;
-                    s.att[ay * rw + ax] *= 1.0 - self.shadow * c;
-                }
+            let c = if x > f0 + 1e-3 && x < f1 - 1e-3 {
+                p.gain
+            } else {
+                p.coverage(x, py as f32)
+            };
+            if c > *slot {
+                *slot = c;
             }
         }
     }
 }
+
+/// [`generic`] for a disc, pixel by pixel over the square around it: its span and full-core
+/// shortcuts only skip work (outside the span the coverage is 0, inside the full core the gain,
+/// and where the slot holds the gain already the maximum stays), so each pixel gets the same f32
+/// value as `Prim::coverage`. Most of a clump's members are sub-pixel, 2 x 2 to 3 x 3 pixels: a
+/// branch-free pass over those beats finding spans row by row.
+fn disc(p: &Prim, area: &Area, xs: (i64, i64), ys: (i64, i64), cov: &mut [f32]) {
+    let (zero_q, full_q) = p.disc_limits();
+    let (gain, r, w) = (p.gain, p.r, p.w);
+    // Where |p - c|^2 < zero_q = (r + w / 2)^2 (below it for r < 1e-6 px), with a margin far
+    // above the f32 rounding.
+    let reach = r + 0.5 * w + 1e-3;
+    let ax = ceil_i(p.cx - reach).max(xs.0);
+    let bx = floor_i(p.cx + reach).min(xs.1);
+    let ay = ceil_i(p.cy - reach).max(ys.0);
+    let by = floor_i(p.cy + reach).min(ys.1);
+    if bx < ax || by < ay {
+        return;
+    }
+    let cover = |qv: f32| {
+        // Branch-free: the outcome of each test is a coin flip over a disc's few pixels.
+        let ramp = gain * (0.5 - (qv.sqrt() - r) / w).clamp(0.0, 1.0);
+        let c = if qv <= full_q { gain } else { ramp };
+        if qv >= zero_q { 0.0 } else { c }
+    };
+    // Pixels right of bx or below by within a group are outside the disc (coverage 0) or in the
+    // padding.
+    let i0 = (ax - area.x0) as usize;
+    if bx - ax <= 1 && by - ay <= 1 {
+        // Most members (reach < 1 px): the 2 x 2 square in one group.
+        let (dy0, dy1) = (ay as f32 - p.cy, (ay + 1) as f32 - p.cy);
+        let (dx0, dx1) = (ax as f32 - p.cx, (ax + 1) as f32 - p.cx);
+        let q = [
+            dx0 * dx0 + dy0 * dy0,
+            dx1 * dx1 + dy0 * dy0,
+            dx0 * dx0 + dy1 * dy1,
+            dx1 * dx1 + dy1 * dy1,
+        ];
+        let c = q.map(cover);
+        let row = (ay - area.y0) as usize * area.stride + i0;
+        for (k, &c) in c.iter().enumerate() {
+            if let Some(slot) = cov.get_mut(row + (k / 2) * area.stride + k % 2) {
+                *slot = slot.max(c);
+            }
+        }
+        return;
+    }
+    let len = ((bx - ax + 1) as usize).next_multiple_of(LANES);
+    let axf = ax as f32;
+    for py in ay..=by {
+        let dy = py as f32 - p.cy;
+        let dd = dy * dy;
+        let row = (py - area.y0) as usize * area.stride + i0;
+        let Some(slots) = cov.get_mut(row..row + len) else {
+            continue;
+        };
+        for (j, group) in slots.chunks_exact_mut(LANES).enumerate() {
+            // (ax + j LANES + l) as f32, exactly (integers far below 2^24).
+            let gx = axf + (j * LANES) as f32;
+            let mut c = [0f32; LANES];
+            for (l, c) in c.iter_mut().enumerate() {
+                let dx = (gx + l as f32) - p.cx;
+                *c = cover(dx * dx + dd);
+            }
+            for (slot, &c) in group.iter_mut().zip(&c) {
+                // c >= +0 and no NaN: the maximum is the `if c > slot` of `generic`.
+                *slot = slot.max(c);
+            }
+        }
+    }
+}
+
+/// Pixels of a row covered at once (SIMD roots and quotients).
+const LANES: usize = 4;
 
 /// floor(x) as an integer without the libm call (x well inside the i64 range).
 #[inline]
@@ -464,6 +577,110 @@ pub fn pixel_aspect(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Sphere primitives of radius 0.1-6 px, in and out of focus, at pseudo-random sub-pixel
+    /// positions (a clump's members are such discs).
+    fn discs() -> Vec<Prim> {
+        let view = View::new(&Camera::default());
+        let mut out = Vec::new();
+        for i in 0..300u64 {
+            let u = |k: u64| (mix(i * 7 + k) >> 11) as f64 / (1u64 << 53) as f64;
+            let pose = Pose {
+                t: 0.0,
+                x: nalgebra::Vector3::new(
+                    view.centre[0] + (u(1) - 0.5) * 1e-3,
+                    view.centre[1] + (u(2) - 0.5) * 1e-3,
+                    (u(3) - 0.5) * 0.6e-3,
+                ),
+                q: nalgebra::UnitQuaternion::identity(),
+                v: nalgebra::Vector3::zeros(),
+                omega: nalgebra::Vector3::zeros(),
+            };
+            let radius = (0.1 + 6.0 * u(4) * u(4)) / view.scale;
+            let shape = Shape::Sphere(crate::dem::shape::Sphere { radius });
+            project(&shape, &pose, &view, &mut out);
+        }
+        out
+    }
+
+    #[test]
+    fn disc_kernel_gives_the_coverage_bit_for_bit() {
+        for (i, p) in discs().iter().enumerate() {
+            let b = p.bounds();
+            let (x0, y0) = (floor_i(b[0]), floor_i(b[1]));
+            // Every third disc clipped on the right and at the bottom, as by the window's edge.
+            let cut = if i % 3 == 0 { 2 } else { 0 };
+            let (x1, y1) = (ceil_i(b[2]) - cut, ceil_i(b[3]) - cut);
+            let (bw, bh) = ((x1 - x0 + 1) as usize, (y1 - y0 + 1) as usize);
+            let stride = bw + LANES - 1;
+            let area = Area { x0, y0, stride };
+            let len = stride * (bh + 1);
+            let (mut fast, mut slow) = (vec![0f32; len], vec![0f32; len]);
+            disc(p, &area, (x0, x1), (y0, y1), &mut fast);
+            generic(p, &area, (x0, x1), (y0, y1), &mut slow);
+            for y in 0..bh {
+                for x in 0..bw {
+                    let (f, s) = (fast[y * stride + x], slow[y * stride + x]);
+                    assert_eq!(f.to_bits(), s.to_bits(), "disc {i} at ({x}, {y})");
+                    let c = p.coverage((x0 + x as i64) as f32, (y0 + y as i64) as f32);
+                    assert_eq!(f.to_bits(), c.to_bits(), "disc {i} at ({x}, {y})");
+                }
+            }
+            assert!(
+                cut > 0 || slow.iter().any(|&c| c > 0.0),
+                "disc {i} covers nothing"
+            );
+        }
+    }
+
+    #[test]
+    fn projected_and_item_rendering_agree() {
+        let cam = Camera::default();
+        let sensor = Sensor::new(&cam, 7);
+        let prims = discs();
+        let rect = Rect {
+            x0: 150,
+            y0: 160,
+            w: 70,
+            h: 60,
+        };
+        let mut s = Scratch::default();
+        let mut a = vec![0u16; (rect.w * rect.h) as usize];
+        let samples = [&prims[..100], &prims[100..200], &prims[200..]];
+        sensor.render_projected(5, rect, samples, &mut s, &mut a);
+        let mut b = vec![0u16; a.len()];
+        sensor.render(5, rect, &[], &mut s, &mut b);
+        // The discs darken the window (against the empty frame's same noise).
+        let darker = a.iter().zip(&b).filter(|(x, y)| x < y).count();
+        assert!(darker > 100, "{darker}");
+        // One body through `render`: the same values as its projected primitives.
+        let shape = Shape::Sphere(crate::dem::shape::Sphere { radius: 80e-6 });
+        let pose = |dx: f64| Pose {
+            t: 0.0,
+            x: nalgebra::Vector3::new(sensor.view.centre[0] - 1.3e-3 + dx, 5.3e-3, 2e-5),
+            q: nalgebra::UnitQuaternion::identity(),
+            v: nalgebra::Vector3::zeros(),
+            omega: nalgebra::Vector3::zeros(),
+        };
+        let poses = [pose(0.0), pose(1e-5), pose(2e-5)];
+        sensor.render(
+            5,
+            rect,
+            &[Item {
+                shape: &shape,
+                poses: &poses,
+            }],
+            &mut s,
+            &mut b,
+        );
+        let mut p: [Vec<Prim>; 3] = Default::default();
+        for (p, pose) in p.iter_mut().zip(&poses) {
+            project(&shape, pose, &sensor.view, p);
+        }
+        sensor.render_projected(5, rect, [&p[0], &p[1], &p[2]], &mut s, &mut a);
+        assert_eq!(a, b);
+        assert!(b.iter().any(|&v| v < 500), "the sphere is in the window");
+    }
 
     #[test]
     fn integer_floor_and_ceil() {
