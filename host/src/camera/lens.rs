@@ -305,21 +305,14 @@ impl Lens {
         let (mut bw, mut bh) = (0f32, 0f32);
         let mut seen = false;
         for poses in frames {
-            let mut bb = [f32::MAX, f32::MAX, f32::MIN, f32::MIN];
+            let first = proj.prims.len();
             for p in poses {
-                let first = proj.prims.len();
                 super::optics::project(&imp.shape, p, view, &mut proj.prims);
                 proj.ends.push(proj.prims.len());
-                for q in &proj.prims[first..] {
-                    let b = q.bounds_above(VISIBLE_COVERAGE);
-                    bb = [
-                        bb[0].min(b[0]),
-                        bb[1].min(b[1]),
-                        bb[2].max(b[2]),
-                        bb[3].max(b[3]),
-                    ];
-                }
             }
+            let bb = super::optics::union_bounds(&proj.prims[first..], |q| {
+                q.bounds_above(VISIBLE_COVERAGE)
+            });
             seen |= bb[2] >= 0.0 && bb[3] >= 0.0 && bb[0] <= sw - 1.0 && bb[1] <= sh - 1.0;
             bw = bw.max(bb[2] - bb[0]);
             bh = bh.max(bb[3] - bb[1]);

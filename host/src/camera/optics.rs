@@ -266,6 +266,24 @@ impl Prim {
     }
 }
 
+/// The union (x0, y0, x1, y1) of the boxes `bounds` gives the primitives (empty: inverted).
+pub fn union_bounds<'a>(
+    prims: impl IntoIterator<Item = &'a Prim>,
+    bounds: impl Fn(&Prim) -> [f32; 4],
+) -> [f32; 4] {
+    prims
+        .into_iter()
+        .fold([f32::MAX, f32::MAX, f32::MIN, f32::MIN], |bb, p| {
+            let b = bounds(p);
+            [
+                bb[0].min(b[0]),
+                bb[1].min(b[1]),
+                bb[2].max(b[2]),
+                bb[3].max(b[3]),
+            ]
+        })
+}
+
 /// Append the primitives of `shape` at `pose`.
 pub fn project(shape: &Shape, pose: &Pose, view: &View, out: &mut Vec<Prim>) {
     let rot = *pose.q.to_rotation_matrix().matrix();

@@ -10,7 +10,7 @@
 //! quantiles at the midpoints of 2^12 equal-probability bins (tails cut at 3.7 sd, variance
 //! rescaled to 1).
 
-use super::optics::{EXPOSURE_WEIGHTS, Prim, View, project};
+use super::optics::{EXPOSURE_WEIGHTS, Prim, View, project, union_bounds};
 use super::scenario::Camera;
 use crate::dem::flight::Pose;
 use crate::dem::shape::Shape;
@@ -161,16 +161,7 @@ impl Sensor {
 /// three exposure samples, each sample's coverage the largest of its primitives', the samples
 /// weighted by EXPOSURE_WEIGHTS.
 fn shade(rect: Rect, samples: [&[Prim]; 3], shadow: f32, cov: &mut Vec<f32>, att: &mut [f32]) {
-    let mut bb = [f32::MAX, f32::MAX, f32::MIN, f32::MIN];
-    for p in samples.iter().flat_map(|s| s.iter()) {
-        let b = p.bounds();
-        bb = [
-            bb[0].min(b[0]),
-            bb[1].min(b[1]),
-            bb[2].max(b[2]),
-            bb[3].max(b[3]),
-        ];
-    }
+    let bb = union_bounds(samples.iter().flat_map(|s| s.iter()), Prim::bounds);
     let clip = |lo: f32, hi: f32, start: u32, len: u32| {
         let a = (lo.floor().max(start as f32)) as i64;
         let b = (hi.ceil().min((start + len) as f32 - 1.0)) as i64;
@@ -456,19 +447,10 @@ pub fn silhouette(shape: &Shape, pose: &Pose, view: &View) -> Option<Silhouette>
     for p in &mut prims {
         p.w = 0.0; // sharp: the bounds need no ramp
     }
-    let mut bb = [f32::MAX, f32::MAX, f32::MIN, f32::MIN];
-    for p in &prims {
-        let b = p.bounds();
-        bb = [
-            bb[0].min(b[0]),
-            bb[1].min(b[1]),
-            bb[2].max(b[2]),
-            bb[3].max(b[3]),
-        ];
-    }
+    let bb = union_bounds(&prims, Prim::bounds);
     const SS: usize = 4;
     let step = 1.0 / SS as f64;
-    let (mut m0, mut mx, mut my, mut mxx, mut mxy, mut myy) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let mut m = Moments::default();
     let nx = (((bb[2] - bb[0]) as f64) / step).ceil() as usize;
     let ny = (((bb[3] - bb[1]) as f64) / step).ceil() as usize;
     for j in 0..ny {
@@ -479,35 +461,74 @@ pub fn silhouette(shape: &Shape, pose: &Pose, view: &View) -> Option<Silhouette>
                 .iter()
                 .any(|p| p.signed_distance(x as f32, y as f32) < 0.0)
             {
-                m0 += 1.0;
-                mx += x;
-                my += y;
-                mxx += x * x;
-                mxy += x * y;
-                myy += y * y;
+                m.add(x, y);
             }
         }
     }
-    if m0 == 0.0 {
-        return None;
-    }
-    let (cx, cy) = (mx / m0, my / m0);
-    let c20 = mxx / m0 - cx * cx;
-    let c02 = myy / m0 - cy * cy;
-    let c11 = mxy / m0 - cx * cy;
-    let d = (c20 - c02).hypot(2.0 * c11);
-    let (l1, l2) = (0.5 * (c20 + c02 + d), (0.5 * (c20 + c02 - d)).max(1e-12));
-    let mut o = 0.5 * (2.0 * c11).atan2(c20 - c02).to_degrees();
+    let e = m.ellipse()?;
+    let mut o = e.angle.to_degrees();
     if o <= -90.0 {
         o += 180.0;
     }
     Some(Silhouette {
-        cx,
-        cy,
-        area: m0 * step * step,
+        cx: e.cx,
+        cy: e.cy,
+        area: m.m0 * step * step,
         orientation_deg: o,
-        aspect: (l1 / l2).sqrt(),
+        aspect: (e.l1 / e.l2.max(1e-12)).sqrt(),
     })
+}
+
+/// Raw moments of a set of points.
+#[derive(Clone, Copy, Debug, Default)]
+struct Moments {
+    m0: f64,
+    mx: f64,
+    my: f64,
+    mxx: f64,
+    mxy: f64,
+    myy: f64,
+}
+
+/// The equivalent ellipse of a set of points: centroid, eigenvalues of the central second
+/// moments (l1 >= l2) and the major axis' angle (rad, atan2 convention, image axes).
+struct Ellipse {
+    cx: f64,
+    cy: f64,
+    l1: f64,
+    l2: f64,
+    angle: f64,
+}
+
+impl Moments {
+    fn add(&mut self, x: f64, y: f64) {
+        self.m0 += 1.0;
+        self.mx += x;
+        self.my += y;
+        self.mxx += x * x;
+        self.mxy += x * y;
+        self.myy += y * y;
+    }
+
+    /// None for no points.
+    fn ellipse(&self) -> Option<Ellipse> {
+        let m0 = self.m0;
+        if m0 == 0.0 {
+            return None;
+        }
+        let (cx, cy) = (self.mx / m0, self.my / m0);
+        let c20 = self.mxx / m0 - cx * cx;
+        let c02 = self.myy / m0 - cy * cy;
+        let c11 = self.mxy / m0 - cx * cy;
+        let d = (c20 - c02).hypot(2.0 * c11);
+        Some(Ellipse {
+            cx,
+            cy,
+            l1: 0.5 * (c20 + c02 + d),
+            l2: 0.5 * (c20 + c02 - d),
+            angle: 0.5 * (2.0 * c11).atan2(c20 - c02),
+        })
+    }
 }
 
 /// The aspect ratio Lmajor / Lminor of a body's blob as a thresholded camera image gives it: the
@@ -530,47 +551,23 @@ pub fn pixel_aspect(
     let mut prims = Vec::new();
     project(shape, &pose, view, &mut prims);
     let (ox, oy) = (phase[0] as f32, phase[1] as f32);
-    let mut bb = [f32::MAX, f32::MAX, f32::MIN, f32::MIN];
     for p in &mut prims {
         p.cx += ox;
         p.cy += oy;
-        let r = p.r;
-        bb = [
-            bb[0].min(p.cx - r),
-            bb[1].min(p.cy - r),
-            bb[2].max(p.cx + r),
-            bb[3].max(p.cy + r),
-        ];
     }
-    let (mut m0, mut mx, mut my, mut mxx, mut mxy, mut myy) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let bb = union_bounds(&prims, |p| [p.cx - p.r, p.cy - p.r, p.cx + p.r, p.cy + p.r]);
+    let mut m = Moments::default();
     for y in floor_i(bb[1])..=ceil_i(bb[3]) {
         for x in floor_i(bb[0])..=ceil_i(bb[2]) {
-            let (xf, yf) = (x as f32, y as f32);
-            if prims.iter().any(|p| p.inside(xf, yf)) {
-                let (xd, yd) = (x as f64, y as f64);
-                m0 += 1.0;
-                mx += xd;
-                my += yd;
-                mxx += xd * xd;
-                mxy += xd * yd;
-                myy += yd * yd;
+            if prims.iter().any(|p| p.inside(x as f32, y as f32)) {
+                m.add(x as f64, y as f64);
             }
         }
     }
-    if m0 < 3.0 {
-        return f64::NAN;
-    }
-    let (cx, cy) = (mx / m0, my / m0);
-    let c20 = mxx / m0 - cx * cx;
-    let c02 = myy / m0 - cy * cy;
-    let c11 = mxy / m0 - cx * cy;
-    let d = (c20 - c02).hypot(2.0 * c11);
-    let (l1, l2) = (0.5 * (c20 + c02 + d), 0.5 * (c20 + c02 - d));
     // Pixel-centre moments, as the shared front end takes them (a line of pixels has no minor axis).
-    if l2 <= 0.0 {
-        f64::NAN
-    } else {
-        (l1 / l2).sqrt()
+    match m.ellipse() {
+        Some(e) if m.m0 >= 3.0 && e.l2 > 0.0 => (e.l1 / e.l2).sqrt(),
+        _ => f64::NAN,
     }
 }
 

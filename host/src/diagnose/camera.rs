@@ -175,17 +175,24 @@ mod tests {
     use crate::dem::material::ContactMaterial;
     use crate::dem::shape::{Shape, Superquadric};
 
-    #[test]
-    fn rendered_rows_are_the_lens_records_and_flat_wall_effects_are_refused() {
-        let setup = Setup {
-            shape: Shape::Superquadric(Superquadric::seed_ellipsoid(150e-6, 98e-6).unwrap()),
+    /// The seed's drop experiment with `shape`, observed through the lens.
+    fn lensed(shape: Shape) -> Setup {
+        Setup {
+            shape,
             material: ContactMaterial::default(),
             vn: VN_DEFAULT,
             vt: VT_DEFAULT,
             lens: LensSetup {
                 baseline_lens: true,
             },
-        };
+        }
+    }
+
+    #[test]
+    fn rendered_rows_are_the_lens_records_and_flat_wall_effects_are_refused() {
+        let setup = lensed(Shape::Superquadric(
+            Superquadric::seed_ellipsoid(150e-6, 98e-6).unwrap(),
+        ));
         let lens = Lens::new(LensConfig::default());
         let rough = Effects::default().with(Effect::SubstrateRoughness, 5.0);
         assert!(camera_rows(&setup, &rough, 3, 0..4, &lens).is_err());
@@ -219,15 +226,7 @@ mod tests {
         )
         .unwrap()
         .0;
-        let setup = Setup {
-            shape,
-            material: ContactMaterial::default(),
-            vn: VN_DEFAULT,
-            vt: VT_DEFAULT,
-            lens: LensSetup {
-                baseline_lens: true,
-            },
-        };
+        let setup = lensed(shape);
         let lens = Lens::new(LensConfig::default());
         let rendered = camera_rows(&setup, &Effects::default(), 5, 0..400, &lens).unwrap();
         let stand_in = crate::dem::effects::run::qualified_rows(
