@@ -65,6 +65,9 @@ pub(crate) struct Labeller<const B: usize> {
     n_free: usize,
     merged: [u16; B],
     n_merged: usize,
+    /// The smallest `n_free` since the last reset: labels `0..B - low` (free stack positions
+    /// `low..B`) are the only ones touched, so a reset restores just those.
+    low: usize,
     pub stats: LabelStats,
 }
 
@@ -77,6 +80,7 @@ impl<const B: usize> Labeller<B> {
             n_free: 0,
             merged: [0; B],
             n_merged: 0,
+            low: 0,
             stats: LabelStats::default(),
         };
         l.reset();
@@ -85,13 +89,19 @@ impl<const B: usize> Labeller<B> {
 
     /// Forgets every open blob; returns how many were open.
     pub fn reset(&mut self) -> u32 {
-        let open = self.slots.iter().filter(|s| s.state == State::Root).count() as u32;
-        self.slots = [Slot::default(); B];
+        // Labels come off the fresh stack in order 0, 1, 2, ... and released ones are pushed
+        // back above `low`, so only labels below `B - low` and stack positions from `low` on
+        // differ from a fresh table (a frame uses a handful of the B slots).
+        let used = B - self.low.min(B);
+        let slots = self.slots.get_mut(..used).unwrap_or(&mut []);
+        let open = slots.iter().filter(|s| s.state == State::Root).count() as u32;
+        slots.fill(Slot::default());
         // Stack top is the end: labels come out as 0, 1, 2, ...
-        for (i, f) in self.free.iter_mut().enumerate() {
+        for (i, f) in self.free.iter_mut().enumerate().skip(B - used) {
             *f = (B - 1 - i) as u16;
         }
         self.n_free = B;
+        self.low = B;
         self.n_merged = 0;
         self.stats = LabelStats::default();
         open
@@ -114,6 +124,7 @@ impl<const B: usize> Labeller<B> {
 
     fn alloc(&mut self) -> Option<u16> {
         self.n_free = self.n_free.checked_sub(1)?;
+        self.low = self.low.min(self.n_free);
         let label = *self.free.get(self.n_free)?;
         *self.slot(label)? = Slot {
             state: State::Root,

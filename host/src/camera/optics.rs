@@ -274,14 +274,13 @@ pub fn project(shape: &Shape, pose: &Pose, view: &View, out: &mut Vec<Prim>) {
         Shape::Sphere(sp) => push_disc(view, &pose.x, sp.radius, None, out),
         Shape::Clump(c) if view.blur_px(pose.x.z) > MERGE_BLUR_PX => {
             // Far out of focus the members' detail is gone: one disc of the clump's volume.
-            let r = c.radii.iter().map(|r| r * r * r).sum::<f64>().cbrt();
-            push_disc(view, &pose.x, r, None, out);
+            push_disc(view, &pose.x, c.equivalent_radius(), None, out);
         }
         Shape::Clump(c) => {
             // The members overlap (their coverage is a union), so the gain is the whole clump's,
             // that of its volume-equivalent disc, not each member's.
-            let r = c.radii.iter().map(|r| r * r * r).sum::<f64>().cbrt();
-            let gain = shadow_gain(r * s, view.ramp_px(pose.x.z));
+            let gain = shadow_gain(c.equivalent_radius() * s, view.ramp_px(pose.x.z));
+            out.reserve(c.radii.len());
             for (centre, r) in c.centers.iter().zip(&c.radii) {
                 push_disc(view, &(pose.x + rot * centre), *r, Some(gain), out);
             }
@@ -324,7 +323,9 @@ pub fn project(shape: &Shape, pose: &Pose, view: &View, out: &mut Vec<Prim>) {
     }
 }
 
-/// A disc of radius `r` (m) at `c`, with the given shadow gain or (None) its own.
+/// A disc of radius `r` (m) at `c`, with the given shadow gain or (None) its own. Inlined: a
+/// clump's members are then independent iterations the processor overlaps.
+#[inline(always)]
 fn push_disc(
     view: &View,
     c: &nalgebra::Vector3<f64>,

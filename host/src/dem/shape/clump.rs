@@ -21,6 +21,9 @@ pub struct Clump {
     volume: f64,
     bounding: f64,
     max_radius: f64,
+    /// Radius of the sphere of the members' summed volume, cbrt(sum r^3) (the camera draws a
+    /// clump's shadow gain and its far-out-of-focus disc with it).
+    equivalent_radius: f64,
 }
 
 /// How a clump's mass properties are computed.
@@ -88,6 +91,7 @@ impl Clump {
             .map(|(c, r)| c.norm() + r)
             .fold(0.0, f64::max);
         let max_radius = radii.iter().copied().fold(0.0, f64::max);
+        let equivalent_radius = radii.iter().map(|r| r * r * r).sum::<f64>().cbrt();
         Ok(Self {
             centers,
             radii,
@@ -95,6 +99,7 @@ impl Clump {
             volume,
             bounding,
             max_radius,
+            equivalent_radius,
         })
     }
 
@@ -109,6 +114,11 @@ impl Clump {
     /// Volume (mass per density): the sum of the members (Eq. 20) or the voxel union.
     pub fn volume(&self) -> f64 {
         self.volume
+    }
+
+    /// cbrt(sum r^3): the radius of one sphere of the members' summed volume.
+    pub fn equivalent_radius(&self) -> f64 {
+        self.equivalent_radius
     }
 
     /// Read `x,y,z,r` rows in metres (a header line `x,y,z,r` is optional; `#` starts a comment).
