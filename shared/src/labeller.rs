@@ -28,7 +28,7 @@ enum State {
     Merged,
 }
 
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 struct Slot {
     moments: RawMoments,
     bbox: BBox,
@@ -352,5 +352,56 @@ fn union_bbox(a: BBox, b: BBox) -> BBox {
         y_min: a.y_min.min(b.y_min),
         x_max: a.x_max.max(b.x_max),
         y_max: a.y_max.max(b.y_max),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn same_table<const B: usize>(a: &Labeller<B>, b: &Labeller<B>) -> bool {
+        a.slots == b.slots
+            && a.free == b.free
+            && a.n_free == b.n_free
+            && a.n_merged == b.n_merged
+            && a.stats == b.stats
+    }
+
+    fn run(x0: u16, x1: u16) -> Run {
+        Run { x0, x1, label: 0 }
+    }
+
+    #[test]
+    fn reset_restores_a_fresh_table() {
+        let frame = Frame {
+            number: 0,
+            width: 32,
+            height: 8,
+            min_area: 0,
+        };
+        let mut sink = |_: Blob| {};
+        let mut l = Labeller::<8>::new();
+        for _ in 0..3 {
+            // Three blobs, two of them merged on the next row, the third closed; then two new
+            // blobs on released labels, left open.
+            let mut r0 = [run(0, 1), run(4, 5), run(10, 11)];
+            l.row(&[], &mut r0, 0, &frame, &mut sink);
+            let mut r1 = [run(1, 4)];
+            l.row(&r0, &mut r1, 1, &frame, &mut sink);
+            let mut r2 = [run(20, 22), run(25, 26)];
+            l.row(&r1, &mut r2, 2, &frame, &mut sink);
+            assert!(!same_table(&l, &Labeller::new()));
+            assert_eq!(l.reset(), 2);
+            assert!(same_table(&l, &Labeller::new()));
+        }
+        assert_eq!(l.reset(), 0);
+        assert!(same_table(&l, &Labeller::new()));
+        // A full table (runs dropped) resets whole as well.
+        let mut l = Labeller::<2>::new();
+        let mut r0 = [run(0, 1), run(4, 5), run(10, 11)];
+        l.row(&[], &mut r0, 0, &frame, &mut sink);
+        assert_eq!(l.stats.runs_dropped, 1);
+        assert_eq!(l.reset(), 2);
+        assert!(same_table(&l, &Labeller::new()));
     }
 }
