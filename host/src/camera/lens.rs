@@ -297,8 +297,10 @@ impl Lens {
     ) -> Option<((u32, u32), Vec<(u32, u32)>, Projected)> {
         let view = &self.sensor.view;
         let (sw, sh) = (view.width as f32, view.height as f32);
+        // Sized at once: a clump's flight is some 10^4 discs, whose doubling copies would cost
+        // more than the projection's arithmetic.
         let mut proj = Projected {
-            prims: Vec::new(),
+            prims: Vec::with_capacity(3 * frames.len() * super::optics::max_prims(&imp.shape)),
             ends: Vec::with_capacity(3 * frames.len()),
         };
         let mut boxes = Vec::with_capacity(frames.len());

@@ -266,6 +266,15 @@ impl Prim {
     }
 }
 
+/// The most primitives [`project`] appends for one pose of `shape` (one per member sphere of a
+/// clump, one otherwise).
+pub fn max_prims(shape: &Shape) -> usize {
+    match shape {
+        Shape::Clump(c) => c.radii.len().max(1),
+        _ => 1,
+    }
+}
+
 /// Append the primitives of `shape` at `pose`.
 pub fn project(shape: &Shape, pose: &Pose, view: &View, out: &mut Vec<Prim>) {
     let rot = *pose.q.to_rotation_matrix().matrix();
