@@ -28,7 +28,7 @@ enum State {
     Merged,
 }
 
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 struct Slot {
     moments: RawMoments,
     bbox: BBox,
@@ -65,6 +65,9 @@ pub(crate) struct Labeller<const B: usize> {
     n_free: usize,
     merged: [u16; B],
     n_merged: usize,
+    /// The smallest `n_free` since the last reset: labels `0..B - low` (free stack positions
+    /// `low..B`) are the only ones touched, so a reset restores just those.
+    low: usize,
     pub stats: LabelStats,
 }
 
@@ -77,6 +80,7 @@ impl<const B: usize> Labeller<B> {
             n_free: 0,
             merged: [0; B],
             n_merged: 0,
+            low: 0,
             stats: LabelStats::default(),
         };
         l.reset();
@@ -85,13 +89,19 @@ impl<const B: usize> Labeller<B> {
 
     /// Forgets every open blob; returns how many were open.
     pub fn reset(&mut self) -> u32 {
-        let open = self.slots.iter().filter(|s| s.state == State::Root).count() as u32;
-        self.slots = [Slot::default(); B];
+        // Labels come off the fresh stack in order 0, 1, 2, ... and released ones are pushed
+        // back above `low`, so only labels below `B - low` and stack positions from `low` on
+        // differ from a fresh table (a frame uses a handful of the B slots).
+        let used = B - self.low.min(B);
+        let slots = self.slots.get_mut(..used).unwrap_or(&mut []);
+        let open = slots.iter().filter(|s| s.state == State::Root).count() as u32;
+        slots.fill(Slot::default());
         // Stack top is the end: labels come out as 0, 1, 2, ...
-        for (i, f) in self.free.iter_mut().enumerate() {
+        for (i, f) in self.free.iter_mut().enumerate().skip(B - used) {
             *f = (B - 1 - i) as u16;
         }
         self.n_free = B;
+        self.low = B;
         self.n_merged = 0;
         self.stats = LabelStats::default();
         open
@@ -114,6 +124,7 @@ impl<const B: usize> Labeller<B> {
 
     fn alloc(&mut self) -> Option<u16> {
         self.n_free = self.n_free.checked_sub(1)?;
+        self.low = self.low.min(self.n_free);
         let label = *self.free.get(self.n_free)?;
         *self.slot(label)? = Slot {
             state: State::Root,
@@ -341,5 +352,56 @@ fn union_bbox(a: BBox, b: BBox) -> BBox {
         y_min: a.y_min.min(b.y_min),
         x_max: a.x_max.max(b.x_max),
         y_max: a.y_max.max(b.y_max),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn same_table<const B: usize>(a: &Labeller<B>, b: &Labeller<B>) -> bool {
+        a.slots == b.slots
+            && a.free == b.free
+            && a.n_free == b.n_free
+            && a.n_merged == b.n_merged
+            && a.stats == b.stats
+    }
+
+    fn run(x0: u16, x1: u16) -> Run {
+        Run { x0, x1, label: 0 }
+    }
+
+    #[test]
+    fn reset_restores_a_fresh_table() {
+        let frame = Frame {
+            number: 0,
+            width: 32,
+            height: 8,
+            min_area: 0,
+        };
+        let mut sink = |_: Blob| {};
+        let mut l = Labeller::<8>::new();
+        for _ in 0..3 {
+            // Three blobs, two of them merged on the next row, the third closed; then two new
+            // blobs on released labels, left open.
+            let mut r0 = [run(0, 1), run(4, 5), run(10, 11)];
+            l.row(&[], &mut r0, 0, &frame, &mut sink);
+            let mut r1 = [run(1, 4)];
+            l.row(&r0, &mut r1, 1, &frame, &mut sink);
+            let mut r2 = [run(20, 22), run(25, 26)];
+            l.row(&r1, &mut r2, 2, &frame, &mut sink);
+            assert!(!same_table(&l, &Labeller::new()));
+            assert_eq!(l.reset(), 2);
+            assert!(same_table(&l, &Labeller::new()));
+        }
+        assert_eq!(l.reset(), 0);
+        assert!(same_table(&l, &Labeller::new()));
+        // A full table (runs dropped) resets whole as well.
+        let mut l = Labeller::<2>::new();
+        let mut r0 = [run(0, 1), run(4, 5), run(10, 11)];
+        l.row(&[], &mut r0, 0, &frame, &mut sink);
+        assert_eq!(l.stats.runs_dropped, 1);
+        assert_eq!(l.reset(), 2);
+        assert!(same_table(&l, &Labeller::new()));
     }
 }
