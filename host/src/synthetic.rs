@@ -214,13 +214,7 @@ impl Outline {
         for y in y0..=y1 {
             for x in x0..=x1 {
                 if self.contains(x as f64, y as f64) {
-                    let (xu, yu) = (x as u64, y as u64);
-                    m.m00 += 1;
-                    m.m10 += xu;
-                    m.m01 += yu;
-                    m.m20 += xu * xu;
-                    m.m11 += xu * yu;
-                    m.m02 += yu * yu;
+                    m.add_pixel(x as u64, y as u64);
                     bbox.x_min = bbox.x_min.min(x as u16);
                     bbox.y_min = bbox.y_min.min(y as u16);
                     bbox.x_max = bbox.x_max.max(x as u16);

@@ -16,6 +16,19 @@ pub struct RawMoments {
     pub m02: u64,
 }
 
+impl RawMoments {
+    /// Add the pixel at (x, y) (the labeller adds whole runs at once; this is for regions built
+    /// pixel by pixel, e.g. synthetic or simulated blobs).
+    pub fn add_pixel(&mut self, x: u64, y: u64) {
+        self.m00 += 1;
+        self.m10 += x;
+        self.m01 += y;
+        self.m20 += x * x;
+        self.m11 += x * y;
+        self.m02 += y * y;
+    }
+}
+
 /// Inclusive pixel bounding box.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]

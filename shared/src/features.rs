@@ -136,12 +136,7 @@ mod tests {
     fn blob_of(pixels: &[(u64, u64)]) -> Blob {
         let mut m = RawMoments::default();
         for &(x, y) in pixels {
-            m.m00 += 1;
-            m.m10 += x;
-            m.m01 += y;
-            m.m20 += x * x;
-            m.m11 += x * y;
-            m.m02 += y * y;
+            m.add_pixel(x, y);
         }
         Blob {
             moments: m,

@@ -10,6 +10,8 @@
 //! quantiles at the midpoints of 2^12 equal-probability bins (tails cut at 3.7 sd, variance
 //! rescaled to 1).
 
+use rebound_shared::blob::{Blob, RawMoments};
+
 use super::optics::{EXPOSURE_WEIGHTS, Prim, View, project, union_bounds};
 use super::scenario::Camera;
 use crate::dem::flight::Pose;
@@ -533,8 +535,9 @@ impl Moments {
 
 /// The aspect ratio Lmajor / Lminor of a body's blob as a thresholded camera image gives it: the
 /// pixels whose centre lies inside the sharp silhouette at orientation `q`, the body's centre at
-/// sub-pixel offset `phase` (px) from a pixel centre. A cheap stand-in for the analyser's blob
-/// moments (no blur, no noise); NaN when fewer than three pixels are inside or they form a line.
+/// sub-pixel offset `phase` (px) from a pixel centre, by the shared front end's own moments and
+/// features: a cheap stand-in for the analyser's blob (no blur, no noise). NaN when fewer than
+/// three pixels are inside or they form a line.
 pub fn pixel_aspect(
     shape: &Shape,
     q: &nalgebra::UnitQuaternion<f64>,
@@ -556,18 +559,28 @@ pub fn pixel_aspect(
         p.cy += oy;
     }
     let bb = union_bounds(&prims, |p| [p.cx - p.r, p.cy - p.r, p.cx + p.r, p.cy + p.r]);
-    let mut m = Moments::default();
-    for y in floor_i(bb[1])..=ceil_i(bb[3]) {
-        for x in floor_i(bb[0])..=ceil_i(bb[2]) {
+    // The shared front end's exact integer moments and features (pixel coordinates relative to
+    // the box's corner: the features are translation invariant).
+    let (x0, y0) = (floor_i(bb[0]), floor_i(bb[1]));
+    let mut m = RawMoments::default();
+    for y in y0..=ceil_i(bb[3]) {
+        for x in x0..=ceil_i(bb[2]) {
             if prims.iter().any(|p| p.inside(x as f32, y as f32)) {
-                m.add(x as f64, y as f64);
+                m.add_pixel((x - x0) as u64, (y - y0) as u64);
             }
         }
     }
-    // Pixel-centre moments, as the shared front end takes them (a line of pixels has no minor axis).
-    match m.ellipse() {
-        Some(e) if m.m0 >= 3.0 && e.l2 > 0.0 => (e.l1 / e.l2).sqrt(),
-        _ => f64::NAN,
+    let aspect_q16 = Blob {
+        moments: m,
+        ..Blob::default()
+    }
+    .features()
+    .aspect_q16;
+    // A line of pixels has no minor axis (the front end's u32::MAX).
+    if m.m00 < 3 || aspect_q16 == u32::MAX {
+        f64::NAN
+    } else {
+        f64::from(aspect_q16) / 65536.0
     }
 }
 
