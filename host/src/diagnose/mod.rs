@@ -4,15 +4,18 @@
 
 pub mod camera;
 pub mod distance;
+mod frame;
 pub mod gap;
 pub mod identify;
 pub mod locate;
 pub mod measured;
+mod null;
 pub mod plot;
 pub mod report;
 pub mod run;
 pub mod search;
 pub mod selfcheck;
+mod shrink;
 pub mod sims;
 
 use std::collections::BTreeMap;
@@ -47,6 +50,9 @@ pub struct Options {
     pub baseline: Effects,
     /// Pairs of the top effects to test for interaction.
     pub pairs: bool,
+    /// The effects that made the data, when known (a self-check): evaluated on the held-out part
+    /// like a candidate and reported as `truth`, never ranked.
+    pub truth: Option<Effects>,
     /// Particles per batch of the held-out check through the rendered lens (`--observe camera`);
     /// None: the statistical stand-in only.
     pub camera: Option<u64>,
@@ -67,6 +73,7 @@ impl Default for Options {
             refine: 5,
             baseline: Effects::default(),
             pairs: true,
+            truth: None,
             camera: None,
         }
     }
@@ -77,6 +84,8 @@ pub struct ObservableGap {
     pub gap: f64,
     pub ks: Option<f64>,
     pub p_value: Option<f64>,
+    /// Noise floor of this observable's held-out gap against the baseline batch.
+    pub holdout_floor: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -92,8 +101,7 @@ pub struct GapReport {
     pub significant: bool,
     /// The total gap two samples of these sizes from one distribution show on average.
     pub noise_floor: f64,
-    /// The same for the held-out part against a simulated batch (scaled from `noise_floor` by
-    /// sqrt(1/n_holdout + 1/n_sim) / sqrt(1/n_measured + 1/n_sim)).
+    /// The same for the held-out part against the baseline batch (its own permutations).
     pub holdout_noise_floor: f64,
 }
 
@@ -106,10 +114,15 @@ pub struct Candidate {
     pub gap_after: f64,
     /// 1 - gap_after / gap_before on the held-out part.
     pub shrink: f64,
-    /// The shrink of the gap above the held-out noise floor: (before - after) / (before - floor).
+    /// The held-out gap above its noise floor (the floor of a batch of this size), before and
+    /// after; it estimates the distance between the distributions rather than between samples.
+    pub excess_before: f64,
+    pub excess_after: f64,
+    /// 1 - excess_after / excess_before: the share of the gap above the floor that closes.
     pub excess_shrink: f64,
-    /// 90 % bootstrap interval of the shrink.
+    /// 90 % bootstrap intervals of the shrink and of the excess shrink.
     pub interval: [f64; 2],
+    pub excess_interval: [f64; 2],
     /// Per observable: [before, after].
     pub per_observable: BTreeMap<String, [f64; 2]>,
     /// Calibration objective at the fitted strength and at 0.
@@ -122,6 +135,8 @@ pub struct Pair {
     pub strengths: [f64; 2],
     pub gap_after: f64,
     pub shrink: f64,
+    /// The share of the held-out gap above the noise floor that the pair closes.
+    pub excess_shrink: f64,
     pub interval: [f64; 2],
     /// Shrink of the pair minus that of its better member, with a 90 % interval.
     pub gain: f64,
@@ -155,6 +170,8 @@ pub struct Diagnosis {
     pub candidates: Vec<Candidate>,
     pub pairs: Vec<Pair>,
     pub verdict: Verdict,
+    /// The known truth at its true strength (self-check only), for comparison with the best fit.
+    pub truth: Option<Candidate>,
     /// The held-out check through the rendered lens (`--observe camera`).
     pub camera: Option<camera::CameraCheck>,
     pub seconds: f64,

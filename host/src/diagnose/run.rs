@@ -9,199 +9,24 @@ use std::collections::{BTreeMap, HashMap};
 use std::sync::Arc;
 use std::time::Instant;
 
-use rand::seq::SliceRandom;
-use rand_pcg::Pcg64;
 use rayon::prelude::*;
 
 use super::camera::{camera_check, expressible};
-use super::gap::{Cols, Target, joint, per_observable, scales, total};
+use super::frame::{MIN_ROWS, frame, gap_of, rng};
+use super::gap::{Target, joint, total};
+use super::null::{bootstrap, floor_for, interval, max_gap, significance};
+use super::shrink::Judge;
 use super::locate::{locate_impacts, locate_summary};
-use super::measured::{Measured, Stats, observables_of};
+use super::measured::Measured;
 use super::search::minimise;
 use super::sims::Simulator;
 use super::{Candidate, Diagnosis, GapReport, ObservableGap, Options, Pair, Samples, Verdict};
 use crate::collisions::CollisionRow;
 use crate::dem::effects::run::{Setup, simulate};
 use crate::dem::effects::{Effect, Effects};
-use crate::stats::quantile_sorted;
-
-const MIN_ROWS: usize = 20;
 
 /// A fitted candidate: effect, strength, calibration objective [fitted, at 0], held-out batch.
 type Fitted = (Effect, f64, [f64; 2], Arc<Vec<CollisionRow>>);
-
-fn rng(seed: u64, purpose: u64) -> Pcg64 {
-    Pcg64::new(
-        (u128::from(seed) << 64) | 0xd1a9_0000 | u128::from(purpose),
-        0x5eed,
-    )
-}
-
-/// What is compared: the target (calibration and held-out), the names and the scales.
-struct Frame {
-    names: Vec<&'static str>,
-    calib: Target,
-    holdout: Target,
-    holdout_rows: Vec<CollisionRow>,
-    all: Target,
-    all_rows: Vec<CollisionRow>,
-    scale: Vec<f64>,
-    summary: Vec<(String, Stats)>,
-    n_meas: usize,
-}
-
-fn frame(m: &Measured, opt: &Options) -> Result<Frame, String> {
-    match m {
-        Measured::Impacts(rows) => {
-            let names = observables_of(rows);
-            let mut idx: Vec<usize> = (0..rows.len()).collect();
-            idx.shuffle(&mut rng(opt.seed, 1));
-            let n_hold = ((rows.len() as f64) * opt.holdout.clamp(0.05, 0.95)).round() as usize;
-            let hold: Vec<CollisionRow> = idx[..n_hold].iter().map(|&i| rows[i].clone()).collect();
-            let cal: Vec<CollisionRow> = idx[n_hold..].iter().map(|&i| rows[i].clone()).collect();
-            if hold.len() < MIN_ROWS || cal.len() < MIN_ROWS {
-                return Err(format!(
-                    "{} impacts are too few to split for a held-out check",
-                    rows.len()
-                ));
-            }
-            let all = Target::Impacts(Cols::from_rows(rows, &names));
-            Ok(Frame {
-                scale: scales(&all),
-                calib: Target::Impacts(Cols::from_rows(&cal, &names)),
-                holdout: Target::Impacts(Cols::from_rows(&hold, &names)),
-                holdout_rows: hold,
-                all,
-                all_rows: rows.clone(),
-                names,
-                summary: Vec::new(),
-                n_meas: rows.len(),
-            })
-        }
-        Measured::Summary { n, stats } => {
-            let summary: Vec<(String, Stats)> = super::measured::SUMMARY_OBSERVABLES
-                .iter()
-                .filter_map(|k| stats.get(*k).map(|s| (k.to_string(), *s)))
-                .collect();
-            let names: Vec<&'static str> = super::measured::SUMMARY_OBSERVABLES
-                .iter()
-                .copied()
-                .filter(|k| stats.contains_key(*k))
-                .collect();
-            let t = Target::Summary(summary.iter().map(|s| s.1).collect());
-            Ok(Frame {
-                scale: scales(&t),
-                calib: t.clone(),
-                holdout: t.clone(),
-                holdout_rows: Vec::new(),
-                all: t,
-                all_rows: Vec::new(),
-                names,
-                summary,
-                n_meas: *n,
-            })
-        }
-    }
-}
-
-fn gap_of(t: &Target, scale: &[f64], rows: &[CollisionRow], names: &[&str]) -> (f64, Vec<f64>) {
-    if rows.len() < MIN_ROWS {
-        return (f64::INFINITY, vec![f64::INFINITY; names.len()]);
-    }
-    let per = per_observable(t, scale, &Cols::from_rows(rows, names));
-    (total(&per), per)
-}
-
-fn interval(mut v: Vec<f64>, alpha2: f64) -> [f64; 2] {
-    v.retain(|x| x.is_finite());
-    v.sort_by(f64::total_cmp);
-    [
-        quantile_sorted(&v, alpha2).unwrap_or(f64::NAN),
-        quantile_sorted(&v, 1.0 - alpha2).unwrap_or(f64::NAN),
-    ]
-}
-
-/// Significance of the total gap and its noise floor.
-/// The statistic of the test: the largest per-observable gap (a gap in one observable is not
-/// diluted by the others; the permutation null accounts for taking the maximum), together with
-/// the joint gap ([`joint`]) in impact mode.
-fn max_gap(per: &[f64]) -> f64 {
-    per.iter()
-        .copied()
-        .filter(|x| x.is_finite())
-        .fold(0.0, f64::max)
-}
-
-/// p-value of `observed`, the largest of the per-observable gaps and the joint gap, and the noise
-/// floor of the total gap.
-fn significance(f: &Frame, base: &[CollisionRow], observed: f64, opt: &Options) -> (f64, f64) {
-    let mut r = rng(opt.seed, 2);
-    let mut null = Vec::with_capacity(opt.perms);
-    let mut null_max = Vec::with_capacity(opt.perms);
-    match &f.all {
-        Target::Impacts(_) => {
-            let mut pool: Vec<CollisionRow> = f.all_rows.iter().chain(base).cloned().collect();
-            for _ in 0..opt.perms {
-                pool.shuffle(&mut r);
-                let (a, b) = pool.split_at(f.all_rows.len());
-                let t = Target::Impacts(Cols::from_rows(a, &f.names));
-                let (tot, per) = gap_of(&t, &f.scale, b, &f.names);
-                null.push(tot);
-                null_max.push(max_gap(&per).max(joint(a, b, &f.names, &f.scale)));
-            }
-        }
-        Target::Summary(_) => {
-            let own = Cols::from_rows(base, &f.names);
-            let stats: Vec<Stats> = (0..f.names.len())
-                .map(|k| {
-                    let (mean, sd, x50) = own.stats(k).unwrap_or((f64::NAN, f64::NAN, f64::NAN));
-                    Stats {
-                        mean,
-                        cv: sd / mean.abs() * 100.0,
-                        x50,
-                    }
-                })
-                .collect();
-            let t = Target::Summary(stats);
-            for _ in 0..opt.perms {
-                let pick: Vec<CollisionRow> = (0..f.n_meas)
-                    .map(|_| base[rand::RngExt::random_range(&mut r, 0..base.len())].clone())
-                    .collect();
-                let (tot, per) = gap_of(&t, &f.scale, &pick, &f.names);
-                null.push(tot);
-                null_max.push(max_gap(&per));
-            }
-        }
-    }
-    let hits = null_max.iter().filter(|&&x| x >= observed).count();
-    let floor = null.iter().sum::<f64>() / null.len().max(1) as f64;
-    ((1 + hits) as f64 / (1 + null.len()) as f64, floor)
-}
-
-/// Bootstrap totals of each simulated sample against the held-out target.
-fn bootstrap(f: &Frame, sims: &[&[CollisionRow]], opt: &Options) -> Vec<Vec<f64>> {
-    let mut r = rng(opt.seed, 3);
-    let mut out: Vec<Vec<f64>> = (0..sims.len())
-        .map(|_| Vec::with_capacity(opt.boot))
-        .collect();
-    for _ in 0..opt.boot {
-        match &f.holdout {
-            Target::Impacts(_) => {
-                let t = Target::Impacts(Cols::resampled(&f.holdout_rows, &f.names, &mut r));
-                for (k, s) in sims.iter().enumerate() {
-                    out[k].push(gap_of(&t, &f.scale, s, &f.names).0);
-                }
-            }
-            Target::Summary(_) => {
-                for (k, s) in sims.iter().enumerate() {
-                    let c = Cols::resampled(s, &f.names, &mut r);
-                    out[k].push(total(&per_observable(&f.holdout, &f.scale, &c)));
-                }
-            }
-        }
-    }
-    out
-}
 
 /// Diagnose measurement `m` against the model `setup`.
 pub fn diagnose(
@@ -244,7 +69,8 @@ pub fn diagnose(
     // The test statistic: the largest of the per-observable gaps and the joint gap (NaN, so
     // ignored, in summary mode); the permutation null takes the same maximum.
     let joint_all = joint(&f.all_rows, &base_eval, &f.names, &f.scale);
-    let (p_total, floor) = significance(&f, &base_eval, max_gap(&per_all).max(joint_all), opt);
+    let null = significance(&f, &base_eval, max_gap(&per_all).max(joint_all), opt);
+    let p_total = null.p;
     let mut r = rng(opt.seed, 4);
     let where_ = match m {
         Measured::Impacts(rows) => locate_impacts(
@@ -263,26 +89,23 @@ pub fn diagnose(
                 gap: per_all[k],
                 ks: w.and_then(|w| w.ks),
                 p_value: w.and_then(|w| w.p_value),
+                holdout_floor: null.holdout_floor[k],
             },
         );
     }
-    let (n_all, n_hold, n_s) = (
-        f.n_meas as f64,
-        if f.holdout_rows.is_empty() {
-            f.n_meas
-        } else {
-            f.holdout_rows.len()
-        } as f64,
-        base_eval.len() as f64,
-    );
-    let holdout_floor = floor * ((1.0 / n_hold + 1.0 / n_s) / (1.0 / n_all + 1.0 / n_s)).sqrt();
+    let n_hold = if f.holdout_rows.is_empty() {
+        f.n_meas
+    } else {
+        f.holdout_rows.len()
+    };
+    let holdout_floor = total(&null.holdout_floor);
     let gap = GapReport {
         total: total_all,
         per_observable,
         joint: Some(joint_all).filter(|x| x.is_finite()),
         p_value: p_total,
         significant: p_total <= opt.alpha,
-        noise_floor: floor,
+        noise_floor: null.floor,
         holdout_noise_floor: holdout_floor,
     };
 
@@ -309,44 +132,45 @@ pub fn diagnose(
             Ok((e, s, cal, sims.rows(&base_fx.with(e, s), seed_eval)?))
         })
         .collect::<Result<_, String>>()?;
+    // The known truth of a self-check, evaluated like a candidate (last batch), never ranked.
+    let truth_rows = match opt.truth {
+        Some(fx) if fx != base_fx => Some((fx, sims.rows(&fx, seed_eval)?)),
+        _ => None,
+    };
     let batches: Vec<&[CollisionRow]> = std::iter::once(base_eval.as_slice())
         .chain(fitted.iter().map(|x| x.3.as_slice()))
+        .chain(truth_rows.iter().map(|x| x.1.as_slice()))
         .collect();
     let boots = bootstrap(&f, &batches, opt);
-    let shrink_b = |k: usize| -> Vec<f64> {
-        boots[0]
-            .iter()
-            .zip(&boots[k])
-            .map(|(b, a)| 1.0 - a / b)
-            .collect()
-    };
     let a2 = 0.05;
+    let judge = Judge {
+        boots: &boots,
+        before,
+        before_per: &before_per,
+        floor: holdout_floor,
+        n_hold,
+        n_base: base_eval.len(),
+        alpha2: a2,
+    };
+    let evaluate = |k: usize, effect: String, strength: f64, unit: &str, cal: [f64; 2]| {
+        let (after, after_per) = gap_of(&f.holdout, &f.scale, batches[k], &f.names);
+        judge.candidate(k, &f.names, batches[k].len(), (after, &after_per), effect, strength, unit, cal)
+    };
     let mut candidates: Vec<(Candidate, usize)> = fitted
         .iter()
         .enumerate()
-        .map(|(i, (e, s, cal, rows))| {
-            let (after, after_per) = gap_of(&f.holdout, &f.scale, rows, &f.names);
-            let per = f
-                .names
-                .iter()
-                .enumerate()
-                .map(|(k, n)| (n.to_string(), [before_per[k], after_per[k]]))
-                .collect();
-            let c = Candidate {
-                effect: e.name().into(),
-                strength: *s,
-                unit: e.spec().unit.into(),
-                gap_before: before,
-                gap_after: after,
-                shrink: 1.0 - after / before,
-                excess_shrink: (before - after) / (before - holdout_floor),
-                interval: interval(shrink_b(i + 1), a2),
-                per_observable: per,
-                calibration: *cal,
-            };
-            (c, i + 1)
+        .map(|(i, (e, s, cal, _))| {
+            (evaluate(i + 1, e.name().into(), *s, e.spec().unit, *cal), i + 1)
         })
         .collect();
+    let truth = truth_rows.as_ref().map(|(fx, _)| {
+        let active = fx.active();
+        let name: Vec<&str> = active.iter().map(|(e, _)| e.name()).collect();
+        let (strength, unit) = active
+            .first()
+            .map_or((0.0, ""), |(e, s)| (*s, e.spec().unit));
+        evaluate(batches.len() - 1, name.join("+"), strength, unit, [f64::NAN; 2])
+    });
     candidates.sort_by(|a, b| b.0.shrink.total_cmp(&a.0.shrink));
     // Rank confidence of the top candidate: share of resamples where it shrinks most.
     let confidence = candidates.first().map_or(0.0, |(_, top)| {
@@ -390,11 +214,13 @@ pub fn diagnose(
             .map(|b| sh(1)[b] - sh(2)[b].max(sh(3)[b]))
             .collect();
         let shrink = 1.0 - after / before;
+        let excess_after = after - floor_for(holdout_floor, n_hold, base_eval.len(), rows.len());
         pairs.push(Pair {
             effects: [ea.name().into(), eb.name().into()],
             strengths: [sa, sb],
             gap_after: after,
             shrink,
+            excess_shrink: 1.0 - excess_after / (before - holdout_floor),
             interval: interval(sh(1), a2),
             gain: shrink - good[0].0.shrink.max(good[1].0.shrink),
             gain_interval: interval(gain, a2),
@@ -501,6 +327,7 @@ pub fn diagnose(
         candidates: candidates.into_iter().map(|c| c.0).collect(),
         pairs,
         verdict,
+        truth,
         camera,
         seconds: t0.elapsed().as_secs_f64(),
     };

@@ -38,6 +38,9 @@ pub struct Trial {
     /// the noise floor.
     pub shrink: Option<f64>,
     pub excess_shrink: Option<f64>,
+    /// The same for the hidden effect at its true strength: what any diagnosis could reach.
+    pub truth_shrink: Option<f64>,
+    pub truth_excess_shrink: Option<f64>,
     pub p_value: f64,
 }
 
@@ -57,6 +60,9 @@ pub struct SelfCheck {
     /// (total gap, and the part above the noise floor).
     pub median_shrink: f64,
     pub median_excess_shrink: f64,
+    /// The same for the hidden effect at its true strength (the ceiling of the fitted ones).
+    pub median_truth_shrink: f64,
+    pub median_truth_excess_shrink: f64,
     /// The same over the trials of identifiable effects: ranked first (the hidden effect itself,
     /// and its class: it or a confusable partner), identified, median shrinks.
     pub identifiable: Shares,
@@ -72,6 +78,7 @@ pub struct Shares {
     pub identified: f64,
     pub median_shrink: f64,
     pub median_excess_shrink: f64,
+    pub median_truth_shrink: f64,
 }
 
 fn share(v: impl Iterator<Item = bool>) -> f64 {
@@ -126,6 +133,7 @@ pub fn self_check(
         let rows = qualified_rows(&simulate(setup, &fx, meas_seed, 0..n_draw)?);
         let dopt = Options {
             seed: opt.seed.wrapping_add(7919 * (t as u64 + 1)),
+            truth: hidden.map(|_| fx),
             ..opt.clone()
         };
         let (d, _) = diagnose(setup, &Measured::Impacts(rows), &dopt)?;
@@ -148,6 +156,8 @@ pub fn self_check(
             fitted: pos.map(|p| d.candidates[p].strength),
             shrink: pos.map(|p| d.candidates[p].shrink),
             excess_shrink: pos.map(|p| d.candidates[p].excess_shrink),
+            truth_shrink: d.truth.as_ref().map(|c| c.shrink),
+            truth_excess_shrink: d.truth.as_ref().map(|c| c.excess_shrink),
             p_value: d.gap.p_value,
         });
     }
@@ -184,6 +194,8 @@ pub fn self_check(
         ),
         median_shrink: median(|t| t.shrink, false),
         median_excess_shrink: median(|t| t.excess_shrink, false),
+        median_truth_shrink: median(|t| t.truth_shrink, false),
+        median_truth_excess_shrink: median(|t| t.truth_excess_shrink, false),
         identifiable: Shares {
             effects: ident
                 .effects
@@ -201,6 +213,7 @@ pub fn self_check(
             ),
             median_shrink: median(|t| t.shrink, true),
             median_excess_shrink: median(|t| t.excess_shrink, true),
+            median_truth_shrink: median(|t| t.truth_shrink, true),
         },
         identifiability: ident,
         confusion,

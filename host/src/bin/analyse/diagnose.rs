@@ -130,7 +130,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
         for t in &s.trials {
             println!(
-                "hidden {:>20} {:>9.4}{} -> verdict {:>20}  top {:>20}  rank {:?}  fitted {:?}  shrink {:?}  p {:.3}",
+                "hidden {:>20} {:>9.4}{} -> verdict {:>20}  top {:>20}  rank {:?}  fitted {:?}  shrink {:?} (truth {:?}; above the floor {:?})  p {:.3}",
                 t.hidden,
                 t.strength,
                 if t.identifiable { " " } else { "*" },
@@ -139,31 +139,36 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 t.rank,
                 t.fitted.map(|x| (x * 1e4).round() / 1e4),
                 t.shrink.map(|x| (x * 1e3).round() / 1e3),
+                t.truth_shrink.map(|x| (x * 1e3).round() / 1e3),
+                t.excess_shrink.map(|x| (x * 1e3).round() / 1e3),
                 t.p_value
             );
         }
         println!("(* not identifiable at these sizes)");
         print!("{}", confusion_text(&s));
         println!(
-            "ranked first (upper half) {:.0} %, identified {:.0} %, none on no-effect trials {:.0} %, median held-out shrink {:.0} % (of the gap above the noise floor {:.0} %), {:.1} s",
+            "ranked first (upper half) {:.0} %, identified {:.0} %, none on no-effect trials {:.0} %, median held-out shrink of the gap above the noise floor {:.0} % (the true effect at its true strength: {:.0} %); of the raw gap {:.0} % (true effect: {:.0} %), {:.1} s",
             100.0 * s.ranked_first_upper,
             100.0 * s.identified,
             100.0 * s.none_correct,
-            100.0 * s.median_shrink,
             100.0 * s.median_excess_shrink,
+            100.0 * s.median_truth_excess_shrink,
+            100.0 * s.median_shrink,
+            100.0 * s.median_truth_shrink,
             s.seconds
         );
         let i = &s.identifiable;
         println!(
-            "over the {} identifiable effects ({}; the others are listed above as not identifiable from these observables): ranked first in {:.0} % of {} upper-half trials ({:.0} % counting a confusable partner as its class), identified {:.0} %, median held-out shrink {:.0} % (above the noise floor {:.0} %)",
+            "over the {} identifiable effects ({}; the others are listed above as not identifiable from these observables): ranked first in {:.0} % of {} upper-half trials ({:.0} % counting a confusable partner as its class), identified {:.0} %, median held-out shrink above the noise floor {:.0} %, of the raw gap {:.0} % (true effect: {:.0} %)",
             i.effects.len(),
             i.effects.join(", "),
             100.0 * i.ranked_first_upper,
             i.upper_trials,
             100.0 * i.class_first_upper,
             100.0 * i.identified,
+            100.0 * i.median_excess_shrink,
             100.0 * i.median_shrink,
-            100.0 * i.median_excess_shrink
+            100.0 * i.median_truth_shrink
         );
         if let Some(dir) = &a.out {
             std::fs::create_dir_all(dir)?;
@@ -177,7 +182,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             serde_json::to_string(&serde_json::json!({
                 "trials": s.trials.len(), "ranked_first_upper": s.ranked_first_upper, "identified": s.identified,
                 "none_correct": s.none_correct, "median_shrink": s.median_shrink,
-            "median_excess_shrink": s.median_excess_shrink, "identifiable": s.identifiable, "seconds": s.seconds
+            "median_excess_shrink": s.median_excess_shrink, "median_truth_shrink": s.median_truth_shrink,
+            "median_truth_excess_shrink": s.median_truth_excess_shrink, "identifiable": s.identifiable, "seconds": s.seconds
             }))?
         );
         return Ok(());

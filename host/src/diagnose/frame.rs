@@ -1,0 +1,95 @@
+//! What a diagnosis compares: the measured impacts split by impact into a calibration and a
+//! held-out part (or, in summary mode, the published statistics), the observables and their scales.
+
+use rand::seq::SliceRandom;
+use rand_pcg::Pcg64;
+
+use super::Options;
+use super::gap::{Cols, Target, per_observable, scales, total};
+use super::measured::{Measured, Stats, observables_of};
+use crate::collisions::CollisionRow;
+
+pub(super) const MIN_ROWS: usize = 20;
+
+pub(super) fn rng(seed: u64, purpose: u64) -> Pcg64 {
+    Pcg64::new(
+        (u128::from(seed) << 64) | 0xd1a9_0000 | u128::from(purpose),
+        0x5eed,
+    )
+}
+
+/// What is compared: the target (calibration and held-out), the names and the scales.
+pub(super) struct Frame {
+    pub(super) names: Vec<&'static str>,
+    pub(super) calib: Target,
+    pub(super) holdout: Target,
+    pub(super) holdout_rows: Vec<CollisionRow>,
+    pub(super) all: Target,
+    pub(super) all_rows: Vec<CollisionRow>,
+    pub(super) scale: Vec<f64>,
+    pub(super) summary: Vec<(String, Stats)>,
+    pub(super) n_meas: usize,
+}
+
+pub(super) fn frame(m: &Measured, opt: &Options) -> Result<Frame, String> {
+    match m {
+        Measured::Impacts(rows) => {
+            let names = observables_of(rows);
+            let mut idx: Vec<usize> = (0..rows.len()).collect();
+            idx.shuffle(&mut rng(opt.seed, 1));
+            let n_hold = ((rows.len() as f64) * opt.holdout.clamp(0.05, 0.95)).round() as usize;
+            let hold: Vec<CollisionRow> = idx[..n_hold].iter().map(|&i| rows[i].clone()).collect();
+            let cal: Vec<CollisionRow> = idx[n_hold..].iter().map(|&i| rows[i].clone()).collect();
+            if hold.len() < MIN_ROWS || cal.len() < MIN_ROWS {
+                return Err(format!(
+                    "{} impacts are too few to split for a held-out check",
+                    rows.len()
+                ));
+            }
+            let all = Target::Impacts(Cols::from_rows(rows, &names));
+            Ok(Frame {
+                scale: scales(&all),
+                calib: Target::Impacts(Cols::from_rows(&cal, &names)),
+                holdout: Target::Impacts(Cols::from_rows(&hold, &names)),
+                holdout_rows: hold,
+                all,
+                all_rows: rows.clone(),
+                names,
+                summary: Vec::new(),
+                n_meas: rows.len(),
+            })
+        }
+        Measured::Summary { n, stats } => {
+            let summary: Vec<(String, Stats)> = super::measured::SUMMARY_OBSERVABLES
+                .iter()
+                .filter_map(|k| stats.get(*k).map(|s| (k.to_string(), *s)))
+                .collect();
+            let names: Vec<&'static str> = super::measured::SUMMARY_OBSERVABLES
+                .iter()
+                .copied()
+                .filter(|k| stats.contains_key(*k))
+                .collect();
+            let t = Target::Summary(summary.iter().map(|s| s.1).collect());
+            Ok(Frame {
+                scale: scales(&t),
+                calib: t.clone(),
+                holdout: t.clone(),
+                holdout_rows: Vec::new(),
+                all: t,
+                all_rows: Vec::new(),
+                names,
+                summary,
+                n_meas: *n,
+            })
+        }
+    }
+}
+
+pub(super) fn gap_of(t: &Target, scale: &[f64], rows: &[CollisionRow], names: &[&str]) -> (f64, Vec<f64>) {
+    if rows.len() < MIN_ROWS {
+        return (f64::INFINITY, vec![f64::INFINITY; names.len()]);
+    }
+    let per = per_observable(t, scale, &Cols::from_rows(rows, names));
+    (total(&per), per)
+}
+
