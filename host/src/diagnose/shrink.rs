@@ -90,7 +90,7 @@ mod tests {
 
     #[test]
     fn a_model_at_the_floor_closes_all_of_the_excess_and_part_of_the_raw_gap() {
-        let boots = vec![vec![0.32, 0.30, 0.34, 0.28], vec![0.11, 0.12, 0.10, 0.13]];
+        let boots = vec![vec![0.32, 0.30, 0.28, 0.30], vec![0.11, 0.09, 0.10, 0.10]];
         let c = judge(&boots).candidate(1, &["e", "en"], 1000, (0.1, &[0.1, 0.1]), "drag".into(), 1.0, "1", [0.0; 2]);
         assert!((c.shrink - 2.0 / 3.0).abs() < 1e-12);
         assert!(c.excess_shrink.abs() > 0.999 && c.excess_after.abs() < 1e-12);
