@@ -85,11 +85,15 @@ pub(super) fn frame(m: &Measured, opt: &Options) -> Result<Frame, String> {
     }
 }
 
-pub(super) fn gap_of(t: &Target, scale: &[f64], rows: &[CollisionRow], names: &[&str]) -> (f64, Vec<f64>) {
+pub(super) fn gap_of(
+    t: &Target,
+    scale: &[f64],
+    rows: &[CollisionRow],
+    names: &[&str],
+) -> (f64, Vec<f64>) {
     if rows.len() < MIN_ROWS {
         return (f64::INFINITY, vec![f64::INFINITY; names.len()]);
     }
     let per = per_observable(t, scale, &Cols::from_rows(rows, names));
     (total(&per), per)
 }
-

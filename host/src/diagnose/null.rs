@@ -26,7 +26,11 @@ pub(super) struct Null {
 fn column_means(rows: &[Vec<f64>], k: usize) -> Vec<f64> {
     (0..k)
         .map(|j| {
-            let v: Vec<f64> = rows.iter().map(|r| r[j]).filter(|x| x.is_finite()).collect();
+            let v: Vec<f64> = rows
+                .iter()
+                .map(|r| r[j])
+                .filter(|x| x.is_finite())
+                .collect();
             v.iter().sum::<f64>() / v.len().max(1) as f64
         })
         .collect()
@@ -153,3 +157,90 @@ pub(super) fn bootstrap(f: &Frame, sims: &[&[CollisionRow]], opt: &Options) -> V
     out
 }
 
+#[cfg(test)]
+mod tests {
+    use rand_distr::{Distribution, StandardNormal};
+    use rand_pcg::Pcg64;
+
+    use super::super::frame::frame;
+    use super::super::measured::Measured;
+    use super::*;
+
+    fn rows(n: usize, shift: f64, rng: &mut Pcg64) -> Vec<CollisionRow> {
+        (0..n)
+            .map(|i| {
+                let mut z = || -> f64 { StandardNormal.sample(rng) };
+                let mut r = CollisionRow::undefined(i as u64);
+                r.qualified = true;
+                r.e = 0.5 + shift + 0.1 * z();
+                r.en = 0.4 + 0.1 * z();
+                r.omega2 = 50.0 + 20.0 * z();
+                r.dtheta = 20.0 + 8.0 * z();
+                r.theta1 = 5.0 + 3.0 * z();
+                r.theta2 = 25.0 + 8.0 * z();
+                r
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_held_out_floor_is_the_gap_of_fresh_samples_of_one_distribution() {
+        let mut rng = Pcg64::new(3, 9);
+        // For one held-out part the gap of a perfect model scatters about the floor by the luck of
+        // that part, so compare over several measurements.
+        let (mut floors, mut fresh) = (Vec::new(), Vec::new());
+        for seed in 0..8 {
+            let opt = Options {
+                perms: 49,
+                seed,
+                ..Options::default()
+            };
+            let f = frame(&Measured::Impacts(rows(1000, 0.0, &mut rng)), &opt).unwrap();
+            let null = significance(&f, &rows(1000, 0.0, &mut rng), 0.0, &opt);
+            assert_eq!(null.holdout_floor.len(), 6);
+            // Fewer impacts held out than measured: a higher floor.
+            assert!(total(&null.holdout_floor) > null.floor);
+            floors.push(total(&null.holdout_floor));
+            for _ in 0..8 {
+                let batch = rows(1000, 0.0, &mut rng);
+                fresh.push(gap_of(&f.holdout, &f.scale, &batch, &f.names).0);
+            }
+            if seed == 0 {
+                // A true gap lies above the floor.
+                let shifted = gap_of(&f.holdout, &f.scale, &rows(1000, 0.05, &mut rng), &f.names).0;
+                assert!(shifted > floors[0] * 1.3, "{shifted} {}", floors[0]);
+                assert!(null.p > 0.01);
+            }
+        }
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        let (floor, gap) = (mean(&floors), mean(&fresh));
+        assert!((floor / gap - 1.0).abs() < 0.1, "floor {floor} fresh {gap}");
+    }
+
+    #[test]
+    fn resamples_are_centred_on_the_point_estimate() {
+        let mut rng = Pcg64::new(4, 9);
+        let opt = Options {
+            boot: 60,
+            ..Options::default()
+        };
+        let f = frame(&Measured::Impacts(rows(600, 0.0, &mut rng)), &opt).unwrap();
+        let sim = rows(600, 0.03, &mut rng);
+        let b = bootstrap(&f, &[sim.as_slice()], &opt);
+        let point = gap_of(&f.holdout, &f.scale, &sim, &f.names).0;
+        let mean = b[0].iter().sum::<f64>() / b[0].len() as f64;
+        assert!((mean - point).abs() < 1e-9, "{mean} {point}");
+        assert!(b[0].iter().any(|&x| x != point), "resamples vary");
+        let [lo, hi] = interval(b[0].clone(), 0.05);
+        assert!(lo < point && point < hi, "{lo} {point} {hi}");
+    }
+
+    #[test]
+    fn floors_scale_with_the_batch_size() {
+        assert!((floor_for(0.1, 300, 1000, 1000) - 0.1).abs() < 1e-15);
+        let v = |m: f64| 1.0 / 300.0 + 1.0 / m;
+        assert!(
+            (floor_for(0.1, 300, 1000, 4000) - 0.1 * (v(4000.0) / v(1000.0)).sqrt()).abs() < 1e-15
+        );
+    }
+}

@@ -36,8 +36,8 @@ pub fn short(d: &Diagnosis) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "gap ({}): total {:.3} (noise floor {:.3}), p = {:.3}",
-        d.mode, d.gap.total, d.gap.noise_floor, d.gap.p_value
+        "gap ({}): total {:.3} (noise floor {:.3}; held out {:.3}), p = {:.3}",
+        d.mode, d.gap.total, d.gap.noise_floor, d.gap.holdout_noise_floor, d.gap.p_value
     );
     for (k, g) in &d.gap.per_observable {
         let _ = writeln!(
@@ -50,7 +50,7 @@ pub fn short(d: &Diagnosis) -> String {
     for c in d.candidates.iter().take(4) {
         let _ = writeln!(
             s,
-            "  {:20} {:>9.4} {:18} gap {:.3} -> {:.3}  shrink {} [{}, {}]",
+            "  {:20} {:>9.4} {:18} gap {:.3} -> {:.3}  shrink {} [{}, {}]; above the floor {} [{}, {}]",
             c.effect,
             c.strength,
             c.unit,
@@ -58,7 +58,21 @@ pub fn short(d: &Diagnosis) -> String {
             c.gap_after,
             pct(c.shrink),
             pct(c.interval[0]),
-            pct(c.interval[1])
+            pct(c.interval[1]),
+            pct(c.excess_shrink),
+            pct(c.excess_interval[0]),
+            pct(c.excess_interval[1])
+        );
+    }
+    if let Some(t) = &d.truth {
+        let _ = writeln!(
+            s,
+            "  truth: {} at {:.4} {} shrinks the gap {} (above the floor {})",
+            t.effect,
+            t.strength,
+            t.unit,
+            pct(t.shrink),
+            pct(t.excess_shrink)
         );
     }
     let _ = writeln!(s, "verdict: {} ({})", d.verdict.effect, d.verdict.reason);
@@ -114,8 +128,8 @@ pub fn markdown(d: &Diagnosis, figures: &[String]) -> String {
     }
     let _ = writeln!(
         s,
-        "## Gap of the baseline\n\nTotal {:.3} (mean of the per-observable distances in units of the measured spread; two samples of one distribution show {:.3} on average), p = {:.3}.\n",
-        d.gap.total, d.gap.noise_floor, d.gap.p_value
+        "## Gap of the baseline\n\nTotal {:.3} (mean of the per-observable distances in units of the measured spread; two samples of one distribution show {:.3} on average, the noise floor), p = {:.3}. On the held-out part the floor is {:.3}: no model can close it, so the shrinks below are given of the raw gap and of its part above the floor.\n",
+        d.gap.total, d.gap.noise_floor, d.gap.p_value, d.gap.holdout_noise_floor
     );
     let unit = if d.mode == "summary" {
         "distance of matched normals"
@@ -124,11 +138,18 @@ pub fn markdown(d: &Diagnosis, figures: &[String]) -> String {
     };
     let _ = writeln!(
         s,
-        "| observable | {unit} | KS | p (KS, permutation) |\n|---|---|---|---|"
+        "| observable | {unit} | KS | p (KS, permutation) | held-out floor |\n|---|---|---|---|---|"
     );
     for (k, g) in &d.gap.per_observable {
         let f = |x: Option<f64>| x.map_or("-".into(), |v| format!("{v:.3}"));
-        let _ = writeln!(s, "| {k} | {:.3} | {} | {} |", g.gap, f(g.ks), f(g.p_value));
+        let _ = writeln!(
+            s,
+            "| {k} | {:.3} | {} | {} | {:.3} |",
+            g.gap,
+            f(g.ks),
+            f(g.p_value),
+            g.holdout_floor
+        );
     }
     s += "\n## Where it lies\n\n| observable | condition | gap | p | measured | simulated | shift (deciles 1, 5, 9: sim - meas [90 % CI]) |\n|---|---|---|---|---|---|---|\n";
     for w in d.where_.iter().take(16) {
@@ -151,36 +172,56 @@ pub fn markdown(d: &Diagnosis, figures: &[String]) -> String {
             shift
         );
     }
-    s += "\n## Candidates (held-out shrink, best first)\n\n| effect | fitted strength | gap before | gap after | shrink [90 % CI] |\n|---|---|---|---|---|\n";
-    for c in &d.candidates {
+    s += "\n## Candidates (held-out shrink, best first)\n\n| effect | fitted strength | gap before | gap after | shrink [90 % CI] | above the floor: before, after | shrink above the floor [90 % CI] |\n|---|---|---|---|---|---|---|\n";
+    for c in d.candidates.iter().chain(&d.truth) {
         let _ = writeln!(
             s,
-            "| {} | {:.4} {} | {:.3} | {:.3} | {} [{}, {}] |",
+            "| {}{} | {:.4} {} | {:.3} | {:.3} | {} [{}, {}] | {:.3}, {:.3} | {} [{}, {}] |",
             c.effect,
+            if d.truth.as_ref() == Some(c) {
+                " (the truth, not ranked)"
+            } else {
+                ""
+            },
             c.strength,
             c.unit,
             c.gap_before,
             c.gap_after,
             pct(c.shrink),
             pct(c.interval[0]),
-            pct(c.interval[1])
+            pct(c.interval[1]),
+            c.excess_before,
+            c.excess_after,
+            pct(c.excess_shrink),
+            pct(c.excess_interval[0]),
+            pct(c.excess_interval[1])
         );
     }
     if let Some(best) = d.candidates.first() {
         let _ = writeln!(
             s,
-            "\n### How far the best candidate shrinks the gap, per observable\n\n| observable | before | after | shrink |\n|---|---|---|---|"
+            "\n### How far the best candidate shrinks the gap, per observable\n\n| observable | before | after | shrink | held-out floor | shrink above the floor |\n|---|---|---|---|---|---|"
         );
         for (k, [b, a]) in &best.per_observable {
-            let _ = writeln!(s, "| {k} | {b:.3} | {a:.3} | {} |", pct(1.0 - a / b));
+            let fl = d
+                .gap
+                .per_observable
+                .get(k)
+                .map_or(f64::NAN, |g| g.holdout_floor);
+            let _ = writeln!(
+                s,
+                "| {k} | {b:.3} | {a:.3} | {} | {fl:.3} | {} |",
+                pct(1.0 - a / b),
+                pct(1.0 - (a - fl) / (b - fl))
+            );
         }
     }
     if !d.pairs.is_empty() {
-        s += "\n## Pairs of the top effects\n\n| effects | strengths | shrink [90 % CI] | gain over the better single [90 % CI] |\n|---|---|---|---|\n";
+        s += "\n## Pairs of the top effects\n\n| effects | strengths | shrink [90 % CI] | above the floor | gain over the better single [90 % CI] |\n|---|---|---|---|---|\n";
         for p in &d.pairs {
             let _ = writeln!(
                 s,
-                "| {} + {} | {:.4}, {:.4} | {} [{}, {}] | {} [{}, {}] |",
+                "| {} + {} | {:.4}, {:.4} | {} [{}, {}] | {} | {} [{}, {}] |",
                 p.effects[0],
                 p.effects[1],
                 p.strengths[0],
@@ -188,6 +229,7 @@ pub fn markdown(d: &Diagnosis, figures: &[String]) -> String {
                 pct(p.shrink),
                 pct(p.interval[0]),
                 pct(p.interval[1]),
+                pct(p.excess_shrink),
                 pct(p.gain),
                 pct(p.gain_interval[0]),
                 pct(p.gain_interval[1])

@@ -14,11 +14,11 @@ use rayon::prelude::*;
 use super::camera::{camera_check, expressible};
 use super::frame::{MIN_ROWS, frame, gap_of, rng};
 use super::gap::{Target, joint, total};
-use super::null::{bootstrap, floor_for, interval, max_gap, significance};
-use super::shrink::Judge;
 use super::locate::{locate_impacts, locate_summary};
 use super::measured::Measured;
+use super::null::{bootstrap, floor_for, interval, max_gap, significance};
 use super::search::minimise;
+use super::shrink::Judge;
 use super::sims::Simulator;
 use super::{Candidate, Diagnosis, GapReport, ObservableGap, Options, Pair, Samples, Verdict};
 use crate::collisions::CollisionRow;
@@ -154,13 +154,25 @@ pub fn diagnose(
     };
     let evaluate = |k: usize, effect: String, strength: f64, unit: &str, cal: [f64; 2]| {
         let (after, after_per) = gap_of(&f.holdout, &f.scale, batches[k], &f.names);
-        judge.candidate(k, &f.names, batches[k].len(), (after, &after_per), effect, strength, unit, cal)
+        judge.candidate(
+            k,
+            &f.names,
+            batches[k].len(),
+            (after, &after_per),
+            effect,
+            strength,
+            unit,
+            cal,
+        )
     };
     let mut candidates: Vec<(Candidate, usize)> = fitted
         .iter()
         .enumerate()
         .map(|(i, (e, s, cal, _))| {
-            (evaluate(i + 1, e.name().into(), *s, e.spec().unit, *cal), i + 1)
+            (
+                evaluate(i + 1, e.name().into(), *s, e.spec().unit, *cal),
+                i + 1,
+            )
         })
         .collect();
     let truth = truth_rows.as_ref().map(|(fx, _)| {
@@ -169,7 +181,13 @@ pub fn diagnose(
         let (strength, unit) = active
             .first()
             .map_or((0.0, ""), |(e, s)| (*s, e.spec().unit));
-        evaluate(batches.len() - 1, name.join("+"), strength, unit, [f64::NAN; 2])
+        evaluate(
+            batches.len() - 1,
+            name.join("+"),
+            strength,
+            unit,
+            [f64::NAN; 2],
+        )
     });
     candidates.sort_by(|a, b| b.0.shrink.total_cmp(&a.0.shrink));
     // Rank confidence of the top candidate: share of resamples where it shrinks most.
@@ -243,13 +261,16 @@ pub fn diagnose(
                 shrink: Some(c.shrink),
                 confidence,
                 reason: format!(
-                    "significant gap (p = {p_total:.3}); {} at {:.4} {} shrinks the held-out gap by {:.0} % [{:.0}, {:.0}]",
+                    "significant gap (p = {p_total:.3}); {} at {:.4} {} shrinks the held-out gap by {:.0} % [{:.0}, {:.0}], its part above the noise floor by {:.0} % [{:.0}, {:.0}]",
                     c.effect,
                     c.strength,
                     c.unit,
                     100.0 * c.shrink,
                     100.0 * c.interval[0],
-                    100.0 * c.interval[1]
+                    100.0 * c.interval[1],
+                    100.0 * c.excess_shrink,
+                    100.0 * c.excess_interval[0],
+                    100.0 * c.excess_interval[1]
                 ),
             },
             best => Verdict {

@@ -91,19 +91,49 @@ mod tests {
     #[test]
     fn a_model_at_the_floor_closes_all_of_the_excess_and_part_of_the_raw_gap() {
         let boots = vec![vec![0.32, 0.30, 0.28, 0.30], vec![0.11, 0.09, 0.10, 0.10]];
-        let c = judge(&boots).candidate(1, &["e", "en"], 1000, (0.1, &[0.1, 0.1]), "drag".into(), 1.0, "1", [0.0; 2]);
+        let c = judge(&boots).candidate(
+            1,
+            &["e", "en"],
+            1000,
+            (0.1, &[0.1, 0.1]),
+            "drag".into(),
+            1.0,
+            "1",
+            [0.0; 2],
+        );
         assert!((c.shrink - 2.0 / 3.0).abs() < 1e-12);
         assert!(c.excess_shrink.abs() > 0.999 && c.excess_after.abs() < 1e-12);
         assert!((c.excess_before - 0.2).abs() < 1e-12);
         assert_eq!(c.per_observable["e"], [0.5, 0.1]);
-        assert!(c.excess_interval[0] <= c.excess_shrink && c.excess_shrink <= c.excess_interval[1] + 1e-12);
+        assert!(
+            c.excess_interval[0] <= c.excess_shrink
+                && c.excess_shrink <= c.excess_interval[1] + 1e-12
+        );
     }
 
     #[test]
     fn a_smaller_batch_has_a_higher_floor() {
         let boots = vec![vec![0.3; 4], vec![0.2; 4]];
-        let big = judge(&boots).candidate(1, &["e", "en"], 1000, (0.2, &[0.2, 0.2]), "x".into(), 1.0, "1", [0.0; 2]);
-        let small = judge(&boots).candidate(1, &["e", "en"], 250, (0.2, &[0.2, 0.2]), "x".into(), 1.0, "1", [0.0; 2]);
+        let big = judge(&boots).candidate(
+            1,
+            &["e", "en"],
+            1000,
+            (0.2, &[0.2, 0.2]),
+            "x".into(),
+            1.0,
+            "1",
+            [0.0; 2],
+        );
+        let small = judge(&boots).candidate(
+            1,
+            &["e", "en"],
+            250,
+            (0.2, &[0.2, 0.2]),
+            "x".into(),
+            1.0,
+            "1",
+            [0.0; 2],
+        );
         assert!(small.excess_after < big.excess_after);
         assert!((big.excess_after - 0.1).abs() < 1e-12);
         // sqrt((1/300 + 1/250) / (1/300 + 1/1000)) = 1.3009

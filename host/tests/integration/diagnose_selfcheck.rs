@@ -57,7 +57,12 @@ fn hidden_roughness_is_found_and_its_strength_recovered() {
         Effects::default().with(Effect::SubstrateRoughness, 14.0),
         777,
     );
-    let (d, s) = diagnose(&setup(), &m, &options()).unwrap();
+    let truth = Effects::default().with(Effect::SubstrateRoughness, 14.0);
+    let opt = Options {
+        truth: Some(truth),
+        ..options()
+    };
+    let (d, s) = diagnose(&setup(), &m, &opt).unwrap();
     assert!(d.gap.significant, "p = {}", d.gap.p_value);
     // The joint gap of impact data is reported (and is one of the test's statistics).
     assert!(d.gap.joint.is_some_and(|j| j > 0.0), "{:?}", d.gap.joint);
@@ -76,6 +81,25 @@ fn hidden_roughness_is_found_and_its_strength_recovered() {
     // 48-sphere P1 of the 3 um grid (0.4 and more with the former 30-sphere clump, whose en answered
     // the roughness more strongly).
     assert!(best.shrink > 0.25 && best.interval[0] > 0.0, "{best:?}");
+    // Intervals bracket their point estimates.
+    assert!(
+        best.interval[0] <= best.shrink && best.shrink <= best.interval[1],
+        "{best:?}"
+    );
+    // The held-out floor (fewer impacts than the whole measurement) lies under the gap, and the
+    // fitted strength closes a good part of the gap above it.
+    assert!(d.gap.holdout_noise_floor > d.gap.noise_floor);
+    assert!(best.excess_before > 0.0 && best.excess_before < best.gap_before);
+    assert!(best.excess_shrink > 0.3, "{best:?}");
+    // The truth at its true strength is reported (not ranked): it closes most of the gap above
+    // the floor, while the raw gap keeps the floor (at these small sizes half of it).
+    let t = d.truth.as_ref().expect("the truth is evaluated");
+    assert_eq!(
+        (t.effect.as_str(), t.strength),
+        ("substrate_roughness", 14.0)
+    );
+    assert!(t.excess_shrink > 0.6, "{t:?}");
+    assert!(t.shrink < t.excess_shrink, "{t:?}");
     // Where: dtheta or theta2 is among the three largest per-observable gaps.
     assert!(
         d.where_[..3]
