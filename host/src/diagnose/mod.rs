@@ -149,6 +149,8 @@ pub struct Verdict {
     pub effect: String,
     pub strength: Option<f64>,
     pub shrink: Option<f64>,
+    /// The same of the part of the held-out gap above its noise floor.
+    pub excess_shrink: Option<f64>,
     /// Share of bootstrap resamples in which the named effect shrinks the gap most (for `none`,
     /// 1 - p-value of the gap).
     pub confidence: f64,

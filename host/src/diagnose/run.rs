@@ -250,6 +250,7 @@ pub fn diagnose(
             effect: "none".into(),
             strength: None,
             shrink: None,
+            excess_shrink: None,
             confidence: 1.0 - p_total,
             reason: format!("no significant gap (p = {p_total:.3} > {})", opt.alpha),
         }
@@ -259,6 +260,7 @@ pub fn diagnose(
                 effect: c.effect.clone(),
                 strength: Some(c.strength),
                 shrink: Some(c.shrink),
+                excess_shrink: Some(c.excess_shrink),
                 confidence,
                 reason: format!(
                     "significant gap (p = {p_total:.3}); {} at {:.4} {} shrinks the held-out gap by {:.0} % [{:.0}, {:.0}], its part above the noise floor by {:.0} % [{:.0}, {:.0}]",
@@ -277,6 +279,7 @@ pub fn diagnose(
                 effect: "unexplained".into(),
                 strength: None,
                 shrink: best.map(|c| c.0.shrink),
+                excess_shrink: best.map(|c| c.0.excess_shrink),
                 confidence,
                 reason: format!(
                     "significant gap (p = {p_total:.3}) that no candidate shrinks by {:.0} % with an interval above 0",
