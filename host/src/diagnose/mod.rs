@@ -125,8 +125,20 @@ pub struct Candidate {
     pub excess_interval: [f64; 2],
     /// Per observable: [before, after].
     pub per_observable: BTreeMap<String, [f64; 2]>,
+    /// Per observable: the shrinks with their intervals.
+    pub per_observable_shrink: BTreeMap<String, ObservableShrink>,
     /// Calibration objective at the fitted strength and at 0.
     pub calibration: [f64; 2],
+}
+
+/// How far one observable's held-out gap shrinks, with 90 % bootstrap intervals; the part above
+/// the noise floor only where the gap before lies above it (`null` otherwise).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ObservableShrink {
+    pub shrink: f64,
+    pub interval: [f64; 2],
+    pub excess_shrink: Option<f64>,
+    pub excess_interval: Option<[f64; 2]>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]

@@ -122,12 +122,19 @@ pub(super) fn significance(f: &Frame, base: &[CollisionRow], observed: f64, opt:
     }
 }
 
-/// Bootstrap totals of each simulated sample against the held-out target, each shifted by its mean
-/// excess over the point estimate: resampling adds noise of its own to W1, which would otherwise
-/// push every interval of a shrink below the point estimate.
-pub(super) fn bootstrap(f: &Frame, sims: &[&[CollisionRow]], opt: &Options) -> Vec<Vec<f64>> {
+/// Bootstrap resamples of the held-out comparison, per batch: totals `total[k][b]` and
+/// per-observable gaps `per[k][b][j]`.
+pub(super) struct Boot {
+    pub total: Vec<Vec<f64>>,
+    pub per: Vec<Vec<Vec<f64>>>,
+}
+
+/// Bootstrap gaps of each simulated sample against the held-out target, each observable's shifted
+/// by its mean excess over the point estimate: resampling adds noise of its own to W1, which would
+/// otherwise push every interval of a shrink below the point estimate.
+pub(super) fn bootstrap(f: &Frame, sims: &[&[CollisionRow]], opt: &Options) -> Boot {
     let mut r = rng(opt.seed, 3);
-    let mut out: Vec<Vec<f64>> = (0..sims.len())
+    let mut per: Vec<Vec<Vec<f64>>> = (0..sims.len())
         .map(|_| Vec::with_capacity(opt.boot))
         .collect();
     for _ in 0..opt.boot {
@@ -135,26 +142,32 @@ pub(super) fn bootstrap(f: &Frame, sims: &[&[CollisionRow]], opt: &Options) -> V
             Target::Impacts(_) => {
                 let t = Target::Impacts(Cols::resampled(&f.holdout_rows, &f.names, &mut r));
                 for (k, s) in sims.iter().enumerate() {
-                    out[k].push(gap_of(&t, &f.scale, s, &f.names).0);
+                    per[k].push(gap_of(&t, &f.scale, s, &f.names).1);
                 }
             }
             Target::Summary(_) => {
                 for (k, s) in sims.iter().enumerate() {
                     let c = Cols::resampled(s, &f.names, &mut r);
-                    out[k].push(total(&per_observable(&f.holdout, &f.scale, &c)));
+                    per[k].push(per_observable(&f.holdout, &f.scale, &c));
                 }
             }
         }
     }
     for (k, s) in sims.iter().enumerate() {
-        let point = gap_of(&f.holdout, &f.scale, s, &f.names).0;
-        let finite: Vec<f64> = out[k].iter().copied().filter(|x| x.is_finite()).collect();
-        let bias = finite.iter().sum::<f64>() / finite.len().max(1) as f64 - point;
-        if bias.is_finite() {
-            out[k].iter_mut().for_each(|x| *x -= bias);
+        let point = gap_of(&f.holdout, &f.scale, s, &f.names).1;
+        let mean = column_means(&per[k], f.names.len());
+        for (j, p) in point.iter().enumerate() {
+            let bias = mean[j] - p;
+            if bias.is_finite() {
+                per[k].iter_mut().for_each(|v| v[j] -= bias);
+            }
         }
     }
-    out
+    let total = per
+        .iter()
+        .map(|batch| batch.iter().map(|v| total(v)).collect())
+        .collect();
+    Boot { total, per }
 }
 
 #[cfg(test)]
@@ -226,7 +239,7 @@ mod tests {
         };
         let f = frame(&Measured::Impacts(rows(600, 0.0, &mut rng)), &opt).unwrap();
         let sim = rows(600, 0.03, &mut rng);
-        let b = bootstrap(&f, &[sim.as_slice()], &opt);
+        let b = bootstrap(&f, &[sim.as_slice()], &opt).total;
         let point = gap_of(&f.holdout, &f.scale, &sim, &f.names).0;
         let mean = b[0].iter().sum::<f64>() / b[0].len() as f64;
         assert!((mean - point).abs() < 1e-9, "{mean} {point}");

@@ -200,7 +200,7 @@ pub fn markdown(d: &Diagnosis, figures: &[String]) -> String {
     if let Some(best) = d.candidates.first() {
         let _ = writeln!(
             s,
-            "\n### How far the best candidate shrinks the gap, per observable\n\n| observable | before | after | shrink | held-out floor | shrink above the floor |\n|---|---|---|---|---|---|"
+            "\n### How far the best candidate shrinks the gap, per observable\n\n| observable | before | after | shrink [90 % CI] | held-out floor | shrink above the floor [90 % CI] |\n|---|---|---|---|---|---|"
         );
         for (k, [b, a]) in &best.per_observable {
             let fl = d
@@ -208,12 +208,19 @@ pub fn markdown(d: &Diagnosis, figures: &[String]) -> String {
                 .per_observable
                 .get(k)
                 .map_or(f64::NAN, |g| g.holdout_floor);
-            let _ = writeln!(
-                s,
-                "| {k} | {b:.3} | {a:.3} | {} | {fl:.3} | {} |",
-                pct(1.0 - a / b),
-                pct(1.0 - (a - fl) / (b - fl))
+            let (raw, above) = best.per_observable_shrink.get(k).map_or_else(
+                || ("-".to_string(), "-".to_string()),
+                |o| {
+                    let ci =
+                        |x: f64, i: [f64; 2]| format!("{} [{}, {}]", pct(x), pct(i[0]), pct(i[1]));
+                    let above = match (o.excess_shrink, o.excess_interval) {
+                        (Some(x), Some(i)) => ci(x, i),
+                        _ => "- (at the floor)".into(),
+                    };
+                    (ci(o.shrink, o.interval), above)
+                },
             );
+            let _ = writeln!(s, "| {k} | {b:.3} | {a:.3} | {raw} | {fl:.3} | {above} |");
         }
     }
     if !d.pairs.is_empty() {

@@ -148,6 +148,7 @@ pub fn diagnose(
         before,
         before_per: &before_per,
         floor: holdout_floor,
+        floor_per: &null.holdout_floor,
         n_hold,
         n_base: base_eval.len(),
         alpha2: a2,
@@ -194,7 +195,7 @@ pub fn diagnose(
     let confidence = candidates.first().map_or(0.0, |(_, top)| {
         let wins = (0..opt.boot)
             .filter(|&b| {
-                let s = |k: usize| 1.0 - boots[k][b] / boots[0][b];
+                let s = |k: usize| 1.0 - boots.total[k][b] / boots.total[0][b];
                 candidates.iter().all(|(_, k)| s(*top) >= s(*k))
             })
             .count();
@@ -216,7 +217,7 @@ pub fn diagnose(
         let fx = base_fx.with(ea, sa).with(eb, sb);
         let rows = sims.rows(&fx, seed_eval)?;
         let (after, _) = gap_of(&f.holdout, &f.scale, &rows, &f.names);
-        let pb = bootstrap(
+        let pb = &bootstrap(
             &f,
             &[
                 base_eval.as_slice(),
@@ -225,7 +226,8 @@ pub fn diagnose(
                 batches[good[1].1],
             ],
             opt,
-        );
+        )
+        .total;
         let sh =
             |k: usize| -> Vec<f64> { pb[0].iter().zip(&pb[k]).map(|(b, a)| 1.0 - a / b).collect() };
         let gain: Vec<f64> = (0..opt.boot)

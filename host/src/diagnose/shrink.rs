@@ -4,18 +4,19 @@
 
 use std::collections::BTreeMap;
 
-use super::Candidate;
-use super::null::{floor_for, interval};
+use super::null::{Boot, floor_for, interval};
+use super::{Candidate, ObservableShrink};
 
 /// The baseline's side of every comparison on the held-out part.
 pub(super) struct Judge<'a> {
-    /// Bootstrap totals per batch (0 = the baseline), resampling the held-out impacts, centred on
-    /// the point estimates.
-    pub boots: &'a [Vec<f64>],
+    /// Bootstrap resamples per batch (0 = the baseline), resampling the held-out impacts, centred
+    /// on the point estimates.
+    pub boots: &'a Boot,
     pub before: f64,
     pub before_per: &'a [f64],
-    /// Held-out noise floor of the baseline batch.
+    /// Held-out noise floor of the baseline batch, in total and per observable.
     pub floor: f64,
+    pub floor_per: &'a [f64],
     pub n_hold: usize,
     pub n_base: usize,
     /// One-sided tail of the intervals.
@@ -39,20 +40,36 @@ impl Judge<'_> {
     ) -> Candidate {
         let floor_after = floor_for(self.floor, self.n_hold, self.n_base, n);
         let (excess_before, excess_after) = (self.before - self.floor, after.0 - floor_after);
-        let raw: Vec<f64> = self.boots[0]
-            .iter()
-            .zip(&self.boots[k])
-            .map(|(b, a)| 1.0 - a / b)
-            .collect();
-        let above: Vec<f64> = self.boots[0]
-            .iter()
-            .zip(&self.boots[k])
-            .map(|(b, a)| 1.0 - (a - floor_after) / (b - self.floor))
-            .collect();
+        let scale = floor_after / self.floor;
+        let total = &self.boots.total;
+        let shrinks = |fb: f64, fa: f64, pick: &dyn Fn(usize, usize) -> f64| -> Vec<f64> {
+            (0..total[0].len())
+                .map(|b| 1.0 - (pick(k, b) - fa) / (pick(0, b) - fb))
+                .collect()
+        };
+        let raw = shrinks(0.0, 0.0, &|i, b| total[i][b]);
+        let above = shrinks(self.floor, floor_after, &|i, b| total[i][b]);
         let per_observable: BTreeMap<String, [f64; 2]> = names
             .iter()
             .enumerate()
             .map(|(j, name)| (name.to_string(), [self.before_per[j], after.1[j]]))
+            .collect();
+        let per_observable_shrink = names
+            .iter()
+            .enumerate()
+            .map(|(j, name)| {
+                let (b, a) = (self.before_per[j], after.1[j]);
+                let (fb, fa) = (self.floor_per[j], self.floor_per[j] * scale);
+                let pick = |i: usize, r: usize| self.boots.per[i][r][j];
+                let above = b > fb;
+                let s = ObservableShrink {
+                    shrink: 1.0 - a / b,
+                    interval: interval(shrinks(0.0, 0.0, &pick), self.alpha2),
+                    excess_shrink: above.then(|| 1.0 - (a - fa) / (b - fb)),
+                    excess_interval: above.then(|| interval(shrinks(fb, fa, &pick), self.alpha2)),
+                };
+                (name.to_string(), s)
+            })
             .collect();
         Candidate {
             effect,
@@ -67,6 +84,7 @@ impl Judge<'_> {
             interval: interval(raw, self.alpha2),
             excess_interval: interval(above, self.alpha2),
             per_observable,
+            per_observable_shrink,
             calibration,
         }
     }
@@ -76,12 +94,22 @@ impl Judge<'_> {
 mod tests {
     use super::*;
 
-    fn judge(boots: &[Vec<f64>]) -> Judge<'_> {
+    /// Resamples whose two observables both equal the total.
+    fn boot(total: Vec<Vec<f64>>) -> Boot {
+        let per = total
+            .iter()
+            .map(|batch| batch.iter().map(|&x| vec![x, x]).collect())
+            .collect();
+        Boot { total, per }
+    }
+
+    fn judge(boots: &Boot) -> Judge<'_> {
         Judge {
             boots,
             before: 0.3,
             before_per: &[0.5, 0.1],
             floor: 0.1,
+            floor_per: &[0.1, 0.1],
             n_hold: 300,
             n_base: 1000,
             alpha2: 0.05,
@@ -90,7 +118,10 @@ mod tests {
 
     #[test]
     fn a_model_at_the_floor_closes_all_of_the_excess_and_part_of_the_raw_gap() {
-        let boots = vec![vec![0.32, 0.30, 0.28, 0.30], vec![0.11, 0.09, 0.10, 0.10]];
+        let boots = boot(vec![
+            vec![0.32, 0.30, 0.28, 0.30],
+            vec![0.11, 0.09, 0.10, 0.10],
+        ]);
         let c = judge(&boots).candidate(
             1,
             &["e", "en"],
@@ -105,6 +136,14 @@ mod tests {
         assert!(c.excess_shrink.abs() > 0.999 && c.excess_after.abs() < 1e-12);
         assert!((c.excess_before - 0.2).abs() < 1e-12);
         assert_eq!(c.per_observable["e"], [0.5, 0.1]);
+        // e closes from 0.5 to its floor; en was at its floor already, so it has no excess.
+        let (e, en) = (
+            &c.per_observable_shrink["e"],
+            &c.per_observable_shrink["en"],
+        );
+        assert!((e.shrink - 0.8).abs() < 1e-12 && (e.excess_shrink.unwrap() - 1.0).abs() < 1e-12);
+        assert!(e.interval[0] <= e.interval[1]);
+        assert!(en.excess_shrink.is_none() && en.excess_interval.is_none());
         assert!(
             c.excess_interval[0] <= c.excess_shrink
                 && c.excess_shrink <= c.excess_interval[1] + 1e-12
@@ -113,7 +152,7 @@ mod tests {
 
     #[test]
     fn a_smaller_batch_has_a_higher_floor() {
-        let boots = vec![vec![0.3; 4], vec![0.2; 4]];
+        let boots = boot(vec![vec![0.3; 4], vec![0.2; 4]]);
         let big = judge(&boots).candidate(
             1,
             &["e", "en"],
