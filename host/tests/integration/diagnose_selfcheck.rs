@@ -91,6 +91,15 @@ fn hidden_roughness_is_found_and_its_strength_recovered() {
     assert!(d.gap.holdout_noise_floor > d.gap.noise_floor);
     assert!(best.excess_before > 0.0 && best.excess_before < best.gap_before);
     assert!(best.excess_shrink > 0.3, "{best:?}");
+    // Per observable, the widened angles close with intervals around their shrinks.
+    let angles = ["dtheta", "theta2"].map(|k| &best.per_observable_shrink[k]);
+    assert!(angles.iter().any(|o| o.shrink > 0.1), "{angles:?}");
+    for o in angles {
+        assert!(
+            o.interval[0] <= o.shrink && o.shrink <= o.interval[1],
+            "{o:?}"
+        );
+    }
     // The truth at its true strength is reported (not ranked): it closes most of the gap above
     // the floor, while the raw gap keeps the floor (at these small sizes half of it).
     let t = d.truth.as_ref().expect("the truth is evaluated");
