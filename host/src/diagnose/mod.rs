@@ -166,8 +166,24 @@ pub struct Verdict {
     /// Share of bootstrap resamples in which the named effect shrinks the gap most (for `none`,
     /// 1 - p-value of the gap).
     pub confidence: f64,
+    /// Other candidates that shrink the held-out gap most in at least `RIVAL_SHARE` of the
+    /// resamples: the data do not separate them from the named effect (empty for `none`).
+    pub rivals: Vec<Rival>,
     pub reason: String,
 }
+
+/// A candidate the data hardly separate from the verdict's effect.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Rival {
+    pub effect: String,
+    pub strength: f64,
+    pub shrink: f64,
+    /// Share of bootstrap resamples in which it shrinks the gap most.
+    pub share: f64,
+}
+
+/// Smallest share of resamples in which a candidate ranks first for it to count as a rival.
+pub const RIVAL_SHARE: f64 = 0.1;
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Diagnosis {

@@ -18,9 +18,12 @@ use super::locate::{locate_impacts, locate_summary};
 use super::measured::Measured;
 use super::null::{bootstrap, floor_for, interval, max_gap, significance};
 use super::search::minimise;
-use super::shrink::Judge;
+use super::shrink::{Judge, first_shares, rivals_text};
 use super::sims::Simulator;
-use super::{Candidate, Diagnosis, GapReport, ObservableGap, Options, Pair, Samples, Verdict};
+use super::{
+    Candidate, Diagnosis, GapReport, ObservableGap, Options, Pair, RIVAL_SHARE, Rival, Samples,
+    Verdict,
+};
 use crate::collisions::CollisionRow;
 use crate::dem::effects::run::{Setup, simulate};
 use crate::dem::effects::{Effect, Effects};
@@ -191,16 +194,22 @@ pub fn diagnose(
         )
     });
     candidates.sort_by(|a, b| b.0.shrink.total_cmp(&a.0.shrink));
-    // Rank confidence of the top candidate: share of resamples where it shrinks most.
-    let confidence = candidates.first().map_or(0.0, |(_, top)| {
-        let wins = (0..opt.boot)
-            .filter(|&b| {
-                let s = |k: usize| 1.0 - boots.total[k][b] / boots.total[0][b];
-                candidates.iter().all(|(_, k)| s(*top) >= s(*k))
-            })
-            .count();
-        wins as f64 / opt.boot.max(1) as f64
-    });
+    // Rank confidence of the top candidate and its rivals: shares of resamples where each shrinks
+    // the gap most.
+    let first_shares = first_shares(&candidates, &boots.total, opt.boot);
+    let confidence = first_shares.first().copied().unwrap_or(0.0);
+    let rivals: Vec<Rival> = candidates
+        .iter()
+        .zip(&first_shares)
+        .skip(1)
+        .filter(|(_, share)| **share >= RIVAL_SHARE)
+        .map(|((c, _), &share)| Rival {
+            effect: c.effect.clone(),
+            strength: c.strength,
+            shrink: c.shrink,
+            share,
+        })
+        .collect();
 
     // Pairs of the top two effects that shrink the gap.
     let mut pairs = Vec::new();
@@ -254,6 +263,7 @@ pub fn diagnose(
             shrink: None,
             excess_shrink: None,
             confidence: 1.0 - p_total,
+            rivals: Vec::new(),
             reason: format!("no significant gap (p = {p_total:.3} > {})", opt.alpha),
         }
     } else {
@@ -265,7 +275,7 @@ pub fn diagnose(
                 excess_shrink: Some(c.excess_shrink),
                 confidence,
                 reason: format!(
-                    "significant gap (p = {p_total:.3}); {} at {:.4} {} shrinks the held-out gap by {:.0} % [{:.0}, {:.0}], its part above the noise floor by {:.0} % [{:.0}, {:.0}]",
+                    "significant gap (p = {p_total:.3}); {} at {:.4} {} shrinks the held-out gap by {:.0} % [{:.0}, {:.0}], its part above the noise floor by {:.0} % [{:.0}, {:.0}]{}",
                     c.effect,
                     c.strength,
                     c.unit,
@@ -274,8 +284,10 @@ pub fn diagnose(
                     100.0 * c.interval[1],
                     100.0 * c.excess_shrink,
                     100.0 * c.excess_interval[0],
-                    100.0 * c.excess_interval[1]
+                    100.0 * c.excess_interval[1],
+                    rivals_text(&rivals, confidence)
                 ),
+                rivals,
             },
             best => Verdict {
                 effect: "unexplained".into(),
@@ -283,6 +295,7 @@ pub fn diagnose(
                 shrink: best.map(|c| c.0.shrink),
                 excess_shrink: best.map(|c| c.0.excess_shrink),
                 confidence,
+                rivals: Vec::new(),
                 reason: format!(
                     "significant gap (p = {p_total:.3}) that no candidate shrinks by {:.0} % with an interval above 0",
                     100.0 * opt.min_shrink

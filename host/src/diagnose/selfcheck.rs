@@ -33,6 +33,8 @@ pub struct Trial {
     pub class_first: bool,
     /// Rank (1 = best) of the hidden effect among the candidates.
     pub rank: Option<usize>,
+    /// The verdict's rivals: candidates the held-out data hardly separate from its effect.
+    pub rivals: Vec<String>,
     pub fitted: Option<f64>,
     /// Held-out shrink of the hidden effect's candidate, of the total gap and of its part above
     /// the noise floor.
@@ -52,6 +54,9 @@ pub struct SelfCheck {
     pub confusion: BTreeMap<String, BTreeMap<String, usize>>,
     /// Upper-half trials whose hidden effect ranked first.
     pub ranked_first_upper: f64,
+    /// Upper-half trials whose hidden effect ranked first or is a rival the verdict names (the
+    /// data themselves say they do not separate the two).
+    pub first_or_rival_upper: f64,
     /// Effect trials whose verdict names the hidden effect.
     pub identified: f64,
     /// No-effect trials with verdict `none`.
@@ -153,6 +158,7 @@ pub fn self_check(
             class_first: top == name || id.is_some_and(|i| i.confusable_with.contains(&top)),
             top,
             rank: pos.map(|p| p + 1),
+            rivals: d.verdict.rivals.iter().map(|r| r.effect.clone()).collect(),
             fitted: pos.map(|p| d.candidates[p].strength),
             shrink: pos.map(|p| d.candidates[p].shrink),
             excess_shrink: pos.map(|p| d.candidates[p].excess_shrink),
@@ -185,6 +191,11 @@ pub fn self_check(
             out.iter()
                 .filter(|t| t.upper_half)
                 .map(|t| t.rank == Some(1)),
+        ),
+        first_or_rival_upper: share(
+            out.iter()
+                .filter(|t| t.upper_half)
+                .map(|t| t.rank == Some(1) || t.rivals.contains(&t.hidden)),
         ),
         identified: share(effect_trials().map(|t| t.verdict == t.hidden)),
         none_correct: share(

@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 
 use super::null::{Boot, floor_for, interval};
-use super::{Candidate, ObservableShrink};
+use super::{Candidate, ObservableShrink, Rival};
 
 /// The baseline's side of every comparison on the held-out part.
 pub(super) struct Judge<'a> {
@@ -90,6 +90,49 @@ impl Judge<'_> {
     }
 }
 
+/// For each candidate (in rank order), the share of the `boot` resamples in which it shrinks the
+/// total gap most (`total[k]` are the resamples of batch k, 0 the baseline; ties go to the
+/// earlier-ranked candidate).
+pub(super) fn first_shares(
+    candidates: &[(Candidate, usize)],
+    total: &[Vec<f64>],
+    boot: usize,
+) -> Vec<f64> {
+    let mut wins = vec![0usize; candidates.len()];
+    for (b, &base) in total[0].iter().enumerate().take(boot) {
+        let shrink = |k: usize| 1.0 - total[k][b] / base;
+        let mut best: Option<(usize, f64)> = None;
+        for (i, (_, k)) in candidates.iter().enumerate() {
+            let s = shrink(*k);
+            if best.is_none_or(|(_, v)| s > v) {
+                best = Some((i, s));
+            }
+        }
+        if let Some((i, _)) = best {
+            wins[i] += 1;
+        }
+    }
+    wins.iter()
+        .map(|&w| w as f64 / boot.max(1) as f64)
+        .collect()
+}
+
+/// The verdict's words on its rivals (empty without any).
+pub(super) fn rivals_text(rivals: &[Rival], confidence: f64) -> String {
+    if rivals.is_empty() {
+        return String::new();
+    }
+    let names: Vec<String> = rivals
+        .iter()
+        .map(|r| format!("{} ({:.0} %)", r.effect, 100.0 * r.share))
+        .collect();
+    format!(
+        "; the held-out data hardly separate it ({:.0} % of resamples rank it first) from {}",
+        100.0 * confidence,
+        names.join(", ")
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -148,6 +191,39 @@ mod tests {
             c.excess_interval[0] <= c.excess_shrink
                 && c.excess_shrink <= c.excess_interval[1] + 1e-12
         );
+    }
+
+    #[test]
+    fn shares_of_first_rank_split_between_close_candidates() {
+        // Batch 1 and 2 shrink the gap alike (they swap the lead), batch 3 never leads.
+        let total = vec![
+            vec![1.0; 4],
+            vec![0.4, 0.5, 0.4, 0.5],
+            vec![0.5, 0.4, 0.45, 0.45],
+            vec![0.9; 4],
+        ];
+        let boots = boot(vec![vec![0.3; 4], vec![0.2; 4]]);
+        let c = judge(&boots).candidate(
+            1,
+            &["e", "en"],
+            1000,
+            (0.2, &[0.2, 0.2]),
+            "x".into(),
+            1.0,
+            "1",
+            [0.0; 2],
+        );
+        let cands = vec![(c.clone(), 1), (c.clone(), 2), (c, 3)];
+        let shares = first_shares(&cands, &total, 4);
+        assert_eq!(shares, vec![0.5, 0.5, 0.0]);
+        let r = Rival {
+            effect: "adhesion".into(),
+            strength: 0.3,
+            shrink: 0.7,
+            share: 0.5,
+        };
+        assert!(rivals_text(&[r], 0.5).contains("adhesion (50 %)"));
+        assert!(rivals_text(&[], 1.0).is_empty());
     }
 
     #[test]

@@ -174,3 +174,37 @@ fn identifiability_separates_strong_signatures_from_a_drowned_one() {
     assert!(get("adhesion").signal > get("adhesion").threshold);
     assert!(get("adhesion").confusable_with.is_empty());
 }
+
+#[test]
+fn confusable_dissipations_are_named_as_rivals() {
+    // At one drop height adhesion and plasticity both just lower en: whichever ranks first, the
+    // verdict must say the data hardly separate it from the other.
+    let m = measured(Effects::default().with(Effect::Adhesion, 0.35), 779);
+    let opt = Options {
+        candidates: vec![
+            Effect::Adhesion,
+            Effect::Plasticity,
+            Effect::SubstrateRoughness,
+        ],
+        ..options()
+    };
+    let (d, _) = diagnose(&setup(), &m, &opt).unwrap();
+    let v = &d.verdict;
+    assert!(
+        ["adhesion", "plasticity"].contains(&v.effect.as_str()),
+        "{v:?}"
+    );
+    let other = if v.effect == "adhesion" {
+        "plasticity"
+    } else {
+        "adhesion"
+    };
+    let rival = v.rivals.iter().find(|r| r.effect == other);
+    assert!(rival.is_some_and(|r| r.share >= 0.1), "{v:?}");
+    assert!(v.reason.contains("hardly separate"), "{}", v.reason);
+    assert!(
+        v.rivals.iter().all(|r| r.effect != "substrate_roughness"),
+        "{v:?}"
+    );
+    assert!(v.confidence + v.rivals.iter().map(|r| r.share).sum::<f64>() <= 1.0 + 1e-12);
+}

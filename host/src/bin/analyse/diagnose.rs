@@ -130,11 +130,16 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
         for t in &s.trials {
             println!(
-                "hidden {:>20} {:>9.4}{} -> verdict {:>20}  top {:>20}  rank {:?}  fitted {:?}  shrink {:?} (truth {:?}; above the floor {:?})  p {:.3}",
+                "hidden {:>20} {:>9.4}{} -> verdict {:>20}{}  top {:>20}  rank {:?}  fitted {:?}  shrink {:?} (truth {:?}; above the floor {:?})  p {:.3}",
                 t.hidden,
                 t.strength,
                 if t.identifiable { " " } else { "*" },
                 t.verdict,
+                if t.rivals.is_empty() {
+                    String::new()
+                } else {
+                    format!(" (rivals {})", t.rivals.join(", "))
+                },
                 t.top,
                 t.rank,
                 t.fitted.map(|x| (x * 1e4).round() / 1e4),
@@ -147,8 +152,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         println!("(* not identifiable at these sizes)");
         print!("{}", confusion_text(&s));
         println!(
-            "ranked first (upper half) {:.0} %, identified {:.0} %, none on no-effect trials {:.0} %, median held-out shrink of the gap above the noise floor {:.0} % (the true effect at its true strength: {:.0} %); of the raw gap {:.0} % (true effect: {:.0} %), {:.1} s",
+            "ranked first (upper half) {:.0} % (or a rival the verdict names: {:.0} %), identified {:.0} %, none on no-effect trials {:.0} %, median held-out shrink of the gap above the noise floor {:.0} % (the true effect at its true strength: {:.0} %); of the raw gap {:.0} % (true effect: {:.0} %), {:.1} s",
             100.0 * s.ranked_first_upper,
+            100.0 * s.first_or_rival_upper,
             100.0 * s.identified,
             100.0 * s.none_correct,
             100.0 * s.median_excess_shrink,
@@ -180,7 +186,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         println!(
             "{}",
             serde_json::to_string(&serde_json::json!({
-                "trials": s.trials.len(), "ranked_first_upper": s.ranked_first_upper, "identified": s.identified,
+                "trials": s.trials.len(), "ranked_first_upper": s.ranked_first_upper, "first_or_rival_upper": s.first_or_rival_upper, "identified": s.identified,
                 "none_correct": s.none_correct, "median_shrink": s.median_shrink,
             "median_excess_shrink": s.median_excess_shrink, "median_truth_shrink": s.median_truth_shrink,
             "median_truth_excess_shrink": s.median_truth_excess_shrink, "identifiable": s.identifiable, "seconds": s.seconds
