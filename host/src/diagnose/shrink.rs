@@ -159,22 +159,28 @@ mod tests {
         }
     }
 
+    /// Candidate 1 with `n` impacts whose held-out gap is `after` in total and per observable.
+    fn at(boots: &Boot, n: usize, after: f64) -> Candidate {
+        let per = [after; 2];
+        judge(boots).candidate(
+            1,
+            &["e", "en"],
+            n,
+            (after, &per),
+            "x".into(),
+            1.0,
+            "1",
+            [0.0; 2],
+        )
+    }
+
     #[test]
     fn a_model_at_the_floor_closes_all_of_the_excess_and_part_of_the_raw_gap() {
         let boots = boot(vec![
             vec![0.32, 0.30, 0.28, 0.30],
             vec![0.11, 0.09, 0.10, 0.10],
         ]);
-        let c = judge(&boots).candidate(
-            1,
-            &["e", "en"],
-            1000,
-            (0.1, &[0.1, 0.1]),
-            "drag".into(),
-            1.0,
-            "1",
-            [0.0; 2],
-        );
+        let c = at(&boots, 1000, 0.1);
         assert!((c.shrink - 2.0 / 3.0).abs() < 1e-12);
         assert!(c.excess_shrink.abs() > 0.999 && c.excess_after.abs() < 1e-12);
         assert!((c.excess_before - 0.2).abs() < 1e-12);
@@ -203,16 +209,7 @@ mod tests {
             vec![0.9; 4],
         ];
         let boots = boot(vec![vec![0.3; 4], vec![0.2; 4]]);
-        let c = judge(&boots).candidate(
-            1,
-            &["e", "en"],
-            1000,
-            (0.2, &[0.2, 0.2]),
-            "x".into(),
-            1.0,
-            "1",
-            [0.0; 2],
-        );
+        let c = at(&boots, 1000, 0.2);
         let cands = vec![(c.clone(), 1), (c.clone(), 2), (c, 3)];
         let shares = first_shares(&cands, &total, 4);
         assert_eq!(shares, vec![0.5, 0.5, 0.0]);
@@ -229,26 +226,8 @@ mod tests {
     #[test]
     fn a_smaller_batch_has_a_higher_floor() {
         let boots = boot(vec![vec![0.3; 4], vec![0.2; 4]]);
-        let big = judge(&boots).candidate(
-            1,
-            &["e", "en"],
-            1000,
-            (0.2, &[0.2, 0.2]),
-            "x".into(),
-            1.0,
-            "1",
-            [0.0; 2],
-        );
-        let small = judge(&boots).candidate(
-            1,
-            &["e", "en"],
-            250,
-            (0.2, &[0.2, 0.2]),
-            "x".into(),
-            1.0,
-            "1",
-            [0.0; 2],
-        );
+        let big = at(&boots, 1000, 0.2);
+        let small = at(&boots, 250, 0.2);
         assert!(small.excess_after < big.excess_after);
         assert!((big.excess_after - 0.1).abs() < 1e-12);
         // sqrt((1/300 + 1/250) / (1/300 + 1/1000)) = 1.3009
