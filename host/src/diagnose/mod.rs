@@ -167,7 +167,8 @@ pub struct Verdict {
     /// 1 - p-value of the gap).
     pub confidence: f64,
     /// Other candidates that shrink the held-out gap most in at least `RIVAL_SHARE` of the
-    /// resamples: the data do not separate them from the named effect (empty for `none`).
+    /// resamples: the data do not separate them from the named effect (empty unless an effect is
+    /// named).
     pub rivals: Vec<Rival>,
     pub reason: String,
 }

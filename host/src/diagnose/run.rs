@@ -356,11 +356,7 @@ pub fn diagnose(
             Target::Impacts(c) => c.0.first().map_or(0, Vec::len),
             Target::Summary(_) => f.n_meas,
         },
-        holdout_n: if f.holdout_rows.is_empty() {
-            f.n_meas
-        } else {
-            f.holdout_rows.len()
-        },
+        holdout_n: n_hold,
         gap,
         where_,
         candidates: candidates.into_iter().map(|c| c.0).collect(),
