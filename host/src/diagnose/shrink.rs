@@ -40,7 +40,6 @@ impl Judge<'_> {
     ) -> Candidate {
         let floor_after = floor_for(self.floor, self.n_hold, self.n_base, n);
         let (excess_before, excess_after) = (self.before - self.floor, after.0 - floor_after);
-        let scale = floor_after / self.floor;
         let total = &self.boots.total;
         let shrinks = |fb: f64, fa: f64, pick: &dyn Fn(usize, usize) -> f64| -> Vec<f64> {
             (0..total[0].len())
@@ -59,7 +58,8 @@ impl Judge<'_> {
             .enumerate()
             .map(|(j, name)| {
                 let (b, a) = (self.before_per[j], after.1[j]);
-                let (fb, fa) = (self.floor_per[j], self.floor_per[j] * scale);
+                let fb = self.floor_per[j];
+                let fa = floor_for(fb, self.n_hold, self.n_base, n);
                 let pick = |i: usize, r: usize| self.boots.per[i][r][j];
                 let above = b > fb;
                 let s = ObservableShrink {
