@@ -4,16 +4,16 @@
 //! 4.5 % (margin to the seed's 5 %), then the smallest |dN|/N + |dq|/q against the seed's count N and
 //! d_min/d_max q. `--um-per-px X` runs the same on another grid.
 
-use rebound_host::shape::builtin::{UM_PER_PX, silhouette_at, targets};
-use rebound_host::shape::pipeline::{ShapeParams, from_silhouette};
+use rebound_host::particle::builtin::{UM_PER_PX, silhouette_at, targets};
+use rebound_host::particle::pipeline::{ShapeParams, from_silhouette};
 
-fn main() -> Result<(), rebound_host::shape::ShapeError> {
+fn main() -> Result<(), rebound_host::particle::ShapeError> {
     let args: Vec<String> = std::env::args().collect();
     let um = match args.iter().position(|a| a == "--um-per-px") {
         Some(i) => args
             .get(i + 1)
             .and_then(|v| v.parse().ok())
-            .ok_or_else(|| rebound_host::shape::ShapeError::Invalid("--um-per-px X".into()))?,
+            .ok_or_else(|| rebound_host::particle::ShapeError::Invalid("--um-per-px X".into()))?,
         None => UM_PER_PX,
     };
     for t in targets() {

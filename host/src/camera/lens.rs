@@ -25,16 +25,16 @@ use rebound_shared::threshold::{Histogram, PolarityMode};
 use super::optics::Prim;
 use super::render::{Rect, Scratch, Sensor};
 use super::scenario::Camera;
+use crate::analysis::frames::{FramesOptions, HostAnalyser};
+use crate::analysis::records::{Units, collision_row, reject_reasons};
+use crate::camera::ideal::observe;
 use crate::collisions::CollisionRow;
+use crate::dem::air::Air;
 use crate::dem::body::RigidBody;
-use crate::dem::drag::Air;
 use crate::dem::drop::{ImpactStart, Impactor};
 use crate::dem::flight::{Flyer, Pose};
-use crate::dem::observe::observe;
 use crate::dem::shape::ShapeGeometry;
-use crate::frames::{FramesOptions, HostAnalyser};
 use crate::image::FrameFormat;
-use crate::records::{Units, collision_row, reject_reasons};
 
 #[derive(Clone, Debug)]
 pub struct LensConfig {

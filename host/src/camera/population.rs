@@ -14,11 +14,11 @@ use rayon::prelude::*;
 
 use super::optics::View;
 use super::scenario::Scenario;
-use crate::dem::batch::resolve_shape;
 use crate::dem::body::RigidBody;
 use crate::dem::drop::Impactor;
 use crate::dem::flight::{FlightEnd, FlightImpact, Flyer, Pose};
 use crate::dem::shape::{ClumpMass, ShapeGeometry};
+use crate::simulation::batch::resolve_shape;
 
 /// Seconds of releases before frame 0 (the 150 mm fall takes ~0.3 s at the seed's speeds).
 pub const PRE_ROLL: f64 = 0.6;
@@ -131,7 +131,7 @@ fn fly_one(
     view: &View,
     index: u32,
     t0: f64,
-    air: crate::dem::drag::Air,
+    air: crate::dem::air::Air,
 ) -> Particle {
     let f = &sc.feeder;
     let mut rng = Pcg64::new(u128::from(sc.seed) << 64 | 0xfeed, u128::from(index));

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::dem::drag::Air;
+use crate::dem::air::Air;
 use crate::dem::material::{ContactMaterial, Elastic, FRICTION, INPUT_COR, MALTODEXTRIN};
 use crate::dem::shape::Model;
 

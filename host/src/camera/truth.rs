@@ -13,9 +13,9 @@ use std::path::Path;
 
 use super::population::{Particle, Population};
 use super::render::silhouette;
+use crate::camera::ideal::{EXTRA_COLUMNS, observe};
 use crate::collisions::{CollisionRow, CollisionTable, CollisionsError, format_value};
 use crate::dem::drop::ImpactStart;
-use crate::dem::observe::{EXTRA_COLUMNS, observe};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TruthPoint {

@@ -20,9 +20,9 @@ use rayon::prelude::*;
 use super::body::RigidBody;
 use super::contact::WallContact;
 use super::contact::hertz::{self, HertzLaw};
-use super::effects::contact::ContactEffects;
 use super::material::{ContactMaterial, MaterialError};
 use super::shape::{Shape, ShapeGeometry};
+use crate::effects::contact::ContactEffects;
 
 /// Steps per shortest Hertz contact (the time-step rule in the module docs).
 pub const STEPS_PER_CONTACT: f64 = 100.0;

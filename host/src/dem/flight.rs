@@ -12,8 +12,8 @@
 
 use nalgebra::{UnitQuaternion, Vector3};
 
+use super::air::{Air, equivalent_diameter};
 use super::body::RigidBody;
-use super::drag::{Air, equivalent_diameter};
 use super::drop::{ImpactOutcome, ImpactStart, Impactor, impact_with_body};
 use super::shape::ShapeGeometry;
 
@@ -222,7 +222,7 @@ impl<'a> Flyer<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::dem::drag::DragLaw;
+    use crate::dem::air::DragLaw;
     use crate::dem::material::ContactMaterial;
     use crate::dem::shape::{Shape, Sphere};
 

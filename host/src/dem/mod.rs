@@ -5,15 +5,10 @@
 //! World axes (DESIGN.md): x horizontal in the camera plane, y vertical up, z along the camera
 //! axis; the wall is the plane y = 0.
 
-pub mod batch;
+pub mod air;
 pub mod body;
 pub mod contact;
-pub mod drag;
 pub mod drop;
-pub mod effects;
 pub mod flight;
 pub mod material;
-pub mod observe;
-pub mod output;
-pub mod set_batch;
 pub mod shape;

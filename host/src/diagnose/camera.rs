@@ -16,8 +16,8 @@ use super::gap::{Cols, Target, per_observable, total};
 use crate::camera::lens::{Lens, LensConfig, LensResult};
 use crate::collisions::CollisionRow;
 use crate::dem::drop::Impactor;
-use crate::dem::effects::run::{Setup, impactors, particle_start, plastic};
-use crate::dem::effects::{Effect, Effects};
+use crate::effects::{Effect, Effects};
+use crate::simulation::effects::{Setup, impactors, particle_start, plastic};
 
 /// Particles drawn per rendered batch by default.
 pub const CAMERA_PARTICLES: u64 = 2000;
@@ -170,8 +170,8 @@ pub fn camera_check(
 mod tests {
     use super::*;
     use crate::camera::lens_batch::observe_batch;
+    use crate::camera::stand_in::LensSetup;
     use crate::dem::drop::{VN_DEFAULT, VT_DEFAULT, draw_start};
-    use crate::dem::effects::lens::LensSetup;
     use crate::dem::material::ContactMaterial;
     use crate::dem::shape::{Shape, Superquadric};
 
@@ -219,7 +219,7 @@ mod tests {
     /// kind of particles (the stand-in's NET_SPIN_JITTER_REV_S is calibrated on it).
     #[test]
     fn stand_in_matches_the_rendered_lens() {
-        let shape = crate::dem::batch::resolve_shape(
+        let shape = crate::simulation::batch::resolve_shape(
             "P1",
             crate::dem::shape::Model::Superquadric,
             crate::dem::shape::ClumpMass::SumOfSpheres,
@@ -229,8 +229,8 @@ mod tests {
         let setup = lensed(shape);
         let lens = Lens::new(LensConfig::default());
         let rendered = camera_rows(&setup, &Effects::default(), 5, 0..400, &lens).unwrap();
-        let stand_in = crate::dem::effects::run::qualified_rows(
-            &crate::dem::effects::run::simulate(&setup, &Effects::default(), 5, 0..400).unwrap(),
+        let stand_in = crate::simulation::effects::qualified_rows(
+            &crate::simulation::effects::simulate(&setup, &Effects::default(), 5, 0..400).unwrap(),
         );
         assert!(
             rendered.len() >= 30 && stand_in.len() >= 30,

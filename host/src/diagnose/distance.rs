@@ -8,7 +8,7 @@ use rand::seq::SliceRandom;
 use rand_pcg::Pcg64;
 use serde::Serialize;
 
-use crate::stats::quantile_sorted;
+use crate::report::stats::quantile_sorted;
 
 /// W1 and KS of two sorted, finite, non-empty samples (one merge walk over both).
 pub fn w1_ks(a: &[f64], b: &[f64]) -> (f64, f64) {
@@ -76,7 +76,7 @@ pub fn energy_distance(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
 }
 
 fn sorted(v: impl IntoIterator<Item = f64>) -> Vec<f64> {
-    crate::stats::sorted_finite(v)
+    crate::report::stats::sorted_finite(v)
 }
 
 /// Permutation p-value of W1 and KS for samples `a`, `b` (any order): the share of `perms`

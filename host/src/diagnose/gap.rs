@@ -12,7 +12,7 @@ use rand_pcg::Pcg64;
 use super::distance::{energy_distance, w1_ks};
 use super::measured::{Stats, value};
 use crate::collisions::CollisionRow;
-use crate::stats::{quantile_sorted, sorted_finite};
+use crate::report::stats::{quantile_sorted, sorted_finite};
 
 /// Sorted columns of a sample, one per observable.
 #[derive(Clone, Debug, PartialEq)]

@@ -23,9 +23,9 @@ use super::measured::observables_of;
 use super::search::minimise;
 use super::sims::Simulator;
 use crate::collisions::CollisionRow;
-use crate::dem::effects::Effect;
-use crate::dem::effects::run::{Setup, simulate};
-use crate::stats::{quantile_sorted, sorted_finite};
+use crate::effects::Effect;
+use crate::report::stats::{quantile_sorted, sorted_finite};
+use crate::simulation::effects::{Setup, simulate};
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Identifiability {

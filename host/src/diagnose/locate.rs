@@ -9,7 +9,7 @@ use serde::Serialize;
 use super::distance::{Decile, permutation_p, shift_function, w1_ks};
 use super::measured::{Stats, value};
 use crate::collisions::CollisionRow;
-use crate::stats::{fit_line, quantile_sorted, sorted_finite};
+use crate::report::stats::{fit_line, quantile_sorted, sorted_finite};
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct WhereEntry {

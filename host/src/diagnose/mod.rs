@@ -23,7 +23,7 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 
 use crate::collisions::CollisionRow;
-use crate::dem::effects::{ALL, Effect, Effects};
+use crate::effects::{ALL, Effect, Effects};
 pub use locate::WhereEntry;
 
 /// How a diagnosis runs (defaults: 30 % held out, 1000 simulated impacts per trial strength).

@@ -9,7 +9,7 @@ use super::frame::{Frame, gap_of, rng};
 use super::gap::{Cols, Target, joint, per_observable, total};
 use super::measured::Stats;
 use crate::collisions::CollisionRow;
-use crate::stats::quantile_sorted;
+use crate::report::stats::quantile_sorted;
 
 /// The null distribution of the measured gap.
 pub(super) struct Null {

@@ -11,7 +11,7 @@ use super::distance::Decile;
 use super::measured::value;
 use super::{Diagnosis, Samples};
 use crate::collisions::CollisionRow;
-use crate::stats::sorted_finite;
+use crate::report::stats::sorted_finite;
 
 type PlotResult = Result<(), Box<dyn std::error::Error>>;
 type Series<'a> = (&'a str, Vec<(f64, f64)>, RGBColor);

@@ -25,8 +25,8 @@ use super::{
     Verdict,
 };
 use crate::collisions::CollisionRow;
-use crate::dem::effects::run::{Setup, simulate};
-use crate::dem::effects::{Effect, Effects};
+use crate::effects::{Effect, Effects};
+use crate::simulation::effects::{Setup, simulate};
 
 /// A fitted candidate: effect, strength, calibration objective [fitted, at 0], held-out batch.
 type Fitted = (Effect, f64, [f64; 2], Arc<Vec<CollisionRow>>);

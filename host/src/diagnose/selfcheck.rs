@@ -15,8 +15,8 @@ use super::Options;
 use super::identify::{IdentifiabilityReport, identifiability};
 use super::measured::Measured;
 use super::run::diagnose;
-use crate::dem::effects::Effect;
-use crate::dem::effects::run::{Setup, qualified_rows, simulate};
+use crate::effects::Effect;
+use crate::simulation::effects::{Setup, qualified_rows, simulate};
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Trial {
@@ -184,7 +184,7 @@ pub fn self_check(
             .filter(|s| s.is_finite())
             .collect();
         v.sort_by(f64::total_cmp);
-        crate::stats::quantile_sorted(&v, 0.5).unwrap_or(f64::NAN)
+        crate::report::stats::quantile_sorted(&v, 0.5).unwrap_or(f64::NAN)
     };
     Ok(SelfCheck {
         ranked_first_upper: share(

@@ -6,8 +6,8 @@ use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
 use crate::collisions::CollisionRow;
-use crate::dem::effects::Effects;
-use crate::dem::effects::run::{
+use crate::effects::Effects;
+use crate::simulation::effects::{
     Setup, Simulated, qualified_rows, remeasure, same_impacts, simulate,
 };
 
@@ -80,11 +80,11 @@ impl<'a> Simulator<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::camera::stand_in::LensSetup;
     use crate::dem::drop::{VN_DEFAULT, VT_DEFAULT};
-    use crate::dem::effects::Effect;
-    use crate::dem::effects::lens::LensSetup;
     use crate::dem::material::ContactMaterial;
     use crate::dem::shape::{Shape, Superquadric};
+    use crate::effects::Effect;
 
     #[test]
     fn reobserved_and_memoised_batches_equal_fresh_simulations() {

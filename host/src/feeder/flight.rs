@@ -9,8 +9,8 @@
 use nalgebra::Vector3;
 
 use super::scenario::Flight;
-use crate::dem::drag::Air;
-pub use crate::dem::drag::GRAVITY as G;
+use crate::dem::air::Air;
+pub use crate::dem::air::GRAVITY as G;
 
 const DT: f64 = 1e-5;
 

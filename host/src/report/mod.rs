@@ -2,10 +2,11 @@
 //! cumulative distributions (Figure 5 style), the binned trends of en against omega2 and dtheta
 //! with their linear fits (Figures 7 and 9), `summary.json`, a printed table and SVG/PNG plots.
 //!
-//! Conventions (DESIGN.md): statistics are [`crate::stats::describe`] over the *qualified* rows,
+//! Conventions (DESIGN.md): statistics are [`crate::report::stats::describe`] over the *qualified* rows,
 //! non-finite values skipped and their number reported; cv in percent; span = (x90 - x10)/x50.
 
 mod plots;
+pub mod stats;
 pub(crate) use plots::register_font;
 mod table;
 mod trend;
@@ -22,7 +23,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::collisions::{CollisionRow, CollisionTable};
-use crate::stats::{Describe, LineFit, describe, fit_line};
+use crate::report::stats::{Describe, LineFit, describe, fit_line};
 
 /// The observables of the report, in the printed order, with their units: Table 4's seven, then
 /// et, theta1 and theta2.

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::stats::sorted_finite;
+use crate::report::stats::sorted_finite;
 
 /// How a trend is binned: `bins` equal-width bins over [min, max] of the finite x values; bins
 /// with fewer than `min_count` points are left out (their mean would be noise).

@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 
 use super::OBSERVABLES;
 use crate::collisions::{CollisionRow, CollisionTable};
-use crate::stats::{Describe, describe, quantile_sorted, sorted_finite};
+use crate::report::stats::{Describe, describe, quantile_sorted, sorted_finite};
 
 /// Largest impact-frame difference of a match (frames).
 pub const MATCH_FRAMES: u64 = 3;

@@ -6,8 +6,8 @@ use std::process::Command;
 
 use rebound_host::dem::drop::{Impactor, VN_DEFAULT, VT_DEFAULT, run_batch};
 use rebound_host::dem::material::ContactMaterial;
-use rebound_host::dem::output::table;
 use rebound_host::dem::shape::{Model, builtin};
+use rebound_host::simulation::output::table;
 
 fn csv_text(model: Model, threads: usize) -> String {
     let imp = Impactor::new(builtin("P1", model).unwrap(), ContactMaterial::default()).unwrap();

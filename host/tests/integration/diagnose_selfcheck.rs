@@ -1,11 +1,8 @@
 //! The diagnosis finds an effect it was not told about, says `none` when there is none, and the
 //! self-check reports its trials (small sizes, so CI stays fast).
 
-use rebound_host::dem::batch::resolve_shape;
+use rebound_host::camera::stand_in::LensSetup;
 use rebound_host::dem::drop::{VN_DEFAULT, VT_DEFAULT};
-use rebound_host::dem::effects::lens::LensSetup;
-use rebound_host::dem::effects::run::{Setup, qualified_rows, simulate};
-use rebound_host::dem::effects::{Effect, Effects};
 use rebound_host::dem::material::ContactMaterial;
 use rebound_host::dem::shape::{ClumpMass, Model};
 use rebound_host::diagnose::Options;
@@ -13,6 +10,9 @@ use rebound_host::diagnose::identify::identifiability;
 use rebound_host::diagnose::measured::Measured;
 use rebound_host::diagnose::run::diagnose;
 use rebound_host::diagnose::selfcheck::self_check;
+use rebound_host::effects::{Effect, Effects};
+use rebound_host::simulation::batch::resolve_shape;
+use rebound_host::simulation::effects::{Setup, qualified_rows, simulate};
 
 fn setup() -> Setup {
     Setup {

@@ -5,7 +5,7 @@ use std::process::{Command, Stdio};
 
 use rebound_host::collisions::CollisionTable;
 use rebound_host::image::{GrayImage, write_pgm, write_tiff_gray16};
-use rebound_host::synthetic_frames::{Scene, SyntheticParticle};
+use rebound_host::synthetic::bounces::{Scene, SyntheticParticle};
 
 fn temp(tag: &str) -> PathBuf {
     let p = std::env::temp_dir().join(format!("rebound-frames-cli-{tag}-{}", std::process::id()));

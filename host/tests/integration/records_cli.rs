@@ -5,8 +5,8 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
+use rebound_host::analysis::record_stream::StreamWriter;
 use rebound_host::collisions::CollisionTable;
-use rebound_host::record_stream::StreamWriter;
 use rebound_shared::record::{
     Estimator, FrameRecord, ImpactRecord, Record, Reject, TrackPoint, Velocities,
 };

@@ -1,7 +1,7 @@
 //! Rendered frames -> shared analyser -> wire bytes (partly damaged) -> decoder -> host rows.
 
+use rebound_host::analysis::records::{RecordRows, Units, write_tracks};
 use rebound_host::collisions::CollisionTable;
-use rebound_host::records::{RecordRows, Units, write_tracks};
 use rebound_shared::analyser::{Analyser, AnalyserConfig};
 use rebound_shared::record::{Decoder, MAX_ENCODED_LEN, Record, encode};
 

@@ -1,10 +1,10 @@
 //! The clustering method and the shape figures on known shapes, and the built-in P1-P3 against the seed.
 
-use rebound_host::shape::builtin;
-use rebound_host::shape::mask::Mask;
-use rebound_host::shape::mass::clump_mass_properties;
-use rebound_host::shape::pipeline::{ShapeParams, from_silhouette, from_voxels};
-use rebound_host::shape::voxel_inertia::union_mass_properties;
+use rebound_host::particle::builtin;
+use rebound_host::particle::mask::Mask;
+use rebound_host::particle::mass::clump_mass_properties;
+use rebound_host::particle::pipeline::{ShapeParams, from_silhouette, from_voxels};
+use rebound_host::particle::voxel_inertia::union_mass_properties;
 
 fn ellipse(a: f64, b: f64) -> Mask {
     let (w, h) = ((2.0 * a) as usize + 20, (2.0 * b) as usize + 20);
@@ -246,7 +246,7 @@ fn builtin_report_carries_the_seed_values_and_the_differences() {
     let t = builtin::target("P3").unwrap();
     let m = builtin::model("P3").unwrap();
     let dir = std::env::temp_dir().join(format!("rebound-shape-ref-{}", std::process::id()));
-    rebound_host::shape::output::write_all(m, &dir, Some(t)).unwrap();
+    rebound_host::particle::output::write_all(m, &dir, Some(t)).unwrap();
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
     assert_eq!(json["seed"]["n_spheres"], 33);
@@ -266,7 +266,7 @@ fn builtin_report_carries_the_seed_values_and_the_differences() {
         "{md}"
     );
     // A user image has no seed values: the plain report.
-    let plain = rebound_host::shape::output::report_md(m, None);
+    let plain = rebound_host::particle::output::report_md(m, None);
     assert!(!plain.contains(" %  |") && !plain.contains("within the seed"));
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -1,7 +1,7 @@
 //! `analyse shape` end to end: a grey PGM of one particle, the outputs it writes, a CT stack.
 
 use rebound_host::image::{GrayImage, write_pgm, write_tiff_gray16};
-use rebound_host::shape::set::{load_dir, read_clump};
+use rebound_host::particle::set::{load_dir, read_clump};
 use std::path::PathBuf;
 use std::process::Command;
 

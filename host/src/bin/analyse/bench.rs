@@ -2,8 +2,8 @@
 
 use anyhow::{Context, bail};
 use clap::{Args, Subcommand};
-use rebound_host::frontend::{BenchResult, bench};
-use rebound_host::synthetic::{SyntheticScene, render_frame};
+use rebound_host::bench::frontend::{BenchResult, bench};
+use rebound_host::synthetic::blobs::{SyntheticScene, render_frame};
 use rebound_shared::{FrontEnd, FrontEndConfig};
 
 #[derive(Debug, Subcommand)]

@@ -4,16 +4,16 @@
 
 use std::time::Instant;
 
-use rebound_host::dem::batch::resolve_shape;
+use rebound_host::camera::stand_in::LensSetup;
 use rebound_host::dem::drop::{VN_DEFAULT, VT_DEFAULT};
-use rebound_host::dem::effects::lens::LensSetup;
-use rebound_host::dem::effects::run::{Setup, qualified_rows, simulate};
-use rebound_host::dem::effects::{Effect, Effects};
 use rebound_host::dem::material::{ContactMaterial, NormalForce};
 use rebound_host::dem::shape::{ClumpMass, Model};
 use rebound_host::diagnose::Options;
 use rebound_host::diagnose::measured::Measured;
 use rebound_host::diagnose::run::diagnose;
+use rebound_host::effects::{Effect, Effects};
+use rebound_host::simulation::batch::resolve_shape;
+use rebound_host::simulation::effects::{Setup, qualified_rows, simulate};
 use serde_json::json;
 
 const MEASURED: usize = 1000;
@@ -66,7 +66,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     println!(
         "diagnose: {MEASURED} measured impacts, {} candidates: median {median:.1} s wall over {} \
          repeat(s) on {threads} thread(s) = {:.2} of the {TARGET_S:.0} s target (verdict {verdict})",
-        rebound_host::dem::effects::ALL.len(),
+        rebound_host::effects::ALL.len(),
         walls.len(),
         median / TARGET_S
     );

@@ -6,11 +6,11 @@ use std::time::Instant;
 
 use anyhow::Result;
 use clap::Args;
-use rebound_host::analysis::{ReportOptions, write_outputs};
-use rebound_host::frames::{FramesOptions, analyse_frames};
+use rebound_host::analysis::frames::{FramesOptions, analyse_frames};
+use rebound_host::analysis::output::{ReportOptions, write_outputs};
+use rebound_host::analysis::records::RecordRows;
 use rebound_host::image::{FrameSequence, GrayImage, write_pgm};
-use rebound_host::records::RecordRows;
-use rebound_host::synthetic_frames::Scene;
+use rebound_host::synthetic::bounces::Scene;
 
 #[derive(Debug, Args)]
 pub struct FramesBenchArgs {

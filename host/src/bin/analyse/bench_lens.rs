@@ -5,10 +5,10 @@ use std::time::Instant;
 
 use rebound_host::camera::lens::{Lens, LensConfig};
 use rebound_host::camera::lens_batch::observe_batch;
-use rebound_host::dem::batch::resolve_shape;
 use rebound_host::dem::drop::{Impactor, VN_DEFAULT, VT_DEFAULT};
 use rebound_host::dem::material::ContactMaterial;
 use rebound_host::dem::shape::{ClumpMass, Model};
+use rebound_host::simulation::batch::resolve_shape;
 use serde_json::json;
 
 const PARTICLES: u64 = 1000;

@@ -1,8 +1,8 @@
 //! `analyse bench shape`: the clustering's speed target; the last line of output is JSON.
 
 use anyhow::Result;
-use rebound_host::shape::mask::Mask;
-use rebound_host::shape::pipeline::{ShapeParams, from_silhouette};
+use rebound_host::particle::mask::Mask;
+use rebound_host::particle::pipeline::{ShapeParams, from_silhouette};
 use std::time::Instant;
 
 /// A 400 x 400 px non-convex silhouette (ellipse 380 x 270 px with a notch) to a 50-sphere clump.

@@ -1,7 +1,7 @@
 //! `analyse demo`: the chain on built-in defaults, one printed section per capability.
 
-use rebound_host::frontend::{compare_with_truth, run_frames};
-use rebound_host::synthetic::{SyntheticScene, render_frame};
+use rebound_host::bench::frontend::{compare_with_truth, run_frames};
+use rebound_host::synthetic::blobs::{SyntheticScene, render_frame};
 use rebound_shared::{FrameSummary, FrontEnd, FrontEndConfig};
 
 pub fn run() -> anyhow::Result<()> {

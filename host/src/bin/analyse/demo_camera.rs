@@ -2,12 +2,12 @@
 //! analyser (as `analyse frames` runs it), the measured statistics beside the truth (ideal
 //! camera-plane values of the same impacts) and the seed's Table 4 (tablet).
 
+use rebound_host::analysis::frames::{FramesOptions, analyse_frames};
+use rebound_host::analysis::records::{RecordRows, collision_row};
 use rebound_host::camera::Scenario;
 use rebound_host::camera::frames::write_render;
 use rebound_host::camera::truth::particles_table;
-use rebound_host::frames::{FramesOptions, analyse_frames};
-use rebound_host::records::{RecordRows, collision_row};
-use rebound_host::stats::describe;
+use rebound_host::report::stats::describe;
 
 /// Frames of the demo's scenario (0.1 s at 5000 fps).
 const FRAMES: u32 = 500;

@@ -1,10 +1,10 @@
 //! The demo's DEM part: a short batch for P1 with both shape models, printed beside the seed's
 //! Table 5 / Table 7 values (reference/paper.toml, `simulated.ms.P1` and `simulated.sq.P1`).
 
-use rebound_host::dem::batch::{Batch, resolve_shape};
 use rebound_host::dem::drop::{VN_DEFAULT, VT_DEFAULT};
 use rebound_host::dem::material::ContactMaterial;
 use rebound_host::dem::shape::{ClumpMass, Model};
+use rebound_host::simulation::batch::{Batch, resolve_shape};
 
 const IMPACTS: u64 = 200;
 

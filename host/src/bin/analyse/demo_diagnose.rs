@@ -1,16 +1,16 @@
 //! The demo's last step: a short sim-to-real diagnosis of the seed's Table 4 tablet measurement
 //! (summary mode) against the multi-sphere P1 model observed through the lens stand-in.
 
-use rebound_host::dem::batch::resolve_shape;
+use rebound_host::camera::stand_in::LensSetup;
 use rebound_host::dem::drop::{VN_DEFAULT, VT_DEFAULT};
-use rebound_host::dem::effects::lens::LensSetup;
-use rebound_host::dem::effects::run::Setup;
 use rebound_host::dem::material::ContactMaterial;
 use rebound_host::dem::shape::{ClumpMass, Model};
 use rebound_host::diagnose::Options;
 use rebound_host::diagnose::measured::load;
 use rebound_host::diagnose::report::short;
 use rebound_host::diagnose::run::diagnose;
+use rebound_host::simulation::batch::resolve_shape;
+use rebound_host::simulation::effects::Setup;
 
 pub fn run() -> anyhow::Result<()> {
     println!("\n== sim-to-real diagnosis: seed Table 4 (tablet) against ms P1 through the lens ==");

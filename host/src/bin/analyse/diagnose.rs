@@ -3,12 +3,12 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, bail};
-use rebound_host::dem::effects::{ALL, Effect};
 use rebound_host::diagnose::Options;
 use rebound_host::diagnose::measured::load;
 use rebound_host::diagnose::report::write_outputs;
 use rebound_host::diagnose::run::diagnose;
 use rebound_host::diagnose::selfcheck::{confusion_text, self_check};
+use rebound_host::effects::{ALL, Effect};
 
 use super::model_args::{ModelArgs, ObserveArg};
 

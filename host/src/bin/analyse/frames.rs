@@ -6,11 +6,11 @@ use std::path::PathBuf;
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rebound_host::analysis::write_outputs_with_truth;
+use rebound_host::analysis::frames::{FramesOptions, analyse_frames};
+use rebound_host::analysis::output::write_outputs_with_truth;
+use rebound_host::analysis::record_stream::{StreamError, StreamWriter};
+use rebound_host::analysis::records::RecordRows;
 use rebound_host::collisions::CollisionTable;
-use rebound_host::frames::{FramesOptions, analyse_frames};
-use rebound_host::record_stream::{StreamError, StreamWriter};
-use rebound_host::records::RecordRows;
 use rebound_shared::record::Estimator;
 use rebound_shared::threshold::{Polarity, PolarityMode};
 

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use rebound_host::dem::output::{merge, write};
+use rebound_host::simulation::output::{merge, write};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {

@@ -2,13 +2,13 @@
 //! describe.
 
 use anyhow::bail;
-use rebound_host::dem::batch::resolve_shape;
+use rebound_host::camera::stand_in::LensSetup;
 use rebound_host::dem::drop::{Spread, VN_DEFAULT, VT_DEFAULT};
-use rebound_host::dem::effects::lens::LensSetup;
-use rebound_host::dem::effects::run::Setup;
-use rebound_host::dem::effects::{Effect, Effects, parse_effect};
 use rebound_host::dem::material::{ContactMaterial, NormalForce};
 use rebound_host::dem::shape::{ClumpMass, Model};
+use rebound_host::effects::{Effect, Effects, parse_effect};
+use rebound_host::simulation::batch::resolve_shape;
+use rebound_host::simulation::effects::Setup;
 
 use super::simulate::parse_spread;
 

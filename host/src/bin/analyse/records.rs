@@ -5,8 +5,8 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use rebound_host::analysis::write_outputs;
-use rebound_host::record_stream::{decode_stream, describe_stats, stream_drops};
+use rebound_host::analysis::output::write_outputs;
+use rebound_host::analysis::record_stream::{decode_stream, describe_stats, stream_drops};
 
 use crate::report_args::{ReportArgs, UnitArgs};
 

@@ -4,8 +4,8 @@ use std::path::PathBuf;
 
 use anyhow::{Result, bail};
 use clap::Args;
-use rebound_host::analysis::ReportOptions;
-use rebound_host::records::Units;
+use rebound_host::analysis::output::ReportOptions;
+use rebound_host::analysis::records::Units;
 use rebound_host::report::{REFERENCES, Reference, TrendConfig};
 
 #[derive(Debug, Args)]

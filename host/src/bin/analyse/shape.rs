@@ -4,10 +4,10 @@
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use rebound_host::image::{FrameSequence, GrayImage, read_image};
-use rebound_host::shape::builtin;
-use rebound_host::shape::mask::silhouette_from_image;
-use rebound_host::shape::output::{report_md, write_all};
-use rebound_host::shape::pipeline::{ShapeModel, ShapeParams, from_silhouette, from_voxels};
+use rebound_host::particle::builtin;
+use rebound_host::particle::mask::silhouette_from_image;
+use rebound_host::particle::output::{report_md, write_all};
+use rebound_host::particle::pipeline::{ShapeModel, ShapeParams, from_silhouette, from_voxels};
 use std::path::PathBuf;
 
 #[derive(Debug, Args)]
@@ -33,7 +33,7 @@ pub struct ShapeArgs {
     #[arg(long, default_value_t = 0.6)]
     pub fill: f64,
     /// Maximum number of spheres.
-    #[arg(long, default_value_t = rebound_host::shape::cluster::DEFAULT_MAX_SPHERES)]
+    #[arg(long, default_value_t = rebound_host::particle::cluster::DEFAULT_MAX_SPHERES)]
     pub max_spheres: usize,
     /// Smallest sphere radius, micrometres (default: the grid's resolution, half a pixel).
     #[arg(long, default_value_t = 0.0)]

@@ -4,17 +4,17 @@ use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
-use rebound_host::dem::batch::{Batch, resolve_shape};
 use rebound_host::dem::drop::{Spread, VN_DEFAULT, VT_DEFAULT};
 use rebound_host::dem::material::{ContactMaterial, NormalForce};
-use rebound_host::dem::output::{Shard, write};
-use rebound_host::dem::set_batch::{clumps_of, run_set};
 use rebound_host::dem::shape::{ClumpMass, Model};
-use rebound_host::shape::set::load_dir;
+use rebound_host::particle::set::load_dir;
+use rebound_host::simulation::batch::{Batch, resolve_shape};
+use rebound_host::simulation::output::{Shard, write};
+use rebound_host::simulation::shape_set::{clumps_of, run_set};
 
 use super::model_args::ObserveArg;
 use super::simulate_effects::run_with_effects;
-use rebound_host::dem::effects::{Effect, parse_effect};
+use rebound_host::effects::{Effect, parse_effect};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {

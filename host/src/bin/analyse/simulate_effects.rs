@@ -5,11 +5,11 @@ use std::path::Path;
 use std::time::Instant;
 
 use anyhow::Context;
-use rebound_host::dem::batch::Batch;
-use rebound_host::dem::effects::lens::LensSetup;
-use rebound_host::dem::effects::run::{Setup, simulate, to_table};
-use rebound_host::dem::effects::{Effect, Effects};
-use rebound_host::dem::output::{summarise, write};
+use rebound_host::camera::stand_in::LensSetup;
+use rebound_host::effects::{Effect, Effects};
+use rebound_host::simulation::batch::Batch;
+use rebound_host::simulation::effects::{Setup, simulate, to_table};
+use rebound_host::simulation::output::{summarise, write};
 
 /// The effects switched on and the simulation set-up of a batch (`lens`: the baseline is observed
 /// through the lens stand-in).

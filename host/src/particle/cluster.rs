@@ -204,7 +204,7 @@ impl Field {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::shape::mask::Mask;
+    use crate::particle::mask::Mask;
 
     fn dist(a: &VoxSphere, b: &VoxSphere) -> f64 {
         (0..3)

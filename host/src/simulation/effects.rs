@@ -5,17 +5,17 @@ use std::borrow::Cow;
 
 use rayon::prelude::*;
 
-use super::Effects;
-use super::lens::{Flyer, LensSetup, Rejection, measure};
-use super::start::{
-    SHAPE_LEVELS, feeder_spin, into_wall_frame, plastic_cor, shape_level, stretch, wall_tilt,
-};
+use crate::camera::ideal::{EXTRA_COLUMNS, observe};
+use crate::camera::stand_in::{Flyer, LensSetup, Rejection, measure};
 use crate::collisions::{CollisionRow, CollisionTable, format_value};
 use crate::dem::contact::hertz::HertzLaw;
 use crate::dem::drop::{ImpactOutcome, ImpactStart, Impactor, Spread, draw_start, impact};
 use crate::dem::material::ContactMaterial;
-use crate::dem::observe::{EXTRA_COLUMNS, observe};
 use crate::dem::shape::{Shape, ShapeGeometry};
+use crate::effects::Effects;
+use crate::effects::start::{
+    SHAPE_LEVELS, feeder_spin, into_wall_frame, plastic_cor, shape_level, stretch, wall_tilt,
+};
 
 /// The model a diagnosis compares with: shape, material, impact velocities, observation.
 #[derive(Clone, Debug)]

@@ -8,12 +8,12 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use super::drop::{ImpactOutcome, ImpactStart, Spread};
-use super::material::ContactMaterial;
-use super::observe::{EXTRA_COLUMNS, observe};
-use super::shape::ClumpMass;
+use crate::camera::ideal::{EXTRA_COLUMNS, observe};
 use crate::collisions::{CollisionTable, CollisionsError};
-use crate::stats::{Describe, describe};
+use crate::dem::drop::{ImpactOutcome, ImpactStart, Spread};
+use crate::dem::material::ContactMaterial;
+use crate::dem::shape::ClumpMass;
+use crate::report::stats::{Describe, describe};
 
 /// Everything that defines a batch (identical in all its shards).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

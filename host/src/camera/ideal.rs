@@ -5,7 +5,7 @@
 
 use crate::collisions::{CollisionRow, format_value};
 
-use super::drop::{ImpactOutcome, ImpactStart};
+use crate::dem::drop::{ImpactOutcome, ImpactStart};
 
 /// Extra columns `analyse simulate` appends after the base ones, in this order.
 pub const EXTRA_COLUMNS: [&str; 14] = [

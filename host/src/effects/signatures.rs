@@ -1,14 +1,14 @@
 //! Each effect's signature on the seed's drop experiment (multi-sphere P1 stand-in, common random
 //! numbers: same seed with and without the effect).
 
-use super::lens::LensSetup;
-use super::run::{Setup, qualified_rows, simulate};
 use super::{Effect, Effects};
+use crate::camera::stand_in::LensSetup;
 use crate::collisions::CollisionRow;
-use crate::dem::batch::resolve_shape;
 use crate::dem::drop::{Spread, VN_DEFAULT, VT_DEFAULT};
 use crate::dem::material::ContactMaterial;
 use crate::dem::shape::{ClumpMass, Model};
+use crate::simulation::batch::resolve_shape;
+use crate::simulation::effects::{Setup, qualified_rows, simulate};
 
 fn setup(vn: Spread, lens: bool) -> Setup {
     Setup {

@@ -13,8 +13,8 @@ use rebound_shared::record::{Estimator, Record};
 use rebound_shared::threshold::PolarityMode;
 use thiserror::Error;
 
+use crate::analysis::records::Units;
 use crate::image::{FrameFormat, FrameSequence, GrayImage, ImageError};
-use crate::records::Units;
 
 /// Longest row the host analyser takes (the firmware's is the camera's 384).
 pub const MAX_WIDTH: usize = 2048;

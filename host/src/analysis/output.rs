@@ -9,8 +9,8 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
+use crate::analysis::records::{FrameRow, FrameTotals, RecordRows, Units, write_tracks};
 use crate::collisions::{CollisionTable, CollisionsError};
-use crate::records::{FrameRow, FrameTotals, RecordRows, Units, write_tracks};
 use crate::report::truth::{compare, format_truth};
 use crate::report::{
     Counts, Reference, ReportError, Summary, TrendConfig, format_table, summarise, write_plots,

@@ -32,20 +32,20 @@ use rand::RngExt;
 use rand_distr::{Distribution, StandardNormal};
 use rebound_shared::impact::ImpactConfig;
 
-use super::{Effects, rng_for};
+use crate::analysis::records::Units;
+use crate::camera::ideal::observe;
 use crate::camera::optics::View;
 use crate::camera::render::pixel_aspect;
 use crate::camera::scenario::Camera;
 use crate::collisions::CollisionRow;
 use crate::dem::drop::{ImpactOutcome, ImpactStart};
-use crate::dem::observe::observe;
 use crate::dem::shape::Shape;
-use crate::records::Units;
+use crate::effects::{Effects, rng_for};
 
 /// Frames per averaging window and the frame interval (Table 1).
 pub const WINDOW_FRAMES: f64 = 25.0;
 pub const FRAME_INTERVAL: f64 = 2.0e-4;
-pub use crate::dem::drag::GRAVITY;
+pub use crate::dem::air::GRAVITY;
 /// Nominal segmentation jitter: centroid (px) and spin (rev/s RMS).
 pub const CENTROID_JITTER_PX: f64 = 0.15;
 pub const SPIN_JITTER_REV_S: f64 = 100.0;
@@ -115,12 +115,12 @@ pub fn pre_spin_max_rev_s() -> f64 {
 }
 
 /// Drag deceleration (m/s^2, world) at velocity `v`, times `k`: the flights' law
-/// ([`Air`](crate::dem::drag::Air), Schiller-Naumann in still air at 20 C).
+/// ([`Air`](crate::dem::air::Air), Schiller-Naumann in still air at 20 C).
 pub fn drag_acceleration(v: &Vector3<f64>, p: &Flyer, k: f64) -> Vector3<f64> {
     if k <= 0.0 {
         return Vector3::zeros();
     }
-    crate::dem::drag::Air::default().drag_force(p.diameter, v) * (k / p.mass)
+    crate::dem::air::Air::default().drag_force(p.diameter, v) * (k / p.mass)
 }
 
 /// Mean velocity over a window of `t` seconds starting (`dir` = 1) or ending (`dir` = -1) at the

@@ -9,11 +9,11 @@ use rand::{RngExt, SeedableRng};
 use rayon::prelude::*;
 
 use super::batch::Batch;
-use super::drop::{Impactor, draw_start, impact};
 use super::output::{RunInfo, Summary, summarise, table};
-use super::shape::{Clump, ClumpMass, Shape, ShapeError};
 use crate::collisions::CollisionTable;
-use crate::shape::set::NamedClump;
+use crate::dem::drop::{Impactor, draw_start, impact};
+use crate::dem::shape::{Clump, ClumpMass, Shape, ShapeError};
+use crate::particle::set::NamedClump;
 
 /// The DEM clumps of a loaded set, mass properties by `mass`.
 pub fn clumps_of(set: &[NamedClump], mass: ClumpMass) -> Result<Vec<Shape>, ShapeError> {

@@ -4,8 +4,6 @@
 //! two on what the camera reports (flight drag in the 25-frame windows, the measurement lens).
 
 pub mod contact;
-pub mod lens;
-pub mod run;
 #[cfg(test)]
 mod signatures;
 pub mod start;

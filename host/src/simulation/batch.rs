@@ -4,11 +4,11 @@
 use std::path::Path;
 use std::time::Instant;
 
-use super::drop::{Impactor, STEPS_PER_CONTACT, Spread, run_batch};
-use super::material::{ContactMaterial, MaterialError};
 use super::output::{RunInfo, Shard, Summary, summarise, table};
-use super::shape::{Clump, ClumpMass, Model, Shape, ShapeError, builtin};
 use crate::collisions::CollisionTable;
+use crate::dem::drop::{Impactor, STEPS_PER_CONTACT, Spread, run_batch};
+use crate::dem::material::{ContactMaterial, MaterialError};
+use crate::dem::shape::{Clump, ClumpMass, Model, Shape, ShapeError, builtin};
 
 /// What the output says about the built-in multi-sphere shapes P1-P3.
 pub const BUILTIN_CLUMP_NOTE: &str = "built-in multi-sphere P1-P3: clumps of the seed's clustering \
@@ -24,11 +24,11 @@ pub fn resolve_shape(
     model: Model,
     mass: ClumpMass,
 ) -> Result<(Shape, Option<String>), ShapeError> {
-    if crate::shape::builtin::target(name).is_ok() {
+    if crate::particle::builtin::target(name).is_ok() {
         return match model {
             Model::MultiSphere => {
                 let spheres: Vec<(nalgebra::Vector3<f64>, f64)> =
-                    crate::shape::builtin::clump_spheres(name)
+                    crate::particle::builtin::clump_spheres(name)
                         .map_err(|e| ShapeError::Invalid(e.to_string()))?
                         .iter()
                         .map(|s| (nalgebra::Vector3::from(s.centre), s.radius))

@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use rebound_shared::{Blob, ConfigError, FrameSummary, FrontEnd, FrontEndConfig};
 
-use crate::synthetic::SyntheticFrame;
+use crate::synthetic::blobs::SyntheticFrame;
 
 /// One frame's output.
 #[derive(Clone, Debug)]
@@ -161,7 +161,7 @@ fn thread_cpu_ns() -> Option<u64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::synthetic::{SyntheticScene, render_frame};
+    use crate::synthetic::blobs::{SyntheticScene, render_frame};
 
     #[test]
     fn synthetic_frames_are_recovered_exactly() {

@@ -108,7 +108,7 @@ pub fn union_mass_properties(spheres: &[SphereSpec], density: f64, cells: usize)
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::shape::mass::clump_mass_properties;
+    use crate::particle::mass::clump_mass_properties;
 
     #[test]
     fn one_sphere_matches_the_closed_form() {

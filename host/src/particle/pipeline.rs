@@ -58,7 +58,7 @@ pub struct ShapeReport {
     pub centroid_offset_rel: f64,
     /// Radii of the clump's spheres in um (mean, cv %, x50, span): to set beside Table 6's radii of
     /// the spheres touching the wall.
-    pub radius_um: Option<crate::stats::Describe>,
+    pub radius_um: Option<crate::report::stats::Describe>,
     pub voxels: usize,
 }
 
@@ -206,7 +206,7 @@ fn finish(
         perimeter_um: outline.perimeter_px * um,
         sphericity: outline.sphericity(),
         centroid_offset_rel: offset / (major * 1e-6),
-        radius_um: crate::stats::describe(clump.spheres.iter().map(|s| s.radius * um)),
+        radius_um: crate::report::stats::describe(clump.spheres.iter().map(|s| s.radius * um)),
         voxels: body.radius.len(),
     };
     Ok(ShapeModel {

@@ -1,0 +1,3 @@
+//! The library side of `analyse bench`: what the benchmarks time and count.
+
+pub mod frontend;
