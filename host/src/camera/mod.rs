@@ -1,5 +1,6 @@
-//! The simulated camera: scenario, particle flights through the view, the renderer (frames and
-//! ground truth) and the measurement lens.
+//! Observation: what a camera reports of a simulated impact, in one of three ways
+//! ([`Observation`]), and the simulated camera behind the rendered one (scenario, particle flights
+//! through the view, the renderer with its ground truth, the measurement lens).
 
 pub mod frames;
 pub mod ideal;
@@ -14,3 +15,35 @@ pub mod truth;
 
 pub use population::{Population, populate};
 pub use scenario::Scenario;
+
+/// How a simulated impact is observed (`--observe`).
+#[derive(Clone, Debug)]
+pub enum Observation {
+    /// The DEM's camera-plane values exactly ([`ideal`]): no windows, no jitter, no qualification.
+    Ideal,
+    /// The statistical stand-in of the camera ([`stand_in`]): 25-frame windowed means under
+    /// gravity, segmentation jitter and the qualification filters, at about a microsecond per
+    /// impact.
+    StandIn,
+    /// Every impact rendered in a window that follows the particle and measured by the shared
+    /// analyser ([`lens`]), at about 10 ms per impact. Where a statistical record is needed (the
+    /// diagnosis's strength search) the stand-in takes its place.
+    Rendered(lens::LensConfig),
+}
+
+impl Observation {
+    /// Whether the camera's own windows, jitter and filters apply (every observation but
+    /// [`Observation::Ideal`]).
+    pub fn through_camera(&self) -> bool {
+        !matches!(self, Observation::Ideal)
+    }
+
+    /// The stand-in's settings for this observation with the measurement-side effects `lens`
+    /// (extra jitter) and `drag` (windowed-flight drag) on top.
+    pub fn stand_in(&self, lens: f64, drag: f64) -> stand_in::StandIn {
+        stand_in::StandIn {
+            jitter: lens + if self.through_camera() { 1.0 } else { 0.0 },
+            drag,
+        }
+    }
+}

@@ -18,7 +18,7 @@ use crate::dem::body::RigidBody;
 use crate::dem::drop::Impactor;
 use crate::dem::flight::{FlightEnd, FlightImpact, Flyer, Pose};
 use crate::dem::shape::{ClumpMass, ShapeGeometry};
-use crate::simulation::batch::resolve_shape;
+use crate::particle::resolve::resolve_shape;
 
 /// Seconds of releases before frame 0 (the 150 mm fall takes ~0.3 s at the seed's speeds).
 pub const PRE_ROLL: f64 = 0.6;

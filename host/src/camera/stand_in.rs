@@ -38,9 +38,8 @@ use crate::camera::optics::View;
 use crate::camera::render::pixel_aspect;
 use crate::camera::scenario::Camera;
 use crate::collisions::CollisionRow;
-use crate::dem::drop::{ImpactOutcome, ImpactStart};
+use crate::dem::drop::{ImpactOutcome, ImpactStart, particle_rng};
 use crate::dem::shape::Shape;
-use crate::effects::{Effects, rng_for};
 
 /// Frames per averaging window and the frame interval (Table 1).
 pub const WINDOW_FRAMES: f64 = 25.0;
@@ -71,17 +70,20 @@ const TAG_LENS: u64 = 10;
 
 /// The particle as air sees it.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Flyer {
+pub struct DragBody {
     pub mass: f64,
     /// Volume-equivalent sphere diameter (m).
     pub diameter: f64,
 }
 
-/// How the measurement is modelled.
+/// What the stand-in adds to the ideal record: the segmentation jitter as a multiple of the
+/// nominal one (0: the ideal camera, no windows, no qualification; 1: the camera of the paper) and
+/// the drag on the windowed flights as a multiple of Schiller-Naumann (0: none). The diagnosis's
+/// `lens` and `drag` effects raise them.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LensSetup {
-    /// Baseline observation through the stand-in lens (`--observe lens`); otherwise ideal records.
-    pub baseline_lens: bool,
+pub struct StandIn {
+    pub jitter: f64,
+    pub drag: f64,
 }
 
 /// Why the lens rejected an impact.
@@ -116,7 +118,7 @@ pub fn pre_spin_max_rev_s() -> f64 {
 
 /// Drag deceleration (m/s^2, world) at velocity `v`, times `k`: the flights' law
 /// ([`Air`](crate::dem::air::Air), Schiller-Naumann in still air at 20 C).
-pub fn drag_acceleration(v: &Vector3<f64>, p: &Flyer, k: f64) -> Vector3<f64> {
+pub fn drag_acceleration(v: &Vector3<f64>, p: &DragBody, k: f64) -> Vector3<f64> {
     if k <= 0.0 {
         return Vector3::zeros();
     }
@@ -127,7 +129,7 @@ pub fn drag_acceleration(v: &Vector3<f64>, p: &Flyer, k: f64) -> Vector3<f64> {
 /// impact with velocity `v0` there.
 pub fn window_mean(
     v0: &Vector3<f64>,
-    p: &Flyer,
+    p: &DragBody,
     gravity: bool,
     k: f64,
     t: f64,
@@ -157,24 +159,23 @@ pub fn measure(
     seed: u64,
     start: &ImpactStart,
     o: &ImpactOutcome,
-    p: &Flyer,
+    p: &DragBody,
     shape: &Shape,
-    setup: &LensSetup,
-    fx: &Effects,
+    m: StandIn,
 ) -> (CollisionRow, Option<Rejection>) {
-    let jitter = fx.lens + if setup.baseline_lens { 1.0 } else { 0.0 };
+    let jitter = m.jitter;
     let lens_on = jitter > 0.0;
-    let windowed = lens_on || fx.drag > 0.0;
+    let windowed = lens_on || m.drag > 0.0;
     let t = WINDOW_FRAMES * FRAME_INTERVAL;
     let mut seen = o.clone();
     if windowed {
-        seen.v1 = window_mean(&o.v1, p, lens_on, fx.drag, t, -1.0);
-        seen.v2 = window_mean(&o.v2, p, lens_on, fx.drag, t, 1.0);
+        seen.v1 = window_mean(&o.v1, p, lens_on, m.drag, t, -1.0);
+        seen.v2 = window_mean(&o.v2, p, lens_on, m.drag, t, 1.0);
     }
     let (mut spin_noise, mut net_noise) = (0.0, 0.0);
     let mut phases = [[0.0; 2]; 2 * ASPECT_POSES];
     if lens_on {
-        let mut rng = rng_for(seed, index, TAG_LENS);
+        let mut rng = particle_rng(seed, index, TAG_LENS);
         let mut n = || -> f64 { StandardNormal.sample(&mut rng) };
         let sv = std::f64::consts::SQRT_2 * jitter * CENTROID_JITTER_PX / PX_PER_M / t;
         seen.v1 += Vector3::new(n(), n(), 0.0) * sv;
@@ -230,10 +231,10 @@ pub fn measure(
 mod tests {
     use super::*;
 
-    fn flyer() -> Flyer {
+    fn flyer() -> DragBody {
         // 150 um sphere of density 900: its terminal velocity is close to the seed's 0.64 m/s.
         let d = 150e-6;
-        Flyer {
+        DragBody {
             mass: 900.0 * std::f64::consts::PI / 6.0 * d * d * d,
             diameter: d,
         }

@@ -20,9 +20,9 @@ use rayon::prelude::*;
 use super::body::RigidBody;
 use super::contact::WallContact;
 use super::contact::hertz::{self, HertzLaw};
+use super::contact::surface::SurfaceForces;
 use super::material::{ContactMaterial, MaterialError};
 use super::shape::{Shape, ShapeGeometry};
-use crate::effects::contact::ContactEffects;
 
 /// Steps per shortest Hertz contact (the time-step rule in the module docs).
 pub const STEPS_PER_CONTACT: f64 = 100.0;
@@ -42,7 +42,7 @@ pub struct Impactor {
     /// A fixed time step instead of the rule (benchmarks against codes run at a given step).
     pub fixed_dt: Option<f64>,
     /// Adhesion and rolling resistance (off by default; the sim-to-real diagnosis switches them).
-    pub contact_effects: ContactEffects,
+    pub surface: SurfaceForces,
 }
 
 impl Impactor {
@@ -55,7 +55,7 @@ impl Impactor {
             inertia: mp.inertia,
             steps_per_contact: STEPS_PER_CONTACT,
             fixed_dt: None,
-            contact_effects: ContactEffects::default(),
+            surface: SurfaceForces::default(),
             shape,
             material,
         })
@@ -206,10 +206,10 @@ pub fn impact_with_body(imp: &Impactor, start: &ImpactStart) -> (ImpactOutcome, 
                 .law
                 .force(c.overlap, c.r_star, imp.mass, &up, vn, &vt, &mut xi[id], dt);
             let mut fc = up * f.normal + f.tangential;
-            if !imp.contact_effects.is_off() {
+            if !imp.surface.is_off() {
                 let i_min = imp.inertia.min();
                 torque += imp
-                    .contact_effects
+                    .surface
                     .apply(c, &up, f.normal, vn, &omega, i_min, dt, &mut fc);
             }
             force += fc;
@@ -308,6 +308,16 @@ pub fn draw_start(seed: u64, index: u64, vn: Spread, vt: Spread) -> ImpactStart 
         velocity: Vector3::new(v_t, -v_n.abs().max(1e-9), 0.0),
         spin: Vector3::zeros(),
     }
+}
+
+/// A per-particle RNG for one `purpose` (a tag), independent of the batch's own draws
+/// ([`draw_start`]) and of every other purpose: effects and the camera stand-in draw from their own
+/// streams, so switching one on leaves the others' random numbers unchanged.
+pub fn particle_rng(seed: u64, index: u64, purpose: u64) -> Pcg64 {
+    Pcg64::new(
+        (u128::from(seed) << 64) | (0xeffe_c700_0000_0000 | u128::from(purpose)),
+        u128::from(index),
+    )
 }
 
 /// Impacts of particles `range` of the batch (rayon across particles; each particle's result

@@ -96,6 +96,7 @@ pub struct CameraCheck {
 #[allow(clippy::too_many_arguments)]
 pub fn camera_check(
     setup: &Setup,
+    lens: &LensConfig,
     base_fx: &Effects,
     best: Option<(Effect, f64)>,
     skipped: &[String],
@@ -108,7 +109,7 @@ pub fn camera_check(
     let t0 = std::time::Instant::now();
     let lens = Lens::new(LensConfig {
         seed,
-        ..LensConfig::default()
+        ..lens.clone()
     });
     let mut notes: Vec<String> = skipped
         .iter()
@@ -169,8 +170,8 @@ pub fn camera_check(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::camera::Observation;
     use crate::camera::lens_batch::observe_batch;
-    use crate::camera::stand_in::LensSetup;
     use crate::dem::drop::{VN_DEFAULT, VT_DEFAULT, draw_start};
     use crate::dem::material::ContactMaterial;
     use crate::dem::shape::{Shape, Superquadric};
@@ -182,9 +183,7 @@ mod tests {
             material: ContactMaterial::default(),
             vn: VN_DEFAULT,
             vt: VT_DEFAULT,
-            lens: LensSetup {
-                baseline_lens: true,
-            },
+            observation: Observation::StandIn,
         }
     }
 
@@ -210,7 +209,7 @@ mod tests {
         let glue = Effects::default().with(Effect::Adhesion, 0.4);
         let s = draw_start(3, 0, VN_DEFAULT, VT_DEFAULT);
         let mut sticky = imp.clone();
-        sticky.contact_effects.surface_energy = 0.4;
+        sticky.surface.surface_energy = 0.4;
         assert!(expressible(Effect::Adhesion) && glue.adhesion > 0.0);
         assert!(lens.observe(&sticky, &s, 0).ideal.en < lens.observe(&imp, &s, 0).ideal.en);
     }
@@ -219,7 +218,7 @@ mod tests {
     /// kind of particles (the stand-in's NET_SPIN_JITTER_REV_S is calibrated on it).
     #[test]
     fn stand_in_matches_the_rendered_lens() {
-        let shape = crate::simulation::batch::resolve_shape(
+        let shape = crate::particle::resolve::resolve_shape(
             "P1",
             crate::dem::shape::Model::Superquadric,
             crate::dem::shape::ClumpMass::SumOfSpheres,

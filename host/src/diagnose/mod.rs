@@ -53,9 +53,9 @@ pub struct Options {
     /// The effects that made the data, when known (a self-check): evaluated on the held-out part
     /// like a candidate and reported as `truth`, never ranked.
     pub truth: Option<Effects>,
-    /// Particles per batch of the held-out check through the rendered lens (`--observe camera`);
-    /// None: the statistical stand-in only.
-    pub camera: Option<u64>,
+    /// Particles per batch of the held-out check through the rendered lens, which runs when the
+    /// set-up's observation is [`Observation::Rendered`](crate::camera::Observation::Rendered).
+    pub camera_particles: u64,
 }
 
 impl Default for Options {
@@ -74,7 +74,7 @@ impl Default for Options {
             baseline: Effects::default(),
             pairs: true,
             truth: None,
-            camera: None,
+            camera_particles: camera::CAMERA_PARTICLES,
         }
     }
 }

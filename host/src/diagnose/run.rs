@@ -24,6 +24,7 @@ use super::{
     Candidate, Diagnosis, GapReport, ObservableGap, Options, Pair, RIVAL_SHARE, Rival, Samples,
     Verdict,
 };
+use crate::camera::Observation;
 use crate::collisions::CollisionRow;
 use crate::effects::{Effect, Effects};
 use crate::simulation::effects::{Setup, simulate};
@@ -303,9 +304,9 @@ pub fn diagnose(
             },
         }
     };
-    let camera = match opt.camera {
-        None => None,
-        Some(n) => {
+    let camera = match &setup.observation {
+        Observation::Ideal | Observation::StandIn => None,
+        Observation::Rendered(lens) => {
             let pos = candidates
                 .iter()
                 .position(|c| Effect::from_name(&c.0.effect).is_some_and(expressible));
@@ -317,7 +318,16 @@ pub fn diagnose(
                 Effect::from_name(&candidates[p].0.effect).map(|e| (e, candidates[p].0.strength))
             });
             Some(camera_check(
-                setup, &base_fx, best, &skipped, &f.holdout, &f.scale, &f.names, seed_eval, n,
+                setup,
+                lens,
+                &base_fx,
+                best,
+                &skipped,
+                &f.holdout,
+                &f.scale,
+                &f.names,
+                seed_eval,
+                opt.camera_particles,
             )?)
         }
     };

@@ -80,7 +80,7 @@ impl<'a> Simulator<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::camera::stand_in::LensSetup;
+    use crate::camera::Observation;
     use crate::dem::drop::{VN_DEFAULT, VT_DEFAULT};
     use crate::dem::material::ContactMaterial;
     use crate::dem::shape::{Shape, Superquadric};
@@ -93,9 +93,7 @@ mod tests {
             material: ContactMaterial::default(),
             vn: VN_DEFAULT,
             vt: VT_DEFAULT,
-            lens: LensSetup {
-                baseline_lens: true,
-            },
+            observation: Observation::StandIn,
         };
         let sim = Simulator::new(&setup, Effects::default(), 40, &[3]).unwrap();
         for fx in [

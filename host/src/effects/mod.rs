@@ -3,7 +3,6 @@
 //! (contact forces, start state, velocity-dependent COR), one on the shape drawn per particle, and
 //! two on what the camera reports (flight drag in the 25-frame windows, the measurement lens).
 
-pub mod contact;
 #[cfg(test)]
 mod signatures;
 pub mod start;
@@ -215,14 +214,6 @@ pub fn parse_effect(s: &str) -> Result<(Effect, f64), String> {
         ));
     }
     Ok((e, v))
-}
-
-/// A per-particle RNG for one purpose, independent of the batch's own draws.
-pub fn rng_for(seed: u64, index: u64, purpose: u64) -> rand_pcg::Pcg64 {
-    rand_pcg::Pcg64::new(
-        (u128::from(seed) << 64) | (0xeffe_c700_0000_0000 | u128::from(purpose)),
-        u128::from(index),
-    )
 }
 
 #[cfg(test)]

@@ -2,12 +2,12 @@
 //! numbers: same seed with and without the effect).
 
 use super::{Effect, Effects};
-use crate::camera::stand_in::LensSetup;
+use crate::camera::Observation;
 use crate::collisions::CollisionRow;
 use crate::dem::drop::{Spread, VN_DEFAULT, VT_DEFAULT};
 use crate::dem::material::ContactMaterial;
 use crate::dem::shape::{ClumpMass, Model};
-use crate::simulation::batch::resolve_shape;
+use crate::particle::resolve::resolve_shape;
 use crate::simulation::effects::{Setup, qualified_rows, simulate};
 
 fn setup(vn: Spread, lens: bool) -> Setup {
@@ -18,8 +18,10 @@ fn setup(vn: Spread, lens: bool) -> Setup {
         material: ContactMaterial::default(),
         vn,
         vt: VT_DEFAULT,
-        lens: LensSetup {
-            baseline_lens: lens,
+        observation: if lens {
+            Observation::StandIn
+        } else {
+            Observation::Ideal
         },
     }
 }

@@ -1,14 +1,14 @@
 //! Effects that change one impact before it is simulated: the feeder's spin, the local tilt of a
 //! rough substrate, the velocity-dependent COR of elastic-plastic contact and the shape drawn from
-//! a population. Every draw comes from a per-particle RNG (`rng_for`), so results stay
+//! a population. Every draw comes from a per-particle RNG (`dem::drop::particle_rng`), so results stay
 //! independent of the thread count and equal strengths reuse equal random numbers.
 
 use nalgebra::{UnitQuaternion, Vector3};
 use rand::RngExt;
 use rand_distr::{Distribution, StandardNormal};
 
-use super::rng_for;
 use crate::dem::drop::ImpactStart;
+use crate::dem::drop::particle_rng;
 use crate::dem::shape::{Clump, Shape, ShapeError, ShapeGeometry, Superquadric};
 
 const TAG_SPIN: u64 = 1;
@@ -25,7 +25,7 @@ pub fn feeder_spin(seed: u64, index: u64, rms_rev_s: f64) -> Vector3<f64> {
     if rms_rev_s <= 0.0 {
         return Vector3::zeros();
     }
-    let mut rng = rng_for(seed, index, TAG_SPIN);
+    let mut rng = particle_rng(seed, index, TAG_SPIN);
     let s = std::f64::consts::TAU * rms_rev_s / 3f64.sqrt();
     Vector3::new(normal(&mut rng), normal(&mut rng), normal(&mut rng)) * s
 }
@@ -38,7 +38,7 @@ pub fn wall_tilt(seed: u64, index: u64, rms_deg: f64, v: &Vector3<f64>) -> UnitQ
     if rms_deg <= 0.0 {
         return UnitQuaternion::identity();
     }
-    let mut rng = rng_for(seed, index, TAG_TILT);
+    let mut rng = particle_rng(seed, index, TAG_TILT);
     let s = rms_deg.to_radians() / 2f64.sqrt();
     for _ in 0..20 {
         let r = Vector3::new(normal(&mut rng) * s, 0.0, normal(&mut rng) * s);
@@ -92,7 +92,7 @@ pub const SHAPE_LEVELS: [f64; 9] = [
 
 /// Which member of the shape set particle `index` gets.
 pub fn shape_level(seed: u64, index: u64) -> usize {
-    rng_for(seed, index, TAG_SHAPE).random_range(0..SHAPE_LEVELS.len())
+    particle_rng(seed, index, TAG_SHAPE).random_range(0..SHAPE_LEVELS.len())
 }
 
 /// `shape` stretched by `f` along its axis of least inertia, volume kept: a clump's member centres

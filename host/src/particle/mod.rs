@@ -14,6 +14,7 @@ pub mod mass;
 pub mod metrics;
 pub mod output;
 pub mod pipeline;
+pub mod resolve;
 pub mod set;
 pub mod superquadric;
 pub mod voxel_inertia;

@@ -1,64 +1,13 @@
 //! One batch of the drop experiment from a description to its outputs (what `analyse simulate`
 //! runs, and the demo and benchmark reuse).
 
-use std::path::Path;
 use std::time::Instant;
 
 use super::output::{RunInfo, Shard, Summary, summarise, table};
 use crate::collisions::CollisionTable;
 use crate::dem::drop::{Impactor, STEPS_PER_CONTACT, Spread, run_batch};
 use crate::dem::material::{ContactMaterial, MaterialError};
-use crate::dem::shape::{Clump, ClumpMass, Model, Shape, ShapeError, builtin};
-
-/// What the output says about the built-in multi-sphere shapes P1-P3.
-pub const BUILTIN_CLUMP_NOTE: &str = "built-in multi-sphere P1-P3: clumps of the seed's clustering \
-method (shape::builtin) on generated silhouettes fitted to Figure 3's axes and sphericity, not the \
-seed's SEM silhouettes";
-
-/// The shape named on the command line: a built-in P1-P3, or a clump CSV file (multi-sphere only).
-/// Built-in multi-sphere shapes are the clumps of `shape::builtin`; the superquadric is the seed's
-/// ellipsoid of Figure 3's axes. Clumps get their mass properties by `mass`. Returns the shape and
-/// the note the output carries.
-pub fn resolve_shape(
-    name: &str,
-    model: Model,
-    mass: ClumpMass,
-) -> Result<(Shape, Option<String>), ShapeError> {
-    if crate::particle::builtin::target(name).is_ok() {
-        return match model {
-            Model::MultiSphere => {
-                let spheres: Vec<(nalgebra::Vector3<f64>, f64)> =
-                    crate::particle::builtin::clump_spheres(name)
-                        .map_err(|e| ShapeError::Invalid(e.to_string()))?
-                        .iter()
-                        .map(|s| (nalgebra::Vector3::from(s.centre), s.radius))
-                        .collect();
-                Ok((
-                    Shape::Clump(Clump::with_mass(&spheres, mass)?),
-                    Some(BUILTIN_CLUMP_NOTE.to_string()),
-                ))
-            }
-            Model::Superquadric => Ok((builtin(name, model)?, None)),
-        };
-    }
-    if !Path::new(name).is_file() {
-        return Err(ShapeError::Unknown(name.to_string()));
-    }
-    match model {
-        Model::MultiSphere => {
-            let c = Clump::read_csv(Path::new(name))?;
-            let c = if mass == ClumpMass::SumOfSpheres {
-                c
-            } else {
-                Clump::with_mass(&c.spheres(), mass)?
-            };
-            Ok((Shape::Clump(c), None))
-        }
-        Model::Superquadric => Err(ShapeError::Invalid(format!(
-            "{name}: a clump file describes a multi-sphere body; use --model ms, or P1-P3 for sq"
-        ))),
-    }
-}
+use crate::dem::shape::{ClumpMass, Model, Shape};
 
 /// Everything a batch needs.
 #[derive(Clone, Debug)]

@@ -5,8 +5,9 @@ use std::borrow::Cow;
 
 use rayon::prelude::*;
 
+use crate::camera::Observation;
 use crate::camera::ideal::{EXTRA_COLUMNS, observe};
-use crate::camera::stand_in::{Flyer, LensSetup, Rejection, measure};
+use crate::camera::stand_in::{DragBody, Rejection, measure};
 use crate::collisions::{CollisionRow, CollisionTable, format_value};
 use crate::dem::contact::hertz::HertzLaw;
 use crate::dem::drop::{ImpactOutcome, ImpactStart, Impactor, Spread, draw_start, impact};
@@ -24,7 +25,8 @@ pub struct Setup {
     pub material: ContactMaterial,
     pub vn: Spread,
     pub vt: Spread,
-    pub lens: LensSetup,
+    /// How the impacts are observed (the rendered lens: through the stand-in here).
+    pub observation: Observation,
 }
 
 /// One simulated impact: its start, its outcome (world frame) and the camera's record.
@@ -37,17 +39,17 @@ pub struct Simulated {
     pub rejection: Option<Rejection>,
 }
 
-fn flyer(shape: &Shape, density: f64) -> Flyer {
+fn drag_body(shape: &Shape, density: f64) -> DragBody {
     let mp = shape.mass_properties(density);
     let volume = mp.mass / density;
-    Flyer {
+    DragBody {
         mass: mp.mass,
         diameter: (6.0 * volume / std::f64::consts::PI).cbrt(),
     }
 }
 
 /// The impactors of the shape set (one per level; just the shape when the population is off).
-pub fn impactors(setup: &Setup, fx: &Effects) -> Result<Vec<(Impactor, Flyer)>, String> {
+pub fn impactors(setup: &Setup, fx: &Effects) -> Result<Vec<(Impactor, DragBody)>, String> {
     let shapes: Vec<Shape> = if fx.shape_population > 0.0 {
         SHAPE_LEVELS
             .iter()
@@ -66,10 +68,10 @@ pub fn impactors(setup: &Setup, fx: &Effects) -> Result<Vec<(Impactor, Flyer)>, 
     shapes
         .into_iter()
         .map(|s| {
-            let fl = flyer(&s, setup.material.density);
+            let fl = drag_body(&s, setup.material.density);
             let mut imp = Impactor::new(s, setup.material).map_err(|e| e.to_string())?;
-            imp.contact_effects.surface_energy = fx.adhesion;
-            imp.contact_effects.rolling = fx.rolling_resistance;
+            imp.surface.surface_energy = fx.adhesion;
+            imp.surface.rolling = fx.rolling_resistance;
             Ok((imp, fl))
         })
         .collect()
@@ -132,7 +134,15 @@ pub fn simulate(
             o.w1 = tilt * o.w1;
             o.v2 = tilt * o.v2;
             o.w2 = tilt * o.w2;
-            let (row, rejection) = measure(i, seed, &start, &o, fl, &base.shape, &setup.lens, fx);
+            let (row, rejection) = measure(
+                i,
+                seed,
+                &start,
+                &o,
+                fl,
+                &base.shape,
+                setup.observation.stand_in(fx.lens, fx.drag),
+            );
             Simulated {
                 index: i,
                 start,
@@ -170,8 +180,7 @@ pub fn remeasure(
                 &s.outcome,
                 fl,
                 &imp.shape,
-                &setup.lens,
-                fx,
+                setup.observation.stand_in(fx.lens, fx.drag),
             );
             Simulated {
                 row,

@@ -12,24 +12,7 @@ use super::batch::Batch;
 use super::output::{RunInfo, Summary, summarise, table};
 use crate::collisions::CollisionTable;
 use crate::dem::drop::{Impactor, draw_start, impact};
-use crate::dem::shape::{Clump, ClumpMass, Shape, ShapeError};
-use crate::particle::set::NamedClump;
-
-/// The DEM clumps of a loaded set, mass properties by `mass`.
-pub fn clumps_of(set: &[NamedClump], mass: ClumpMass) -> Result<Vec<Shape>, ShapeError> {
-    set.iter()
-        .map(|c| {
-            let spheres: Vec<(nalgebra::Vector3<f64>, f64)> = c
-                .spheres
-                .iter()
-                .map(|s| (nalgebra::Vector3::from(s.centre), s.radius))
-                .collect();
-            Clump::with_mass(&spheres, mass)
-                .map(Shape::Clump)
-                .map_err(|e| ShapeError::Invalid(format!("{}: {e}", c.path.display())))
-        })
-        .collect()
-}
+use crate::dem::shape::Shape;
 
 /// The shape index of particle `index` among `count` shapes.
 pub fn shape_index(seed: u64, index: u64, count: usize) -> usize {

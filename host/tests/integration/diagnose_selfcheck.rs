@@ -1,7 +1,7 @@
 //! The diagnosis finds an effect it was not told about, says `none` when there is none, and the
 //! self-check reports its trials (small sizes, so CI stays fast).
 
-use rebound_host::camera::stand_in::LensSetup;
+use rebound_host::camera::Observation;
 use rebound_host::dem::drop::{VN_DEFAULT, VT_DEFAULT};
 use rebound_host::dem::material::ContactMaterial;
 use rebound_host::dem::shape::{ClumpMass, Model};
@@ -11,7 +11,7 @@ use rebound_host::diagnose::measured::Measured;
 use rebound_host::diagnose::run::diagnose;
 use rebound_host::diagnose::selfcheck::self_check;
 use rebound_host::effects::{Effect, Effects};
-use rebound_host::simulation::batch::resolve_shape;
+use rebound_host::particle::resolve::resolve_shape;
 use rebound_host::simulation::effects::{Setup, qualified_rows, simulate};
 
 fn setup() -> Setup {
@@ -22,9 +22,7 @@ fn setup() -> Setup {
         material: ContactMaterial::default(),
         vn: VN_DEFAULT,
         vt: VT_DEFAULT,
-        lens: LensSetup {
-            baseline_lens: false,
-        },
+        observation: Observation::Ideal,
     }
 }
 

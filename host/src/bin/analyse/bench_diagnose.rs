@@ -4,7 +4,7 @@
 
 use std::time::Instant;
 
-use rebound_host::camera::stand_in::LensSetup;
+use rebound_host::camera::Observation;
 use rebound_host::dem::drop::{VN_DEFAULT, VT_DEFAULT};
 use rebound_host::dem::material::{ContactMaterial, NormalForce};
 use rebound_host::dem::shape::{ClumpMass, Model};
@@ -12,7 +12,7 @@ use rebound_host::diagnose::Options;
 use rebound_host::diagnose::measured::Measured;
 use rebound_host::diagnose::run::diagnose;
 use rebound_host::effects::{Effect, Effects};
-use rebound_host::simulation::batch::resolve_shape;
+use rebound_host::particle::resolve::resolve_shape;
 use rebound_host::simulation::effects::{Setup, qualified_rows, simulate};
 use serde_json::json;
 
@@ -36,9 +36,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         },
         vn: VN_DEFAULT,
         vt: VT_DEFAULT,
-        lens: LensSetup {
-            baseline_lens: true,
-        },
+        observation: Observation::StandIn,
     };
     let hidden = Effects::default().with(Effect::RollingResistance, 0.2);
     // Draw until 1000 impacts qualify, as a measurement would report them.

@@ -8,7 +8,7 @@ use rebound_host::camera::lens_batch::observe_batch;
 use rebound_host::dem::drop::{Impactor, VN_DEFAULT, VT_DEFAULT};
 use rebound_host::dem::material::ContactMaterial;
 use rebound_host::dem::shape::{ClumpMass, Model};
-use rebound_host::simulation::batch::resolve_shape;
+use rebound_host::particle::resolve::resolve_shape;
 use serde_json::json;
 
 const PARTICLES: u64 = 1000;

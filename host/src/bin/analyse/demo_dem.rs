@@ -4,7 +4,8 @@
 use rebound_host::dem::drop::{VN_DEFAULT, VT_DEFAULT};
 use rebound_host::dem::material::ContactMaterial;
 use rebound_host::dem::shape::{ClumpMass, Model};
-use rebound_host::simulation::batch::{Batch, resolve_shape};
+use rebound_host::particle::resolve::resolve_shape;
+use rebound_host::simulation::batch::Batch;
 
 const IMPACTS: u64 = 200;
 

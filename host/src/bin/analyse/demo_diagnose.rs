@@ -1,7 +1,7 @@
 //! The demo's last step: a short sim-to-real diagnosis of the seed's Table 4 tablet measurement
 //! (summary mode) against the multi-sphere P1 model observed through the lens stand-in.
 
-use rebound_host::camera::stand_in::LensSetup;
+use rebound_host::camera::Observation;
 use rebound_host::dem::drop::{VN_DEFAULT, VT_DEFAULT};
 use rebound_host::dem::material::ContactMaterial;
 use rebound_host::dem::shape::{ClumpMass, Model};
@@ -9,7 +9,7 @@ use rebound_host::diagnose::Options;
 use rebound_host::diagnose::measured::load;
 use rebound_host::diagnose::report::short;
 use rebound_host::diagnose::run::diagnose;
-use rebound_host::simulation::batch::resolve_shape;
+use rebound_host::particle::resolve::resolve_shape;
 use rebound_host::simulation::effects::Setup;
 
 pub fn run() -> anyhow::Result<()> {
@@ -21,9 +21,7 @@ pub fn run() -> anyhow::Result<()> {
         material: ContactMaterial::default(),
         vn: VN_DEFAULT,
         vt: VT_DEFAULT,
-        lens: LensSetup {
-            baseline_lens: true,
-        },
+        observation: Observation::StandIn,
     };
     let opt = Options {
         n_sim: 300,

@@ -10,7 +10,10 @@ use rebound_host::diagnose::run::diagnose;
 use rebound_host::diagnose::selfcheck::{confusion_text, self_check};
 use rebound_host::effects::{ALL, Effect};
 
-use super::model_args::{ModelArgs, ObserveArg};
+use rebound_host::camera::Observation;
+use rebound_host::simulation::effects::Setup;
+
+use super::model_args::ModelArgs;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -97,22 +100,22 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         boot: a.boot.max(20),
         perms: a.perms.max(19),
         baseline,
-        camera: (a.model.observe == ObserveArg::Camera).then_some(a.camera_n.max(100)),
+        camera_particles: a.camera_n.max(100),
         ..Options::default()
     };
     if a.self_check {
         // The trials' "measured" impacts are simulated through the stand-in, so a rendered
         // held-out check would compare two different lenses.
-        let opt = if opt.camera.is_some() {
+        let setup = if let Observation::Rendered(_) = setup.observation {
             eprintln!(
                 "note: the self-check simulates its measured impacts through the stand-in lens; the rendered check of --observe camera is skipped"
             );
-            Options {
-                camera: None,
-                ..opt
+            Setup {
+                observation: Observation::StandIn,
+                ..setup
             }
         } else {
-            opt
+            setup
         };
         let s = self_check(&setup, &opt, a.trials.max(1), a.n_meas, a.identifiable_only)
             .map_err(anyhow::Error::msg)?;

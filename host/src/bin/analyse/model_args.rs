@@ -2,12 +2,13 @@
 //! describe.
 
 use anyhow::bail;
-use rebound_host::camera::stand_in::LensSetup;
+use rebound_host::camera::Observation;
+use rebound_host::camera::lens::LensConfig;
 use rebound_host::dem::drop::{Spread, VN_DEFAULT, VT_DEFAULT};
 use rebound_host::dem::material::{ContactMaterial, NormalForce};
 use rebound_host::dem::shape::{ClumpMass, Model};
 use rebound_host::effects::{Effect, Effects, parse_effect};
-use rebound_host::simulation::batch::resolve_shape;
+use rebound_host::particle::resolve::resolve_shape;
 use rebound_host::simulation::effects::Setup;
 
 use super::simulate::parse_spread;
@@ -88,8 +89,10 @@ impl ModelArgs {
                 material,
                 vn: self.vn.unwrap_or(VN_DEFAULT),
                 vt: self.vt.unwrap_or(VT_DEFAULT),
-                lens: LensSetup {
-                    baseline_lens: self.observe != ObserveArg::None,
+                observation: match self.observe {
+                    ObserveArg::None => Observation::Ideal,
+                    ObserveArg::Lens => Observation::StandIn,
+                    ObserveArg::Camera => Observation::Rendered(LensConfig::default()),
                 },
             },
             fx,

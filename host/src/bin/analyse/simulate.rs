@@ -7,10 +7,11 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rebound_host::dem::drop::{Spread, VN_DEFAULT, VT_DEFAULT};
 use rebound_host::dem::material::{ContactMaterial, NormalForce};
 use rebound_host::dem::shape::{ClumpMass, Model};
+use rebound_host::particle::resolve::{clumps_of, resolve_shape};
 use rebound_host::particle::set::load_dir;
-use rebound_host::simulation::batch::{Batch, resolve_shape};
+use rebound_host::simulation::batch::Batch;
 use rebound_host::simulation::output::{Shard, write};
-use rebound_host::simulation::shape_set::{clumps_of, run_set};
+use rebound_host::simulation::shape_set::run_set;
 
 use super::model_args::ObserveArg;
 use super::simulate_effects::run_with_effects;

@@ -5,7 +5,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use anyhow::Context;
-use rebound_host::camera::stand_in::LensSetup;
+use rebound_host::camera::Observation;
 use rebound_host::effects::{Effect, Effects};
 use rebound_host::simulation::batch::Batch;
 use rebound_host::simulation::effects::{Setup, simulate, to_table};
@@ -23,8 +23,10 @@ fn setup_of(batch: &Batch, effects: &[(Effect, f64)], lens: bool) -> (Effects, S
         material: batch.material,
         vn: batch.vn,
         vt: batch.vt,
-        lens: LensSetup {
-            baseline_lens: lens,
+        observation: if lens {
+            Observation::StandIn
+        } else {
+            Observation::Ideal
         },
     };
     (fx, setup)

@@ -2,6 +2,7 @@
 //! plane y = 0 with its normal +y pointing into the half-space the particle lives in.
 
 pub mod hertz;
+pub mod surface;
 pub mod wall_sphere;
 pub mod wall_superquadric;
 

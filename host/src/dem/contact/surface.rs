@@ -1,21 +1,22 @@
-//! Effects that act on every wall contact inside the DEM step: DMT-type adhesion and rolling
-//! resistance. `drop::impact` calls [`ContactEffects::apply`] after the Hertz law; with both
-//! strengths 0 it changes nothing.
+//! Surface forces beside the Hertz law at every wall contact: DMT-type adhesion and rolling
+//! resistance. `drop::impact` calls [`SurfaceForces::apply`] after the Hertz law; with both
+//! strengths 0 (the default) it changes nothing. The diagnosis switches them on as the `adhesion`
+//! and `rolling_resistance` effects.
 
 use nalgebra::Vector3;
 
-use crate::dem::contact::WallContact;
+use super::WallContact;
 
 /// Per-contact extras (SI). Default: none.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ContactEffects {
+pub struct SurfaceForces {
     /// Surface energy w (J/m^2) of the DMT pull-off force 2 pi w R*.
     pub surface_energy: f64,
     /// Rolling-resistance coefficient mu_r (dimensionless).
     pub rolling: f64,
 }
 
-impl ContactEffects {
+impl SurfaceForces {
     pub fn is_off(&self) -> bool {
         self.surface_energy == 0.0 && self.rolling == 0.0
     }
