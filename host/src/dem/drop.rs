@@ -18,9 +18,9 @@ use rand_pcg::Pcg64;
 use rayon::prelude::*;
 
 use super::body::RigidBody;
-use super::contact::WallContact;
 use super::contact::hertz::{self, HertzLaw};
 use super::contact::surface::SurfaceForces;
+use super::contact::{WallContact, wall_contacts};
 use super::material::{ContactMaterial, MaterialError};
 use super::shape::{Shape, ShapeGeometry};
 
@@ -179,7 +179,7 @@ pub fn impact_with_body(imp: &Impactor, start: &ImpactStart) -> (ImpactOutcome, 
         t += dt;
         steps += 1;
         contacts.clear();
-        shape.wall_contacts(b.x.y, &rot, &mut contacts);
+        wall_contacts(shape, b.x.y, &rot, &mut contacts);
         // Velocities at the end of the step, predicted with the last force, for the dashpots
         // (the half-step velocity alone makes a heavily damped contact first-order in dt).
         let mut pred = b;

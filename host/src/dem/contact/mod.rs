@@ -3,10 +3,13 @@
 
 pub mod hertz;
 pub mod surface;
+pub mod wall_clump;
 pub mod wall_sphere;
 pub mod wall_superquadric;
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
+
+use crate::dem::shape::Shape;
 
 /// One contact of a body with the wall at this step.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -20,4 +23,15 @@ pub struct WallContact {
     pub r_star: f64,
     /// Contact point (on the wall plane) minus the body centroid, world frame.
     pub arm: Vector3<f64>,
+}
+
+/// Append the wall contacts of `shape` with its centroid at `height` and body-to-world `rot`.
+pub fn wall_contacts(shape: &Shape, height: f64, rot: &Matrix3<f64>, out: &mut Vec<WallContact>) {
+    match shape {
+        Shape::Sphere(s) => {
+            out.extend(wall_sphere::contact(0, height, &Vector3::zeros(), s.radius))
+        }
+        Shape::Clump(c) => wall_clump::contacts(c, height, rot, out),
+        Shape::Superquadric(s) => out.extend(wall_superquadric::contact(s, height, rot)),
+    }
 }

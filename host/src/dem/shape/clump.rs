@@ -8,8 +8,7 @@ use std::path::Path;
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
 use super::union_mass::union_moments;
-use super::{MassProps, ShapeError, ShapeGeometry, WallContact};
-use crate::dem::contact::wall_sphere;
+use super::{MassProps, ShapeError, ShapeGeometry};
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Clump {
@@ -208,22 +207,6 @@ impl ShapeGeometry for Clump {
             .zip(&self.radii)
             .map(|(c, r)| up.dot(&c.transpose()) - r)
             .fold(f64::INFINITY, f64::min)
-    }
-    fn wall_contacts(&self, height: f64, rot: &Matrix3<f64>, out: &mut Vec<WallContact>) {
-        // Cull by the bounding sphere, then by each member's height (one row of the rotation).
-        if height >= self.bounding {
-            return;
-        }
-        let up = rot.row(1);
-        for (i, (c, r)) in self.centers.iter().zip(&self.radii).enumerate() {
-            let y = up[0] * c.x + up[1] * c.y + up[2] * c.z;
-            if height + y < *r {
-                let offset = rot * c;
-                if let Some(contact) = wall_sphere::contact(i, height, &offset, *r) {
-                    out.push(contact);
-                }
-            }
-        }
     }
 }
 

@@ -1,4 +1,6 @@
-//! Particle shapes: a trait for what the DEM needs of a shape, and an enum for static dispatch.
+//! Particle shapes: a trait for what the DEM needs of a shape's geometry and mass, and an enum for
+//! static dispatch. Shapes know nothing of contacts: `dem::contact` finds a shape's wall contacts
+//! (one file per pair, as parry organises it).
 
 pub mod clump;
 pub mod sphere;
@@ -10,7 +12,6 @@ use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-pub use crate::dem::contact::WallContact;
 pub use clump::{Clump, ClumpMass};
 pub use sphere::Sphere;
 pub use standin::{STAND_IN_NOTE, builtin};
@@ -32,8 +33,6 @@ pub trait ShapeGeometry {
     fn max_contact_radius(&self) -> f64;
     /// World-y offset of the body's lowest point from the centroid, for body-to-world `rot`.
     fn lowest_offset(&self, rot: &Matrix3<f64>) -> f64;
-    /// Append the wall contacts of the body with centroid at `height` and orientation `rot`.
-    fn wall_contacts(&self, height: f64, rot: &Matrix3<f64>, out: &mut Vec<WallContact>);
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -65,9 +64,6 @@ impl ShapeGeometry for Shape {
     }
     fn lowest_offset(&self, rot: &Matrix3<f64>) -> f64 {
         dispatch!(self, s => s.lowest_offset(rot))
-    }
-    fn wall_contacts(&self, height: f64, rot: &Matrix3<f64>, out: &mut Vec<WallContact>) {
-        dispatch!(self, s => s.wall_contacts(height, rot, out))
     }
 }
 

@@ -2,8 +2,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::{MassProps, ShapeGeometry, WallContact};
-use crate::dem::contact::wall_sphere;
+use super::{MassProps, ShapeGeometry};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sphere {
@@ -26,10 +25,5 @@ impl ShapeGeometry for Sphere {
     }
     fn lowest_offset(&self, _rot: &Matrix3<f64>) -> f64 {
         -self.radius
-    }
-    fn wall_contacts(&self, height: f64, _rot: &Matrix3<f64>, out: &mut Vec<WallContact>) {
-        if let Some(c) = wall_sphere::contact(0, height, &Vector3::zeros(), self.radius) {
-            out.push(c);
-        }
     }
 }
