@@ -34,7 +34,7 @@ fn frame() -> impl Strategy<Value = (u16, Vec<Vec<u16>>)> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+    #![proptest_config(crate::proptest_config(200))]
 
     #[test]
     fn bad_pixels_count_and_act_as_the_top_level((w, rows) in frame(), bright in any::<bool>()) {

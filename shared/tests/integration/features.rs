@@ -83,7 +83,7 @@ fn binary() -> impl Strategy<Value = Binary> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+    #![proptest_config(crate::proptest_config(300))]
 
     #[test]
     fn random_blobs(img in binary()) {

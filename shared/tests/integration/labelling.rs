@@ -190,7 +190,7 @@ fn adversarial(kind: u8, w: usize, h: usize, k: usize) -> Binary {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+    #![proptest_config(crate::proptest_config(300))]
 
     #[test]
     fn random_images_match_the_reference(img in binary()) {

@@ -61,7 +61,7 @@ fn backlit(noise: u16, particle: usize) -> impl Strategy<Value = Vec<u16>> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+    #![proptest_config(crate::proptest_config(400))]
 
     /// The hold rule itself: noise alone never replaces the threshold; a particle always does,
     /// with the seed's threshold. Also the front end against the reference rule on arbitrary
