@@ -217,7 +217,7 @@ mod tests {
     fn the_shared_controller_drives_the_output_each_frame() {
         let mut f = Feeder::new(
             Log::default(),
-            ControlledRate::<8>::new(FeederConfig::seed()).unwrap(),
+            ControlledRate::<8>::new(FeederConfig::jiang2019()).unwrap(),
         );
         // Few particles in view: the controller raises the frequency from its park setpoint.
         let mut seen = FrameObservation::default();

@@ -11,7 +11,7 @@
 //! - [`panel`]: trigger input and status LED;
 //! - [`pattern`]: a synthetic camera for bring-up, tests and the budget; [`placeholder`]:
 //!   stand-ins for the board-specific drivers;
-//! - [`deploy`]: the seed deployment (types, configuration, static RAM) the board image runs;
+//! - [`deploy`]: the deployment the board image runs (types, configuration, static RAM);
 //! - [`producer`]: the seam to the analyser, [`records`]: the shared record format on it,
 //!   [`analyser_producer`]: the shared analyser behind the seam; [`station`]: the main-loop step tying it together.
 #![no_std]

@@ -33,13 +33,14 @@ pub struct PatternConfig {
     pub restitution: (f32, f32),
     /// Particles that respawn above the frame after leaving it (the pattern holds at most `P`).
     pub particles: usize,
+    /// Seed of the pattern's random number generator (positions, sizes, noise).
     pub seed: u32,
 }
 
 impl PatternConfig {
-    /// The seed's camera (384 x 384, 10 bit, 5000 fps, 28.4 px/mm) and impacts (Table 4:
+    /// The paper's camera (384 x 384, 10 bit, 5000 fps, 28.4 px/mm) and impacts (Table 4:
     /// |v1| about 0.64 m/s = 3.6 px/frame, |v1t| about 0.08 m/s).
-    pub fn seed_camera(particles: usize, seed: u32) -> Self {
+    pub fn jiang2019(particles: usize, seed: u32) -> Self {
         Self {
             width: 384,
             height: 384,
@@ -282,7 +283,7 @@ mod tests {
 
     #[test]
     fn pattern_is_deterministic_and_shows_particles() {
-        let cfg = PatternConfig::seed_camera(50, 7);
+        let cfg = PatternConfig::jiang2019(50, 7);
         let mut a = TestPattern::<384, 64>::new(cfg, 0).unwrap();
         let b = a.clone();
         let mut dark = 0usize;
@@ -319,6 +320,6 @@ mod tests {
 
     #[test]
     fn too_wide_is_refused() {
-        assert!(TestPattern::<100, 4>::new(PatternConfig::seed_camera(4, 1), 0).is_none());
+        assert!(TestPattern::<100, 4>::new(PatternConfig::jiang2019(4, 1), 0).is_none());
     }
 }

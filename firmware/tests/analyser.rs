@@ -5,7 +5,7 @@
 
 mod support;
 
-use rebound_firmware::deploy::{self, SeedAnalyser, SeedStation};
+use rebound_firmware::deploy::{self, BoardAnalyser, BoardStation};
 use rebound_firmware::link::{LinkStats, Priority};
 use rebound_firmware::pattern::{PatternConfig, TestPattern};
 use rebound_firmware::producer::OutgoingRecord;
@@ -21,18 +21,18 @@ type Pattern = TestPattern<{ deploy::WIDTH }, 64>;
 const FRAMES: u32 = 80;
 
 fn pattern() -> Pattern {
-    Pattern::new(PatternConfig::seed_camera(40, 2019), 0).unwrap()
+    Pattern::new(PatternConfig::jiang2019(40, 2019), 0).unwrap()
 }
 
 fn config() -> AnalyserConfig {
     let p = pattern();
-    deploy::seed_config(p.config().width, p.config().height)
+    deploy::board_config(p.config().width, p.config().height)
 }
 
 /// The analyser fed directly: frames `0..FRAMES`, then the end of the sequence.
 fn reference() -> Vec<Record> {
     let mut p = pattern();
-    let mut an = SeedAnalyser::new(config()).unwrap();
+    let mut an = BoardAnalyser::new(config()).unwrap();
     let mut row = vec![0u16; usize::from(p.config().width)];
     let mut out = Vec::new();
     for _ in 0..FRAMES {
@@ -64,7 +64,7 @@ fn firmware(policy: FaultPolicy, per_poll: usize, inject: Vec<Inject>) -> Run {
     let mut levels = vec![true; FRAMES as usize];
     levels.push(false);
     let mut b = board_with(lines, per_poll, &levels, &[true, false]);
-    let mut st: SeedStation = deploy::station_with(config(), policy).unwrap();
+    let mut st: BoardStation = deploy::station_with(config(), policy).unwrap();
     let mut polls = 0u64;
     while !(b.lines.is_done() && st.link().queued() == 0) {
         b.serial.refill();

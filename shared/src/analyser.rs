@@ -35,12 +35,12 @@ pub struct AnalyserConfig {
 }
 
 impl AnalyserConfig {
-    /// The seed's camera and analysis (Table 1, Sections 2.3-2.4), track points on.
-    pub fn seed_camera() -> Self {
+    /// The paper's camera and analysis (Table 1, Sections 2.3-2.4), track points on.
+    pub fn jiang2019() -> Self {
         Self {
-            frontend: FrontEndConfig::seed_camera(),
-            tracker: TrackerConfig::seed_camera(),
-            impact: ImpactConfig::seed(),
+            frontend: FrontEndConfig::jiang2019(),
+            tracker: TrackerConfig::jiang2019(),
+            impact: ImpactConfig::jiang2019(),
             track_points: true,
         }
     }
@@ -48,7 +48,7 @@ impl AnalyserConfig {
 
 impl Default for AnalyserConfig {
     fn default() -> Self {
-        Self::seed_camera()
+        Self::jiang2019()
     }
 }
 
@@ -288,7 +288,7 @@ mod tests {
     }
 
     fn config(estimator: Estimator) -> AnalyserConfig {
-        let mut cfg = AnalyserConfig::seed_camera();
+        let mut cfg = AnalyserConfig::jiang2019();
         cfg.frontend.width = SIDE as u16;
         cfg.frontend.height = SIDE as u16;
         cfg.impact.estimator = estimator;

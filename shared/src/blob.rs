@@ -1,5 +1,5 @@
 //! Blobs: connected components of foreground pixels, described by exact integer raw moments
-//! (Eq. 4 of the seed with I = 1 on the region) and, at blob rate, by the features of their
+//! (Eq. 4 of the paper with I = 1 on the region) and, at blob rate, by the features of their
 //! equivalent ellipse (Eq. 5-10).
 //!
 //! Coordinates: column x to the right, row y downward, origin at the top-left pixel centre.

@@ -1,4 +1,4 @@
-//! Blob finalisation (Eq. 5-10 of the seed): exact integer central moments, then the equivalent
+//! Blob finalisation (Eq. 5-10 of the paper): exact integer central moments, then the equivalent
 //! ellipse in `f32` with `libm` — once per blob, never per pixel.
 //!
 //! Precision. The central moments are exact: `c_pq = M00^2 mu_pq` (e.g. `c20 = M00 M20 - M10^2`)
@@ -28,7 +28,7 @@ pub struct CentralMoments {
 }
 
 impl Blob {
-    /// The exact second-order central moments, `M00^2` times the seed's mu_pq.
+    /// The exact second-order central moments, `M00^2` times the paper's mu_pq.
     pub fn central_moments(&self) -> CentralMoments {
         let m = self.moments;
         let (m00, m10, m01) = (i128::from(m.m00), i128::from(m.m10), i128::from(m.m01));
@@ -49,7 +49,7 @@ impl Blob {
 
     /// Area, centroid and the equivalent ellipse (Eq. 5-10); see the module docs for precision.
     ///
-    /// Axes are the seed's L (Eq. 8-9: `L = sqrt(2 (mu20 + mu02 +- sqrt(..)))`, the semi-axes of
+    /// Axes are the paper's L (Eq. 8-9: `L = sqrt(2 (mu20 + mu02 +- sqrt(..)))`, the semi-axes of
     /// the equivalent ellipse). A single pixel has zero axes and aspect 1; a blob of zero width
     /// (a line) has aspect `u32::MAX`.
     pub fn features(&self) -> BlobFeatures {

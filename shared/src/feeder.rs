@@ -19,7 +19,7 @@
 //! So the controller chooses a target density and then the frequency that gives it:
 //!
 //! 1. **Target density** (slow, seconds): ratio estimators `k = sum(events) / sum(births * N)` and
-//!    `k_q = sum(ambiguity rejects) / sum(impacts * N)` over exponential windows, seeded with a
+//!    `k_q = sum(ambiguity rejects) / sum(impacts * N)` over exponential windows, started from a
 //!    prior. `N* = min(ceiling * margin / k, max_in_view * margin, 1 / (2 k_q))`. Evaluated at the
 //!    operating point, `ceiling / k` is a contraction towards the exact boundary even when `a` has
 //!    an offset `b` (bursts): the fixed point solves `b + k N = ceiling` (derivative `b / ceiling`).
@@ -94,8 +94,8 @@ pub struct FeederConfig {
 }
 
 impl FeederConfig {
-    /// The seed's feeder (50-80 Hz) and camera (5000 fps, 10 ms blocks), fall time 0.3 s.
-    pub const fn seed() -> Self {
+    /// The paper's feeder (50-80 Hz) and camera (5000 fps, 10 ms blocks), fall time 0.3 s.
+    pub const fn jiang2019() -> Self {
         Self {
             min_mhz: 50_000,
             max_mhz: 80_000,
@@ -152,7 +152,7 @@ impl FeederConfig {
 
 impl Default for FeederConfig {
     fn default() -> Self {
-        Self::seed()
+        Self::jiang2019()
     }
 }
 
@@ -481,22 +481,22 @@ mod tests {
 
     #[test]
     fn default_config_is_valid_and_bad_ones_are_refused() {
-        assert!(FeederConfig::seed().validate().is_ok());
-        let mut c = FeederConfig::seed();
+        assert!(FeederConfig::jiang2019().validate().is_ok());
+        let mut c = FeederConfig::jiang2019();
         c.park_mhz = 90_000;
         assert_eq!(Controller::new(c).unwrap_err(), FeederConfigError::Park);
-        let mut c = FeederConfig::seed();
+        let mut c = FeederConfig::jiang2019();
         c.min_mhz = 81_000;
         assert_eq!(Controller::new(c).unwrap_err(), FeederConfigError::Range);
-        let mut c = FeederConfig::seed();
+        let mut c = FeederConfig::jiang2019();
         c.delay_blocks = DELAY_RING as u32;
         assert_eq!(Controller::new(c).unwrap_err(), FeederConfigError::Delay);
     }
 
     #[test]
     fn settles_within_2_s_after_a_step_in_the_release_gain() {
-        let mut c = Controller::new(FeederConfig::seed()).unwrap();
-        let mut s = Signals::<8>::seed_camera();
+        let mut c = Controller::new(FeederConfig::jiang2019()).unwrap();
+        let mut s = Signals::<8>::jiang2019();
         let mut p = Plant::new(2.5);
         run(&mut c, &mut s, &mut p, 0, 50_000);
         let before = f64::from(c.setpoint_mhz());
@@ -514,8 +514,8 @@ mod tests {
 
     #[test]
     fn no_windup_when_the_feeder_saturates() {
-        let mut c = Controller::new(FeederConfig::seed()).unwrap();
-        let mut s = Signals::<8>::seed_camera();
+        let mut c = Controller::new(FeederConfig::jiang2019()).unwrap();
+        let mut s = Signals::<8>::jiang2019();
         // An almost empty feeder: even 80 Hz gives far fewer particles than wanted.
         let mut p = Plant::new(0.2);
         let sp = run(&mut c, &mut s, &mut p, 0, 100_000);
@@ -538,8 +538,8 @@ mod tests {
 
     #[test]
     fn parks_when_frames_stop_and_resumes_from_park() {
-        let mut c = Controller::new(FeederConfig::seed()).unwrap();
-        let mut s = Signals::<8>::seed_camera();
+        let mut c = Controller::new(FeederConfig::jiang2019()).unwrap();
+        let mut s = Signals::<8>::jiang2019();
         let mut p = Plant::new(2.0);
         let mut now_ms = 0u32;
         for k in 0..25_000u32 {
@@ -570,8 +570,8 @@ mod tests {
 
     #[test]
     fn a_jump_in_frame_numbers_restarts_from_park() {
-        let mut c = Controller::new(FeederConfig::seed()).unwrap();
-        let mut s = Signals::<8>::seed_camera();
+        let mut c = Controller::new(FeederConfig::jiang2019()).unwrap();
+        let mut s = Signals::<8>::jiang2019();
         let mut p = Plant::new(1.0);
         run(&mut c, &mut s, &mut p, 0, 20_000);
         assert!(c.setpoint_mhz() > 60_000);
@@ -580,9 +580,9 @@ mod tests {
 
     #[test]
     fn ambiguity_above_the_ceiling_lowers_the_target() {
-        let mut c = Controller::new(FeederConfig::seed()).unwrap();
+        let mut c = Controller::new(FeederConfig::jiang2019()).unwrap();
         let before = c.telemetry().target_q8;
-        let mut s = Signals::<8>::seed_camera();
+        let mut s = Signals::<8>::jiang2019();
         // 20 in view, 4 births and one merge per frame: 25 % per track, far above 2 %.
         for k in 0..20_000u32 {
             let counts = FrameCounts {
@@ -611,7 +611,7 @@ mod tests {
             min_hz in 40u32..60,
             width in 0u32..40,
         ) {
-            let mut cfg = FeederConfig::seed();
+            let mut cfg = FeederConfig::jiang2019();
             cfg.min_mhz = min_hz * 1000;
             cfg.max_mhz = (min_hz + width) * 1000;
             cfg.park_mhz = cfg.min_mhz;

@@ -48,10 +48,10 @@ pub struct FrontEndConfig {
 }
 
 impl FrontEndConfig {
-    /// The seed's camera (Table 1): 384 x 384, 10 bit, polarity from the data, mid-range T0,
+    /// The paper's camera (Table 1): 384 x 384, 10 bit, polarity from the data, mid-range T0,
     /// bootstrapped first frame, and blobs of at least 3 px (the particles are 3-7 px across at
     /// 28.4 px/mm, a lone noise pixel is not one).
-    pub fn seed_camera() -> Self {
+    pub fn jiang2019() -> Self {
         FrontEndConfig {
             width: 384,
             height: 384,
@@ -378,7 +378,7 @@ mod tests {
             height,
             first_threshold: Some(500),
             min_area: 1,
-            ..FrontEndConfig::seed_camera()
+            ..FrontEndConfig::jiang2019()
         }
     }
 
@@ -545,7 +545,7 @@ mod tests {
     }
 
     #[test]
-    fn state_fits_the_seed_sensor_budget() {
+    fn state_fits_the_paper_sensor_budget() {
         assert!(core::mem::size_of::<FrontEnd<384, 64>>() <= 16 * 1024);
     }
 

@@ -77,7 +77,7 @@ pub struct FrameRecord {
     /// Threshold applied to this frame (raw grey level).
     pub threshold: u16,
     /// [`Polarity`] code: `u8::from(polarity)`, read back with [`FrameRecord::polarity`]
-    /// (0 = dark particles on a bright back-light, the seed's; 1 = bright on dark).
+    /// (0 = dark particles on a bright back-light, the paper's; 1 = bright on dark).
     pub polarity: u8,
     /// Front-end flags of the frame ([`crate::frontend::FrameSummary`]`::TRUNCATED` etc.).
     pub flags: u8,
@@ -145,7 +145,7 @@ pub struct TrackPoint {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Estimator {
-    /// The seed's: mean velocity over the window before and after impact.
+    /// The paper's: mean velocity over the window before and after impact.
     #[default]
     WindowMean = 0,
     /// Least-squares fit of position with constant acceleration (gravity + drag) in each window,
@@ -493,7 +493,7 @@ mod tests {
         for p in [Polarity::DarkOnBright, Polarity::BrightOnDark] {
             assert_eq!(Polarity::try_from(u8::from(p)), Ok(p));
         }
-        // The documented codes: 0 = dark on bright (the seed's), 1 = bright on dark.
+        // The documented codes: 0 = dark on bright (the paper's), 1 = bright on dark.
         assert_eq!(u8::from(Polarity::DarkOnBright), 0);
         assert_eq!(Polarity::try_from(1), Ok(Polarity::BrightOnDark));
         assert_eq!(Polarity::try_from(2), Err(InvalidPolarity(2)));

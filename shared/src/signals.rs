@@ -158,8 +158,8 @@ impl<const K: usize> Signals<K> {
         }
     }
 
-    /// The seed's camera: 5000 fps, blocks of 50 frames (10 ms).
-    pub fn seed_camera() -> Self {
+    /// The paper's camera: 5000 fps, blocks of 50 frames (10 ms).
+    pub fn jiang2019() -> Self {
         Self::new(50, 5000)
     }
 
@@ -308,7 +308,7 @@ mod tests {
 
     #[test]
     fn gaps_in_frame_numbers_are_counted() {
-        let mut s = Signals::<4>::seed_camera();
+        let mut s = Signals::<4>::jiang2019();
         s.on_record(&frame(10, 0, 0, 0, 0));
         s.on_record(&frame(11, 0, 0, 0, 0));
         s.on_record(&frame(15, 0, 0, 0, 0));

@@ -1,8 +1,8 @@
-//! Histogram and the seed's iterative threshold (Section 2.3.1, Eq. 1-3), in exact integer
+//! Histogram and the paper's iterative threshold (Section 2.3.1, Eq. 1-3), in exact integer
 //! arithmetic.
 //!
-//! The rule: the pixels split at a threshold T into a low class (I <= T, the seed's p_b) and a high
-//! class (I > T, the seed's p_p); T(n+1) = (m_low(T(n)) + m_high(T(n))) / 2 with the class means m;
+//! The rule: the pixels split at a threshold T into a low class (I <= T, the paper's p_b) and a high
+//! class (I > T, the paper's p_p); T(n+1) = (m_low(T(n)) + m_high(T(n))) / 2 with the class means m;
 //! stop when |T(n+1) - T(n)| / T(n) < 5 %. The result is T(n+1) of the stopping step.
 //!
 //! Exactness: every T(n) is kept as an exact fraction (u128 numerator and denominator), the class
@@ -10,7 +10,7 @@
 //! exactly by cross-multiplication in 256 bits. The returned threshold is floor(T): a pixel is in
 //! the low class iff `I <= threshold`. No floating point anywhere.
 //!
-//! The seed prints T0 = (Imax - Imin)/2 ([`InitialThreshold::HalfRange`]), which is a half *width*,
+//! The paper prints T0 = (Imax - Imin)/2 ([`InitialThreshold::HalfRange`]), which is a half *width*,
 //! not a grey level: for a bright back-light (Imin = 700, Imax = 1000) it lies below every pixel.
 //! Most likely the mid-range (Imax + Imin)/2 ([`InitialThreshold::MidRange`], the default) is meant.
 //! Both are implemented; integer division floors. A T0 outside [Imin, Imax - 1] would leave a class
@@ -20,7 +20,7 @@
 //! test can never hold, so the iteration also stops at a fixed point T(n+1) = T(n), and after
 //! [`MAX_ITERATIONS`] steps in any case (it converges in a handful on real frames).
 
-/// Number of histogram bins the front end keeps (10 bits, the seed's camera). Deeper pixels are
+/// Number of histogram bins the front end keeps (10 bits, the paper's camera). Deeper pixels are
 /// binned by their top 10 bits, see [`Histogram`].
 pub const HIST_BINS: usize = 1024;
 
@@ -32,7 +32,7 @@ pub const MAX_ITERATIONS: usize = 64;
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Polarity {
     #[default]
-    /// Dark particles on a bright back-light (the seed's set-up): a particle pixel has `I <= T`.
+    /// Dark particles on a bright back-light (the paper's set-up): a particle pixel has `I <= T`.
     DarkOnBright,
     /// Bright particles on a dark background: a particle pixel has `I > T`.
     BrightOnDark,
@@ -78,13 +78,13 @@ pub enum PolarityMode {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum InitialThreshold {
-    /// T0 = (Imax + Imin) / 2, the mid-range (what the seed most likely means).
+    /// T0 = (Imax + Imin) / 2, the mid-range (what the paper most likely means).
     MidRange,
-    /// T0 = (Imax - Imin) / 2, as printed in the seed (clamped to [Imin, Imax - 1]).
+    /// T0 = (Imax - Imin) / 2, as printed in the paper (clamped to [Imin, Imax - 1]).
     HalfRange,
 }
 
-/// The seed's iterative threshold on a histogram (`hist[i]` = number of pixels of grey level `i`).
+/// The paper's iterative threshold on a histogram (`hist[i]` = number of pixels of grey level `i`).
 ///
 /// Returns floor(T) of the converged threshold (low class: `I <= T`), or `None` if the histogram
 /// holds fewer than two distinct grey levels. Bins beyond 65535 are ignored.

@@ -16,7 +16,7 @@ mod image {
     use defmt_rtt as _;
     use panic_probe as _;
 
-    use rebound_firmware::deploy::{self, SeedStation};
+    use rebound_firmware::deploy::{self, BoardStation};
     use rebound_firmware::feeder::{ControlledRate, Feeder};
     use rebound_firmware::panel::{Panel, PanelConfig};
     use rebound_firmware::pattern::{PatternConfig, TestPattern};
@@ -27,15 +27,15 @@ mod image {
     #[entry]
     fn main() -> ! {
         // The whole firmware state lives in one static (.bss), not on the stack.
-        let station: &'static mut SeedStation = cortex_m::singleton!(
-            : SeedStation = deploy::seed_station(384, 384).expect("seed configuration is valid")
+        let station: &'static mut BoardStation = cortex_m::singleton!(
+            : BoardStation = deploy::board_station(384, 384).expect("the board configuration is valid")
         )
         .expect("main runs once");
 
         // BOARD-SPECIFIC: clocks (480 MHz), caches, and the drivers below come from the board's HAL.
         // BOARD-SPECIFIC: the camera. Replace the test pattern by the DCMI + DMA (or FPGA FIFO)
         // driver implementing `rebound_firmware::line::LineSource`.
-        let lines = TestPattern::<{ deploy::WIDTH }, 64>::new(PatternConfig::seed_camera(50, 1), 0)
+        let lines = TestPattern::<{ deploy::WIDTH }, 64>::new(PatternConfig::jiang2019(50, 1), 0)
             .expect("384 px fit");
         let mut board = Board {
             lines,
@@ -47,7 +47,8 @@ mod image {
                 // The feeder-rate controller, each frame from the analyser's counts; it starts at
                 // the park setpoint (50 Hz). BOARD-SPECIFIC: call `board.feeder.rate_mut().tick(ms)`
                 // from a millisecond clock so the feeder parks when the camera stops.
-                ControlledRate::<8>::new(FeederConfig::seed()).expect("seed feeder configuration"),
+                ControlledRate::<8>::new(FeederConfig::jiang2019())
+                    .expect("the paper's feeder configuration is valid"),
             ),
             // BOARD-SPECIFIC: trigger switch and status LED GPIOs.
             panel: Panel::new(HeldHigh, MemoryLed::default(), PanelConfig::default()),

@@ -22,7 +22,7 @@ fn run() -> (u32, u32, i32) {
     let cfg = FrontEndConfig {
         height: HEIGHT,
         first_threshold: Some(500),
-        ..FrontEndConfig::seed_camera()
+        ..FrontEndConfig::jiang2019()
     };
     let Ok(mut fe) = FrontEnd::<WIDTH, 64>::new(cfg) else {
         return (0, 0, 0);

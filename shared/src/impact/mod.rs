@@ -1,4 +1,4 @@
-//! Per-track impact analysis (Section 2.4 of the seed), streaming, with a bounded ring per track.
+//! Per-track impact analysis (Section 2.4 of the paper), streaming, with a bounded ring per track.
 //!
 //! * Impact frame: the frame of largest y (lowest in the image) of a fall of at least `fall_min`
 //!   followed by a rise of at least `rise_min`. Under gravity a falling particle only turns upward
@@ -48,11 +48,11 @@ pub enum Substrate {
     Line { y_q8: i32 },
 }
 
-/// Impact analysis settings ([`ImpactConfig::seed`] gives the seed's).
+/// Impact analysis settings ([`ImpactConfig::jiang2019`] gives the paper's).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct ImpactConfig {
-    /// Velocity segments averaged/fitted before and after (seed: 25).
+    /// Velocity segments averaged/fitted before and after (the paper's: 25).
     pub window: u8,
     /// Segments left out next to the impact frame on each side (>= 1).
     pub guard: u8,
@@ -63,7 +63,7 @@ pub struct ImpactConfig {
     pub rise_min_q8: u32,
     /// Fall before the lowest point needed for an impact (1/256 px).
     pub fall_min_q8: u32,
-    /// cv limits as fractions in 1/65536 (seed: 0.10).
+    /// cv limits as fractions in 1/65536 (the paper's: 0.10).
     pub area_cv_max_q16: u32,
     pub aspect_cv_max_q16: u32,
     /// Largest |net rotation rate| before impact, 1/256 mdeg per frame.
@@ -71,8 +71,8 @@ pub struct ImpactConfig {
 }
 
 impl ImpactConfig {
-    /// Seed values; `pre_spin_max` = 3.6 deg/frame = 50 rev/s at 5000 fps.
-    pub const fn seed() -> Self {
+    /// The paper's values; `pre_spin_max` = 3.6 deg/frame = 50 rev/s at 5000 fps.
+    pub const fn jiang2019() -> Self {
         Self {
             window: 25,
             guard: 1,
@@ -104,7 +104,7 @@ impl ImpactConfig {
 
 impl Default for ImpactConfig {
     fn default() -> Self {
-        Self::seed()
+        Self::jiang2019()
     }
 }
 
@@ -438,7 +438,7 @@ mod tests {
         }
     }
 
-    fn seed_motion() -> Motion {
+    fn paper_motion() -> Motion {
         // v1 = 0.64 m/s ~ 3.6 px/frame down with a little drift; en 0.42, some tangential gain.
         Motion {
             contact: 60.3,
@@ -466,7 +466,7 @@ mod tests {
     }
 
     fn analyse(frames: &[Vec<Observation>], cfg: ImpactConfig) -> (Vec<ImpactRecord>, u32) {
-        let mut tr = Tracker::<8>::new(TrackerConfig::seed_camera());
+        let mut tr = Tracker::<8>::new(TrackerConfig::jiang2019());
         let mut ia = ImpactAnalyser::<8>::new(cfg).unwrap();
         let mut out = Vec::new();
         let mut ids = std::collections::BTreeSet::new();
@@ -540,7 +540,7 @@ mod tests {
     fn check_against_reference(m: &Motion, estimator: Estimator) -> ImpactRecord {
         let cfg = ImpactConfig {
             estimator,
-            ..ImpactConfig::seed()
+            ..ImpactConfig::jiang2019()
         };
         let frames = frames_of(m, 130, |_| 53);
         let (recs, tracks) = analyse(&frames, cfg);
@@ -572,7 +572,7 @@ mod tests {
 
     #[test]
     fn impact_with_known_e_and_spin_both_estimators() {
-        let m = seed_motion();
+        let m = paper_motion();
         let mean = check_against_reference(&m, Estimator::WindowMean);
         let fit = check_against_reference(&m, Estimator::Fit);
         assert!(mean.reject.is_qualified(), "{:?}", mean.reject);
@@ -599,7 +599,7 @@ mod tests {
     fn drag_after_impact_makes_the_mean_read_low_and_the_fit_recovers() {
         let m = Motion {
             drag: Some(30.0),
-            ..seed_motion()
+            ..paper_motion()
         };
         let mean = check_against_reference(&m, Estimator::WindowMean);
         let fit = check_against_reference(&m, Estimator::Fit);
@@ -614,16 +614,16 @@ mod tests {
 
     #[test]
     fn out_of_focus_rotation_before_and_short_tracks_are_rejected_with_reasons() {
-        let cfg = ImpactConfig::seed();
+        let cfg = ImpactConfig::jiang2019();
         // Area drifting from 40 to 80 px (out-of-plane motion).
-        let m = seed_motion();
+        let m = paper_motion();
         let (r, _) = analyse(&frames_of(&m, 130, |k| 40 + k * 40 / 130), cfg);
         assert_eq!(r.len(), 1);
         assert!(r[0].reject.contains(Reject::AREA_CV) && !r[0].reject.contains(Reject::ASPECT_CV));
         // Spinning at 100 rev/s (7.2 deg/frame) before impact.
         let spin = Motion {
             spin_pre_deg: 7.2,
-            ..seed_motion()
+            ..paper_motion()
         };
         let (r, _) = analyse(&frames_of(&spin, 130, |_| 53), cfg);
         assert_eq!(r[0].reject, Reject(Reject::PRE_ROTATION));
@@ -654,7 +654,7 @@ mod tests {
         // +-12 deg pseudo-random jitter on a non-spinning particle: |Eq. 15| is large, the net small.
         let m = Motion {
             spin_post_deg: 0.0,
-            ..seed_motion()
+            ..paper_motion()
         };
         let mut frames = frames_of(&m, 130, |_| 53);
         let mut state = 12345u32;
@@ -663,7 +663,7 @@ mod tests {
             let j = i32::from((state >> 16) as u16 % 24_001) - 12_000;
             f.features.orientation_mdeg += j;
         }
-        let (r, _) = analyse(&frames, ImpactConfig::seed());
+        let (r, _) = analyse(&frames, ImpactConfig::jiang2019());
         let pre_abs_rev_s = f64::from(r[0].spin_pre_abs_q8) / 256e3 * 5000.0 / 360.0;
         assert!(pre_abs_rev_s > 60.0, "{pre_abs_rev_s}");
         assert!(r[0].reject.is_qualified(), "{:?}", r[0].reject);
@@ -673,14 +673,14 @@ mod tests {
     fn fixed_substrate_line_rejects_a_turn_in_the_air() {
         let cfg = ImpactConfig {
             substrate: Substrate::Line { y_q8: 360 * 256 },
-            ..ImpactConfig::seed()
+            ..ImpactConfig::jiang2019()
         };
-        let (r, _) = analyse(&frames_of(&seed_motion(), 130, |_| 53), cfg);
+        let (r, _) = analyse(&frames_of(&paper_motion(), 130, |_| 53), cfg);
         assert!(r[0].reject.contains(Reject::ABOVE_SUBSTRATE));
         assert_eq!(r[0].substrate_y_q8, 360 * 256);
         let bad = ImpactConfig {
             window: 40,
-            ..ImpactConfig::seed()
+            ..ImpactConfig::jiang2019()
         };
         assert_eq!(
             ImpactAnalyser::<4>::new(bad).err(),
@@ -694,18 +694,18 @@ mod tests {
         // A impacts the substrate (y 330) at frame 60; B, to its right, turns 30 px higher at frame
         // 100 (a collision with something in the air) and is rejected; a third impact at the
         // substrate line passes.
-        let a = seed_motion();
+        let a = paper_motion();
         let b = Motion {
             contact: 100.3,
             x_s: 250.0,
             y_s: 300.0,
-            ..seed_motion()
+            ..paper_motion()
         };
         let c = Motion {
             contact: 140.3,
             x_s: 50.0,
             y_s: 331.0,
-            ..seed_motion()
+            ..paper_motion()
         };
         let frames: Vec<Vec<Observation>> = (0..200u32)
             .map(|k| {
@@ -720,7 +720,7 @@ mod tests {
                     .collect()
             })
             .collect();
-        let (mut r, _) = analyse(&frames, ImpactConfig::seed());
+        let (mut r, _) = analyse(&frames, ImpactConfig::jiang2019());
         r.sort_by_key(|r| r.impact_frame);
         assert_eq!(r.len(), 3, "{r:?}");
         assert!(r[0].reject.is_qualified(), "{:?}", r[0].reject);
@@ -733,7 +733,7 @@ mod tests {
     #[test]
     fn a_particle_crossing_inside_the_window_makes_the_impact_ambiguous() {
         // B flies left to right 3 px beside A's path at frame 45, inside A's window before impact.
-        let a = seed_motion();
+        let a = paper_motion();
         let frames: Vec<Vec<Observation>> = (0..130u32)
             .map(|k| {
                 let kf = f64::from(k);
@@ -746,7 +746,7 @@ mod tests {
                 v
             })
             .collect();
-        let (r, tracks) = analyse(&frames, ImpactConfig::seed());
+        let (r, tracks) = analyse(&frames, ImpactConfig::jiang2019());
         assert_eq!(tracks, 2);
         assert_eq!(r.len(), 1, "{r:?}");
         assert!(r[0].reject.contains(Reject::AMBIGUOUS), "{:?}", r[0].reject);

@@ -3,7 +3,7 @@
 //! Time `t` is in frames relative to the impact frame; positions are 1/256 px. The window covers
 //! the positions at `t_start ..= t_end` (W velocity segments between W + 1 frames).
 //!
-//! * Mean estimator (the seed's): the mean of the W frame-to-frame velocities, which telescopes
+//! * Mean estimator (the paper's): the mean of the W frame-to-frame velocities, which telescopes
 //!   to `(p(t_end) - p(t_start)) / W`; both end points must be measured.
 //! * Fit estimator: least squares of `p(t) = a + b t + c t^2` (constant acceleration: gravity plus
 //!   a mean drag) over the measured points, extrapolated to the impact frame: `v(0) = b`. Solved
@@ -172,7 +172,7 @@ impl WindowSums {
         last_t >= self.t_end
     }
 
-    /// The seed's mean velocity over the window.
+    /// The paper's mean velocity over the window.
     pub fn mean_velocity(&self) -> Vel {
         let (Some(a), Some(b)) = (self.start, self.end) else {
             return Err(VelError::Gap);

@@ -1,4 +1,4 @@
-//! Frame-to-frame assignment (Eq. 12 of the seed): inside each track's search circle, match as
+//! Frame-to-frame assignment (Eq. 12 of the paper): inside each track's search circle, match as
 //! many blobs as possible and, among those assignments, minimise the sum of Euclidean distances
 //! between predicted and measured centroids.
 //!

@@ -1,4 +1,4 @@
-//! Tracking (Section 2.3.2 of the seed): blobs of frame k+1 are matched to the live tracks of
+//! Tracking (Section 2.3.2 of the paper): blobs of frame k+1 are matched to the live tracks of
 //! frame k inside a search circle around a gravity-aware prediction, by [`assign`].
 //!
 //! Fixed point: positions in 1/256 px (`_q8`), velocities in 1/65536 px per frame (`_q16`),
@@ -15,7 +15,7 @@ pub mod assign;
 use crate::blob::{BlobFeatures, BlobFlags};
 use assign::{Assigner, Prediction};
 
-/// Tracker settings; [`TrackerConfig::seed_camera`] gives the seed's camera (Table 1).
+/// Tracker settings; [`TrackerConfig::jiang2019`] gives the paper's camera (Table 1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct TrackerConfig {
@@ -37,7 +37,7 @@ impl TrackerConfig {
     /// 28.4 px/mm, 5000 fps; particles of ~0.64 m/s move ~3.6 px per frame. At an impact the
     /// prediction (still falling) misses by up to |v1| + |v2| (< 8 px/frame for v1 < 0.8 m/s),
     /// hence the radius of 8 px; at most 50 particles in 384 x 384 px are ~50 px apart.
-    pub const fn seed_camera() -> Self {
+    pub const fn jiang2019() -> Self {
         Self {
             gravity_q16: 730,
             search_radius_q8: 8 * 256,
@@ -50,7 +50,7 @@ impl TrackerConfig {
 
 impl Default for TrackerConfig {
     fn default() -> Self {
-        Self::seed_camera()
+        Self::jiang2019()
     }
 }
 
@@ -401,7 +401,7 @@ mod tests {
     type Points = std::collections::BTreeMap<u32, Vec<(u32, i32)>>;
 
     fn run(frames: &[Vec<Observation>]) -> (Points, Vec<StepStats>) {
-        let mut tr = Tracker::<8>::new(TrackerConfig::seed_camera());
+        let mut tr = Tracker::<8>::new(TrackerConfig::jiang2019());
         let mut pts = Points::default();
         let mut stats = Vec::new();
         for (k, blobs) in frames.iter().enumerate() {
@@ -501,7 +501,7 @@ mod tests {
         let blobs: Vec<Observation> = (0..12)
             .map(|i| obs(30.0 * f64::from(i), 10.0, 30))
             .collect();
-        let mut tr = Tracker::<8>::new(TrackerConfig::seed_camera());
+        let mut tr = Tracker::<8>::new(TrackerConfig::jiang2019());
         let s = tr.step(0, &blobs, &mut |_| {});
         assert_eq!((s.births, s.blobs_unprocessed, s.live), (8, 4, 8));
         let mut died = 0;
@@ -602,8 +602,8 @@ mod tests {
                 steps in proptest::collection::vec(
                     (any::<u32>(), 0u32..3, proptest::collection::vec(arb_obs(), 0..12)), 1..40),
             ) {
-                let mut tr = Tracker::<8>::new(TrackerConfig::seed_camera());
-                let mut ia = ImpactAnalyser::<8>::new(ImpactConfig::seed()).unwrap();
+                let mut tr = Tracker::<8>::new(TrackerConfig::jiang2019());
+                let mut ia = ImpactAnalyser::<8>::new(ImpactConfig::jiang2019()).unwrap();
                 let mut frame = 0u32;
                 for (jump, kind, blobs) in steps {
                     frame = match kind {

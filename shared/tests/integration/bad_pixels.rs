@@ -11,7 +11,7 @@ fn run(rows: &[Vec<u16>], w: u16, polarity: Polarity) -> (Vec<Blob>, FrameSummar
         polarity: PolarityMode::Fixed(polarity),
         first_threshold: Some(500),
         min_area: 1,
-        ..FrontEndConfig::seed_camera()
+        ..FrontEndConfig::jiang2019()
     };
     let mut fe = FrontEnd::<96, 64>::new(cfg).unwrap();
     let mut blobs = Vec::new();

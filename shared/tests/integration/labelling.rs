@@ -31,7 +31,7 @@ fn stream<const B: usize>(img: &Binary, bright: bool) -> (Vec<(Blob, usize)>, Fr
         initial: InitialThreshold::MidRange,
         first_threshold: Some(500),
         min_area: 0,
-        ..FrontEndConfig::seed_camera()
+        ..FrontEndConfig::jiang2019()
     };
     let mut fe = FrontEnd::<W, B>::new(cfg).unwrap();
     let mut out = Vec::new();

@@ -1,4 +1,4 @@
-//! The iterative threshold against a straightforward implementation of the seed's rule on the
+//! The iterative threshold against a straightforward implementation of the paper's rule on the
 //! pixel list (both readings of T0), and the frame-to-frame hand-over inside the front end.
 
 use crate::reference;
@@ -8,7 +8,7 @@ use rebound_shared::{
     FrameSummary, FrontEnd, FrontEndConfig, InitialThreshold, Polarity, PolarityMode,
     iterative_threshold,
 };
-use reference::seed_threshold;
+use reference::paper_threshold;
 
 fn histogram(pixels: &[u16]) -> Vec<u32> {
     let mut h = vec![0u32; 1024];
@@ -64,7 +64,7 @@ proptest! {
     #![proptest_config(crate::proptest_config(400))]
 
     /// The hold rule itself: noise alone never replaces the threshold; a particle always does,
-    /// with the seed's threshold. Also the front end against the reference rule on arbitrary
+    /// with the paper's threshold. Also the front end against the reference rule on arbitrary
     /// contrast (the minority and contrast limits varied).
     #[test]
     fn noise_alone_holds_the_threshold_and_a_particle_replaces_it(
@@ -76,7 +76,7 @@ proptest! {
         let run = |px: &[u16], min_contrast: u16, min_minority: u32| {
             let cfg = FrontEndConfig {
                 width: 8, height: 8, first_threshold: Some(300), min_contrast, min_minority,
-                ..FrontEndConfig::seed_camera()
+                ..FrontEndConfig::jiang2019()
             };
             let mut fe = FrontEnd::<8, 16>::new(cfg).unwrap();
             let sink = &mut |_b| {};
@@ -86,32 +86,32 @@ proptest! {
             }
             fe.end_frame(sink)
         };
-        let d = FrontEndConfig::seed_camera();
+        let d = FrontEndConfig::jiang2019();
         let s = run(&px, d.min_contrast, d.min_minority);
-        let seed = iterative_threshold(&histogram(&px), InitialThreshold::MidRange);
+        let paper = iterative_threshold(&histogram(&px), InitialThreshold::MidRange);
         if particle == 0 {
             prop_assert_eq!(s.next_threshold.map(|t| t.0), Some(300));
             prop_assert!(s.flags & FrameSummary::THRESHOLD_HELD != 0);
         } else {
-            prop_assert_eq!(s.next_threshold.map(|t| t.0), seed);
+            prop_assert_eq!(s.next_threshold.map(|t| t.0), paper);
             prop_assert!(s.flags & FrameSummary::THRESHOLD_HELD == 0);
         }
         let s = run(&px, min_contrast, min_minority);
-        let want = seed.filter(|&t| separates(&px, t, min_contrast, min_minority));
+        let want = paper.filter(|&t| separates(&px, t, min_contrast, min_minority));
         prop_assert_eq!(s.next_threshold.map(|t| t.0), want.or(Some(300)));
     }
 
     #[test]
-    fn equals_the_seed_rule_on_pixels(px in pixels()) {
+    fn equals_the_paper_rule_on_pixels(px in pixels()) {
         let h = histogram(&px);
-        prop_assert_eq!(iterative_threshold(&h, InitialThreshold::MidRange), seed_threshold(&px, false));
-        prop_assert_eq!(iterative_threshold(&h, InitialThreshold::HalfRange), seed_threshold(&px, true));
+        prop_assert_eq!(iterative_threshold(&h, InitialThreshold::MidRange), paper_threshold(&px, false));
+        prop_assert_eq!(iterative_threshold(&h, InitialThreshold::HalfRange), paper_threshold(&px, true));
     }
 
     /// The threshold of frame k is the one frame k + 1 is segmented with.
     #[test]
     fn frame_k_sets_frame_k_plus_1(px in proptest::collection::vec(0u16..1024, 64)) {
-        let cfg = FrontEndConfig { width: 8, height: 8, first_threshold: Some(300), ..FrontEndConfig::seed_camera() };
+        let cfg = FrontEndConfig { width: 8, height: 8, first_threshold: Some(300), ..FrontEndConfig::jiang2019() };
         let mut fe = FrontEnd::<8, 16>::new(cfg).unwrap();
         let sink = &mut |_b| {};
         fe.begin_frame(0);
@@ -120,7 +120,7 @@ proptest! {
         }
         let s0 = fe.end_frame(sink);
         prop_assert_eq!(s0.threshold, 300);
-        // The seed's rule, then the hold rule on the pixel list (reference: float class means).
+        // The paper's rule, then the hold rule on the pixel list (reference: float class means).
         let want = iterative_threshold(&histogram(&px), InitialThreshold::MidRange)
             .filter(|&t| separates(&px, t, cfg.min_contrast, cfg.min_minority));
         prop_assert_eq!(s0.next_threshold.map(|t| t.0), want.or(Some(300)));
@@ -155,7 +155,7 @@ fn the_two_readings_of_t0_on_a_back_lit_histogram() {
     let h = histogram(&px);
     assert_eq!(
         iterative_threshold(&h, InitialThreshold::HalfRange),
-        seed_threshold(&px, true)
+        paper_threshold(&px, true)
     );
     assert!(iterative_threshold(&h, InitialThreshold::HalfRange).unwrap() >= 700);
 }
@@ -169,7 +169,7 @@ fn polarity_fixed_is_kept_and_bit_depth_12_is_binned() {
         polarity: PolarityMode::Fixed(Polarity::DarkOnBright),
         // One dark pixel is the whole minority here.
         min_minority: 1,
-        ..FrontEndConfig::seed_camera()
+        ..FrontEndConfig::jiang2019()
     };
     let mut fe = FrontEnd::<4, 4>::new(cfg).unwrap();
     let sink = &mut |_b| {};

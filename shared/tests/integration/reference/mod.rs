@@ -1,5 +1,5 @@
 //! Host reference model for the tests: a plain two-pass labeller (8-connectivity, equivalence
-//! table), moments and features in f64 straight from the pixel lists, and the seed's threshold
+//! table), moments and features in f64 straight from the pixel lists, and the paper's threshold
 //! rule evaluated on a list of pixels.
 #![allow(dead_code)]
 
@@ -178,11 +178,11 @@ pub fn features_of(pixels: &[(usize, usize)]) -> RefFeatures {
     }
 }
 
-/// The seed's iterative threshold, straight from its text, on a list of pixel values: class means
+/// The paper's iterative threshold, straight from its text, on a list of pixel values: class means
 /// over the pixels themselves, T as an exact fraction, the 5 % rule by cross-multiplication (the
 /// lists here are small enough for u128). Same documented edge rules as the crate: T0 clamped into
 /// [Imin, Imax - 1], stop at a fixed point, at most 64 iterations, None for < 2 grey levels.
-pub fn seed_threshold(pixels: &[u16], half_range: bool) -> Option<u16> {
+pub fn paper_threshold(pixels: &[u16], half_range: bool) -> Option<u16> {
     let imin = *pixels.iter().min()? as u128;
     let imax = *pixels.iter().max()? as u128;
     if imin == imax {
