@@ -36,6 +36,19 @@ pub enum DeployError {
     Station(TooWide),
 }
 
+/// The text names the part that refused and gives the inner error's text (so
+/// [`core::error::Error::source`] is `None`: printing the chain would repeat it).
+impl core::fmt::Display for DeployError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Analyser(e) => write!(f, "the analyser cannot be built: {e}"),
+            Self::Station(e) => write!(f, "the station cannot be built: {e}"),
+        }
+    }
+}
+
+impl core::error::Error for DeployError {}
+
 /// The paper's camera and analysis (`AnalyserConfig::jiang2019`) for frames of `width` x `height`.
 pub fn board_config(width: u16, height: u16) -> AnalyserConfig {
     let mut cfg = AnalyserConfig::jiang2019();

@@ -55,6 +55,18 @@ pub struct FixedSetpoint {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct OutOfRange(pub u32);
 
+impl core::fmt::Display for OutOfRange {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "a feeder setpoint of {} mHz is outside the drive range {}..={} mHz (50-80 Hz)",
+            self.0, FEEDER_MIN_MHZ, FEEDER_MAX_MHZ
+        )
+    }
+}
+
+impl core::error::Error for OutOfRange {}
+
 impl FixedSetpoint {
     pub const fn new(millihertz: u32) -> Result<Self, OutOfRange> {
         if millihertz < FEEDER_MIN_MHZ || millihertz > FEEDER_MAX_MHZ {

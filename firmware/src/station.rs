@@ -104,6 +104,18 @@ pub struct TooWide {
     pub capacity: usize,
 }
 
+impl core::fmt::Display for TooWide {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "a frame width of {} pixels does not fit the station: it must be 1..={}",
+            self.width, self.capacity
+        )
+    }
+}
+
+impl core::error::Error for TooWide {}
+
 impl<P: RecordProducer, const W: usize, const N: usize, const M: usize> Station<P, W, N, M> {
     pub fn new(producer: P, width: u16, height: u16, policy: FaultPolicy) -> Result<Self, TooWide> {
         if usize::from(width) > W || width == 0 {

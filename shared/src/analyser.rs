@@ -59,6 +59,19 @@ pub enum AnalyserError {
     Impact(ImpactConfigError),
 }
 
+/// The text names the part of the configuration and gives the inner error's text (so
+/// [`core::error::Error::source`] is `None`: printing the chain would repeat it).
+impl core::fmt::Display for AnalyserError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::FrontEnd(e) => write!(f, "invalid front-end configuration: {e}"),
+            Self::Impact(e) => write!(f, "invalid impact configuration: {e}"),
+        }
+    }
+}
+
+impl core::error::Error for AnalyserError {}
+
 impl From<ConfigError> for AnalyserError {
     fn from(e: ConfigError) -> Self {
         Self::FrontEnd(e)

@@ -173,6 +173,38 @@ pub enum FeederConfigError {
     Timing,
 }
 
+impl core::fmt::Display for FeederConfigError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Range => f.write_str(
+                "invalid feeder range: min_mhz is 0 or above max_mhz; it needs 0 < min_mhz <= \
+                 max_mhz",
+            ),
+            Self::Park => {
+                f.write_str("invalid park setpoint: park_mhz must lie in [min_mhz, max_mhz]")
+            }
+            Self::Delay => write!(
+                f,
+                "invalid delay: delay_blocks must be below the delay ring of {DELAY_RING} blocks"
+            ),
+            Self::Filter => f.write_str(
+                "invalid filter shift: lag_shift, meas_shift and gain_shift must be at most 16, \
+                 density_shift at most 20",
+            ),
+            Self::Gain => f.write_str(
+                "invalid gain: it needs 0 < gain_min_q16 <= gain0_q16 (a non-zero floor at or \
+                 below the initial gain)",
+            ),
+            Self::Timing => f.write_str(
+                "invalid timing: frame_rate_hz, block_frames and slew_mhz_per_block must all be \
+                 above 0",
+            ),
+        }
+    }
+}
+
+impl core::error::Error for FeederConfigError {}
+
 /// Setpoints kept for the delay model (blocks); the fall time must be shorter.
 pub const DELAY_RING: usize = 128;
 

@@ -90,6 +90,27 @@ pub enum ConfigError {
     Capacity,
 }
 
+impl core::fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            Self::Width => {
+                "the frame width is 0 or above the front end's row capacity W; it must be 1..=W"
+            }
+            Self::Height => "the frame height is 0; a frame needs at least 1 row",
+            Self::BitDepth => "the bit depth is outside the valid range 1..=16 bits",
+            Self::FirstThreshold => {
+                "the first threshold is above the largest pixel value 2^bit_depth - 1"
+            }
+            Self::Capacity => {
+                "the front end's capacities are invalid: the row capacity W must be at most \
+                 65535 pixels and the blob capacity B 1..=65534"
+            }
+        })
+    }
+}
+
+impl core::error::Error for ConfigError {}
+
 /// A row that was not accepted (the frame goes on; the summary counts it).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -101,6 +122,23 @@ pub enum RowError {
     /// The frame already has `height` rows.
     TooManyRows,
 }
+
+impl core::fmt::Display for RowError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::NoFrame => f.write_str("a row came before begin_frame; open a frame first"),
+            Self::WrongWidth { expected, got } => write!(
+                f,
+                "a row of {got} pixels was rejected: the configured width is {expected} pixels"
+            ),
+            Self::TooManyRows => f.write_str(
+                "a row was rejected: the frame already has its configured height of rows",
+            ),
+        }
+    }
+}
+
+impl core::error::Error for RowError {}
 
 /// What happened in one frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

@@ -48,3 +48,81 @@ pub use features::CentralMoments;
 pub use frontend::{ConfigError, FrameSummary, FrontEnd, FrontEndConfig, RowError};
 pub use threshold::{InitialThreshold, Polarity, PolarityMode, iterative_threshold};
 pub mod analyser;
+
+#[cfg(test)]
+mod tests {
+    use crate::analyser::AnalyserError;
+    use crate::feeder::FeederConfigError;
+    use crate::impact::ImpactConfigError;
+    use crate::impact::window::VelError;
+    use crate::record::EncodeError;
+    use crate::threshold::InvalidPolarity;
+    use crate::{ConfigError, RowError};
+
+    /// Every variant of every public error type: a sentence, not its `Debug` form.
+    #[test]
+    fn every_error_displays_a_sentence() {
+        let config = [
+            ConfigError::Width,
+            ConfigError::Height,
+            ConfigError::BitDepth,
+            ConfigError::FirstThreshold,
+            ConfigError::Capacity,
+        ];
+        let impact = [
+            ImpactConfigError::WindowTooShort,
+            ImpactConfigError::GuardZero,
+            ImpactConfigError::WindowTooLong,
+        ];
+        let mut errors: Vec<Box<dyn core::error::Error>> = Vec::new();
+        errors.extend(config.map(|e| Box::new(e) as Box<dyn core::error::Error>));
+        errors.extend(impact.map(|e| Box::new(e) as Box<dyn core::error::Error>));
+        errors.extend(config.map(|e| Box::new(AnalyserError::FrontEnd(e)) as _));
+        errors.extend(impact.map(|e| Box::new(AnalyserError::Impact(e)) as _));
+        errors.extend(
+            [
+                RowError::NoFrame,
+                RowError::WrongWidth {
+                    expected: 384,
+                    got: 383,
+                },
+                RowError::TooManyRows,
+            ]
+            .map(|e| Box::new(e) as _),
+        );
+        errors.extend([VelError::Gap, VelError::Singular].map(|e| Box::new(e) as _));
+        errors.push(Box::new(EncodeError::BufferTooSmall));
+        errors.extend(
+            [
+                FeederConfigError::Range,
+                FeederConfigError::Park,
+                FeederConfigError::Delay,
+                FeederConfigError::Filter,
+                FeederConfigError::Gain,
+                FeederConfigError::Timing,
+            ]
+            .map(|e| Box::new(e) as _),
+        );
+        errors.push(Box::new(InvalidPolarity(7)));
+        let mut texts = Vec::new();
+        for e in &errors {
+            let (text, debug) = (format!("{e}"), format!("{e:?}"));
+            assert!(!text.trim().is_empty(), "{debug} displays nothing");
+            assert_ne!(text, debug, "{debug} displays its Debug form");
+            texts.push(text);
+        }
+        // Distinct variants say distinct things, and the fields are in the text.
+        let n = texts.len();
+        texts.sort();
+        texts.dedup();
+        assert_eq!(texts.len(), n);
+        let wrong = RowError::WrongWidth {
+            expected: 384,
+            got: 383,
+        };
+        assert!(format!("{wrong}").contains("383") && format!("{wrong}").contains("384"));
+        assert!(format!("{}", InvalidPolarity(7)).contains('7'));
+        let wrapped = AnalyserError::FrontEnd(ConfigError::Height).to_string();
+        assert!(wrapped.contains(&ConfigError::Height.to_string()));
+    }
+}

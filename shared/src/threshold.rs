@@ -54,6 +54,18 @@ impl From<Polarity> for u8 {
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct InvalidPolarity(pub u8);
 
+impl core::fmt::Display for InvalidPolarity {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "invalid polarity code {}: 0 is dark on bright, 1 bright on dark",
+            self.0
+        )
+    }
+}
+
+impl core::error::Error for InvalidPolarity {}
+
 impl TryFrom<u8> for Polarity {
     type Error = InvalidPolarity;
     fn try_from(code: u8) -> Result<Self, InvalidPolarity> {

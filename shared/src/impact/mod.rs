@@ -117,6 +117,25 @@ pub enum ImpactConfigError {
     WindowTooLong,
 }
 
+impl core::fmt::Display for ImpactConfigError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::WindowTooShort => {
+                f.write_str("the impact window is below 2 segments; it must be at least 2")
+            }
+            Self::GuardZero => f.write_str("the impact guard is 0 segments; it must be at least 1"),
+            Self::WindowTooLong => write!(
+                f,
+                "the impact window plus guard exceeds the per-track ring: window + guard must be \
+                 at most {}",
+                RING - 2
+            ),
+        }
+    }
+}
+
+impl core::error::Error for ImpactConfigError {}
+
 /// Impact analysis of up to `T` tracks (slot numbers as the tracker gives them).
 #[derive(Debug)]
 pub struct ImpactAnalyser<const T: usize> {

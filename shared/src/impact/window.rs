@@ -114,6 +114,20 @@ pub enum VelError {
     Singular,
 }
 
+impl core::fmt::Display for VelError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            Self::Gap => {
+                "no velocity: an end point of the window is missing (mean) or fewer than 3 \
+                 points were measured (fit)"
+            }
+            Self::Singular => "no velocity: the normal equations of the fit are singular",
+        })
+    }
+}
+
+impl core::error::Error for VelError {}
+
 impl WindowSums {
     pub fn new(t_start: i32, t_end: i32) -> Self {
         Self {

@@ -19,6 +19,20 @@ pub enum EncodeError {
     BufferTooSmall,
 }
 
+impl core::fmt::Display for EncodeError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::BufferTooSmall => write!(
+                f,
+                "the output buffer is shorter than the encoded record; {MAX_ENCODED_LEN} bytes \
+                 (MAX_ENCODED_LEN) always suffice"
+            ),
+        }
+    }
+}
+
+impl core::error::Error for EncodeError {}
+
 /// Encode one record into `out` (0x00, COBS bytes, 0x00); returns the number of bytes written.
 pub fn encode(record: &Record, out: &mut [u8]) -> Result<usize, EncodeError> {
     let mut payload = [0u8; MAX_PAYLOAD_LEN];
