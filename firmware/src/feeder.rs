@@ -55,6 +55,18 @@ pub struct FixedSetpoint {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct OutOfRange(pub u32);
 
+impl core::fmt::Display for OutOfRange {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "a feeder setpoint of {} mHz is outside the drive range {}..={} mHz (50-80 Hz)",
+            self.0, FEEDER_MIN_MHZ, FEEDER_MAX_MHZ
+        )
+    }
+}
+
+impl core::error::Error for OutOfRange {}
+
 impl FixedSetpoint {
     pub const fn new(millihertz: u32) -> Result<Self, OutOfRange> {
         if millihertz < FEEDER_MIN_MHZ || millihertz > FEEDER_MAX_MHZ {
@@ -217,7 +229,7 @@ mod tests {
     fn the_shared_controller_drives_the_output_each_frame() {
         let mut f = Feeder::new(
             Log::default(),
-            ControlledRate::<8>::new(FeederConfig::seed()).unwrap(),
+            ControlledRate::<8>::new(FeederConfig::jiang2019()).unwrap(),
         );
         // Few particles in view: the controller raises the frequency from its park setpoint.
         let mut seen = FrameObservation::default();

@@ -1,4 +1,4 @@
-//! Blob finalisation (Eq. 5-10 of the seed): exact integer central moments, then the equivalent
+//! Blob finalisation (Eq. 5-10 of the paper): exact integer central moments, then the equivalent
 //! ellipse in `f32` with `libm` — once per blob, never per pixel.
 //!
 //! Precision. The central moments are exact: `c_pq = M00^2 mu_pq` (e.g. `c20 = M00 M20 - M10^2`)
@@ -7,13 +7,13 @@
 //! is the conversion of these exact integers to f32 (relative 2^-24) and libm's `sqrtf`, `hypotf`,
 //! `atan2f` (< 1 ulp / ~2 ulp), so against f64 the axes agree to a relative 1e-6 and the orientation
 //! to 1e-5 deg before the fixed-point rounding of [`BlobFeatures`] (1/256 px, 1 millidegree,
-//! 1/65536 aspect), which dominates. Why libm and not micromath: by its own documentation
-//! micromath's `sqrt` deviates by up to ~5 % and its `atan2` by up to 0.002 rad (0.1 deg), far
-//! above what a 1/256 px axis or a millidegree orientation needs; at blob rate (about 50 blobs per
-//! frame) the cost of libm does not matter even on a Cortex-M4F. f32 rather than f64 because those
-//! cores have a single-precision FPU only. The tolerances are checked against f64 by property
-//! tests (`shared/tests/features.rs`): centroid and axes within 1/512 px + 1e-6 relative,
-//! orientation within 1 millidegree, aspect within 1/131072 + 1e-5 relative.
+//! 1/65536 aspect), which dominates. Why libm and not micromath: measured on 3-7 px ellipses,
+//! micromath's `sqrt` is off by up to 6.1 % and its `atan2` by up to 0.16 deg (figures in the crate
+//! docs), far above what a 1/256 px axis or a millidegree orientation needs; at blob rate (about
+//! 50 blobs per frame) the cost of libm does not matter even on a Cortex-M4F. f32 rather than f64
+//! because those cores have a single-precision FPU only. The tolerances are checked against f64 by
+//! property tests (`shared/tests/integration/features.rs`): centroid and axes within 1/512 px +
+//! 1e-6 relative, orientation within 1 millidegree, aspect within 1/131072 + 1e-5 relative.
 
 use crate::blob::{Blob, BlobFeatures};
 
@@ -28,7 +28,7 @@ pub struct CentralMoments {
 }
 
 impl Blob {
-    /// The exact second-order central moments, `M00^2` times the seed's mu_pq.
+    /// The exact second-order central moments, `M00^2` times the paper's mu_pq.
     pub fn central_moments(&self) -> CentralMoments {
         let m = self.moments;
         let (m00, m10, m01) = (i128::from(m.m00), i128::from(m.m10), i128::from(m.m01));
@@ -49,7 +49,7 @@ impl Blob {
 
     /// Area, centroid and the equivalent ellipse (Eq. 5-10); see the module docs for precision.
     ///
-    /// Axes are the seed's L (Eq. 8-9: `L = sqrt(2 (mu20 + mu02 +- sqrt(..)))`, the semi-axes of
+    /// Axes are the paper's L (Eq. 8-9: `L = sqrt(2 (mu20 + mu02 +- sqrt(..)))`, the semi-axes of
     /// the equivalent ellipse). A single pixel has zero axes and aspect 1; a blob of zero width
     /// (a line) has aspect `u32::MAX`.
     pub fn features(&self) -> BlobFeatures {

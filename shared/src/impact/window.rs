@@ -3,7 +3,7 @@
 //! Time `t` is in frames relative to the impact frame; positions are 1/256 px. The window covers
 //! the positions at `t_start ..= t_end` (W velocity segments between W + 1 frames).
 //!
-//! * Mean estimator (the seed's): the mean of the W frame-to-frame velocities, which telescopes
+//! * Mean estimator (the paper's): the mean of the W frame-to-frame velocities, which telescopes
 //!   to `(p(t_end) - p(t_start)) / W`; both end points must be measured.
 //! * Fit estimator: least squares of `p(t) = a + b t + c t^2` (constant acceleration: gravity plus
 //!   a mean drag) over the measured points, extrapolated to the impact frame: `v(0) = b`. Solved
@@ -114,6 +114,20 @@ pub enum VelError {
     Singular,
 }
 
+impl core::fmt::Display for VelError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            Self::Gap => {
+                "no velocity: an end point of the window is missing (mean) or fewer than 3 \
+                 points were measured (fit)"
+            }
+            Self::Singular => "no velocity: the normal equations of the fit are singular",
+        })
+    }
+}
+
+impl core::error::Error for VelError {}
+
 impl WindowSums {
     pub fn new(t_start: i32, t_end: i32) -> Self {
         Self {
@@ -172,7 +186,7 @@ impl WindowSums {
         last_t >= self.t_end
     }
 
-    /// The seed's mean velocity over the window.
+    /// The paper's mean velocity over the window.
     pub fn mean_velocity(&self) -> Vel {
         let (Some(a), Some(b)) = (self.start, self.end) else {
             return Err(VelError::Gap);

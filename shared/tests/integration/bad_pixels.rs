@@ -11,7 +11,7 @@ fn run(rows: &[Vec<u16>], w: u16, polarity: Polarity) -> (Vec<Blob>, FrameSummar
         polarity: PolarityMode::Fixed(polarity),
         first_threshold: Some(500),
         min_area: 1,
-        ..FrontEndConfig::seed_camera()
+        ..FrontEndConfig::jiang2019()
     };
     let mut fe = FrontEnd::<96, 64>::new(cfg).unwrap();
     let mut blobs = Vec::new();
@@ -34,7 +34,7 @@ fn frame() -> impl Strategy<Value = (u16, Vec<Vec<u16>>)> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+    #![proptest_config(crate::proptest_config(200))]
 
     #[test]
     fn bad_pixels_count_and_act_as_the_top_level((w, rows) in frame(), bright in any::<bool>()) {

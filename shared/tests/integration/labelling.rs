@@ -31,7 +31,7 @@ fn stream<const B: usize>(img: &Binary, bright: bool) -> (Vec<(Blob, usize)>, Fr
         initial: InitialThreshold::MidRange,
         first_threshold: Some(500),
         min_area: 0,
-        ..FrontEndConfig::seed_camera()
+        ..FrontEndConfig::jiang2019()
     };
     let mut fe = FrontEnd::<W, B>::new(cfg).unwrap();
     let mut out = Vec::new();
@@ -190,7 +190,7 @@ fn adversarial(kind: u8, w: usize, h: usize, k: usize) -> Binary {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+    #![proptest_config(crate::proptest_config(300))]
 
     #[test]
     fn random_images_match_the_reference(img in binary()) {
