@@ -51,7 +51,7 @@ pub struct FramesOptions {
 
 impl Default for FramesOptions {
     fn default() -> Self {
-        let seed = AnalyserConfig::seed_camera();
+        let seed = AnalyserConfig::jiang2019();
         let units = Units::default();
         Self {
             units,
@@ -117,7 +117,7 @@ impl FramesOptions {
         if !(u.scale_px_per_mm.is_finite() && u.scale_px_per_mm > 0.0) {
             return Err(FramesError::Option(format!("scale {}", u.scale_px_per_mm)));
         }
-        let mut cfg = AnalyserConfig::seed_camera();
+        let mut cfg = AnalyserConfig::jiang2019();
         cfg.frontend.width = u16::try_from(format.width).unwrap_or(u16::MAX);
         cfg.frontend.height = u16::try_from(format.height).map_err(|_| {
             FramesError::Option(format!("frame height {} above 65535", format.height))
@@ -236,7 +236,7 @@ mod tests {
                 bit_depth: 10,
             })
             .unwrap();
-        assert_eq!(cfg, AnalyserConfig::seed_camera());
+        assert_eq!(cfg, AnalyserConfig::jiang2019());
     }
 
     #[test]

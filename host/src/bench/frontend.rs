@@ -176,7 +176,7 @@ mod tests {
             width: 200,
             height: 150,
             min_area: 1,
-            ..FrontEndConfig::seed_camera()
+            ..FrontEndConfig::jiang2019()
         };
         let mut fe = FrontEnd::<256, 64>::new(cfg).unwrap();
         let res = run_frames(&mut fe, &frames, 0);
@@ -207,7 +207,7 @@ mod tests {
             width: 96,
             height: 64,
             min_area: 1,
-            ..FrontEndConfig::seed_camera()
+            ..FrontEndConfig::jiang2019()
         };
         let r = bench::<128, 32>(cfg, &frames, 3, 1).unwrap();
         let drawn = frames.iter().map(|f| f.truth.len()).sum::<usize>() as f64 / 2.0;

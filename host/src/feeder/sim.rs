@@ -66,7 +66,7 @@ enum Ev {
 
 /// Controller configuration for a scenario: its range, limits, frame rate and fall time.
 pub fn controller_config(s: &FeederScenario) -> FeederConfig {
-    let mut c = FeederConfig::seed();
+    let mut c = FeederConfig::jiang2019();
     let k = Kinematics::of(&s.flight);
     c.min_mhz = (s.min_hz * 1000.0).round() as u32;
     c.max_mhz = (s.max_hz * 1000.0).round() as u32;

@@ -25,7 +25,7 @@ fn frame(k: u32) -> Vec<u16> {
 }
 
 fn analyse() -> Vec<Record> {
-    let mut cfg = AnalyserConfig::seed_camera();
+    let mut cfg = AnalyserConfig::jiang2019();
     cfg.frontend.width = SIDE as u16;
     cfg.frontend.height = SIDE as u16;
     let mut an = Analyser::<SIDE, 16, 16>::new(cfg).expect("valid config");

@@ -1,5 +1,5 @@
 //! The firmware against `analyse frames`, end to end: the same synthetic frames are written as
-//! 16-bit PGM files and run through the host's frames pipeline (`rebound_host::frames`, what
+//! 16-bit PGM files and run through the host's frames pipeline (`rebound_host::analysis::frames`, what
 //! `analyse frames` calls), and streamed line by line through the firmware station, whose serial
 //! bytes are decoded with the shared decoder. The two record streams must be identical.
 
@@ -15,7 +15,7 @@ use rebound_firmware::panel::{Panel, PanelConfig};
 use rebound_firmware::pattern::{PatternConfig, TestPattern};
 use rebound_firmware::placeholder::{MemoryDrive, MemoryLed};
 use rebound_firmware::station::{Board, FaultPolicy};
-use rebound_host::frames::{FramesOptions, analyse_frames};
+use rebound_host::analysis::frames::{FramesOptions, analyse_frames};
 use rebound_host::image::{FrameFormat, GrayImage, write_pgm};
 use rebound_shared::record::{Decoder, Record};
 
@@ -54,7 +54,7 @@ impl Write<u8> for Capture {
 }
 
 fn pattern() -> TestPattern<{ deploy::WIDTH }, 64> {
-    TestPattern::new(PatternConfig::seed_camera(40, 7), 0).expect("384 px fit")
+    TestPattern::new(PatternConfig::jiang2019(40, 7), 0).expect("384 px fit")
 }
 
 #[test]

@@ -96,7 +96,7 @@ fn frontend(a: FrontendArgs) -> anyhow::Result<()> {
         let cfg = FrontEndConfig {
             width: w,
             height: h,
-            ..FrontEndConfig::seed_camera()
+            ..FrontEndConfig::jiang2019()
         };
         let r = match w {
             0..=384 => bench::<384, 64>(cfg, &frames, a.repeats, MIN_PIXELS_PER_REPEAT),

@@ -21,7 +21,7 @@ pub fn run() -> anyhow::Result<()> {
     let frames: Vec<Vec<u16>> = (0..PERIOD).map(render).collect();
     let cfg = AnalyserConfig {
         track_points: false,
-        ..AnalyserConfig::seed_camera()
+        ..AnalyserConfig::jiang2019()
     };
     let n = PERIOD * LOOPS;
     let mut an = Analyser::<SIDE, 64, 64>::new(cfg).map_err(|e| anyhow::anyhow!("{e:?}"))?;
@@ -39,8 +39,9 @@ pub fn run() -> anyhow::Result<()> {
     }
     let an_us = start.elapsed().as_secs_f64() / f64::from(n) * 1e6;
 
-    let mut signals = Signals::<100>::seed_camera();
-    let mut ctrl = Controller::new(FeederConfig::seed()).map_err(|e| anyhow::anyhow!("{e:?}"))?;
+    let mut signals = Signals::<100>::jiang2019();
+    let mut ctrl =
+        Controller::new(FeederConfig::jiang2019()).map_err(|e| anyhow::anyhow!("{e:?}"))?;
     let mut sum = 0u64;
     let start = Instant::now();
     for k in 0..CONTROL_FRAMES {

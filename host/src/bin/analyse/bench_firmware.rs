@@ -14,7 +14,7 @@ use std::process::Command;
 use std::time::Instant;
 
 use anyhow::{Context, bail};
-use rebound_firmware::deploy::{self, SeedStation};
+use rebound_firmware::deploy::{self, BoardStation};
 use rebound_firmware::feeder::{Feeder, FixedSetpoint};
 use rebound_firmware::line::Recorded;
 use rebound_firmware::link::RecordLink;
@@ -97,7 +97,7 @@ fn render(kind: Kind) -> Vec<u16> {
         Kind::Dense => 64,
         _ => 55,
     };
-    let mut cfg = PatternConfig::seed_camera(particles, 2019);
+    let mut cfg = PatternConfig::jiang2019(particles, 2019);
     if kind == Kind::Dense {
         cfg.size = (2.5, 3.5);
     }
@@ -128,15 +128,15 @@ fn render(kind: Kind) -> Vec<u16> {
 // The measured steps: one station poll each, never inlined, so callgrind can toggle on them (the
 // distinct constants keep the linker from folding the three identical bodies into one).
 #[inline(never)]
-fn step_row(st: &mut SeedStation, b: &mut NullBoard<'_>) {
+fn step_row(st: &mut BoardStation, b: &mut NullBoard<'_>) {
     black_box((st.poll(b), 1));
 }
 #[inline(never)]
-fn step_frame(st: &mut SeedStation, b: &mut NullBoard<'_>) {
+fn step_frame(st: &mut BoardStation, b: &mut NullBoard<'_>) {
     black_box((st.poll(b), 2));
 }
 #[inline(never)]
-fn warm(st: &mut SeedStation, b: &mut NullBoard<'_>) {
+fn warm(st: &mut BoardStation, b: &mut NullBoard<'_>) {
     black_box((st.poll(b), 3));
 }
 
@@ -160,7 +160,7 @@ fn play(pixels: &[u16]) -> anyhow::Result<u64> {
             },
         ),
     };
-    let mut st = Box::new(deploy::seed_station(W, H).map_err(|e| anyhow::anyhow!("{e:?}"))?);
+    let mut st = Box::new(deploy::board_station(W, H).map_err(|e| anyhow::anyhow!("{e:?}"))?);
     for f in 0..WARM + MEASURED {
         if f < WARM {
             (0..usize::from(H) + 2).for_each(|_| warm(&mut st, &mut b));
@@ -299,7 +299,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         deploy::LINK_SLOTS
     );
     println!(
-        "  whole firmware state (SeedStation)   {:>7} bytes",
+        "  whole firmware state (BoardStation)   {:>7} bytes",
         deploy::STATION_BYTES
     );
     let counting = !args.no_callgrind && valgrind_available();

@@ -53,7 +53,7 @@ pub fn run() -> anyhow::Result<()> {
     let frames: Vec<Vec<u16>> = (0..PERIOD).map(render).collect();
     let cfg = AnalyserConfig {
         track_points: false,
-        ..AnalyserConfig::seed_camera()
+        ..AnalyserConfig::jiang2019()
     };
     let n = PERIOD * LOOPS;
 

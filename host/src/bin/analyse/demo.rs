@@ -23,7 +23,7 @@ fn front_end() -> anyhow::Result<()> {
     let frames = (0..DEMO_FRAMES)
         .map(|i| render_frame(&scene, i))
         .collect::<Result<Vec<_>, _>>()?;
-    let cfg = FrontEndConfig::seed_camera();
+    let cfg = FrontEndConfig::jiang2019();
     let mut fe = FrontEnd::<384, 64>::new(cfg).map_err(|e| anyhow::anyhow!("{e:?}"))?;
     let results = run_frames(&mut fe, &frames, 0);
     println!("frame  threshold  polarity      blobs  exact/drawn  dropped  flags");
