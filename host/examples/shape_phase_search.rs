@@ -1,7 +1,7 @@
 //! How the phase seeds of the built-in shapes P1-P3 were chosen: every seed in 1..=64 gives an
 //! outline fitted to the same Figure 3 axes and sphericity; this prints the clustering's sphere count,
 //! d_min/d_max and centroid offset of each on the built-in grid, and the pick: centroid offset under
-//! 4.5 % (margin to the seed's 5 %), then the smallest |dN|/N + |dq|/q against the seed's count N and
+//! 4.5 % (margin to the paper's 5 %), then the smallest |dN|/N + |dq|/q against the paper's count N and
 //! d_min/d_max q. `--um-per-px X` runs the same on another grid.
 
 use rebound_host::particle::builtin::{UM_PER_PX, silhouette_at, targets};

@@ -393,7 +393,7 @@ impl CollisionTable {
         Self::read_from(std::io::BufReader::new(file), &path.display().to_string())
     }
 
-    /// The qualified rows only (the seed's statistics are over qualified impacts).
+    /// The qualified rows only (the paper's statistics are over qualified impacts).
     pub fn qualified(&self) -> impl Iterator<Item = &CollisionRow> {
         self.rows.iter().filter(|r| r.qualified)
     }

@@ -20,13 +20,13 @@ use crate::image::{FrameFormat, FrameSequence, GrayImage, ImageError};
 pub const MAX_WIDTH: usize = 2048;
 /// Blobs open at once in the labeller.
 pub const MAX_OPEN_BLOBS: usize = 256;
-/// Tracks (the seed has at most 50 particles in view).
+/// Tracks (the paper's experiment has at most 50 particles in view).
 pub const MAX_TRACKS: usize = 64;
 
 /// The analyser `analyse frames` runs.
 pub type HostAnalyser = Analyser<MAX_WIDTH, MAX_OPEN_BLOBS, MAX_TRACKS>;
 
-/// What a user sets; [`FramesOptions::default`] is the seed's analysis.
+/// What a user sets; [`FramesOptions::default`] is the paper's analysis.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FramesOptions {
     pub units: Units,
@@ -228,7 +228,7 @@ mod tests {
             o.pre_spin_max_rev_s
         );
         assert_eq!(o.substrate_y_px, None);
-        // Converting back gives the shared seed configuration for the seed camera's frames.
+        // Converting back gives the shared analyser's defaults (the paper's camera) for the paper's frames.
         let cfg = o
             .analyser_config(FrameFormat {
                 width: 384,

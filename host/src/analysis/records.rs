@@ -16,7 +16,7 @@ use serde::Serialize;
 
 use crate::collisions::{CollisionRow, CollisionTable, CollisionsError};
 
-/// Camera scale and frame rate (defaults: Table 1 of the seed).
+/// Camera scale and frame rate (defaults: Table 1 of the paper).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Units {
     pub scale_px_per_mm: f64,
@@ -54,7 +54,7 @@ impl Units {
             .max(0.0) as u32
     }
     /// Set the camera-dependent values of an analyser configuration: gravity of the tracker and
-    /// the pre-impact rotation limit (`pre_spin_max_rev_s`, the seed's analysis: 50 rev/s).
+    /// the pre-impact rotation limit (`pre_spin_max_rev_s`, the paper's analysis: 50 rev/s).
     pub fn apply(
         &self,
         cfg: &mut rebound_shared::analyser::AnalyserConfig,
@@ -253,7 +253,7 @@ pub fn write_tracks(rows: &[TrackRow], w: impl Write) -> Result<(), csv::Error> 
 pub struct FrameRow {
     pub frame: u64,
     pub threshold: u16,
-    /// "dark" (on a bright back-light, the seed's) or "bright" particles.
+    /// "dark" (on a bright back-light, the paper's) or "bright" particles.
     pub polarity: &'static str,
     pub blobs: u32,
     pub runs_dropped: u32,

@@ -373,7 +373,7 @@ mod tests {
     use crate::dem::shape::{Model, Shape, Superquadric};
 
     fn impactor() -> Impactor {
-        let sq = Superquadric::seed_ellipsoid(150e-6, 98e-6).unwrap();
+        let sq = Superquadric::spheroid(150e-6, 98e-6).unwrap();
         let _ = Model::Superquadric;
         Impactor::new(Shape::Superquadric(sq), ContactMaterial::default()).unwrap()
     }

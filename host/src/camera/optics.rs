@@ -3,15 +3,15 @@
 //! Orthographic projection along z (the 60 mm lens at ~13.5 mm field of view is close to
 //! telecentric over a particle's size). World (x, y) maps to pixel column/row with the image centre
 //! at `view_centre_mm`, rows growing downward. A clump projects to one disc per member sphere; a
-//! superquadric to the silhouette ellipse of its n1 = n2 = 2 ellipsoid (exact for the seed's
+//! superquadric to the silhouette ellipse of its n1 = n2 = 2 ellipsoid (exact for the paper's
 //! ellipsoids; blockier superquadrics are drawn with the ellipsoid of the same half-lengths).
 //!
 //! Edges: every primitive gets a linear edge ramp of width w = sqrt(1 + b^2) px centred on its
 //! outline: one pixel of anti-aliasing (box-filtered coverage) combined with the defocus blur
 //! circle b. The blur circle grows linearly with the distance from the focal plane (geometric
 //! optics, b = D/s |dz|) with the aperture ratio D/s fixed by the depth of field: b is one pixel
-//! at |dz| = dof/2. (With the seed's 0.1 mm this is a faster cone than f/2.8 at this magnification
-//! gives; the depth of field is the figure the seed measured, so it sets the blur.) A blurred
+//! at |dz| = dof/2. (With the paper's 0.1 mm this is a faster cone than f/2.8 at this magnification
+//! gives; the depth of field is the figure the paper measured, so it sets the blur.) A blurred
 //! primitive smaller than its blur circle therefore never reaches full shadow, as a real one.
 //! Beyond MERGE_BLUR_PX of blur a clump is drawn as one disc of its volume.
 //!

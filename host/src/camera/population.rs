@@ -20,10 +20,10 @@ use crate::dem::flight::{FlightEnd, FlightImpact, Flyer, Pose};
 use crate::dem::shape::{ClumpMass, ShapeGeometry};
 use crate::particle::resolve::resolve_shape;
 
-/// Seconds of releases before frame 0 (the 150 mm fall takes ~0.3 s at the seed's speeds).
+/// Seconds of releases before frame 0 (the 150 mm fall takes ~0.3 s at the paper's speeds).
 pub const PRE_ROLL: f64 = 0.6;
 /// Impacts simulated per particle: a particle that lands a second time leaves the experiment at
-/// that instant (in the seed it would come to rest on the substrate after a few ever smaller
+/// that instant (in the paper it would come to rest on the substrate after a few ever smaller
 /// bounces; those are of no use to the analysis and cost long DEM contacts).
 pub const IMPACTS_PER_PARTICLE: usize = 1;
 /// Margin (m) around the view within which a body is sampled.

@@ -1,5 +1,5 @@
 //! The `scenario` file (TOML): feeder, particles, substrate, camera, air, duration and seed. Every
-//! field has the seed's default (`Scenario::seed_default()`); a file gives only what it changes.
+//! field has the paper's default (`Scenario::jiang2019()`); a file gives only what it changes.
 //! Lengths in the file are in mm where the name says so, everything else SI.
 
 use std::path::Path;
@@ -14,9 +14,9 @@ use crate::dem::shape::Model;
 #[serde(default, deny_unknown_fields)]
 pub struct Feeder {
     /// Tip of the feeder channel (mm, world: x across, y up from the substrate, z along the optical
-    /// axis, 0 = focal plane). The seed: 150 mm above the substrate, above the view's centre.
+    /// axis, 0 = focal plane). The paper: 150 mm above the substrate, above the view's centre.
     pub tip_mm: [f64; 3],
-    /// Mean release rate (particles/s, Poisson). Not given by the seed; ~10 particles in view.
+    /// Mean release rate (particles/s, Poisson). Not given by the paper; ~10 particles in view.
     pub release_rate_hz: f64,
     /// Standard deviation of the release position across the optical axis (x, mm).
     pub spread_across_mm: f64,
@@ -152,13 +152,13 @@ pub struct Scenario {
 
 impl Default for Scenario {
     fn default() -> Self {
-        Self::seed_default()
+        Self::jiang2019()
     }
 }
 
 impl Scenario {
-    /// The seed's set-up (Table 1, Section 2.2) with the assumptions the seed does not state.
-    pub fn seed_default() -> Self {
+    /// The paper's set-up (Table 1, Section 2.2) with the assumptions the paper does not state.
+    pub fn jiang2019() -> Self {
         Self {
             feeder: Feeder::default(),
             particles: Particles::default(),
@@ -270,7 +270,7 @@ mod tests {
 
     #[test]
     fn defaults_are_the_seeds_and_round_trip() {
-        let s = Scenario::seed_default();
+        let s = Scenario::jiang2019();
         assert_eq!((s.camera.width, s.camera.height), (384, 384));
         assert_eq!(s.camera.frame_rate_hz, 5000.0);
         assert_eq!(s.camera.exposure_s, 1e-4);

@@ -2,7 +2,7 @@
 //! measurement lens until the rendered lens is available, plus the flight in the measurement
 //! windows (gravity, and air drag as the `drag` effect).
 //!
-//! - Windowed means (the seed's estimator): v1 and v2 are the mean velocities over the 25 frames
+//! - Windowed means (the paper's estimator): v1 and v2 are the mean velocities over the 25 frames
 //!   (5 ms) before and after the impact, i.e. displacement over time of a particle that keeps
 //!   falling and decelerating. The flight is integrated from the DEM's velocities at the impact
 //!   (backwards for the pre-impact window) under gravity and k_drag times Schiller-Naumann drag on
@@ -232,7 +232,7 @@ mod tests {
     use super::*;
 
     fn flyer() -> DragBody {
-        // 150 um sphere of density 900: its terminal velocity is close to the seed's 0.64 m/s.
+        // 150 um sphere of density 900: its terminal velocity is close to the paper's 0.64 m/s.
         let d = 150e-6;
         DragBody {
             mass: 900.0 * std::f64::consts::PI / 6.0 * d * d * d,

@@ -1,4 +1,4 @@
-//! The seed's drop experiment (Section 3.2.2): each particle meets the wall alone, with a random
+//! The paper's drop experiment (Section 3.2.2): each particle meets the wall alone, with a random
 //! orientation, zero spin and normally distributed impact velocity components; it starts touching
 //! the wall and is followed until it has left and cannot come back.
 //!

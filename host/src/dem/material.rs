@@ -1,4 +1,4 @@
-//! Material and contact parameters: the seed's Table 1 defaults, defined once, and the
+//! Material and contact parameters: the paper's Table 1 defaults, defined once, and the
 //! particle-wall equivalent properties as LIGGGHTS defines them.
 
 use serde::{Deserialize, Serialize};
@@ -16,7 +16,7 @@ pub struct Elastic {
     pub poisson: f64,
 }
 
-/// Table 1 of the seed (maltodextrin DE 6): E = 1e7 Pa, nu = 0.21.
+/// Table 1 of the paper (maltodextrin DE 6): E = 1e7 Pa, nu = 0.21.
 pub const MALTODEXTRIN: Elastic = Elastic {
     youngs: 1.0e7,
     poisson: 0.21,
@@ -65,7 +65,7 @@ pub struct ContactMaterial {
 }
 
 impl Default for ContactMaterial {
-    /// The seed's run: maltodextrin particle on a maltodextrin tablet.
+    /// The paper's run: maltodextrin particle on a maltodextrin tablet.
     fn default() -> Self {
         Self {
             particle: MALTODEXTRIN,

@@ -1,5 +1,5 @@
-//! DEM of particle-wall impacts (the seed's Section 3 and Appendix A): Hertzian spring-dashpot
-//! contact, rigid multi-sphere and superquadric bodies, the seed's drop experiment and its
+//! DEM of particle-wall impacts (the paper's Section 3 and Appendix A): Hertzian spring-dashpot
+//! contact, rigid multi-sphere and superquadric bodies, the paper's drop experiment and its
 //! camera-plane observables.
 //!
 //! World axes (DESIGN.md): x horizontal in the camera plane, y vertical up, z along the camera

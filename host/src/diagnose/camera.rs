@@ -176,7 +176,7 @@ mod tests {
     use crate::dem::material::ContactMaterial;
     use crate::dem::shape::{Shape, Superquadric};
 
-    /// The seed's drop experiment with `shape`, observed through the lens.
+    /// The paper's drop experiment with `shape`, observed through the lens.
     fn lensed(shape: Shape) -> Setup {
         Setup {
             shape,
@@ -190,7 +190,7 @@ mod tests {
     #[test]
     fn rendered_rows_are_the_lens_records_and_flat_wall_effects_are_refused() {
         let setup = lensed(Shape::Superquadric(
-            Superquadric::seed_ellipsoid(150e-6, 98e-6).unwrap(),
+            Superquadric::spheroid(150e-6, 98e-6).unwrap(),
         ));
         let lens = Lens::new(LensConfig::default());
         let rough = Effects::default().with(Effect::SubstrateRoughness, 5.0);

@@ -1,5 +1,5 @@
 //! Where the gap lies: per observable (scaled W1, KS with a permutation p-value, the shift
-//! function) and conditioned on the trends the seed reports (en within terciles of omega2 and of
+//! function) and conditioned on the trends the paper reports (en within terciles of omega2 and of
 //! dtheta, e, en and dtheta within terciles of the incidence angle theta1), plus the slopes of the
 //! en-omega2 and en-dtheta trends.
 

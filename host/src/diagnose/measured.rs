@@ -29,7 +29,7 @@ pub fn observables_of(rows: &[CollisionRow]) -> Vec<&'static str> {
     }
     names
 }
-/// The ones the seed's Table 4 reports (summary mode).
+/// The ones the paper's Table 4 reports (summary mode).
 pub const SUMMARY_OBSERVABLES: [&str; 4] = ["e", "en", "omega2", "dtheta"];
 
 /// Published statistics of one observable (Table 4 convention: cv in percent).
@@ -188,7 +188,7 @@ mod tests {
 
     #[test]
     fn reads_the_seed_tables_and_rejects_incomplete_summaries() {
-        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/seed_table4.toml");
+        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/jiang2019_table4.toml");
         let Ok(Measured::Summary { n, stats }) = load(&p, Some("glass")) else {
             panic!("seed table not read");
         };

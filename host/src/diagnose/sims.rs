@@ -89,7 +89,7 @@ mod tests {
     #[test]
     fn reobserved_and_memoised_batches_equal_fresh_simulations() {
         let setup = Setup {
-            shape: Shape::Superquadric(Superquadric::seed_ellipsoid(150e-6, 98e-6).unwrap()),
+            shape: Shape::Superquadric(Superquadric::spheroid(150e-6, 98e-6).unwrap()),
             material: ContactMaterial::default(),
             vn: VN_DEFAULT,
             vt: VT_DEFAULT,

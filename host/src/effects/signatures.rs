@@ -1,4 +1,4 @@
-//! Each effect's signature on the seed's drop experiment (multi-sphere P1 stand-in, common random
+//! Each effect's signature on the paper's drop experiment (multi-sphere P1 stand-in, common random
 //! numbers: same seed with and without the effect).
 
 use super::{Effect, Effects};

@@ -167,7 +167,7 @@ mod tests {
 
     #[test]
     fn stretch_keeps_volume_and_changes_aspect() {
-        let sq = Shape::Superquadric(Superquadric::seed_ellipsoid(199e-6, 148e-6).unwrap());
+        let sq = Shape::Superquadric(Superquadric::spheroid(199e-6, 148e-6).unwrap());
         let st = stretch(&sq, 1.3, 1500.0).unwrap();
         let (m0, m1) = (sq.mass_properties(1500.0), st.mass_properties(1500.0));
         assert!((m0.mass - m1.mass).abs() / m0.mass < 1e-9);

@@ -91,13 +91,13 @@ mod tests {
     use super::*;
 
     #[test]
-    fn seed_particles_enter_the_view_near_the_measured_speed() {
+    fn paper_particles_enter_the_view_near_the_measured_speed() {
         let k = Kinematics::of(&Flight::default());
         // Table 4: v1 = 0.64 m/s measured at impact.
         assert!((k.impact_speed - 0.64).abs() < 0.064, "{k:?}");
         assert!(k.fall_time_s > 0.25 && k.fall_time_s < 0.35, "{k:?}");
         assert!(k.dwell_s > 0.04 && k.dwell_s < 0.2, "{k:?}");
-        // Close to terminal speed, as the seed says.
+        // Close to terminal speed, as the paper says.
         let vt = terminal_speed(&Flight::default());
         assert!(
             k.entry_speed > 0.9 * vt && k.entry_speed <= vt * 1.001,

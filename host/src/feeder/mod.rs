@@ -2,7 +2,7 @@
 //! of the particles it releases, closed around the very controller of `rebound_shared::feeder`.
 //!
 //! * [`scenario`]: the feeder (release curve with threshold and saturation, lag, bursts, fill
-//!   and moisture drifts, a step to a new powder), the flight and the view, as TOML with the seed's
+//!   and moisture drifts, a step to a new powder), the flight and the view, as TOML with the paper's
 //!   set-up as default.
 //! * [`flight`]: ballistic fall with Schiller-Naumann drag, which sets the fall time, the speed
 //!   on entering the view and the dwell in view of the kinematic stand-in.

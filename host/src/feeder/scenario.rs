@@ -1,4 +1,4 @@
-//! The feeder scenario: every parameter with its documented default (the seed's set-up where the
+//! The feeder scenario: every parameter with its documented default (the paper's set-up where the
 //! seed gives one: 50-80 Hz feeder, 150 mm drop, 13.5 mm view, 5000 fps, at most 50 in view).
 
 use std::path::Path;
@@ -89,7 +89,7 @@ pub struct Flight {
     /// Fall from the channel tip to the top of the view (m); Section 2.1: 150 mm.
     pub drop_height_m: f64,
     /// Volume-equivalent diameter (m) and density (kg/m3, the solid density of Table 1) of the
-    /// particles; 148 um (P1's minor axis) gives the seed's 0.64 m/s at impact.
+    /// particles; 148 um (P1's minor axis) gives the paper's 0.64 m/s at impact.
     pub diameter_m: f64,
     pub density_kg_m3: f64,
     /// Spread of the fall time (s, standard deviation): release position along the channel.
@@ -167,13 +167,13 @@ pub struct FeederScenario {
 
 impl Default for FeederScenario {
     fn default() -> Self {
-        Self::seed_default()
+        Self::jiang2019()
     }
 }
 
 impl FeederScenario {
-    /// The seed's set-up with the default feeder model.
-    pub fn seed_default() -> Self {
+    /// The paper's set-up with the default feeder model.
+    pub fn jiang2019() -> Self {
         Self {
             seed: 1,
             frame_rate_hz: 5000.0,

@@ -1,4 +1,4 @@
-//! The 3-D body the spheres are grown in (steps 1-3 of the seed's Section 3.2.1, or a CT voxel body
+//! The 3-D body the spheres are grown in (steps 1-3 of the paper's Section 3.2.1, or a CT voxel body
 //! for step 4 directly), held as the field of inscribed-sphere radii: for every voxel centre, the
 //! radius of the largest sphere centred there that stays inside the body.
 //!

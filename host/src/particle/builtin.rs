@@ -1,4 +1,4 @@
-//! Built-in shapes P1, P2, P3: silhouettes generated here to reproduce the seed's Figure 3
+//! Built-in shapes P1, P2, P3: silhouettes generated here to reproduce the paper's Figure 3
 //! (axes, aspect ratio, sphericity; irregular, non-convex outlines), then put through the same
 //! clustering as an image. Deterministic; computed once per process and cached.
 //!
@@ -22,19 +22,19 @@ use std::sync::OnceLock;
 /// The clustering's sphere count depends on the grid more than on the outline: for the same fitted
 /// outlines the count falls as the grid is refined (P1's: 28-48 spheres at 3 um/px, 23-33 at 1 um,
 /// 21-23 at 0.5 um) and d_min/d_max tends to about 0.21, because finer centres and radii pack the
-/// body more tightly; at 1 um/px no outline tried brought d_min/d_max below 0.18. The seed does not state the pixel size of its SEM silhouettes; 3 um/px
+/// body more tightly; at 1 um/px no outline tried brought d_min/d_max below 0.18. The paper does not state the pixel size of its SEM silhouettes; 3 um/px
 /// (P1 66 px along its major axis, P3 40 px) is the one value used for all three, chosen as the grid
-/// on which the generated outlines give sphere counts near the seed's. See the README, "Shapes".
+/// on which the generated outlines give sphere counts near the paper's. See the README, "Shapes".
 pub const UM_PER_PX: f64 = 3.0;
 
-/// Figure 3 of the seed for one shape (from `assets/seed_figure3.toml`) and the generator's seed.
+/// Figure 3 of the paper for one shape (from `assets/jiang2019_figure3.toml`) and the generator's seed.
 #[derive(Clone, Debug, PartialEq, serde::Deserialize, serde::Serialize)]
 pub struct Target {
     #[serde(skip_deserializing)]
     pub name: String,
     pub major_um: f64,
     pub minor_um: f64,
-    /// Lmajor / Lminor as the seed prints it.
+    /// Lmajor / Lminor as the paper prints it.
     pub aspect: f64,
     pub sphericity: f64,
     pub n_spheres: usize,
@@ -42,11 +42,11 @@ pub struct Target {
     /// "Porosity in MS" of Figure 3.
     #[serde(rename = "porosity_ms")]
     pub porosity: f64,
-    /// Table 6: mean radius of the spheres touching the wall in the seed's DEM, um.
+    /// Table 6: mean radius of the spheres touching the wall in the paper's DEM, um.
     pub rs_c_mean_um: f64,
     /// Seed of the harmonic phases and notch angles (fixed: the shape is part of the tool). Chosen
     /// among 1..=64 by `cargo run --release --example shape_phase_search`: with a centroid offset
-    /// S1 - G_c under 4.5 % of Lmajor, the smallest |dN|/N + |dq|/q against the seed's sphere count N
+    /// S1 - G_c under 4.5 % of Lmajor, the smallest |dN|/N + |dq|/q against the paper's sphere count N
     /// and d_min/d_max q.
     #[serde(skip_deserializing)]
     pub phase_seed: u64,
@@ -55,7 +55,7 @@ pub struct Target {
 /// Phase seeds of P1, P2, P3 (see `Target::phase_seed`).
 const PHASE_SEEDS: [(&str, u64); 3] = [("P1", 51), ("P2", 26), ("P3", 29)];
 
-/// The three built-in shapes with the seed's figures.
+/// The three built-in shapes with the paper's figures.
 pub fn targets() -> &'static [Target] {
     static T: OnceLock<Vec<Target>> = OnceLock::new();
     T.get_or_init(|| {
@@ -64,8 +64,8 @@ pub fn targets() -> &'static [Target] {
             shapes: std::collections::BTreeMap<String, Target>,
         }
         // A fixed asset of the crate: a parse failure is a build defect, caught by the tests.
-        let file: File = toml::from_str(include_str!("../../assets/seed_figure3.toml"))
-            .expect("assets/seed_figure3.toml parses");
+        let file: File = toml::from_str(include_str!("../../assets/jiang2019_figure3.toml"))
+            .expect("assets/jiang2019_figure3.toml parses");
         PHASE_SEEDS
             .iter()
             .map(|&(name, phase_seed)| Target {

@@ -1,4 +1,4 @@
-//! Steps 4-7 of the seed's clustering method (Section 3.2.1): spheres grown inside the 3-D body and
+//! Steps 4-7 of the paper's clustering method (Section 3.2.1): spheres grown inside the 3-D body and
 //! outside the spheres already chosen, the largest kept each round.
 //!
 //! The field F(p) holds, for every voxel centre p, the radius a primary sphere centred at p reaches
@@ -9,7 +9,7 @@
 //! so only voxels within r_new + max F of the centre, and within a row only those within r_new + the
 //! row's maximum. Per-row maxima also make the arg-max a scan of rows, not voxels.
 //!
-//! Readings of the seed's text (README, "Shapes"): spheres touch but never overlap the chosen ones
+//! Readings of the paper's text (README, "Shapes"): spheres touch but never overlap the chosen ones
 //! ("the boundary of S1 is considered to constrain the expansion"); every voxel centre of the body
 //! is a candidate (mid-plane-only candidates cap the fill near 0.42, below the stop rule); V_P is the
 //! body's volume (area x d(S1) for a silhouette), the "3D structure of the irregular particle".
@@ -17,10 +17,10 @@
 use super::body::{Body, VoxSphere};
 use rayon::prelude::*;
 
-/// Parameters of the clustering. Defaults: the seed's maltodextrin fill rho_p / rho_solid = 900/1500.
+/// Parameters of the clustering. Defaults: the paper's maltodextrin fill rho_p / rho_solid = 900/1500.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ClusterParams {
-    /// Stop once sum V_spheres / V_particle reaches this (the seed's rho_p / rho_solid).
+    /// Stop once sum V_spheres / V_particle reaches this (the paper's rho_p / rho_solid).
     pub fill: f64,
     /// Stop after this many spheres (the DEM's cost grows with it).
     pub max_spheres: usize,
@@ -40,7 +40,7 @@ impl Default for ClusterParams {
 
 /// rho_p / rho_solid of maltodextrin DE 6 (Table 1: 900 / 1500 kg/m3).
 pub const DEFAULT_FILL: f64 = 900.0 / 1500.0;
-/// A safety bound rather than a model choice: the seed's clumps have 33-51 spheres.
+/// A safety bound rather than a model choice: the paper's clumps have 33-51 spheres.
 pub const DEFAULT_MAX_SPHERES: usize = 1000;
 /// Spheres below half a voxel are not resolved by the grid.
 pub const RESOLUTION_FLOOR: f64 = 0.5;

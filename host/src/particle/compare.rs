@@ -1,34 +1,34 @@
-//! "How close": the figures of a built-in shape beside the seed's Figure 3 / Table 6 values, with the
-//! relative difference (here - seed) / seed of each.
+//! "How close": the figures of a built-in shape beside the paper's Figure 3 / Table 6 values, with the
+//! relative difference (here - paper) / paper of each.
 
 use super::builtin::Target;
 use super::pipeline::ShapeReport;
 use serde::Serialize;
 
-/// The seed states the centroid of S1 lies within 5 % of the clump's centre of gravity.
-pub const SEED_CENTROID_OFFSET_MAX: f64 = 0.05;
+/// The paper states the centroid of S1 lies within 5 % of the clump's centre of gravity.
+pub const PAPER_CENTROID_OFFSET_MAX: f64 = 0.05;
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct FigureComparison {
     pub figure: &'static str,
     pub here: f64,
-    pub seed: f64,
-    /// (here - seed) / seed.
+    pub paper: f64,
+    /// (here - paper) / paper.
     pub rel_diff: f64,
 }
 
 /// Everything `report.json` holds for a built-in shape.
 #[derive(Clone, Debug, Serialize)]
-pub struct ReportVsSeed<'a> {
+pub struct ReportVsPaper<'a> {
     #[serde(flatten)]
     pub report: &'a ShapeReport,
-    pub seed: &'a Target,
-    pub vs_seed: Vec<FigureComparison>,
-    /// centroid_offset_rel below the seed's 5 %.
-    pub centroid_offset_within_seed_bound: bool,
+    pub paper: &'a Target,
+    pub vs_paper: Vec<FigureComparison>,
+    /// centroid_offset_rel below the paper's 5 %.
+    pub centroid_offset_within_paper_bound: bool,
 }
 
-/// The figures the seed reports for its three particles, here against there. The mean sphere radius
+/// The figures the paper reports for its three particles, here against there. The mean sphere radius
 /// stands beside Table 6's mean radius of the spheres in wall contact (not the same population).
 pub fn compare(r: &ShapeReport, t: &Target) -> Vec<FigureComparison> {
     let mean_radius = r.radius_um.as_ref().map_or(f64::NAN, |d| d.mean);
@@ -43,21 +43,21 @@ pub fn compare(r: &ShapeReport, t: &Target) -> Vec<FigureComparison> {
         ("mean_radius_um_vs_rs_c", mean_radius, t.rs_c_mean_um),
     ]
     .into_iter()
-    .map(|(figure, here, seed)| FigureComparison {
+    .map(|(figure, here, paper)| FigureComparison {
         figure,
         here,
-        seed,
-        rel_diff: (here - seed) / seed,
+        paper,
+        rel_diff: (here - paper) / paper,
     })
     .collect()
 }
 
-pub fn report_vs_seed<'a>(r: &'a ShapeReport, t: &'a Target) -> ReportVsSeed<'a> {
-    ReportVsSeed {
+pub fn report_vs_paper<'a>(r: &'a ShapeReport, t: &'a Target) -> ReportVsPaper<'a> {
+    ReportVsPaper {
         report: r,
-        seed: t,
-        vs_seed: compare(r, t),
-        centroid_offset_within_seed_bound: r.centroid_offset_rel < SEED_CENTROID_OFFSET_MAX,
+        paper: t,
+        vs_paper: compare(r, t),
+        centroid_offset_within_paper_bound: r.centroid_offset_rel < PAPER_CENTROID_OFFSET_MAX,
     }
 }
 
@@ -66,7 +66,7 @@ mod tests {
     use super::super::builtin::{target, targets};
 
     #[test]
-    fn seed_figures_parse_from_the_asset() {
+    fn paper_figures_parse_from_the_asset() {
         assert_eq!(targets().len(), 3);
         let p1 = target("p1").unwrap();
         assert_eq!(

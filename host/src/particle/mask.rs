@@ -221,7 +221,7 @@ pub fn silhouette_from_grey(
     particle.largest_blob()
 }
 
-/// The particle of a grey (or already binary) image: the seed's iterative threshold (Section 2.3.1,
+/// The particle of a grey (or already binary) image: the paper's iterative threshold (Section 2.3.1,
 /// mid-range start) on the image's histogram, then `silhouette_from_grey`.
 pub fn silhouette_from_image(img: &crate::image::GrayImage) -> Result<Mask, ShapeError> {
     let mut hist = vec![0u32; usize::from(img.max_value()) + 1];

@@ -1,4 +1,4 @@
-//! Shape figures of a silhouette as the seed reports them (Figure 3, Section 2.3.1).
+//! Shape figures of a silhouette as the paper reports them (Figure 3, Section 2.3.1).
 //!
 //! Axes from the image moments, Eq. 4-9. Eq. 8-9 as printed,
 //! L = sqrt(2 (mu20 + mu02 +/- sqrt((mu20 - mu02)^2 + 4 mu11^2))) with mu_pq the central moments over
@@ -74,7 +74,7 @@ impl Outline {
         }
     }
 
-    /// Lmajor / Lminor (>= 1), as the seed reports it.
+    /// Lmajor / Lminor (>= 1), as the paper reports it.
     pub fn aspect(&self) -> f64 {
         self.major_px / self.minor_px
     }

@@ -1,4 +1,4 @@
-//! Particle shapes from images: the seed's clustering method (multi-sphere clumps, Section 3.2.1)
+//! Particle shapes from images: the paper's clustering method (multi-sphere clumps, Section 3.2.1)
 //! and the moment fit of an ellipsoid/superquadric (Section 3.2.2), built-in shapes P1-P3 and sets.
 // Tensor and grid code reads better with explicit indices.
 #![allow(clippy::needless_range_loop)]

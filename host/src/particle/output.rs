@@ -30,52 +30,52 @@ pub fn clump_csv(model: &ShapeModel) -> String {
     s
 }
 
-/// Markdown report with the seed's Figure 3 figures; `reference` adds the seed's values beside.
+/// Markdown report with the paper's Figure 3 figures; `reference` adds the paper's values beside.
 pub fn report_md(model: &ShapeModel, reference: Option<&super::builtin::Target>) -> String {
     let r = &model.report;
-    let seed = |f: &dyn Fn(&super::builtin::Target) -> String| reference.map(f);
+    let paper = |f: &dyn Fn(&super::builtin::Target) -> String| reference.map(f);
     let rows: Vec<(&str, String, Option<String>)> = vec![
         (
             "major axis (um)",
             format!("{:.1}", r.major_um),
-            seed(&|t| format!("{:.1}", t.major_um)),
+            paper(&|t| format!("{:.1}", t.major_um)),
         ),
         (
             "minor axis (um)",
             format!("{:.1}", r.minor_um),
-            seed(&|t| format!("{:.1}", t.minor_um)),
+            paper(&|t| format!("{:.1}", t.minor_um)),
         ),
         (
             "aspect ratio",
             format!("{:.3}", r.aspect),
-            seed(&|t| format!("{:.2}", t.aspect)),
+            paper(&|t| format!("{:.2}", t.aspect)),
         ),
         (
             "sphericity 4 pi A / C^2",
             format!("{:.3}", r.sphericity),
-            seed(&|t| format!("{:.2}", t.sphericity)),
+            paper(&|t| format!("{:.2}", t.sphericity)),
         ),
         (
             "spheres",
             r.n_spheres.to_string(),
-            seed(&|t| t.n_spheres.to_string()),
+            paper(&|t| t.n_spheres.to_string()),
         ),
         (
             "d_min / d_max",
             format!("{:.3}", r.dmin_over_dmax),
-            seed(&|t| format!("{:.3}", t.dmin_over_dmax)),
+            paper(&|t| format!("{:.3}", t.dmin_over_dmax)),
         ),
         (
             "porosity of the clump",
             format!("{:.3}", r.porosity),
-            seed(&|t| format!("{:.3}", t.porosity)),
+            paper(&|t| format!("{:.3}", t.porosity)),
         ),
         (
-            "sphere radius mean (um; seed: Table 6 r_s,c of wall contacts)",
+            "sphere radius mean (um; paper: Table 6 r_s,c of wall contacts)",
             r.radius_um.map_or(String::new(), |d| {
                 format!("{:.1} (cv {:.0} %)", d.mean, d.cv)
             }),
-            seed(&|t| format!("{:.1}", t.rs_c_mean_um)),
+            paper(&|t| format!("{:.1}", t.rs_c_mean_um)),
         ),
         (
             "d_min, d_max (um)",
@@ -86,11 +86,11 @@ pub fn report_md(model: &ShapeModel, reference: Option<&super::builtin::Target>)
         (
             "centroid offset S1 - G_c / Lmajor",
             format!("{:.3}", r.centroid_offset_rel),
-            seed(&|_| "< 0.05".to_string()),
+            paper(&|_| "< 0.05".to_string()),
         ),
         ("stop", format!("{:?}", r.stop), None),
     ];
-    // "How close": (this - seed) / seed per figure, in the order of `compare::compare`.
+    // "How close": (this - paper) / paper per figure, in the order of `compare::compare`.
     let rel: Vec<String> = reference.map_or_else(Vec::new, |t| {
         super::compare::compare(r, t)
             .iter()
@@ -99,19 +99,19 @@ pub fn report_md(model: &ShapeModel, reference: Option<&super::builtin::Target>)
     });
     let mut s = format!(
         "# Shape {}\n\nPixel size {} um. Axes are full axes (twice Eq. 8-9); perimeter by the \
-         Vossepoel-Smeulders chain length + pi px.\n\n| figure | this | seed | (this - seed) / seed |\n\
+         Vossepoel-Smeulders chain length + pi px.\n\n| figure | this | paper | (this - paper) / paper |\n\
          |---|---|---|---|\n",
         r.source, r.um_per_px
     );
-    for (i, (name, value, seed)) in rows.into_iter().enumerate() {
-        let diff = rel.get(i).filter(|_| seed.is_some()).cloned();
-        let (seed, diff) = (seed.unwrap_or_default(), diff.unwrap_or_default());
-        s.push_str(&format!("| {name} | {value} | {seed} | {diff} |\n"));
+    for (i, (name, value, paper)) in rows.into_iter().enumerate() {
+        let diff = rel.get(i).filter(|_| paper.is_some()).cloned();
+        let (paper, diff) = (paper.unwrap_or_default(), diff.unwrap_or_default());
+        s.push_str(&format!("| {name} | {value} | {paper} | {diff} |\n"));
     }
     if reference.is_some() {
-        let ok = r.centroid_offset_rel < super::compare::SEED_CENTROID_OFFSET_MAX;
+        let ok = r.centroid_offset_rel < super::compare::PAPER_CENTROID_OFFSET_MAX;
         s.push_str(&format!(
-            "\nCentroid offset {} the seed's 5 % bound.\n",
+            "\nCentroid offset {} the paper's 5 % bound.\n",
             if ok { "within" } else { "OUTSIDE" }
         ));
     }
@@ -217,7 +217,7 @@ pub fn write_all(
         &to_json(&model.superquadric, dir)?,
     )?;
     let json = match reference {
-        Some(t) => to_json(&super::compare::report_vs_seed(&model.report, t), dir)?,
+        Some(t) => to_json(&super::compare::report_vs_paper(&model.report, t), dir)?,
         None => to_json(&model.report, dir)?,
     };
     write(&dir.join("report.json"), &json)?;

@@ -54,7 +54,7 @@ pub struct ShapeReport {
     pub area_um2: f64,
     pub perimeter_um: f64,
     pub sphericity: f64,
-    /// |G_c - centre of S1| / Lmajor (Eq. 21; the seed: under 5 %).
+    /// |G_c - centre of S1| / Lmajor (Eq. 21; the paper: under 5 %).
     pub centroid_offset_rel: f64,
     /// Radii of the clump's spheres in um (mean, cv %, x50, span): to set beside Table 6's radii of
     /// the spheres touching the wall.

@@ -10,12 +10,12 @@ use super::set::NamedClump;
 use crate::dem::shape::{Clump, ClumpMass, Model, Shape, ShapeError, builtin};
 
 /// What the output says about the built-in multi-sphere shapes P1-P3.
-pub const BUILTIN_CLUMP_NOTE: &str = "built-in multi-sphere P1-P3: clumps of the seed's clustering \
+pub const BUILTIN_CLUMP_NOTE: &str = "built-in multi-sphere P1-P3: clumps of the paper's clustering \
 method (particle::builtin) on generated silhouettes fitted to Figure 3's axes and sphericity, not the \
-seed's SEM silhouettes";
+paper's SEM silhouettes";
 
 /// The shape named on the command line: a built-in P1-P3, or a clump CSV file (multi-sphere only).
-/// Built-in multi-sphere shapes are the clumps of [`super::builtin`]; the superquadric is the seed's
+/// Built-in multi-sphere shapes are the clumps of [`super::builtin`]; the superquadric is the paper's
 /// ellipsoid of Figure 3's axes. Clumps get their mass properties by `mass`. Returns the shape and
 /// the note the output carries.
 pub fn resolve_shape(

@@ -1,12 +1,12 @@
 //! The superquadric (Eq. 24) fitted to a silhouette by its image moments, Section 3.2.2:
 //! a = b = Lminor / 2, c = Lmajor / 2 with L the FULL axes (twice the value Eq. 8-9 print, see
-//! `metrics`), so a, b, c are half-lengths as Eq. 24 wants. n1 = n2 = 2 gives the seed's ellipsoid.
+//! `metrics`), so a, b, c are half-lengths as Eq. 24 wants. n1 = n2 = 2 gives the paper's ellipsoid.
 //! Body frame: c along z, a along x, b along y.
 
 use super::ShapeError;
 use serde::{Deserialize, Serialize};
 
-/// Blockiness of the seed's ellipsoid.
+/// Blockiness of the paper's ellipsoid.
 pub const DEFAULT_BLOCKINESS: [f64; 2] = [2.0, 2.0];
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

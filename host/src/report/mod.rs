@@ -1,4 +1,4 @@
-//! The statistics report of an analysis: the seed's Table 4 figures over qualified impacts, the
+//! The statistics report of an analysis: the paper's Table 4 figures over qualified impacts, the
 //! cumulative distributions (Figure 5 style), the binned trends of en against omega2 and dtheta
 //! with their linear fits (Figures 7 and 9), `summary.json`, a printed table and SVG/PNG plots.
 //!

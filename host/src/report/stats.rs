@@ -1,8 +1,8 @@
-//! Distribution statistics as the seed reports them (Table 4): mean, coefficient of variation in
+//! Distribution statistics as the paper reports them (Table 4): mean, coefficient of variation in
 //! percent, median x50 and span = (x90 - x10) / x50.
 //!
 //! Quantiles are the linear interpolation between order statistics (Hyndman & Fan type 7, the
-//! default of R, NumPy and MATLAB's `quantile` after sorting), since the seed does not say which it used.
+//! default of R, NumPy and MATLAB's `quantile` after sorting), since the paper does not say which it used.
 //! The standard deviation is the sample one (n - 1), as MATLAB's `std`.
 
 use serde::{Deserialize, Serialize};

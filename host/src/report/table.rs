@@ -1,11 +1,11 @@
-//! The printed statistics table, optionally beside the seed's measured values (Table 4 and the
+//! The printed statistics table, optionally beside the paper's measured values (Table 4 and the
 //! fits of Section 4.3), embedded here so the tool needs no data files.
 
 use std::fmt::Write;
 
 use super::{OBSERVABLES, Summary, TRENDS};
 
-/// One observable of a reference column; `None` where the seed gives no (readable) value.
+/// One observable of a reference column; `None` where the paper gives no (readable) value.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ReferenceStat {
     pub name: &'static str,
@@ -43,8 +43,8 @@ const fn rs(
     }
 }
 
-/// The seed's Table 4 (maltodextrin DE 6 on a tablet and on glass) and its tablet fits. v1t's cv
-/// is printed in the seed as "1.25"/"1.08" and read here as a fraction (125 %, 108 %); glass
+/// The paper's Table 4 (maltodextrin DE 6 on a tablet and on glass) and its tablet fits. v1t's cv
+/// is printed in the paper as "1.25"/"1.08" and read here as a fraction (125 %, 108 %); glass
 /// omega2's span is garbled in the seed and left out.
 pub const REFERENCES: [Reference; 2] = [
     Reference {

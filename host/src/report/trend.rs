@@ -35,7 +35,7 @@ pub struct Bin {
 }
 
 /// Bin the finite points by x. The fits go through (x_mean, y_mean) of each bin, the bin means
-/// the seed fits, placed where the bin's data are rather than at the bin centre.
+/// the paper fits, placed where the bin's data are rather than at the bin centre.
 pub fn bin_trend(points: &[(f64, f64)], cfg: &TrendConfig) -> Vec<Bin> {
     let pts: Vec<(f64, f64)> = points
         .iter()

@@ -1,6 +1,6 @@
 //! Synthetic camera frames with known truth, for the front-end benchmark, the demo and tests:
 //! irregular dark blobs 3-7 px across on a noisy, vignetted back-lit background (10 bit by
-//! default), about 50 per frame as in the seed's experiments. Deterministic: frame `i` of a scene
+//! default), about 50 per frame as in the paper's experiments. Deterministic: frame `i` of a scene
 //! depends only on (seed, i).
 //!
 //! A pixel belongs to a blob iff its centre lies inside the blob's outline, and the particle and
@@ -34,7 +34,7 @@ pub struct SyntheticScene {
 }
 
 impl Default for SyntheticScene {
-    /// The seed's camera: 384 x 384 px, 10 bit, 50 particles of 3-7 px.
+    /// The paper's camera: 384 x 384 px, 10 bit, 50 particles of 3-7 px.
     fn default() -> Self {
         SyntheticScene {
             width: 384,

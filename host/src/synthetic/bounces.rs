@@ -65,9 +65,9 @@ pub struct Scene {
 }
 
 impl Scene {
-    /// The seed's camera (384 x 384, 10 bit, 5000 fps, 28.4 px/mm), dark particles on a bright
+    /// The paper's camera (384 x 384, 10 bit, 5000 fps, 28.4 px/mm), dark particles on a bright
     /// background, substrate line at y = 370, no particles.
-    pub fn seed_camera() -> Self {
+    pub fn jiang2019() -> Self {
         Self {
             width: 384,
             height: 384,
@@ -168,7 +168,7 @@ impl Scene {
     }
 
     /// `n` particles entering from the top at random x every `every` frames (deterministic in
-    /// `seed`), falling at about the seed's impact velocity (0.64 m/s), with en in 0.2..0.6,
+    /// `seed`), falling at about the paper's impact velocity (0.64 m/s), with en in 0.2..0.6,
     /// spin after impact in 0..500 rev/s and the sample particle's size (53 px, aspect 1.38).
     pub fn with_falling_particles(mut self, n: usize, every: u64, seed: u64) -> Self {
         let mut rng = Pcg64::seed_from_u64(seed);
@@ -232,7 +232,7 @@ mod tests {
             orientation_deg: 0.0,
             after_frames: 50,
         };
-        let mut s = Scene::seed_camera();
+        let mut s = Scene::jiang2019();
         s.particles.push(p);
         (s, p)
     }
@@ -272,8 +272,8 @@ mod tests {
 
     #[test]
     fn falling_particles_are_deterministic() {
-        let a = Scene::seed_camera().with_falling_particles(5, 7, 42);
-        let b = Scene::seed_camera().with_falling_particles(5, 7, 42);
+        let a = Scene::jiang2019().with_falling_particles(5, 7, 42);
+        let b = Scene::jiang2019().with_falling_particles(5, 7, 42);
         assert_eq!(a, b);
         assert_eq!(a.particles[3].start_frame, 21);
         assert!(a.particles.iter().all(|p| a.impact(p).is_some()));

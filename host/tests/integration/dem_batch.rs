@@ -162,7 +162,7 @@ fn merged_shards_equal_one_run() {
 }
 
 #[test]
-fn demo_prints_the_dem_batch_beside_the_seed_values() {
+fn demo_prints_the_dem_batch_beside_the_paper_values() {
     let out = Command::new(env!("CARGO_BIN_EXE_analyse"))
         .arg("demo")
         .output()

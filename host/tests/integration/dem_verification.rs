@@ -55,7 +55,7 @@ fn undamped_hertz_contact_time_overlap_and_force() {
     assert!(rel(o.max_overlap, hertz::max_overlap(m, 0.1, e, 0.2)) < 0.01);
     assert!(rel(o.contact_time, hertz::contact_time(m, 0.1, e, 0.2)) < 0.01);
     assert!(rel(o.v2.y, 0.2) < 1e-3);
-    // The seed's particle (d = 137 um, Table 1 material, both sides maltodextrin).
+    // The paper's particle (d = 137 um, Table 1 material, both sides maltodextrin).
     let seed = ContactMaterial {
         cor: 1.0,
         ..ContactMaterial::default()
@@ -150,7 +150,7 @@ fn gross_sliding_limit_of_a_solid_sphere() {
     }
 }
 
-fn seed_sphere(nf: NormalForce) -> Impactor {
+fn paper_sphere(nf: NormalForce) -> Impactor {
     let m = ContactMaterial {
         normal_force: nf,
         ..ContactMaterial::default()
@@ -162,7 +162,7 @@ fn seed_sphere(nf: NormalForce) -> Impactor {
 fn normal_force_variants_give_the_documented_sphere_restitution() {
     let v = Vector3::new(0.0, -0.635, 0.0);
     let e = |nf| {
-        let o = hit(&seed_sphere(nf), v);
+        let o = hit(&paper_sphere(nf), v);
         o.v2.y / 0.635
     };
     let tensile = e(NormalForce::Tensile);

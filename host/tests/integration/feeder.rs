@@ -7,7 +7,7 @@ use rebound_host::feeder::{Drive, FeederScenario, run, summarise, sweep};
 
 #[test]
 fn controller_yield_is_close_to_the_best_fixed_frequency_on_a_stationary_scenario() {
-    let s = FeederScenario::seed_default().stationary();
+    let s = FeederScenario::jiang2019().stationary();
     let duration = 90.0;
     let ctrl = summarise(
         &s,
@@ -34,7 +34,7 @@ fn controller_yield_is_close_to_the_best_fixed_frequency_on_a_stationary_scenari
 
 #[test]
 fn frequency_loop_settles_within_2_s_after_a_new_powder() {
-    let s = FeederScenario::seed_default();
+    let s = FeederScenario::jiang2019();
     let r = step_response(&s, 64, 20.0, 4.0);
     assert!(r.step_hz > 3.0, "{}", r.step_hz);
     assert!(
@@ -55,7 +55,7 @@ fn frequency_loop_settles_within_2_s_after_a_new_powder() {
 
 #[test]
 fn fixed_drive_stays_at_its_frequency_and_counts_what_it_releases() {
-    let s = FeederScenario::seed_default().stationary();
+    let s = FeederScenario::jiang2019().stationary();
     let out = run(&s, Drive::Fixed(66.0), 20.0);
     assert!(out.samples.iter().all(|x| x.setpoint_hz == 66.0));
     // Little's law: particles in view = release rate x mean dwell.
@@ -75,7 +75,7 @@ fn scenario_file_round_trips_and_bad_values_are_refused() {
     let dir = std::env::temp_dir().join(format!("rebound_feeder_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("s.toml");
-    let s = FeederScenario::seed_default();
+    let s = FeederScenario::jiang2019();
     std::fs::write(&path, toml::to_string(&s).unwrap()).unwrap();
     assert_eq!(FeederScenario::load(&path).unwrap(), s);
     std::fs::write(&path, "min_hz = 90.0\n").unwrap();

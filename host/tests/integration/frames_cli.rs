@@ -30,7 +30,7 @@ fn analyse(args: &[&str]) -> (bool, String, String) {
 /// Four separated particles falling onto y = 370, rebounding with en 0.3..0.6 and spins
 /// 0..400 rev/s.
 fn scene() -> Scene {
-    let mut s = Scene::seed_camera();
+    let mut s = Scene::jiang2019();
     for (k, (x, en, spin)) in [
         (60.0, 0.3, 0.0),
         (150.0, 0.4, 100.0),
@@ -65,7 +65,7 @@ fn write_frames(s: &Scene, dir: &Path, n: u64) {
     }
 }
 
-/// What the seed's window-mean estimator should read for `p` around the lowest frame `k`:
+/// What the paper's window-mean estimator should read for `p` around the lowest frame `k`:
 /// mean velocities from the exact positions at k-26..k-1 and k+1..k+26 (window 25, guard 1).
 fn window_mean_expectation(s: &Scene, p: &SyntheticParticle, k: u64) -> (f64, f64) {
     let pos = |f: u64| s.pose(p, f).unwrap();

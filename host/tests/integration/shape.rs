@@ -1,4 +1,4 @@
-//! The clustering method and the shape figures on known shapes, and the built-in P1-P3 against the seed.
+//! The clustering method and the shape figures on known shapes, and the built-in P1-P3 against the paper.
 
 use rebound_host::particle::builtin;
 use rebound_host::particle::mask::Mask;
@@ -203,11 +203,11 @@ fn ct_stack_of_a_ball_gives_one_sphere() {
     );
 }
 
-/// How close the built-in clumps come to the seed's Figure 3 (the README states these bounds): sphere
-/// count within 20 %, d_min/d_max between the seed's and 1.8 times it, porosity within 0.01, and the
-/// S1 - G_c offset under the seed's 5 %.
+/// How close the built-in clumps come to the paper's Figure 3 (the README states these bounds): sphere
+/// count within 20 %, d_min/d_max between the paper's and 1.8 times it, porosity within 0.01, and the
+/// S1 - G_c offset under the paper's 5 %.
 #[test]
-fn builtin_clumps_come_close_to_the_seed() {
+fn builtin_clumps_come_close_to_the_paper() {
     for t in builtin::targets() {
         let r = &builtin::model(&t.name).unwrap().report;
         let dn = (r.n_spheres as f64 - t.n_spheres as f64) / t.n_spheres as f64;
@@ -242,22 +242,22 @@ fn builtin_clumps_come_close_to_the_seed() {
 }
 
 #[test]
-fn builtin_report_carries_the_seed_values_and_the_differences() {
+fn builtin_report_carries_the_paper_values_and_the_differences() {
     let t = builtin::target("P3").unwrap();
     let m = builtin::model("P3").unwrap();
     let dir = std::env::temp_dir().join(format!("rebound-shape-ref-{}", std::process::id()));
     rebound_host::particle::output::write_all(m, &dir, Some(t)).unwrap();
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
-    assert_eq!(json["seed"]["n_spheres"], 33);
-    assert_eq!(json["seed"]["dmin_over_dmax"], 0.154);
+    assert_eq!(json["paper"]["n_spheres"], 33);
+    assert_eq!(json["paper"]["dmin_over_dmax"], 0.154);
     assert_eq!(json["n_spheres"], m.report.n_spheres);
-    let rows = json["vs_seed"].as_array().unwrap();
+    let rows = json["vs_paper"].as_array().unwrap();
     let n = rows.iter().find(|r| r["figure"] == "n_spheres").unwrap();
     let expected = (m.report.n_spheres as f64 - 33.0) / 33.0;
     assert!((n["rel_diff"].as_f64().unwrap() - expected).abs() < 1e-12);
     assert_eq!(
-        json["centroid_offset_within_seed_bound"],
+        json["centroid_offset_within_paper_bound"],
         m.report.centroid_offset_rel < 0.05
     );
     let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
@@ -265,8 +265,8 @@ fn builtin_report_carries_the_seed_values_and_the_differences() {
         md.contains("| spheres | ") && md.contains("| 33 | "),
         "{md}"
     );
-    // A user image has no seed values: the plain report.
+    // A user image has no paper values: the plain report.
     let plain = rebound_host::particle::output::report_md(m, None);
-    assert!(!plain.contains(" %  |") && !plain.contains("within the seed"));
+    assert!(!plain.contains(" %  |") && !plain.contains("within the paper"));
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -24,7 +24,7 @@ struct Run {
 fn run() -> Run {
     let dir: PathBuf =
         std::env::temp_dir().join(format!("rebound-camera-e2e-{}", std::process::id()));
-    let mut sc = Scenario::seed_default();
+    let mut sc = Scenario::jiang2019();
     sc.frames = FRAMES;
     sc.feeder.release_rate_hz = 300.0;
     let r = write_render(&sc, &dir).expect("render");
@@ -60,7 +60,7 @@ fn must_see(t: &TruthPoint) -> bool {
         && (8.0..350.0).contains(&t.y_px)
 }
 
-/// The seed's window-mean estimator applied to the true centroids of `particle` around impact
+/// The paper's window-mean estimator applied to the true centroids of `particle` around impact
 /// frame `k`: (e, en), None when the truth does not cover both windows.
 fn window_mean_on_truth(
     truth: &[TruthPoint],
@@ -207,7 +207,7 @@ fn rendered_scenario_through_the_analyser_matches_the_truth() {
         // The track must hold the particle through the impact for as long as it is sharp (blur
         // under 2 px, as `must_see`). Most rebounds leave the 0.1 mm depth of field within a few
         // frames and then fade (the blur spreads their shadow), which ends their tracks, as it
-        // would in the seed's camera.
+        // would in the paper's camera.
         let sharp_frames: Vec<u64> = (k - 25..=k + 25)
             .filter(|&f| {
                 r.truth.iter().any(|t| {
@@ -241,11 +241,11 @@ fn rendered_scenario_through_the_analyser_matches_the_truth() {
             rebound_host::analysis::records::reject_reasons(rec.reject)
         );
         // Complete windows on both sides (the cv filters aside: most rendered particles leave
-        // the depth of field after the impact and fail cv(area) < 10 %, as the seed's filter
+        // the depth of field after the impact and fail cv(area) < 10 %, as the paper's filter
         // intends).
         let complete = m.e.is_finite() && m.en.is_finite() && m.v1 > 0.0 && m.v2 > 0.0;
         if complete {
-            // The estimator's own reading: the seed's window means on the true centroids.
+            // The estimator's own reading: the paper's window means on the true centroids.
             let est = window_mean_on_truth(
                 &r.truth,
                 ti.particle,

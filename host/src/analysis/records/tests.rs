@@ -95,7 +95,7 @@ fn table_has_both_estimators_and_reasons() {
 fn gravity_matches_the_camera() {
     // 9.81 m/s^2 * 28.4 px/mm / 5000^2 = 0.011144 px/frame^2.
     assert_eq!(Units::default().gravity_q16(), 730);
-    // The seed defaults of the shared analyser are these units' values.
+    // The paper's defaults of the shared analyser are these units' values.
     let mut cfg = rebound_shared::analyser::AnalyserConfig::jiang2019();
     let before = cfg;
     Units::default().apply(&mut cfg, 50.0);

@@ -1,5 +1,5 @@
 //! `analyse bench dem`: 1000 impacts of the 51-sphere clump (P1) and of the P1 superquadric, on
-//! all cores (rayon), with the seed's material and Table 4 velocities; once with the time-step
+//! all cores (rayon), with the paper's material and Table 4 velocities; once with the time-step
 //! rule and once with the fixed 2e-8 s step of the YADE/LIGGGHTS comparison timings.
 
 use std::time::Instant;

@@ -41,7 +41,7 @@ const H: u16 = 384;
 /// Frames before the measured ones: the bootstrap frame, tracks being born.
 const WARM: u32 = 8;
 const MEASURED: u32 = 24;
-/// The seed's camera at 384 x 384 and 5000 fps.
+/// The paper's camera at 384 x 384 and 5000 fps.
 const CAMERA_LINES_PER_S: f64 = 384.0 * 5000.0;
 const CM7_HZ: f64 = 480e6;
 /// Assumed Cortex-M7 instructions per cycle on this integer code from TCM, and Thumb-2

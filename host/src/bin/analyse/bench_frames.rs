@@ -40,7 +40,7 @@ pub fn run(a: FramesBenchArgs) -> Result<()> {
         std::env::temp_dir().join(format!("rebound-bench-frames-{}", std::process::id()))
     });
     std::fs::create_dir_all(&dir)?;
-    let scene = Scene::seed_camera().with_falling_particles(
+    let scene = Scene::jiang2019().with_falling_particles(
         (n / a.every.max(1)) as usize,
         a.every.max(1),
         a.seed,

@@ -9,7 +9,7 @@ use rebound_host::camera::{Scenario, populate};
 use serde_json::json;
 
 pub fn run() -> anyhow::Result<()> {
-    let mut sc = Scenario::seed_default();
+    let mut sc = Scenario::jiang2019();
     sc.frames = 2000;
     sc.feeder.release_rate_hz = 640.0;
     let t0 = Instant::now();

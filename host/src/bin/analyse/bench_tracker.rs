@@ -1,5 +1,5 @@
 //! `analyse bench tracker`: what tracking and impact analysis add to the front end, at 50
-//! particles in view on 384 x 384 frames (the seed's worst case), with the shared analyser as the
+//! particles in view on 384 x 384 frames (the paper's worst case), with the shared analyser as the
 //! firmware runs it. Each particle falls at 3.6 px/frame, rebounds at 1.5 px/frame (one impact per
 //! 120 frames) and re-enters at the top, so tracks are born, impact and die all the time. Times
 //! are wall clock on a possibly shared machine: the overhead ratio is the figure to read.

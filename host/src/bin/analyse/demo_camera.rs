@@ -1,6 +1,6 @@
 //! The demo's simulated-camera part: the default scenario rendered, its frames through the shared
 //! analyser (as `analyse frames` runs it), the measured statistics beside the truth (ideal
-//! camera-plane values of the same impacts) and the seed's Table 4 (tablet).
+//! camera-plane values of the same impacts) and the paper's Table 4 (tablet).
 
 use rebound_host::analysis::frames::{FramesOptions, analyse_frames};
 use rebound_host::analysis::records::{RecordRows, collision_row};
@@ -26,7 +26,7 @@ pub fn run() -> anyhow::Result<()> {
         "== simulated camera: default scenario, {FRAMES} frames rendered and analysed (analyse render + frames)"
     );
     let dir = std::env::temp_dir().join(format!("rebound-demo-camera-{}", std::process::id()));
-    let mut sc = Scenario::seed_default();
+    let mut sc = Scenario::jiang2019();
     sc.frames = FRAMES;
     let r = write_render(&sc, &dir)?;
     let pop = &r.population;
@@ -76,7 +76,7 @@ pub fn run() -> anyhow::Result<()> {
         println!("{name:<10} {q:<24} {a:<24} {t:<24} {seed_mean:>8.3} cv {seed_cv:>5.1}");
     }
     println!(
-        "(the seed's 25-frame mean estimator reads e and en low near terminal velocity; most \
+        "(the paper's 25-frame mean estimator reads e and en low near terminal velocity; most \
          rebounds leave the 0.1 mm depth of field within a few frames and fade, so their window \
          after impact stays short (no e after impact: \"all\" counts only those with one) and cv(area) \
          < 10 % fails)"

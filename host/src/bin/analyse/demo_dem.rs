@@ -1,4 +1,4 @@
-//! The demo's DEM part: a short batch for P1 with both shape models, printed beside the seed's
+//! The demo's DEM part: a short batch for P1 with both shape models, printed beside the paper's
 //! Table 5 / Table 7 values (reference/paper.toml, `simulated.ms.P1` and `simulated.sq.P1`).
 
 use rebound_host::dem::drop::{VN_DEFAULT, VT_DEFAULT};
@@ -35,7 +35,7 @@ const SEED_P1: [(&str, [f64; 4], [f64; 4]); 4] = [
 
 pub fn run() -> anyhow::Result<()> {
     println!(
-        "DEM: {IMPACTS} impacts of P1 per model (seed's Table 1 material, Table 4 velocities)"
+        "DEM: {IMPACTS} impacts of P1 per model (the paper's Table 1 material, Table 4 velocities)"
     );
     for model in [Model::MultiSphere, Model::Superquadric] {
         let (shape, shape_note) = resolve_shape("P1", model, ClumpMass::SumOfSpheres)?;
@@ -79,7 +79,7 @@ pub fn run() -> anyhow::Result<()> {
             (s.contacts.get("ns_c"), s.contacts.get("rs_c_um"))
         {
             println!(
-                "  contacts: ns_c mean {:.3} (seed P1 1.506), rs_c mean {:.1} um (seed P1 21.6)",
+                "  contacts: ns_c mean {:.3} (paper P1 1.506), rs_c mean {:.1} um (paper P1 21.6)",
                 ns.mean, rs.mean
             );
         }

@@ -1,4 +1,4 @@
-//! The demo's last step: a short sim-to-real diagnosis of the seed's Table 4 tablet measurement
+//! The demo's last step: a short sim-to-real diagnosis of the paper's Table 4 tablet measurement
 //! (summary mode) against the multi-sphere P1 model observed through the lens stand-in.
 
 use rebound_host::camera::Observation;
@@ -14,7 +14,7 @@ use rebound_host::simulation::effects::Setup;
 
 pub fn run() -> anyhow::Result<()> {
     println!("\n== sim-to-real diagnosis: seed Table 4 (tablet) against ms P1 through the lens ==");
-    let table = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/seed_table4.toml");
+    let table = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/jiang2019_table4.toml");
     let m = load(std::path::Path::new(table), Some("tablet"))?;
     let setup = Setup {
         shape: resolve_shape("P1", Model::MultiSphere, ClumpMass::SumOfSpheres)?.0,
@@ -35,7 +35,7 @@ pub fn run() -> anyhow::Result<()> {
     let (d, _) = diagnose(&setup, &m, &opt).map_err(anyhow::Error::msg)?;
     print!("{}", short(&d));
     println!(
-        "(full run: analyse diagnose --measured host/assets/seed_table4.toml --table tablet --out DIR)"
+        "(full run: analyse diagnose --measured host/assets/jiang2019_table4.toml --table tablet --out DIR)"
     );
     Ok(())
 }

@@ -18,7 +18,7 @@ pub enum OnOff {
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Feeder scenario (TOML); default: the seed's set-up with the default feeder model.
+    /// Feeder scenario (TOML); default: the paper's set-up with the default feeder model.
     #[arg(long)]
     scenario: Option<PathBuf>,
     /// `on`: the controller drives the feeder; `off`: the fixed frequency of --fixed.
@@ -76,7 +76,7 @@ pub fn run_cmd(a: Args) -> anyhow::Result<()> {
     }
     let mut scenario = match &a.scenario {
         Some(p) => FeederScenario::load(p)?,
-        None => FeederScenario::seed_default(),
+        None => FeederScenario::jiang2019(),
     };
     if let Some(seed) = a.seed {
         scenario.seed = seed;

@@ -20,7 +20,7 @@ use crate::report_args::{ReportArgs, UnitArgs};
 pub enum PolarityArg {
     /// From the data (the particles are the minority side of the threshold).
     Auto,
-    /// Dark particles on a bright back-light (the seed's set-up).
+    /// Dark particles on a bright back-light (the paper's set-up).
     Dark,
     /// Bright particles on a dark background.
     Bright,
@@ -28,7 +28,7 @@ pub enum PolarityArg {
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
 pub enum EstimatorArg {
-    /// The seed's: mean velocity over the window before and after impact.
+    /// The paper's: mean velocity over the window before and after impact.
     Mean,
     /// Fit of the motion (gravity and drag) in each window, extrapolated to the impact.
     Fit,
@@ -50,13 +50,13 @@ pub struct FramesArgs {
     /// turning point of the tracks].
     #[arg(long)]
     pub substrate: Option<f64>,
-    /// Frames averaged or fitted before and after the impact [default: 25, the seed's].
+    /// Frames averaged or fitted before and after the impact [default: 25, the paper's].
     #[arg(long)]
     pub window: Option<u8>,
     /// Frames next to the impact left out on each side [default: 1].
     #[arg(long)]
     pub guard: Option<u8>,
-    /// Velocity estimator of e, en, et and the angles [default: mean, the seed's].
+    /// Velocity estimator of e, en, et and the angles [default: mean, the paper's].
     #[arg(long, value_enum)]
     pub estimator: Option<EstimatorArg>,
     /// Qualification: largest cv of the area over the track, a fraction [default: 0.10].

@@ -49,7 +49,7 @@ enum Command {
         #[command(subcommand)]
         which: bench::Which,
     },
-    /// DEM batch of the seed's drop experiment: writes collisions.csv and summary.json.
+    /// DEM batch of the paper's drop experiment: writes collisions.csv and summary.json.
     Simulate(simulate::Args),
     /// Sim-to-real gap: where it lies, which unmodelled effect explains it, how far it shrinks.
     Diagnose(diagnose::Args),

@@ -8,7 +8,7 @@ use rebound_host::camera::frames::write_render;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Scenario TOML (every field optional) [default: the seed's set-up]
+    /// Scenario TOML (every field optional) [default: the paper's set-up]
     #[arg(long)]
     scenario: Option<PathBuf>,
     /// Output directory: frame_NNNNNN.pgm, gt_frames.csv, gt_particles.csv, scenario.toml.
@@ -27,12 +27,12 @@ pub struct Args {
 
 pub fn run(a: Args) -> anyhow::Result<()> {
     if a.print_default {
-        print!("{}", Scenario::seed_default().to_toml());
+        print!("{}", Scenario::jiang2019().to_toml());
         return Ok(());
     }
     let mut sc = match &a.scenario {
         Some(p) => Scenario::read(p).map_err(anyhow::Error::msg)?,
-        None => Scenario::seed_default(),
+        None => Scenario::jiang2019(),
     };
     if let Some(n) = a.frames {
         if n == 0 {

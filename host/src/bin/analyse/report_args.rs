@@ -10,10 +10,10 @@ use rebound_host::report::{REFERENCES, Reference, TrendConfig};
 
 #[derive(Debug, Args)]
 pub struct UnitArgs {
-    /// Camera frame rate in frames per second (the seed's camera: 5000).
+    /// Camera frame rate in frames per second (the paper's camera: 5000).
     #[arg(long, default_value_t = 5000.0)]
     pub frame_rate: f64,
-    /// Image scale in pixels per millimetre (the seed's optics: 28.4).
+    /// Image scale in pixels per millimetre (the paper's optics: 28.4).
     #[arg(long, default_value_t = 28.4)]
     pub scale: f64,
 }

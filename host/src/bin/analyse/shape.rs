@@ -1,5 +1,5 @@
 //! `analyse shape`: a particle image (or CT stack, or a built-in shape) to a multi-sphere clump and
-//! a superquadric, with the seed's Figure 3 figures.
+//! a superquadric, with the paper's Figure 3 figures.
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
@@ -17,7 +17,7 @@ pub struct ShapeArgs {
     /// Stack of binary slices (multi-page TIFF or a folder of slices): starts at step 4.
     #[arg(long, conflicts_with_all = ["image", "builtin"])]
     pub ct: Option<PathBuf>,
-    /// Built-in shape P1, P2 or P3 (Figure 3 of the seed).
+    /// Built-in shape P1, P2 or P3 (Figure 3 of the paper).
     #[arg(long, conflicts_with = "image")]
     pub builtin: Option<String>,
     /// Output folder.
@@ -42,7 +42,7 @@ pub struct ShapeArgs {
     /// many hundreds of pixels.
     #[arg(long, default_value_t = 1)]
     pub bin: usize,
-    /// Superquadric blockiness n1,n2 (2,2: the seed's ellipsoid).
+    /// Superquadric blockiness n1,n2 (2,2: the paper's ellipsoid).
     #[arg(long, value_parser = parse_pair, default_value = "2,2")]
     pub blockiness: [f64; 2],
 }

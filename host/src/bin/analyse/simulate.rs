@@ -1,4 +1,4 @@
-//! `analyse simulate`: a DEM batch of the seed's drop experiment.
+//! `analyse simulate`: a DEM batch of the paper's drop experiment.
 
 use std::path::PathBuf;
 
@@ -57,7 +57,7 @@ pub struct Args {
     /// Particle-wall friction coefficient [default: Table 1, 0.5]
     #[arg(long)]
     friction: Option<f64>,
-    /// Clump mass properties: `spheres` (Eq. 20-22, overlaps counted twice, as the seed writes
+    /// Clump mass properties: `spheres` (Eq. 20-22, overlaps counted twice, as the paper writes
     /// them) or `voxel` (the union of the spheres, integrated on a 200-voxel grid).
     #[arg(long, value_enum, default_value_t = ClumpMassArg::Spheres)]
     clump_mass: ClumpMassArg,

@@ -1,4 +1,4 @@
-//! The seed's Appendix A contact law (Hertzian spring-dashpot, as LIGGGHTS `gran model hertz
+//! The paper's Appendix A contact law (Hertzian spring-dashpot, as LIGGGHTS `gran model hertz
 //! tangential history`), for one contact.
 //!
 //! Normal: F_n = k_n d - eta_n v_n with k_n = 4/3 E* sqrt(R* d) (Eq. A.4),

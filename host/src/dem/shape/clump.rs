@@ -1,5 +1,5 @@
 //! Multi-sphere particle (Section 3.2.1): rigidly joined spheres of one density. Mass, centroid and
-//! inertia by Eq. 20-22 (sums over the member spheres, overlaps counted as the seed counts them),
+//! inertia by Eq. 20-22 (sums over the member spheres, overlaps counted as the paper counts them),
 //! then stored in the principal frame: centroid at the origin, axes the principal axes.
 
 use std::io::Read;
@@ -29,7 +29,7 @@ pub struct Clump {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ClumpMass {
-    /// Eq. 20-22 of the seed: sums over the member spheres (overlaps counted twice).
+    /// Eq. 20-22 of the paper: sums over the member spheres (overlaps counted twice).
     SumOfSpheres,
     /// The union of the spheres by voxel integration (this many voxels along the longest side).
     Voxel(usize),

@@ -77,7 +77,7 @@ impl Shape {
     }
 }
 
-/// The shape representation of the seed (Section 3.2).
+/// The shape representation of the paper (Section 3.2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Model {
     /// Multi-sphere (`ms`).

@@ -1,9 +1,9 @@
-//! The built-in shapes P1-P3 with the axes and sphere counts of the seed's Figure 3.
+//! The built-in shapes P1-P3 with the axes and sphere counts of the paper's Figure 3.
 //!
-//! The superquadric is the seed's own construction (ellipsoid a = b = Lminor/2, c = Lmajor/2).
+//! The superquadric is the paper's own construction (ellipsoid a = b = Lminor/2, c = Lmajor/2).
 //! The multi-sphere bodies are STAND-INS until clumps generated from the SEM silhouettes replace
 //! them: spheres packed greedily into that ellipsoid, largest first (the biggest inscribed sphere
-//! at the centre, like the seed's S1), each new centre outside the spheres already placed, radii
+//! at the centre, like the paper's S1), each new centre outside the spheres already placed, radii
 //! not below the figure's dmin/dmax, until the figure's number of spheres is reached.
 
 use nalgebra::Vector3;
@@ -12,7 +12,7 @@ use super::{Clump, Model, Shape, ShapeError, Superquadric};
 
 /// What the output says about the built-in multi-sphere shapes.
 pub const STAND_IN_NOTE: &str = "built-in multi-sphere P1-P3 are stand-in clumps (spheres packed \
-into the Figure 3 ellipsoid with its sphere count), not the clumps of the seed's SEM silhouettes";
+into the Figure 3 ellipsoid with its sphere count), not the clumps of the paper's SEM silhouettes";
 
 /// Figure 3: (name, major axis m, minor axis m, number of spheres, dmin/dmax).
 const FIGURE3: [(&str, f64, f64, usize, f64); 3] = [
@@ -28,9 +28,7 @@ pub fn builtin(name: &str, model: Model) -> Result<Shape, ShapeError> {
         .find(|f| f.0.eq_ignore_ascii_case(name))
         .ok_or_else(|| ShapeError::Unknown(name.to_string()))?;
     match model {
-        Model::Superquadric => Ok(Shape::Superquadric(Superquadric::seed_ellipsoid(
-            major, minor,
-        )?)),
+        Model::Superquadric => Ok(Shape::Superquadric(Superquadric::spheroid(major, minor)?)),
         Model::MultiSphere => Ok(Shape::Clump(Clump::new(&pack_ellipsoid(
             minor / 2.0,
             major / 2.0,

@@ -42,8 +42,8 @@ impl Superquadric {
         Ok(Self { a, b, c, n1, n2 })
     }
 
-    /// The seed's ellipsoid: a = b = Lminor/2, c = Lmajor/2, n1 = n2 = 2 (full axis lengths given).
-    pub fn seed_ellipsoid(major: f64, minor: f64) -> Result<Self, ShapeError> {
+    /// The paper's ellipsoid: a = b = Lminor/2, c = Lmajor/2, n1 = n2 = 2 (full axis lengths given).
+    pub fn spheroid(major: f64, minor: f64) -> Result<Self, ShapeError> {
         Self::new(minor / 2.0, minor / 2.0, major / 2.0, 2.0, 2.0)
     }
 
@@ -108,7 +108,7 @@ impl ShapeGeometry for Superquadric {
 pub fn support(s: &Superquadric, d: &Vector3<f64>) -> Vector3<f64> {
     let (n1, n2) = (s.n1, s.n2);
     if n1 == 2.0 && n2 == 2.0 {
-        // Ellipsoid (the seed's case): the same formula without powers.
+        // Ellipsoid (the paper's case): the same formula without powers.
         let w = Vector3::new(s.a * s.a * d.x, s.b * s.b * d.y, s.c * s.c * d.z);
         return w / w.dot(d).sqrt();
     }
