@@ -7,13 +7,15 @@
 use rebound_host::particle::builtin::{UM_PER_PX, silhouette_at, targets};
 use rebound_host::particle::pipeline::{ShapeParams, from_silhouette};
 
-fn main() -> Result<(), rebound_host::particle::ShapeError> {
+fn main() -> Result<(), rebound_host::particle::ParticleError> {
     let args: Vec<String> = std::env::args().collect();
     let um = match args.iter().position(|a| a == "--um-per-px") {
         Some(i) => args
             .get(i + 1)
             .and_then(|v| v.parse().ok())
-            .ok_or_else(|| rebound_host::particle::ShapeError::Invalid("--um-per-px X".into()))?,
+            .ok_or_else(|| {
+                rebound_host::particle::ParticleError::Invalid("--um-per-px X".into())
+            })?,
         None => UM_PER_PX,
     };
     for t in targets() {

@@ -25,6 +25,7 @@ pub mod collisions;
 pub mod dem;
 pub mod diagnose;
 pub mod effects;
+pub mod experiment;
 pub mod feeder;
 pub mod image;
 pub mod particle;

@@ -15,6 +15,7 @@ use rebound_shared::threshold::Polarity;
 use serde::Serialize;
 
 use crate::collisions::{CollisionRow, CollisionTable, CollisionsError};
+use crate::experiment::{GRAVITY, JIANG2019};
 
 /// Camera scale and frame rate (defaults: Table 1 of the paper).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -26,8 +27,8 @@ pub struct Units {
 impl Default for Units {
     fn default() -> Self {
         Self {
-            scale_px_per_mm: 28.4,
-            frame_rate_hz: 5000.0,
+            scale_px_per_mm: JIANG2019.scale_px_per_mm,
+            frame_rate_hz: JIANG2019.frame_rate_hz,
         }
     }
 }
@@ -41,9 +42,9 @@ impl Units {
     pub fn rev_per_s(&self, q8_mdeg_per_frame: f64) -> f64 {
         q8_mdeg_per_frame / 256.0 / 1000.0 * self.frame_rate_hz / 360.0
     }
-    /// Gravity in q16 pixel per frame^2 for the shared tracker (9.81 m/s^2).
+    /// Gravity in q16 pixel per frame^2 for the shared tracker.
     pub fn gravity_q16(&self) -> i32 {
-        let px_per_frame2 = 9.81 * self.scale_px_per_mm * 1000.0 / self.frame_rate_hz.powi(2);
+        let px_per_frame2 = GRAVITY * self.scale_px_per_mm * 1000.0 / self.frame_rate_hz.powi(2);
         (px_per_frame2 * 65536.0).round() as i32
     }
     /// A rotational frequency (rev/s) as the shared analyser's rate unit, 1/256 mdeg per frame

@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 use crate::dem::air::Air;
 use crate::dem::material::{ContactMaterial, Elastic, FRICTION, INPUT_COR, MALTODEXTRIN};
 use crate::dem::shape::Model;
+use crate::experiment::JIANG2019;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -31,7 +32,7 @@ pub struct Feeder {
 impl Default for Feeder {
     fn default() -> Self {
         Self {
-            tip_mm: [0.0, 150.0, 0.0],
+            tip_mm: [0.0, JIANG2019.drop_height_m * 1e3, 0.0],
             release_rate_hz: 200.0,
             spread_across_mm: 1.5,
             spread_along_mm: 0.1,
@@ -118,14 +119,14 @@ pub struct Camera {
 impl Default for Camera {
     fn default() -> Self {
         Self {
-            width: 384,
-            height: 384,
-            frame_rate_hz: 5000.0,
+            width: u32::from(JIANG2019.width_px),
+            height: u32::from(JIANG2019.height_px),
+            frame_rate_hz: JIANG2019.frame_rate_hz,
             exposure_s: 1e-4,
-            scale_px_per_mm: 28.4,
-            bit_depth: 10,
+            scale_px_per_mm: JIANG2019.scale_px_per_mm,
+            bit_depth: JIANG2019.bit_depth,
             f_number: 2.8,
-            depth_of_field_mm: 0.1,
+            depth_of_field_mm: JIANG2019.depth_of_field_m * 1e3,
             focus_z_mm: 0.0,
             view_centre_mm: [0.0, 5.96],
             background: 800.0,

@@ -40,16 +40,14 @@ use crate::camera::scenario::Camera;
 use crate::collisions::CollisionRow;
 use crate::dem::drop::{ImpactOutcome, ImpactStart, particle_rng};
 use crate::dem::shape::Shape;
+use crate::experiment::JIANG2019;
 
-/// Frames per averaging window and the frame interval (Table 1).
-pub const WINDOW_FRAMES: f64 = 25.0;
-pub const FRAME_INTERVAL: f64 = 2.0e-4;
-pub use crate::dem::air::GRAVITY;
+pub use crate::experiment::GRAVITY;
 /// Nominal segmentation jitter: centroid (px) and spin (rev/s RMS).
 pub const CENTROID_JITTER_PX: f64 = 0.15;
 pub const SPIN_JITTER_REV_S: f64 = 100.0;
 /// RMS error of the net spin before impact (rev/s) on a particle that does not spin. White
-/// orientation jitter would give SPIN_JITTER_REV_S / WINDOW_FRAMES = 4 rev/s; the rendered lens
+/// orientation jitter would give SPIN_JITTER_REV_S / 25 frames = 4 rev/s; the rendered lens
 /// reads 10-11 rev/s RMS on non-spinning P1 particles (multi-sphere and superquadric; the
 /// `stand_in_matches_the_rendered_lens` test re-measures it): the orientation errors of successive
 /// frames are correlated, as a blob's pixelation changes slowly while it moves by a fraction of a
@@ -59,10 +57,8 @@ pub const NET_SPIN_JITTER_REV_S: f64 = 10.0;
 /// falling particle crosses pixels) and after it (poses spread over the window, the body turning
 /// with its rebound spin).
 const ASPECT_POSES: usize = 4;
-pub const PX_PER_M: f64 = 28.4e3;
-pub const DEPTH_OF_FIELD: f64 = 1.0e-4;
 /// Out-of-plane drift the cv(area) filter tolerates (stand-in: 10 depths of field).
-pub const FOCUS_TOLERANCE: f64 = 10.0 * DEPTH_OF_FIELD;
+pub const FOCUS_TOLERANCE: f64 = 10.0 * JIANG2019.depth_of_field_m;
 /// Largest in-plane-axis rotation within one window that keeps cv(area) under 10 % (stand-in).
 pub const TUMBLE_LIMIT_RAD: f64 = 3.0;
 
@@ -110,8 +106,8 @@ impl Rejection {
 /// The shared analyser's largest |net spin before impact| (rev/s) at the camera's frame rate.
 pub fn pre_spin_max_rev_s() -> f64 {
     let units = Units {
-        frame_rate_hz: 1.0 / FRAME_INTERVAL,
-        scale_px_per_mm: PX_PER_M * 1e-3,
+        frame_rate_hz: JIANG2019.frame_rate_hz,
+        scale_px_per_mm: JIANG2019.scale_px_per_mm,
     };
     units.rev_per_s(f64::from(ImpactConfig::default().pre_spin_max_q8))
 }
@@ -166,7 +162,7 @@ pub fn measure(
     let jitter = m.jitter;
     let lens_on = jitter > 0.0;
     let windowed = lens_on || m.drag > 0.0;
-    let t = WINDOW_FRAMES * FRAME_INTERVAL;
+    let t = JIANG2019.window_s();
     let mut seen = o.clone();
     if windowed {
         seen.v1 = window_mean(&o.v1, p, lens_on, m.drag, t, -1.0);
@@ -177,7 +173,7 @@ pub fn measure(
     if lens_on {
         let mut rng = particle_rng(seed, index, TAG_LENS);
         let mut n = || -> f64 { StandardNormal.sample(&mut rng) };
-        let sv = std::f64::consts::SQRT_2 * jitter * CENTROID_JITTER_PX / PX_PER_M / t;
+        let sv = std::f64::consts::SQRT_2 * jitter * CENTROID_JITTER_PX / JIANG2019.px_per_m() / t;
         seen.v1 += Vector3::new(n(), n(), 0.0) * sv;
         seen.v2 += Vector3::new(n(), n(), 0.0) * sv;
         spin_noise = n() * jitter * SPIN_JITTER_REV_S;
@@ -252,7 +248,7 @@ mod tests {
     #[test]
     fn windowed_mean_of_a_decelerating_particle_lowers_en() {
         let p = flyer();
-        let t = WINDOW_FRAMES * FRAME_INTERVAL;
+        let t = JIANG2019.window_s();
         let v1 = Vector3::new(0.0, -0.635, 0.0);
         let v2 = Vector3::new(0.0, 0.25, 0.0);
         let en = |g: bool, k: f64| {

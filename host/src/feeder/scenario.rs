@@ -5,6 +5,8 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use crate::experiment::JIANG2019;
+
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
     #[error("cannot read feeder scenario {path}: {source}")]
@@ -106,12 +108,12 @@ pub struct Flight {
 impl Default for Flight {
     fn default() -> Self {
         Self {
-            drop_height_m: 0.150,
+            drop_height_m: JIANG2019.drop_height_m,
             diameter_m: 148e-6,
             density_kg_m3: 1500.0,
             fall_time_sd_s: 0.005,
-            view_height_m: 384.0 / 28.4e3,
-            substrate_depth_m: 0.8 * 384.0 / 28.4e3,
+            view_height_m: f64::from(JIANG2019.height_px) / JIANG2019.px_per_m(),
+            substrate_depth_m: 0.8 * f64::from(JIANG2019.height_px) / JIANG2019.px_per_m(),
             restitution: 0.536,
             dwell_sigma: 0.2,
         }
@@ -176,7 +178,7 @@ impl FeederScenario {
     pub fn jiang2019() -> Self {
         Self {
             seed: 1,
-            frame_rate_hz: 5000.0,
+            frame_rate_hz: JIANG2019.frame_rate_hz,
             min_hz: 50.0,
             max_hz: 80.0,
             ambiguity_ceiling: 0.02,

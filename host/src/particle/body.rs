@@ -6,7 +6,7 @@
 //! boundary is taken half-way between an inside and an outside voxel centre, so the radius at a voxel
 //! is its exact Euclidean distance to the nearest outside voxel centre minus 0.5.
 
-use super::ShapeError;
+use super::ParticleError;
 use super::edt::squared_edt;
 use super::mask::Mask;
 use rayon::prelude::*;
@@ -38,9 +38,9 @@ const OUTSIDE: f32 = -1.0;
 /// Largest voxel body accepted (4 bytes a voxel for the field, twice during the growth: ~1 GB).
 pub const MAX_VOXELS: usize = 120_000_000;
 
-fn check_size(voxels: usize) -> Result<(), ShapeError> {
+fn check_size(voxels: usize) -> Result<(), ParticleError> {
     if voxels > MAX_VOXELS {
-        return Err(ShapeError::Invalid(format!(
+        return Err(ParticleError::Invalid(format!(
             "the voxel body would have {voxels} voxels (limit {MAX_VOXELS}); bin the image \
              (--bin K) so the particle spans fewer pixels"
         )));
@@ -53,8 +53,8 @@ impl Body {
     /// d(S1), S1 moved to the mid-plane z = d(S1)/2. The body is a prism, so the distance from a voxel
     /// to its boundary is exactly the smaller of the in-plane distance and the distance to the two
     /// faces, which gives the same field as a 3-D transform of the extruded voxels, without it.
-    pub fn extrude(mask: &Mask) -> Result<Body, ShapeError> {
-        let (x0, y0, x1, y1) = bounding_box(mask)?;
+    pub fn extrude(mask: &Mask) -> Result<Body, ParticleError> {
+        let (x0, y0, x1, y1) = mask.bounding_box()?;
         // One background pixel around the crop, so the grid edge counts as outside.
         let (w, h) = (x1 - x0 + 3, y1 - y0 + 3);
         let local: Vec<bool> = (0..w * h)
@@ -72,7 +72,7 @@ impl Body {
             );
         let r1 = f64::from(best_d2).sqrt() - 0.5;
         if r1 <= 0.0 {
-            return Err(ShapeError::Invalid(
+            return Err(ParticleError::Invalid(
                 "the silhouette is thinner than a pixel".into(),
             ));
         }
@@ -122,10 +122,10 @@ impl Body {
 
     /// Step 4 directly, for a 3-D voxel body (a stack of binary CT slices, x fastest, then y, then
     /// slice z): exact 3-D EDT, S1 the largest inscribed sphere.
-    pub fn from_voxels(inside: &[bool], dims: [usize; 3]) -> Result<Body, ShapeError> {
+    pub fn from_voxels(inside: &[bool], dims: [usize; 3]) -> Result<Body, ParticleError> {
         let [nx, ny, nz] = dims;
         if nx == 0 || ny == 0 || nz == 0 || inside.len() != nx * ny * nz {
-            return Err(ShapeError::Invalid(format!(
+            return Err(ParticleError::Invalid(format!(
                 "voxel stack of {nx} x {ny} x {nz} with {} values",
                 inside.len()
             )));
@@ -143,7 +143,7 @@ impl Body {
         }
         let volume = padded.iter().filter(|&&b| b).count() as f64;
         if volume == 0.0 {
-            return Err(ShapeError::Invalid(
+            return Err(ParticleError::Invalid(
                 "the voxel stack holds no particle voxels".into(),
             ));
         }
@@ -182,19 +182,6 @@ impl Body {
             depth: nz as f64,
         })
     }
-}
-
-/// Inclusive bounding box (x0, y0, x1, y1) of the `true` pixels.
-pub fn bounding_box(mask: &Mask) -> Result<(usize, usize, usize, usize), ShapeError> {
-    let mut bb: Option<(usize, usize, usize, usize)> = None;
-    for (i, _) in mask.data.iter().enumerate().filter(|(_, b)| **b) {
-        let (x, y) = (i % mask.width, i / mask.width);
-        bb = Some(match bb {
-            None => (x, y, x, y),
-            Some((a, b, c, d)) => (a.min(x), b.min(y), c.max(x), d.max(y)),
-        });
-    }
-    bb.ok_or_else(|| ShapeError::Invalid("the silhouette is empty".into()))
 }
 
 #[cfg(test)]

@@ -11,8 +11,8 @@
 use super::mask::Mask;
 use super::metrics::Outline;
 use super::pipeline::{ShapeModel, ShapeParams, from_silhouette};
-use super::superquadric::Superquadric;
-use super::{ShapeError, SphereSpec};
+use super::{ParticleError, SphereSpec};
+use crate::dem::shape::Superquadric;
 use rand::{RngExt, SeedableRng};
 use rayon::prelude::*;
 use std::sync::OnceLock;
@@ -77,11 +77,11 @@ pub fn targets() -> &'static [Target] {
     })
 }
 
-pub fn target(name: &str) -> Result<&'static Target, ShapeError> {
+pub fn target(name: &str) -> Result<&'static Target, ParticleError> {
     targets()
         .iter()
         .find(|t| t.name.eq_ignore_ascii_case(name))
-        .ok_or_else(|| ShapeError::UnknownBuiltin(name.to_string()))
+        .ok_or_else(|| ParticleError::UnknownBuiltin(name.to_string()))
 }
 
 struct Outline2 {
@@ -145,18 +145,18 @@ impl Outline2 {
 }
 
 /// The silhouette of a built-in shape (pixels of `UM_PER_PX`), by the fixed-point search.
-pub fn silhouette(name: &str) -> Result<Mask, ShapeError> {
+pub fn silhouette(name: &str) -> Result<Mask, ParticleError> {
     let t = target(name)?;
     silhouette_with_phases(t, t.phase_seed)
 }
 
 /// The silhouette fitted to `t`'s figures with another phase seed (to compare outlines).
-pub fn silhouette_with_phases(t: &Target, phase_seed: u64) -> Result<Mask, ShapeError> {
+pub fn silhouette_with_phases(t: &Target, phase_seed: u64) -> Result<Mask, ParticleError> {
     silhouette_at(t, phase_seed, UM_PER_PX)
 }
 
 /// The silhouette fitted to `t`'s figures, rasterised at `um_per_px` (to compare grids).
-pub fn silhouette_at(t: &Target, phase_seed: u64, um_per_px: f64) -> Result<Mask, ShapeError> {
+pub fn silhouette_at(t: &Target, phase_seed: u64, um_per_px: f64) -> Result<Mask, ParticleError> {
     let shape = Outline2::new(phase_seed);
     let (mut s, mut q, mut g) = (t.major_um / 2.0 / um_per_px, t.major_um / t.minor_um, 0.5);
     let mut mask = shape.raster(s, q, g);
@@ -178,8 +178,9 @@ pub fn silhouette_at(t: &Target, phase_seed: u64, um_per_px: f64) -> Result<Mask
     mask.largest_blob()?.cropped(10)
 }
 
-fn cache(name: &str) -> Result<&'static ShapeModel, ShapeError> {
-    static MODELS: [OnceLock<Result<ShapeModel, ShapeError>>; 3] = [const { OnceLock::new() }; 3];
+fn cache(name: &str) -> Result<&'static ShapeModel, ParticleError> {
+    static MODELS: [OnceLock<Result<ShapeModel, ParticleError>>; 3] =
+        [const { OnceLock::new() }; 3];
     let t = target(name)?;
     let idx = targets().iter().position(|x| x.name == t.name).unwrap_or(0);
     MODELS[idx]
@@ -196,16 +197,16 @@ fn cache(name: &str) -> Result<&'static ShapeModel, ShapeError> {
 }
 
 /// The shape model of P1, P2 or P3 with the default parameters (cached).
-pub fn model(name: &str) -> Result<&'static ShapeModel, ShapeError> {
+pub fn model(name: &str) -> Result<&'static ShapeModel, ParticleError> {
     cache(name)
 }
 
 /// The clump of P1, P2 or P3: spheres in metres about the centre of mass (cached).
-pub fn clump_spheres(name: &str) -> Result<Vec<SphereSpec>, ShapeError> {
+pub fn clump_spheres(name: &str) -> Result<Vec<SphereSpec>, ParticleError> {
     Ok(cache(name)?.spheres.clone())
 }
 
 /// The ellipsoid (n1 = n2 = 2) of P1, P2 or P3 (cached).
-pub fn superquadric(name: &str) -> Result<Superquadric, ShapeError> {
+pub fn superquadric(name: &str) -> Result<Superquadric, ParticleError> {
     Ok(cache(name)?.superquadric)
 }

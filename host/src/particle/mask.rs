@@ -1,7 +1,7 @@
 //! Binary silhouettes: the particle's pixels of one image, as the largest 8-connected blob with its
 //! holes filled (the clustering and the shape figures describe the outer outline only).
 
-use super::ShapeError;
+use super::ParticleError;
 
 /// A binary image, row-major, `true` = particle. Pixel (x, y) has its centre at (x + 0.5, y + 0.5)
 /// in pixel units (column x to the right, row y downward).
@@ -13,9 +13,9 @@ pub struct Mask {
 }
 
 impl Mask {
-    pub fn new(width: usize, height: usize, data: Vec<bool>) -> Result<Self, ShapeError> {
+    pub fn new(width: usize, height: usize, data: Vec<bool>) -> Result<Self, ParticleError> {
         if width == 0 || height == 0 || data.len() != width * height {
-            return Err(ShapeError::Invalid(format!(
+            return Err(ParticleError::Invalid(format!(
                 "mask of {width} x {height} pixels with {} values",
                 data.len()
             )));
@@ -47,12 +47,25 @@ impl Mask {
             && self.data[y as usize * self.width + x as usize]
     }
 
+    /// Inclusive bounding box (x0, y0, x1, y1) of the `true` pixels.
+    pub fn bounding_box(&self) -> Result<(usize, usize, usize, usize), ParticleError> {
+        let mut bb: Option<(usize, usize, usize, usize)> = None;
+        for (i, _) in self.data.iter().enumerate().filter(|(_, b)| **b) {
+            let (x, y) = (i % self.width, i / self.width);
+            bb = Some(match bb {
+                None => (x, y, x, y),
+                Some((a, b, c, d)) => (a.min(x), b.min(y), c.max(x), d.max(y)),
+            });
+        }
+        bb.ok_or_else(|| ParticleError::Invalid("the silhouette is empty".into()))
+    }
+
     pub fn count(&self) -> usize {
         self.data.iter().filter(|&&b| b).count()
     }
 
     /// The largest 8-connected blob with its holes filled. Error when the mask is empty.
-    pub fn largest_blob(&self) -> Result<Mask, ShapeError> {
+    pub fn largest_blob(&self) -> Result<Mask, ParticleError> {
         let (w, h) = (self.width, self.height);
         let mut label = vec![0u32; w * h];
         let mut best = (0usize, 0u32);
@@ -85,7 +98,7 @@ impl Mask {
             }
         }
         if best.0 == 0 {
-            return Err(ShapeError::Invalid(
+            return Err(ParticleError::Invalid(
                 "the image holds no particle pixels".into(),
             ));
         }
@@ -144,8 +157,8 @@ impl Mask {
     }
 
     /// The bounding box of the `true` pixels with `margin` background pixels around it.
-    pub fn cropped(&self, margin: usize) -> Result<Mask, ShapeError> {
-        let (x0, y0, x1, y1) = super::body::bounding_box(self)?;
+    pub fn cropped(&self, margin: usize) -> Result<Mask, ParticleError> {
+        let (x0, y0, x1, y1) = self.bounding_box()?;
         let (w, h) = (x1 - x0 + 1 + 2 * margin, y1 - y0 + 1 + 2 * margin);
         let (ox, oy) = (x0 as i64 - margin as i64, y0 as i64 - margin as i64);
         let data = (0..w * h)
@@ -155,9 +168,9 @@ impl Mask {
     }
 
     /// Bin by `k` x `k` pixels: a binned pixel is particle when at least half its pixels are.
-    pub fn binned(&self, k: usize) -> Result<Mask, ShapeError> {
+    pub fn binned(&self, k: usize) -> Result<Mask, ParticleError> {
         if k == 0 {
-            return Err(ShapeError::Invalid("bin factor 0".into()));
+            return Err(ParticleError::Invalid("bin factor 0".into()));
         }
         let (w, h) = (self.width.div_ceil(k), self.height.div_ceil(k));
         let data = (0..w * h)
@@ -201,9 +214,9 @@ pub fn silhouette_from_grey(
     height: usize,
     pixels: &[u16],
     threshold: u16,
-) -> Result<Mask, ShapeError> {
+) -> Result<Mask, ParticleError> {
     if pixels.len() != width * height {
-        return Err(ShapeError::Invalid(format!(
+        return Err(ParticleError::Invalid(format!(
             "image of {width} x {height} pixels with {} values",
             pixels.len()
         )));
@@ -223,7 +236,7 @@ pub fn silhouette_from_grey(
 
 /// The particle of a grey (or already binary) image: the paper's iterative threshold (Section 2.3.1,
 /// mid-range start) on the image's histogram, then `silhouette_from_grey`.
-pub fn silhouette_from_image(img: &crate::image::GrayImage) -> Result<Mask, ShapeError> {
+pub fn silhouette_from_image(img: &crate::image::GrayImage) -> Result<Mask, ParticleError> {
     let mut hist = vec![0u32; usize::from(img.max_value()) + 1];
     for &p in &img.pixels {
         if let Some(bin) = hist.get_mut(usize::from(p)) {
@@ -234,7 +247,9 @@ pub fn silhouette_from_image(img: &crate::image::GrayImage) -> Result<Mask, Shap
         &hist,
         rebound_shared::threshold::InitialThreshold::MidRange,
     )
-    .ok_or_else(|| ShapeError::Invalid("the image has a single grey level: no particle".into()))?;
+    .ok_or_else(|| {
+        ParticleError::Invalid("the image has a single grey level: no particle".into())
+    })?;
     silhouette_from_grey(img.width as usize, img.height as usize, &img.pixels, t)
 }
 

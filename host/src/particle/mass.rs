@@ -1,6 +1,6 @@
 //! Mass, centre of mass and inertia tensor of a clump of spheres of one density, by the paper's
 //! Eq. 20-22 (sum of the spheres, parallel-axis theorem). Exact for spheres that do not overlap (the
-//! clustering makes them touch at most); for overlapping spheres use `voxel_inertia`.
+//! clustering makes them touch at most); for overlapping spheres use `dem::shape::ClumpMass::Voxel`.
 
 use super::SphereSpec;
 use serde::Serialize;

@@ -16,18 +16,21 @@ pub mod output;
 pub mod pipeline;
 pub mod resolve;
 pub mod set;
-pub mod superquadric;
-pub mod voxel_inertia;
+pub mod superquadric_fit;
 
-/// Errors of the shape capability.
+/// Errors of turning particles into bodies: a bad image or parameter, a file, a name.
 #[derive(Clone, Debug, thiserror::Error)]
-pub enum ShapeError {
+pub enum ParticleError {
     #[error("invalid shape input: {0}")]
     Invalid(String),
     #[error("{path}: {message}")]
     File { path: String, message: String },
     #[error("unknown built-in shape {0:?} (P1, P2 or P3)")]
     UnknownBuiltin(String),
+    #[error("unknown built-in shape `{0}` (P1, P2 or P3, or a clump CSV file x,y,z,r in metres)")]
+    UnknownShape(String),
+    #[error(transparent)]
+    Body(#[from] crate::dem::shape::ShapeError),
 }
 
 /// One sphere of a clump: centre and radius in metres (clump frame).

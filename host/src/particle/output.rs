@@ -2,19 +2,19 @@
 //! superquadric TOML/JSON, report JSON/Markdown, overlay SVG/PNG (silhouette with the circles of the
 //! spheres seen along z).
 
-use super::ShapeError;
+use super::ParticleError;
 use super::contour::Contour;
 use super::pipeline::ShapeModel;
 use std::path::Path;
 
-fn file_err(path: &Path, e: impl std::fmt::Display) -> ShapeError {
-    ShapeError::File {
+fn file_err(path: &Path, e: impl std::fmt::Display) -> ParticleError {
+    ParticleError::File {
         path: path.display().to_string(),
         message: e.to_string(),
     }
 }
 
-fn write(path: &Path, text: &str) -> Result<(), ShapeError> {
+fn write(path: &Path, text: &str) -> Result<(), ParticleError> {
     std::fs::write(path, text).map_err(|e| file_err(path, e))
 }
 
@@ -160,7 +160,7 @@ pub fn overlay_svg(model: &ShapeModel) -> String {
 }
 
 /// Overlay as an RGB raster (scaled up so the long side has at least 400 px), PNG encoded.
-pub fn overlay_png(model: &ShapeModel, path: &Path) -> Result<(), ShapeError> {
+pub fn overlay_png(model: &ShapeModel, path: &Path) -> Result<(), ParticleError> {
     let m = &model.silhouette;
     let k = 400usize.div_ceil(m.width.max(m.height)).max(1);
     let (w, h) = (m.width * k, m.height * k);
@@ -202,7 +202,7 @@ pub fn write_all(
     model: &ShapeModel,
     dir: &Path,
     reference: Option<&super::builtin::Target>,
-) -> Result<(), ShapeError> {
+) -> Result<(), ParticleError> {
     std::fs::create_dir_all(dir).map_err(|e| file_err(dir, e))?;
     write(&dir.join("clump.csv"), &clump_csv(model))?;
     let sq = toml::to_string(&model.superquadric).map_err(|e| file_err(dir, e))?;
@@ -226,7 +226,7 @@ pub fn write_all(
     overlay_png(model, &dir.join("overlay.png"))
 }
 
-fn to_json(v: &impl serde::Serialize, dir: &Path) -> Result<String, ShapeError> {
+fn to_json(v: &impl serde::Serialize, dir: &Path) -> Result<String, ParticleError> {
     serde_json::to_string_pretty(v)
         .map(|s| s + "\n")
         .map_err(|e| file_err(dir, e))

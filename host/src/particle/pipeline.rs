@@ -5,8 +5,9 @@ use super::cluster::{ClusterParams, StopReason, grow};
 use super::mask::Mask;
 use super::mass::clump_mass_properties;
 use super::metrics::Outline;
-use super::superquadric::{DEFAULT_BLOCKINESS, Superquadric};
-use super::{ShapeError, SphereSpec};
+use super::superquadric_fit::{DEFAULT_BLOCKINESS, fit};
+use super::{ParticleError, SphereSpec};
+use crate::dem::shape::Superquadric;
 use serde::Serialize;
 
 /// Options of the shape generation, physical units.
@@ -79,7 +80,7 @@ pub fn from_silhouette(
     um_per_px: f64,
     params: &ShapeParams,
     source: &str,
-) -> Result<ShapeModel, ShapeError> {
+) -> Result<ShapeModel, ParticleError> {
     check(um_per_px, params)?;
     let body = Body::extrude(mask)?;
     finish(&body, mask.clone(), um_per_px, params, source)
@@ -93,7 +94,7 @@ pub fn from_voxels(
     um_per_voxel: f64,
     params: &ShapeParams,
     source: &str,
-) -> Result<ShapeModel, ShapeError> {
+) -> Result<ShapeModel, ParticleError> {
     check(um_per_voxel, params)?;
     let body = Body::from_voxels(inside, dims)?;
     let [nx, ny, nz] = dims;
@@ -109,18 +110,18 @@ pub fn from_voxels(
     )
 }
 
-fn check(scale: f64, params: &ShapeParams) -> Result<(), ShapeError> {
+fn check(scale: f64, params: &ShapeParams) -> Result<(), ParticleError> {
     if !(scale > 0.0 && scale.is_finite()) {
-        return Err(ShapeError::Invalid(format!("pixel size {scale} um")));
+        return Err(ParticleError::Invalid(format!("pixel size {scale} um")));
     }
     if !(params.fill > 0.0 && params.fill <= 1.0) {
-        return Err(ShapeError::Invalid(format!(
+        return Err(ParticleError::Invalid(format!(
             "fill {} (0 < fill <= 1)",
             params.fill
         )));
     }
     if params.max_spheres == 0 || params.min_radius.is_nan() || params.min_radius < 0.0 {
-        return Err(ShapeError::Invalid(
+        return Err(ParticleError::Invalid(
             "max spheres >= 1 and min radius >= 0".into(),
         ));
     }
@@ -133,7 +134,7 @@ fn finish(
     um: f64,
     params: &ShapeParams,
     source: &str,
-) -> Result<ShapeModel, ShapeError> {
+) -> Result<ShapeModel, ParticleError> {
     let m_per_px = um * 1e-6;
     let clump = grow(
         body,
@@ -177,7 +178,7 @@ fn finish(
         .collect();
     let outline = Outline::of(&silhouette);
     let (major, minor) = (outline.major_px * um, outline.minor_px * um);
-    let superquadric = Superquadric::from_axes(major * 1e-6, minor * 1e-6, params.blockiness)?;
+    let superquadric = fit(major * 1e-6, minor * 1e-6, params.blockiness)?;
     let s1 = image_m[0].centre;
     let offset = (0..3).map(|a| (s1[a] - com[a]).powi(2)).sum::<f64>().sqrt();
     let d_max = 2.0 * clump.spheres.iter().map(|s| s.radius).fold(0.0, f64::max) * um;

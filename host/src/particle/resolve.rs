@@ -6,8 +6,9 @@ use std::path::Path;
 
 use nalgebra::Vector3;
 
-use super::set::NamedClump;
-use crate::dem::shape::{Clump, ClumpMass, Model, Shape, ShapeError, builtin};
+use super::set::{NamedClump, read_clump};
+use super::{ParticleError, SphereSpec};
+use crate::dem::shape::{Clump, ClumpMass, Model, Shape, Superquadric};
 
 /// What the output says about the built-in multi-sphere shapes P1-P3.
 pub const BUILTIN_CLUMP_NOTE: &str = "built-in multi-sphere P1-P3: clumps of the paper's clustering \
@@ -22,54 +23,59 @@ pub fn resolve_shape(
     name: &str,
     model: Model,
     mass: ClumpMass,
-) -> Result<(Shape, Option<String>), ShapeError> {
-    if super::builtin::target(name).is_ok() {
+) -> Result<(Shape, Option<String>), ParticleError> {
+    if let Ok(t) = super::builtin::target(name) {
         return match model {
             Model::MultiSphere => {
-                let spheres: Vec<(Vector3<f64>, f64)> = super::builtin::clump_spheres(name)
-                    .map_err(|e| ShapeError::Invalid(e.to_string()))?
-                    .iter()
-                    .map(|s| (Vector3::from(s.centre), s.radius))
-                    .collect();
+                let spheres = members(&super::builtin::clump_spheres(name)?);
                 Ok((
                     Shape::Clump(Clump::with_mass(&spheres, mass)?),
                     Some(BUILTIN_CLUMP_NOTE.to_string()),
                 ))
             }
-            Model::Superquadric => Ok((builtin(name, model)?, None)),
+            // Figure 3's axes in um; dividing by 1e6 rounds exactly as the literal 199e-6 would.
+            Model::Superquadric => Ok((
+                Shape::Superquadric(Superquadric::spheroid(t.major_um / 1e6, t.minor_um / 1e6)?),
+                None,
+            )),
         };
     }
     if !Path::new(name).is_file() {
-        return Err(ShapeError::Unknown(name.to_string()));
+        return Err(ParticleError::UnknownShape(name.to_string()));
     }
     match model {
         Model::MultiSphere => {
-            let c = Clump::read_csv(Path::new(name))?;
-            let c = if mass == ClumpMass::SumOfSpheres {
-                c
-            } else {
-                Clump::with_mass(&c.spheres(), mass)?
-            };
-            Ok((Shape::Clump(c), None))
+            let spheres = members(&read_clump(Path::new(name))?);
+            let clump = Clump::with_mass(&spheres, mass).map_err(|e| ParticleError::File {
+                path: name.to_string(),
+                message: e.to_string(),
+            })?;
+            Ok((Shape::Clump(clump), None))
         }
-        Model::Superquadric => Err(ShapeError::Invalid(format!(
+        Model::Superquadric => Err(ParticleError::Invalid(format!(
             "{name}: a clump file describes a multi-sphere body; use --model ms, or P1-P3 for sq"
         ))),
     }
 }
 
+/// Sphere specifications as the DEM's (centre, radius) members.
+fn members(spheres: &[SphereSpec]) -> Vec<(Vector3<f64>, f64)> {
+    spheres
+        .iter()
+        .map(|s| (Vector3::from(s.centre), s.radius))
+        .collect()
+}
+
 /// The DEM clumps of a loaded set, mass properties by `mass`.
-pub fn clumps_of(set: &[NamedClump], mass: ClumpMass) -> Result<Vec<Shape>, ShapeError> {
+pub fn clumps_of(set: &[NamedClump], mass: ClumpMass) -> Result<Vec<Shape>, ParticleError> {
     set.iter()
         .map(|c| {
-            let spheres: Vec<(Vector3<f64>, f64)> = c
-                .spheres
-                .iter()
-                .map(|s| (Vector3::from(s.centre), s.radius))
-                .collect();
-            Clump::with_mass(&spheres, mass)
+            Clump::with_mass(&members(&c.spheres), mass)
                 .map(Shape::Clump)
-                .map_err(|e| ShapeError::Invalid(format!("{}: {e}", c.path.display())))
+                .map_err(|e| ParticleError::File {
+                    path: c.path.display().to_string(),
+                    message: e.to_string(),
+                })
         })
         .collect()
 }

@@ -1,7 +1,8 @@
-//! Shape populations: a folder of clump CSV files (`x,y,z,r`, metres), one particle shape each, so
-//! the DEM can draw every particle's shape from a set.
+//! Clump files (`x,y,z,r`, metres) and shape populations: a folder of clump files, one particle
+//! shape each, so the DEM can draw every particle's shape from a set.
 
-use super::{ShapeError, SphereSpec};
+use super::{ParticleError, SphereSpec};
+use std::io::Read;
 use std::path::{Path, PathBuf};
 
 /// One clump of a set, named after its file (without extension).
@@ -12,41 +13,54 @@ pub struct NamedClump {
     pub spheres: Vec<SphereSpec>,
 }
 
-/// Read one clump CSV: header `x,y,z,r`, metres; radii must be positive and finite.
-pub fn read_clump(path: &Path) -> Result<Vec<SphereSpec>, ShapeError> {
-    let err = |message: String| ShapeError::File {
+/// Read one clump CSV: `x,y,z,r` rows in metres (a header line `x,y,z,r` is optional, `#` starts a
+/// comment); radii must be positive, every value finite. The format `analyse shape` writes.
+pub fn read_clump(path: &Path) -> Result<Vec<SphereSpec>, ParticleError> {
+    let file = std::fs::File::open(path).map_err(|e| ParticleError::File {
         path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    parse_clump(file, &path.display().to_string())
+}
+
+/// [`read_clump`] of text from any reader; `name` names it in errors.
+pub fn parse_clump(r: impl Read, name: &str) -> Result<Vec<SphereSpec>, ParticleError> {
+    let err = |message: String| ParticleError::File {
+        path: name.to_string(),
         message,
     };
-    let mut reader = csv::ReaderBuilder::new()
+    let mut rdr = csv::ReaderBuilder::new()
+        .has_headers(false)
         .trim(csv::Trim::All)
-        .from_path(path)
-        .map_err(|e| err(e.to_string()))?;
-    let header: Vec<String> = reader
-        .headers()
-        .map_err(|e| err(e.to_string()))?
-        .iter()
-        .map(str::to_string)
-        .collect();
-    if header != ["x", "y", "z", "r"] {
-        return Err(err(format!("header {header:?}, expected x,y,z,r")));
-    }
+        .comment(Some(b'#'))
+        .flexible(true)
+        .from_reader(r);
     let mut spheres = Vec::new();
-    for (line, record) in reader.records().enumerate() {
-        let record = record.map_err(|e| err(e.to_string()))?;
-        let values: Result<Vec<f64>, _> = record.iter().map(str::parse::<f64>).collect();
-        let values = values.map_err(|e| err(format!("row {}: {e}", line + 2)))?;
-        let [x, y, z, r] = values[..] else {
+    for (k, rec) in rdr.records().enumerate() {
+        let rec = rec.map_err(|e| err(e.to_string()))?;
+        let line = rec.position().map_or(k as u64 + 1, |p| p.line());
+        let fields: Vec<&str> = rec.iter().collect();
+        if k == 0 && fields == ["x", "y", "z", "r"] {
+            continue;
+        }
+        if fields.len() != 4 {
             return Err(err(format!(
-                "row {}: {} values, expected 4",
-                line + 2,
-                values.len()
+                "line {line}: expected 4 fields x,y,z,r, found {}",
+                fields.len()
             )));
-        };
-        if !(r > 0.0 && r.is_finite() && x.is_finite() && y.is_finite() && z.is_finite()) {
+        }
+        let mut v = [0.0f64; 4];
+        for (slot, text) in v.iter_mut().zip(&fields) {
+            *slot = text.parse().map_err(|_| {
+                err(format!(
+                    "line {line}: cannot read `{text}` as a number (metres)"
+                ))
+            })?;
+        }
+        let [x, y, z, r] = v;
+        if !(r > 0.0 && v.iter().all(|c| c.is_finite())) {
             return Err(err(format!(
-                "row {}: invalid sphere {x},{y},{z},{r}",
-                line + 2
+                "line {line}: sphere {x},{y},{z} with radius {r} (the radius must be > 0, every value finite)"
             )));
         }
         spheres.push(SphereSpec {
@@ -55,14 +69,14 @@ pub fn read_clump(path: &Path) -> Result<Vec<SphereSpec>, ShapeError> {
         });
     }
     if spheres.is_empty() {
-        return Err(err("no spheres".into()));
+        return Err(err("no spheres in the file".into()));
     }
     Ok(spheres)
 }
 
 /// Every `*.csv` in `dir`, sorted by file name. An empty folder is an error.
-pub fn load_dir(dir: &Path) -> Result<Vec<NamedClump>, ShapeError> {
-    let entries = std::fs::read_dir(dir).map_err(|e| ShapeError::File {
+pub fn load_dir(dir: &Path) -> Result<Vec<NamedClump>, ParticleError> {
+    let entries = std::fs::read_dir(dir).map_err(|e| ParticleError::File {
         path: dir.display().to_string(),
         message: e.to_string(),
     })?;
@@ -72,7 +86,7 @@ pub fn load_dir(dir: &Path) -> Result<Vec<NamedClump>, ShapeError> {
         .collect();
     paths.sort();
     if paths.is_empty() {
-        return Err(ShapeError::File {
+        return Err(ParticleError::File {
             path: dir.display().to_string(),
             message: "no clump files (*.csv)".into(),
         });
@@ -114,5 +128,22 @@ mod tests {
         std::fs::write(dir.join("c.csv"), "x,y,z\n0,0,0\n").unwrap();
         assert!(load_dir(&dir).unwrap_err().to_string().contains("c.csv"));
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn clump_reader_accepts_header_and_comments_and_names_bad_lines() {
+        let ok = "x,y,z,r\n0,0,0,1e-5\n# comment\n2e-5,0,0,1e-5\n";
+        assert_eq!(parse_clump(ok.as_bytes(), "a.csv").unwrap().len(), 2);
+        let err = parse_clump("0,0,0,1e-5\n0,0,zero,1e-5\n".as_bytes(), "b.csv").unwrap_err();
+        let text = err.to_string();
+        assert!(
+            text.contains("b.csv") && text.contains("line 2") && text.contains("zero"),
+            "{text}"
+        );
+        let err = parse_clump("0,0,0\n".as_bytes(), "c.csv").unwrap_err();
+        assert!(err.to_string().contains("4 fields"), "{err}");
+        let err = parse_clump("0,0,0,-1\n".as_bytes(), "d.csv").unwrap_err();
+        assert!(err.to_string().contains("radius"), "{err}");
+        assert!(parse_clump("".as_bytes(), "e.csv").is_err());
     }
 }

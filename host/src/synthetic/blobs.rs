@@ -12,6 +12,8 @@ use rand_distr::{Distribution, Normal};
 use rand_pcg::Pcg64;
 use rebound_shared::{BBox, Blob, BlobFlags, RawMoments};
 
+use crate::experiment::JIANG2019;
+
 /// What a synthetic frame shows.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SyntheticScene {
@@ -37,9 +39,9 @@ impl Default for SyntheticScene {
     /// The paper's camera: 384 x 384 px, 10 bit, 50 particles of 3-7 px.
     fn default() -> Self {
         SyntheticScene {
-            width: 384,
-            height: 384,
-            bit_depth: 10,
+            width: JIANG2019.width_px,
+            height: JIANG2019.height_px,
+            bit_depth: JIANG2019.bit_depth,
             blobs: 50,
             background: 820,
             vignetting: 0.1,

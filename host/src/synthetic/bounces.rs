@@ -10,9 +10,8 @@
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 
+use crate::experiment::{GRAVITY, JIANG2019};
 use crate::image::GrayImage;
-
-pub const G: f64 = 9.81;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SyntheticParticle {
@@ -69,14 +68,14 @@ impl Scene {
     /// background, substrate line at y = 370, no particles.
     pub fn jiang2019() -> Self {
         Self {
-            width: 384,
-            height: 384,
-            bit_depth: 10,
+            width: u32::from(JIANG2019.width_px),
+            height: u32::from(JIANG2019.height_px),
+            bit_depth: JIANG2019.bit_depth,
             background: 800,
             foreground: 150,
             substrate_y_px: 370.0,
-            frame_rate_hz: 5000.0,
-            scale_px_per_mm: 28.4,
+            frame_rate_hz: JIANG2019.frame_rate_hz,
+            scale_px_per_mm: JIANG2019.scale_px_per_mm,
             particles: Vec::new(),
         }
     }
@@ -87,7 +86,7 @@ impl Scene {
     }
 
     fn g_px(&self) -> f64 {
-        G * self.scale_px_per_mm * 1000.0 / (self.frame_rate_hz * self.frame_rate_hz)
+        GRAVITY * self.scale_px_per_mm * 1000.0 / (self.frame_rate_hz * self.frame_rate_hz)
     }
 
     /// The impact of `p`; `None` if it never reaches the substrate.
@@ -101,7 +100,7 @@ impl Scene {
             return None;
         }
         let t = (-vy + disc.sqrt()) / g;
-        let v1y = p.v0.1 + G * t / self.frame_rate_hz;
+        let v1y = p.v0.1 + GRAVITY * t / self.frame_rate_hz;
         let v1 = (p.v0.0, v1y);
         Some(ImpactTruth {
             frame: p.start_frame as f64 + t,
@@ -243,7 +242,7 @@ mod tests {
         let i = s.impact(&p).unwrap();
         // Energy: v1y^2 = v0y^2 + 2 g h with h in metres.
         let h = (370.0 - 3.5 - 20.0) / 28_400.0;
-        assert!((i.v1.1 - (0.36 + 2.0 * G * h).sqrt()).abs() < 1e-9);
+        assert!((i.v1.1 - (0.36 + 2.0 * GRAVITY * h).sqrt()).abs() < 1e-9);
         assert!((i.en() - 0.4).abs() < 1e-12);
         let before = s.pose(&p, i.frame.floor() as u64).unwrap();
         let after = s.pose(&p, i.frame.ceil() as u64).unwrap();

@@ -6,11 +6,13 @@ use std::process::Command;
 
 use rebound_host::dem::drop::{Impactor, VN_DEFAULT, VT_DEFAULT, run_batch};
 use rebound_host::dem::material::ContactMaterial;
-use rebound_host::dem::shape::{Model, builtin};
+use rebound_host::dem::shape::Model;
 use rebound_host::simulation::output::table;
 
+use crate::support::{analyse_ok, builtin, scratch};
+
 fn csv_text(model: Model, threads: usize) -> String {
-    let imp = Impactor::new(builtin("P1", model).unwrap(), ContactMaterial::default()).unwrap();
+    let imp = Impactor::new(builtin("P1", model), ContactMaterial::default()).unwrap();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -33,7 +35,7 @@ fn drop_batch_is_bit_identical_for_one_and_two_threads() {
 #[test]
 fn drop_batch_is_physical() {
     let imp = Impactor::new(
-        builtin("P1", Model::MultiSphere).unwrap(),
+        builtin("P1", Model::MultiSphere),
         ContactMaterial::default(),
     )
     .unwrap();
@@ -86,24 +88,6 @@ fn tilted_dumbbell_rattles_and_is_followed_to_the_second_contact() {
     assert!(o.v2.y > 0.0);
 }
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("rebound-dem-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
-fn analyse(args: &[&str]) {
-    let out = Command::new(env!("CARGO_BIN_EXE_analyse"))
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
-
 fn without_wall_time(dir: &Path) -> String {
     std::fs::read_to_string(dir.join("summary.json"))
         .unwrap()
@@ -118,20 +102,20 @@ fn merged_shards_equal_one_run() {
     let common = [
         "simulate", "--model", "ms", "--shape", "P3", "--n", "11", "--seed", "5",
     ];
-    let whole = tmp("whole");
+    let whole = scratch("whole");
     let mut args = common.to_vec();
     args.extend(["--out", whole.to_str().unwrap()]);
-    analyse(&args);
-    let shards: Vec<PathBuf> = (1..=3).map(|k| tmp(&format!("shard{k}"))).collect();
+    analyse_ok(&args);
+    let shards: Vec<PathBuf> = (1..=3).map(|k| scratch(&format!("shard{k}"))).collect();
     for (k, dir) in shards.iter().enumerate() {
         let spec = format!("{}/3", k + 1);
         let mut args = common.to_vec();
         args.extend(["--shard", &spec, "--out", dir.to_str().unwrap()]);
-        analyse(&args);
+        analyse_ok(&args);
     }
-    let merged = tmp("merged");
+    let merged = scratch("merged");
     // Shards in any order.
-    analyse(&[
+    analyse_ok(&[
         "merge",
         shards[2].to_str().unwrap(),
         shards[0].to_str().unwrap(),

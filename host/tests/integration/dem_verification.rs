@@ -200,14 +200,15 @@ fn one_sphere_clump_and_spherical_superquadric_equal_the_sphere() {
 
 #[test]
 fn elastic_frictionless_impacts_of_irregular_bodies_keep_their_energy() {
-    use rebound_host::dem::shape::{Model, builtin};
+    use crate::support::builtin;
+    use rebound_host::dem::shape::Model;
     let m = ContactMaterial {
         cor: 1.0,
         friction: 0.0,
         ..ContactMaterial::default()
     };
     for model in [Model::MultiSphere, Model::Superquadric] {
-        let imp = Impactor::new(builtin("P1", model).unwrap(), m).unwrap();
+        let imp = Impactor::new(builtin("P1", model), m).unwrap();
         // Clumps: a conservative force field, so only the integrator's error remains. The
         // superquadric's R* follows the curvature at the moving contact point, which makes its
         // Hertz force non-conservative (the same holds for LIGGGHTS' superquadrics); a finer step

@@ -1,31 +1,12 @@
 //! `analyse frames` end to end on synthetic frames with known trajectories, and on bad input.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::path::Path;
 
 use rebound_host::collisions::CollisionTable;
 use rebound_host::image::{GrayImage, write_pgm, write_tiff_gray16};
 use rebound_host::synthetic::bounces::{Scene, SyntheticParticle};
 
-fn temp(tag: &str) -> PathBuf {
-    let p = std::env::temp_dir().join(format!("rebound-frames-cli-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&p);
-    std::fs::create_dir_all(&p).unwrap();
-    p
-}
-
-fn analyse(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_analyse"))
-        .args(args)
-        .stdin(Stdio::null())
-        .output()
-        .unwrap();
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use crate::support::{Run, analyse, scratch};
 
 /// Four separated particles falling onto y = 370, rebounding with en 0.3..0.6 and spins
 /// 0..400 rev/s.
@@ -81,7 +62,7 @@ fn summary(dir: &Path) -> serde_json::Value {
 
 #[test]
 fn synthetic_bounces_are_measured_by_both_estimators() {
-    let d = temp("bounce");
+    let d = scratch("bounce");
     let s = scene();
     let frames = d.join("frames");
     std::fs::create_dir_all(&frames).unwrap();
@@ -90,7 +71,7 @@ fn synthetic_bounces_are_measured_by_both_estimators() {
     for est in ["fit", "mean"] {
         let out = d.join(est);
         let stream = d.join(format!("{est}.rec"));
-        let (ok, stdout, stderr) = analyse(&[
+        let Run { ok, stdout, stderr } = analyse(&[
             "frames",
             frames.to_str().unwrap(),
             "--out",
@@ -149,7 +130,7 @@ fn synthetic_bounces_are_measured_by_both_estimators() {
 
         // The record stream of the same run gives the same collisions.csv.
         let again = d.join(format!("{est}-records"));
-        let (ok, _, stderr) = analyse(&[
+        let Run { ok, stderr, .. } = analyse(&[
             "records",
             stream.to_str().unwrap(),
             "--out",
@@ -182,7 +163,7 @@ fn synthetic_bounces_are_measured_by_both_estimators() {
             "--no-plots",
         ];
         args.extend(flags);
-        let (ok, stdout, stderr) = analyse(&args);
+        let Run { ok, stdout, stderr } = analyse(&args);
         assert!(ok, "{stderr}");
         assert!(
             stdout.contains("Statistics over 0 qualified of 4 impacts"),
@@ -202,7 +183,7 @@ fn synthetic_bounces_are_measured_by_both_estimators() {
     let tif = d.join("rec.tif");
     write_tiff_gray16(&pages, &tif).unwrap();
     let out = d.join("tiff");
-    let (ok, _, stderr) = analyse(&[
+    let Run { ok, stderr, .. } = analyse(&[
         "frames",
         tif.to_str().unwrap(),
         "--out",
@@ -224,7 +205,7 @@ fn synthetic_bounces_are_measured_by_both_estimators() {
 }
 
 fn assert_clean_error(args: &[&str], needles: &[&str]) {
-    let (ok, _, stderr) = analyse(args);
+    let Run { ok, stderr, .. } = analyse(args);
     assert!(!ok, "{args:?} succeeded");
     assert!(!stderr.contains("panicked"), "{stderr}");
     for n in needles {
@@ -234,7 +215,7 @@ fn assert_clean_error(args: &[&str], needles: &[&str]) {
 
 #[test]
 fn bad_frames_are_clear_errors() {
-    let d = temp("bad");
+    let d = scratch("bad");
     let out = d.join("out");
     let out = out.to_str().unwrap();
     let mut img = GrayImage::new(32, 24, 10);

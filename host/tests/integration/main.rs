@@ -10,3 +10,4 @@ mod records_cli;
 mod records_pipeline;
 mod shape;
 mod shape_cli;
+mod support;

@@ -1,9 +1,7 @@
 //! `analyse records` end to end: a record stream (clean, damaged, cut, from stdin) becomes the
 //! analysis folder, with drops counted and every intact record kept.
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::path::Path;
 
 use rebound_host::analysis::record_stream::StreamWriter;
 use rebound_host::collisions::CollisionTable;
@@ -11,12 +9,7 @@ use rebound_shared::record::{
     Estimator, FrameRecord, ImpactRecord, Record, Reject, TrackPoint, Velocities,
 };
 
-fn temp(tag: &str) -> PathBuf {
-    let p = std::env::temp_dir().join(format!("rebound-records-cli-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&p);
-    std::fs::create_dir_all(&p).unwrap();
-    p
-}
+use crate::support::{Run, analyse_with, scratch};
 
 fn q(px: f64) -> i32 {
     (px * 65536.0).round() as i32
@@ -88,38 +81,18 @@ fn encode(recs: &[Record]) -> (Vec<u8>, Vec<std::ops::Range<usize>>) {
     (bytes, ranges)
 }
 
-fn analyse(args: &[&str], stdin: Option<&[u8]>) -> (bool, String, String) {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_analyse"));
-    cmd.args(args).stdout(Stdio::piped()).stderr(Stdio::piped());
-    cmd.stdin(if stdin.is_some() {
-        Stdio::piped()
-    } else {
-        Stdio::null()
-    });
-    let mut child = cmd.spawn().unwrap();
-    if let Some(data) = stdin {
-        child.stdin.take().unwrap().write_all(data).unwrap();
-    }
-    let out = child.wait_with_output().unwrap();
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
 fn summary(dir: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
 }
 
 #[test]
 fn clean_stream_from_file_writes_every_output() {
-    let d = temp("clean");
+    let d = scratch("clean");
     let (bytes, _) = encode(&records());
     let input = d.join("capture.bin");
     std::fs::write(&input, &bytes).unwrap();
     let out = d.join("out");
-    let (ok, stdout, stderr) = analyse(
+    let Run { ok, stdout, stderr } = analyse_with(
         &[
             "records",
             input.to_str().unwrap(),
@@ -152,7 +125,7 @@ fn clean_stream_from_file_writes_every_output() {
 
 #[test]
 fn damaged_stream_from_stdin_counts_drops_and_keeps_the_rest() {
-    let d = temp("damaged");
+    let d = scratch("damaged");
     let mut recs = records();
     // The sender reports link drops in its frame records (every tenth: 2 track points, 1 impact).
     for r in recs.iter_mut() {
@@ -172,7 +145,7 @@ fn damaged_stream_from_stdin_counts_drops_and_keeps_the_rest() {
     let last = ranges.last().unwrap();
     bytes.truncate(last.start + (last.end - last.start) / 2);
     let out = d.join("out");
-    let (ok, _, stderr) = analyse(
+    let Run { ok, stderr, .. } = analyse_with(
         &[
             "records",
             "-",
@@ -212,9 +185,9 @@ fn damaged_stream_from_stdin_counts_drops_and_keeps_the_rest() {
 
 #[test]
 fn missing_file_and_bad_flags_are_clear_errors() {
-    let d = temp("errors");
+    let d = scratch("errors");
     let out = d.join("out");
-    let (ok, _, stderr) = analyse(
+    let Run { ok, stderr, .. } = analyse_with(
         &[
             "records",
             "/nonexistent/cap.bin",
@@ -224,7 +197,7 @@ fn missing_file_and_bad_flags_are_clear_errors() {
         None,
     );
     assert!(!ok && stderr.contains("/nonexistent/cap.bin"), "{stderr}");
-    let (ok, _, stderr) = analyse(
+    let Run { ok, stderr, .. } = analyse_with(
         &[
             "records",
             "-",
@@ -236,7 +209,7 @@ fn missing_file_and_bad_flags_are_clear_errors() {
         Some(b""),
     );
     assert!(!ok && stderr.contains("--scale"), "{stderr}");
-    let (ok, _, stderr) = analyse(
+    let Run { ok, stderr, .. } = analyse_with(
         &[
             "records",
             "-",

@@ -1,10 +1,11 @@
 //! The clustering method and the shape figures on known shapes, and the built-in P1-P3 against the paper.
 
+use nalgebra::Vector3;
+use rebound_host::dem::shape::{Clump, ClumpMass, ShapeGeometry};
 use rebound_host::particle::builtin;
 use rebound_host::particle::mask::Mask;
 use rebound_host::particle::mass::clump_mass_properties;
 use rebound_host::particle::pipeline::{ShapeParams, from_silhouette, from_voxels};
-use rebound_host::particle::voxel_inertia::union_mass_properties;
 
 fn ellipse(a: f64, b: f64) -> Mask {
     let (w, h) = ((2.0 * a) as usize + 20, (2.0 * b) as usize + 20);
@@ -79,29 +80,33 @@ fn l_shape_keeps_its_notch_empty() {
 #[test]
 fn clump_inertia_eq_20_22_agrees_with_voxel_integration() {
     let m = builtin::model("P3").unwrap();
-    let exact = clump_mass_properties(&m.spheres, 1500.0);
-    let vox = union_mass_properties(&m.spheres, 1500.0, 160);
+    // The clump is written about its centre of mass (Eq. 21).
+    let com = clump_mass_properties(&m.spheres, 1500.0).centre;
+    assert!(com.iter().all(|c| c.abs() < 1e-9), "{com:?}");
+    let spheres: Vec<(Vector3<f64>, f64)> = m
+        .spheres
+        .iter()
+        .map(|s| (Vector3::from(s.centre), s.radius))
+        .collect();
+    let props = |mass| {
+        Clump::with_mass(&spheres, mass)
+            .unwrap()
+            .mass_properties(1500.0)
+    };
+    let (exact, vox) = (props(ClumpMass::SumOfSpheres), props(ClumpMass::Voxel(160)));
     assert!(
         (vox.mass / exact.mass - 1.0).abs() < 0.02,
         "{} vs {}",
         vox.mass,
         exact.mass
     );
-    for a in 0..3 {
-        assert!(
-            exact.centre[a].abs() < 1e-9,
-            "clump centred on its centre of mass"
-        );
-        assert!((vox.centre[a] - exact.centre[a]).abs() < 1e-6);
-        let i_aa = exact.inertia[a][a];
-        assert!(
-            (vox.inertia[a][a] / i_aa - 1.0).abs() < 0.03,
-            "I{a}{a}: {} vs {i_aa}",
-            vox.inertia[a][a]
-        );
-        for b in 0..3 {
-            assert!((vox.inertia[a][b] - exact.inertia[a][b]).abs() < 0.03 * i_aa);
-        }
+    let sorted = |i: Vector3<f64>| {
+        let mut v = [i.x, i.y, i.z];
+        v.sort_by(f64::total_cmp);
+        v
+    };
+    for (v, e) in sorted(vox.inertia).iter().zip(sorted(exact.inertia)) {
+        assert!((v / e - 1.0).abs() < 0.03, "{v} vs {e}");
     }
 }
 

@@ -2,26 +2,12 @@
 
 use rebound_host::image::{GrayImage, write_pgm, write_tiff_gray16};
 use rebound_host::particle::set::{load_dir, read_clump};
-use std::path::PathBuf;
-use std::process::Command;
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("rebound-shape-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn analyse(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_analyse"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+use crate::support::{analyse, scratch};
 
 #[test]
 fn grey_image_to_clump_superquadric_report_and_overlay() {
-    let dir = tmp("grey");
+    let dir = scratch("grey");
     // A dark ellipse (semi-axes 50 x 30 px) on a bright, noisy-free 10-bit background.
     let mut img = GrayImage::new(160, 120, 10);
     for y in 0..120u32 {
@@ -50,7 +36,7 @@ fn grey_image_to_clump_superquadric_report_and_overlay() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert!(!missing.status.success(), "the pixel size is required");
+    assert!(!missing.ok, "the pixel size is required");
     let run = analyse(&[
         "shape",
         path.to_str().unwrap(),
@@ -59,11 +45,7 @@ fn grey_image_to_clump_superquadric_report_and_overlay() {
         "--um-per-px",
         "2",
     ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert!(run.ok, "{}", run.stderr);
     for f in [
         "clump.csv",
         "superquadric.toml",
@@ -98,14 +80,14 @@ fn grey_image_to_clump_superquadric_report_and_overlay() {
         toml::from_str(&std::fs::read_to_string(out.join("superquadric.toml")).unwrap()).unwrap();
     assert!((sq["c"].as_float().unwrap() - 100e-6).abs() < 2e-6);
     // The clump file is what a shape set reads.
-    let set_dir = tmp("set");
+    let set_dir = scratch("set");
     std::fs::copy(out.join("clump.csv"), set_dir.join("p01.csv")).unwrap();
     assert_eq!(load_dir(&set_dir).unwrap()[0].spheres, spheres);
 }
 
 #[test]
 fn ct_stack_as_multi_page_tiff_starts_at_step_4() {
-    let dir = tmp("ct");
+    let dir = scratch("ct");
     // A 40 x 24 x 24 voxel capsule: a chain of spheres along x.
     let pages: Vec<GrayImage> = (0..24u32)
         .map(|z| {
@@ -133,11 +115,7 @@ fn ct_stack_as_multi_page_tiff_starts_at_step_4() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert!(run.ok, "{}", run.stderr);
     let spheres = read_clump(&out.join("clump.csv")).unwrap();
     assert!(spheres.len() >= 2);
     assert!(
@@ -161,23 +139,15 @@ fn ct_stack_as_multi_page_tiff_starts_at_step_4() {
         "--out",
         out2.to_str().unwrap(),
     ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert!(run.ok, "{}", run.stderr);
     assert_eq!(read_clump(&out2.join("clump.csv")).unwrap(), spheres);
 }
 
 #[test]
 fn builtin_p3_writes_the_seed_comparison() {
-    let out = tmp("p3");
+    let out = scratch("p3");
     let run = analyse(&["shape", "--builtin", "P3", "--out", out.to_str().unwrap()]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert!(run.ok, "{}", run.stderr);
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     let blocky = analyse(&[
         "shape",
@@ -188,11 +158,7 @@ fn builtin_p3_writes_the_seed_comparison() {
         "--out",
         out.join("b").to_str().unwrap(),
     ]);
-    assert!(
-        blocky.status.success(),
-        "{}",
-        String::from_utf8_lossy(&blocky.stderr)
-    );
+    assert!(blocky.ok, "{}", blocky.stderr);
     let sq: toml::Table =
         toml::from_str(&std::fs::read_to_string(out.join("b/superquadric.toml")).unwrap()).unwrap();
     assert_eq!(
@@ -204,7 +170,7 @@ fn builtin_p3_writes_the_seed_comparison() {
 
 #[test]
 fn simulate_draws_shapes_from_a_set_and_uses_the_built_in_clumps() {
-    let set = tmp("sim-set");
+    let set = scratch("sim-set");
     let big = "x,y,z,r\n-3e-5,0,0,4e-5\n5e-5,0,0,2e-5\n";
     let small = "x,y,z,r\n0,0,0,3e-5\n0,4.5e-5,0,1.5e-5\n0,-4.5e-5,0,1.5e-5\n";
     std::fs::write(set.join("a.csv"), big).unwrap();
@@ -221,11 +187,7 @@ fn simulate_draws_shapes_from_a_set_and_uses_the_built_in_clumps() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert!(run.ok, "{}", run.stderr);
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert!(
@@ -247,7 +209,7 @@ fn simulate_draws_shapes_from_a_set_and_uses_the_built_in_clumps() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert!(!sq.status.success(), "a clump set is multi-sphere only");
+    assert!(!sq.ok, "a clump set is multi-sphere only");
 
     // The built-in P3 clump the DEM simulates is the clustering's clump.
     let out3 = set.join("p3");
@@ -262,11 +224,7 @@ fn simulate_draws_shapes_from_a_set_and_uses_the_built_in_clumps() {
         "--out",
         out3.to_str().unwrap(),
     ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert!(run.ok, "{}", run.stderr);
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out3.join("summary.json")).unwrap()).unwrap();
     assert!(

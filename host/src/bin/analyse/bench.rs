@@ -10,7 +10,7 @@ use rebound_shared::{FrontEnd, FrontEndConfig};
 pub enum Which {
     /// The shared front end (threshold, labelling, moments) on synthetic 10-bit frames, one thread.
     Frontend(FrontendArgs),
-    /// 1000 impacts of the 51-sphere clump and of the superquadric (the DEM, all cores).
+    /// 1000 impacts of the built-in P1 clump and of its superquadric (the DEM, all cores).
     Dem,
     /// The firmware's budget: static RAM, instructions per row and frame, Cortex-M7 projection.
     Firmware(super::bench_firmware::Args),

@@ -1,12 +1,14 @@
-//! `analyse bench dem`: 1000 impacts of the 51-sphere clump (P1) and of the P1 superquadric, on
-//! all cores (rayon), with the paper's material and Table 4 velocities; once with the time-step
-//! rule and once with the fixed 2e-8 s step of the YADE/LIGGGHTS comparison timings.
+//! `analyse bench dem`: 1000 impacts of the built-in P1 clump (the one `simulate --shape P1` uses)
+//! and of the P1 superquadric, on all cores (rayon), with the paper's material and Table 4
+//! velocities; once with the time-step rule and once with the fixed 2e-8 s step of the
+//! YADE/LIGGGHTS comparison timings.
 
 use std::time::Instant;
 
 use rebound_host::dem::drop::{Impactor, VN_DEFAULT, VT_DEFAULT, run_batch};
 use rebound_host::dem::material::ContactMaterial;
-use rebound_host::dem::shape::{Model, builtin};
+use rebound_host::dem::shape::{ClumpMass, Model};
+use rebound_host::particle::resolve::resolve_shape;
 use serde_json::json;
 
 const IMPACTS: u64 = 1000;
@@ -27,7 +29,7 @@ pub fn run() -> anyhow::Result<()> {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()?;
-        let shape = builtin("P1", model)?;
+        let (shape, _) = resolve_shape("P1", model, ClumpMass::SumOfSpheres)?;
         let parts = shape.parts();
         let mut imp = Impactor::new(shape, ContactMaterial::default())?;
         imp.fixed_dt = fixed_dt;

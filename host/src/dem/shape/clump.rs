@@ -2,9 +2,6 @@
 //! inertia by Eq. 20-22 (sums over the member spheres, overlaps counted as the paper counts them),
 //! then stored in the principal frame: centroid at the origin, axes the principal axes.
 
-use std::io::Read;
-use std::path::Path;
-
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
 use super::union_mass::union_moments;
@@ -119,57 +116,6 @@ impl Clump {
     pub fn equivalent_radius(&self) -> f64 {
         self.equivalent_radius
     }
-
-    /// Read `x,y,z,r` rows in metres (a header line `x,y,z,r` is optional; `#` starts a comment).
-    pub fn read_csv(path: &Path) -> Result<Self, ShapeError> {
-        let name = path.display().to_string();
-        let file = std::fs::File::open(path).map_err(|e| ShapeError::Io(name.clone(), e))?;
-        Self::from_csv(file, &name)
-    }
-
-    pub fn from_csv(r: impl Read, name: &str) -> Result<Self, ShapeError> {
-        let mut rdr = csv::ReaderBuilder::new()
-            .has_headers(false)
-            .trim(csv::Trim::All)
-            .comment(Some(b'#'))
-            .flexible(true)
-            .from_reader(r);
-        let mut spheres = Vec::new();
-        for (k, rec) in rdr.records().enumerate() {
-            let rec = rec.map_err(|e| ShapeError::Csv(name.to_string(), e.to_string()))?;
-            let line = rec.position().map_or(k as u64 + 1, |p| p.line());
-            let fields: Vec<&str> = rec.iter().collect();
-            if k == 0 && fields == ["x", "y", "z", "r"] {
-                continue;
-            }
-            if fields.len() != 4 {
-                return Err(ShapeError::Csv(
-                    name.to_string(),
-                    format!(
-                        "line {line}: expected 4 fields x,y,z,r, found {}",
-                        fields.len()
-                    ),
-                ));
-            }
-            let mut v = [0.0; 4];
-            for (slot, text) in v.iter_mut().zip(&fields) {
-                *slot = text.parse().map_err(|_| {
-                    ShapeError::Csv(
-                        name.to_string(),
-                        format!("line {line}: cannot read `{text}` as a number (metres)"),
-                    )
-                })?;
-            }
-            spheres.push((Vector3::new(v[0], v[1], v[2]), v[3]));
-        }
-        if spheres.is_empty() {
-            return Err(ShapeError::Csv(
-                name.to_string(),
-                "no spheres in the file".into(),
-            ));
-        }
-        Self::new(&spheres).map_err(|e| ShapeError::Csv(name.to_string(), e.to_string()))
-    }
 }
 
 /// Eq. 20-22: volume (mass per density), centroid, inertia tensor about it per density.
@@ -256,21 +202,5 @@ mod tests {
         };
         let (ia, ib) = (sorted(&a), sorted(&b));
         assert!((ia - ib).norm() < 1e-2 * ia.norm(), "{ia:?} {ib:?}");
-    }
-
-    #[test]
-    fn csv_reader_accepts_header_and_names_bad_lines() {
-        let ok = "x,y,z,r\n0,0,0,1e-5\n# comment\n2e-5,0,0,1e-5\n";
-        assert_eq!(Clump::from_csv(ok.as_bytes(), "a.csv").unwrap().len(), 2);
-        let err = Clump::from_csv("0,0,0,1e-5\n0,0,zero,1e-5\n".as_bytes(), "b.csv").unwrap_err();
-        assert!(
-            err.to_string().contains("line 2") && err.to_string().contains("zero"),
-            "{err}"
-        );
-        let err = Clump::from_csv("0,0,0\n".as_bytes(), "c.csv").unwrap_err();
-        assert!(err.to_string().contains("4 fields"), "{err}");
-        let err = Clump::from_csv("0,0,0,-1\n".as_bytes(), "d.csv").unwrap_err();
-        assert!(err.to_string().contains("radius"), "{err}");
-        assert!(Clump::from_csv("".as_bytes(), "e.csv").is_err());
     }
 }

@@ -4,7 +4,6 @@
 
 pub mod clump;
 pub mod sphere;
-mod standin;
 pub mod superquadric;
 mod union_mass;
 
@@ -14,7 +13,6 @@ use thiserror::Error;
 
 pub use clump::{Clump, ClumpMass};
 pub use sphere::Sphere;
-pub use standin::{STAND_IN_NOTE, builtin};
 pub use superquadric::Superquadric;
 
 /// Mass and principal moments of inertia.
@@ -97,14 +95,9 @@ impl Model {
     }
 }
 
-#[derive(Debug, Error)]
+/// A body the DEM cannot use, with what was wrong.
+#[derive(Clone, Debug, Error)]
 pub enum ShapeError {
     #[error("invalid shape: {0}")]
     Invalid(String),
-    #[error("{0}: {1}")]
-    Io(String, #[source] std::io::Error),
-    #[error("{0}: {1}")]
-    Csv(String, String),
-    #[error("unknown built-in shape `{0}` (P1, P2 or P3, or a clump CSV file x,y,z,r in metres)")]
-    Unknown(String),
 }

@@ -13,7 +13,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::{MassProps, ShapeError, ShapeGeometry};
 
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Superquadric {
     pub a: f64,
     pub b: f64,
@@ -56,6 +56,12 @@ impl Superquadric {
             * e2
             * beta(e1 / 2.0 + 1.0, e1)
             * beta(e2 / 2.0, e2 / 2.0)
+    }
+
+    /// Eq. 24: negative inside, zero on the surface, positive outside (body frame).
+    pub fn inside_outside(&self, p: [f64; 3]) -> f64 {
+        let xy = (p[0] / self.a).abs().powf(self.n2) + (p[1] / self.b).abs().powf(self.n2);
+        xy.powf(self.n1 / self.n2) + (p[2] / self.c).abs().powf(self.n1) - 1.0
     }
 
     /// Largest curvature radius of an ellipsoid with these half-lengths (cap of the contact radius).

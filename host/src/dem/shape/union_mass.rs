@@ -85,4 +85,21 @@ mod tests {
         assert!((v / union - 1.0).abs() < 3e-3, "{v} {union}");
         assert!((c.x - 0.5).abs() < 1e-3);
     }
+
+    #[test]
+    fn one_sphere_matches_eq_20_22() {
+        let s = [(Vector3::new(1.0, -2.0, 0.5), 0.3)];
+        let (v, _, t) = union_moments(&s, 120);
+        let vol = 4.0 / 3.0 * std::f64::consts::PI * 0.3f64.powi(3);
+        assert!((v / vol - 1.0).abs() < 0.01);
+        assert!((t[(0, 0)] / (0.4 * vol * 0.09) - 1.0).abs() < 0.02);
+        assert!(t[(0, 1)].abs() < 1e-3 * t[(0, 0)]);
+    }
+
+    #[test]
+    fn a_doubled_sphere_is_counted_once() {
+        let a = (Vector3::zeros(), 1.0);
+        let (v, _, _) = union_moments(&[a, a], 80);
+        assert!((v / (4.0 / 3.0 * std::f64::consts::PI) - 1.0).abs() < 0.01);
+    }
 }

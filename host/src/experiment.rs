@@ -1,0 +1,87 @@
+//! The paper's experiment (Jiang et al. 2019, Table 1 and Section 2): the camera and the drop
+//! set-up, defined once. Every default of this crate that names the camera or the set-up reads
+//! [`JIANG2019`], the command line's included; a user changes them through options and files.
+//! The shared analyser (`rebound_shared`, no_std) keeps its own integer copy of the same figures
+//! (`AnalyserConfig::jiang2019()`); a test checks that the two agree.
+
+use serde::{Deserialize, Serialize};
+
+pub use crate::dem::air::GRAVITY;
+
+/// The camera and drop set-up of an experiment, in SI units apart from the image scale.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Experiment {
+    /// Image scale (px/mm).
+    pub scale_px_per_mm: f64,
+    /// Frame rate (frames/s).
+    pub frame_rate_hz: f64,
+    /// Sensor size at that frame rate (px) and significant bits per pixel.
+    pub width_px: u16,
+    pub height_px: u16,
+    pub bit_depth: u8,
+    /// Gravity (m/s^2).
+    pub gravity: f64,
+    /// Frames averaged before and after an impact by the paper's estimator (Section 2.3.3).
+    pub window_frames: u32,
+    /// Depth of field (m).
+    pub depth_of_field_m: f64,
+    /// Height of the feeder's tip above the substrate (m).
+    pub drop_height_m: f64,
+}
+
+/// The paper's set-up: 28.4 px/mm at 5000 frames/s on a 384 x 384 10-bit sensor (Table 1), 25-frame
+/// windows, a depth of field of "approximately 0.1 mm" and a 150 mm drop.
+pub const JIANG2019: Experiment = Experiment::jiang2019();
+
+impl Experiment {
+    /// The paper's set-up (see [`JIANG2019`]).
+    pub const fn jiang2019() -> Self {
+        Self {
+            scale_px_per_mm: 28.4,
+            frame_rate_hz: 5000.0,
+            width_px: 384,
+            height_px: 384,
+            bit_depth: 10,
+            gravity: GRAVITY,
+            window_frames: 25,
+            depth_of_field_m: 1.0e-4,
+            drop_height_m: 0.150,
+        }
+    }
+
+    /// Pixels per metre.
+    pub fn px_per_m(&self) -> f64 {
+        self.scale_px_per_mm * 1e3
+    }
+
+    /// Time between frames (s).
+    pub fn frame_interval_s(&self) -> f64 {
+        1.0 / self.frame_rate_hz
+    }
+
+    /// Duration of one averaging window (s).
+    pub fn window_s(&self) -> f64 {
+        f64::from(self.window_frames) * self.frame_interval_s()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::records::Units;
+    use rebound_shared::analyser::AnalyserConfig;
+
+    #[test]
+    fn the_shared_analyser_has_the_same_set_up() {
+        let shared = AnalyserConfig::jiang2019();
+        let units = Units::default();
+        assert_eq!(units.gravity_q16(), shared.tracker.gravity_q16);
+        assert_eq!(shared.frontend.width, JIANG2019.width_px);
+        assert_eq!(shared.frontend.height, JIANG2019.height_px);
+        assert_eq!(shared.frontend.bit_depth, JIANG2019.bit_depth);
+        assert_eq!(u32::from(shared.impact.window), JIANG2019.window_frames);
+        // The windows last 5 ms, and the exact constants are the literals they replace.
+        assert_eq!(JIANG2019.window_s(), 25.0 * 2.0e-4);
+        assert_eq!(JIANG2019.px_per_m(), 28.4e3);
+    }
+}
