@@ -9,7 +9,7 @@ use thiserror::Error;
 
 use super::population::Population;
 use super::render::{Item, Scratch, Sensor};
-use super::scenario::Scenario;
+use super::scenario::{Scenario, ScenarioError};
 use super::truth;
 use crate::collisions::CollisionsError;
 use crate::image::{GrayImage, ImageError, write_pgm};
@@ -17,7 +17,7 @@ use crate::image::{GrayImage, ImageError, write_pgm};
 #[derive(Debug, Error)]
 pub enum RenderError {
     #[error("scenario: {0}")]
-    Scenario(String),
+    Scenario(#[from] ScenarioError),
     #[error("{0}: {1}")]
     Io(String, #[source] std::io::Error),
     #[error(transparent)]
@@ -100,7 +100,7 @@ pub struct Rendered {
 
 /// Populate, render and write frames, `gt_frames.csv`, `gt_particles.csv` and `scenario.toml`.
 pub fn write_render(sc: &Scenario, dir: &Path) -> Result<Rendered, RenderError> {
-    let pop = super::populate(sc).map_err(RenderError::Scenario)?;
+    let pop = super::populate(sc)?;
     std::fs::create_dir_all(dir).map_err(|e| RenderError::Io(dir.display().to_string(), e))?;
     let sensor = Sensor::new(&sc.camera, sc.seed);
     render_all(&pop, &sensor, sc.camera.bit_depth, &|k, img| {

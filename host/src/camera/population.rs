@@ -13,7 +13,7 @@ use rand_pcg::Pcg64;
 use rayon::prelude::*;
 
 use super::optics::View;
-use super::scenario::Scenario;
+use super::scenario::{Scenario, ScenarioError};
 use crate::dem::body::RigidBody;
 use crate::dem::drop::Impactor;
 use crate::dem::flight::{FlightEnd, FlightImpact, Flyer, Pose};
@@ -73,20 +73,19 @@ pub fn near_view(view: &View, x: &Vector3<f64>, r: f64) -> bool {
 }
 
 /// The scenario's impactors (one per shape name).
-pub fn impactors(sc: &Scenario) -> Result<Vec<Impactor>, String> {
+pub fn impactors(sc: &Scenario) -> Result<Vec<Impactor>, ScenarioError> {
     sc.particles
         .shapes
         .iter()
         .map(|name| {
-            let (shape, _) = resolve_shape(name, sc.particles.model, ClumpMass::SumOfSpheres)
-                .map_err(|e| e.to_string())?;
-            Impactor::new(shape, sc.material()).map_err(|e| e.to_string())
+            let (shape, _) = resolve_shape(name, sc.particles.model, ClumpMass::SumOfSpheres)?;
+            Ok(Impactor::new(shape, sc.material())?)
         })
         .collect()
 }
 
 /// Release, fly and sample every particle of the scenario.
-pub fn populate(sc: &Scenario) -> Result<Population, String> {
+pub fn populate(sc: &Scenario) -> Result<Population, ScenarioError> {
     sc.validate()?;
     let impactors = impactors(sc)?;
     let view = View::new(&sc.camera);
@@ -94,7 +93,12 @@ pub fn populate(sc: &Scenario) -> Result<Population, String> {
     let mut rng = Pcg64::new(u128::from(sc.seed) << 64 | 0x7e1ea5e, 0);
     let mut releases = Vec::new();
     if sc.feeder.release_rate_hz > 0.0 {
-        let gap = Exp::new(sc.feeder.release_rate_hz).map_err(|e| e.to_string())?;
+        let gap = Exp::new(sc.feeder.release_rate_hz).map_err(|e| {
+            ScenarioError::Invalid(format!(
+                "feeder: release_rate_hz {}: {e}",
+                sc.feeder.release_rate_hz
+            ))
+        })?;
         let mut t = -PRE_ROLL;
         loop {
             t += gap.sample(&mut rng);

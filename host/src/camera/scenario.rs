@@ -6,10 +6,13 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::dem::air::Air;
-use crate::dem::material::{ContactMaterial, Elastic, FRICTION, INPUT_COR, MALTODEXTRIN};
+use crate::dem::air::{Air, AirError};
+use crate::dem::material::{
+    ContactMaterial, Elastic, FRICTION, INPUT_COR, MALTODEXTRIN, MaterialError,
+};
 use crate::dem::shape::Model;
 use crate::experiment::JIANG2019;
+use crate::particle::ParticleError;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -86,6 +89,29 @@ impl Default for Substrate {
             cor: INPUT_COR,
         }
     }
+}
+
+/// A scenario that cannot be read or flown, with what was wrong.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    #[error("{0}")]
+    Io(#[source] std::io::Error),
+    #[error("{0}")]
+    Toml(#[source] Box<toml::de::Error>),
+    #[error("{0}")]
+    Invalid(String),
+    #[error(transparent)]
+    Air(#[from] AirError),
+    #[error(transparent)]
+    Material(#[from] MaterialError),
+    #[error(transparent)]
+    Shape(#[from] ParticleError),
+    #[error("{path}: {source}")]
+    File {
+        path: String,
+        #[source]
+        source: Box<ScenarioError>,
+    },
 }
 
 /// The camera (Table 1) and its optics/noise model.
@@ -171,15 +197,19 @@ impl Scenario {
         }
     }
 
-    pub fn from_toml(text: &str) -> Result<Self, String> {
-        let s: Self = toml::from_str(text).map_err(|e| e.to_string())?;
+    pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
+        let s: Self = toml::from_str(text).map_err(|e| ScenarioError::Toml(Box::new(e)))?;
         s.validate()?;
         Ok(s)
     }
 
-    pub fn read(path: &Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        Self::from_toml(&text).map_err(|e| format!("{}: {e}", path.display()))
+    pub fn read(path: &Path) -> Result<Self, ScenarioError> {
+        let in_file = |source| ScenarioError::File {
+            path: path.display().to_string(),
+            source: Box::new(source),
+        };
+        let text = std::fs::read_to_string(path).map_err(|e| in_file(ScenarioError::Io(e)))?;
+        Self::from_toml(&text).map_err(in_file)
     }
 
     pub fn to_toml(&self) -> String {
@@ -203,15 +233,21 @@ impl Scenario {
         }
     }
 
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), ScenarioError> {
         let c = &self.camera;
         let pos = |v: f64| v.is_finite() && v > 0.0;
         let nonneg = |v: f64| v.is_finite() && v >= 0.0;
         if c.width == 0 || c.height == 0 || c.width > 16384 || c.height > 16384 {
-            return Err(format!("camera: bad size {}x{}", c.width, c.height));
+            return Err(ScenarioError::Invalid(format!(
+                "camera: bad size {}x{}",
+                c.width, c.height
+            )));
         }
         if !(1..=16).contains(&c.bit_depth) {
-            return Err(format!("camera: bit_depth {} not in 1..=16", c.bit_depth));
+            return Err(ScenarioError::Invalid(format!(
+                "camera: bit_depth {} not in 1..=16",
+                c.bit_depth
+            )));
         }
         for (name, v) in [
             ("frame_rate_hz", c.frame_rate_hz),
@@ -222,11 +258,15 @@ impl Scenario {
             ("background", c.background),
         ] {
             if !pos(v) {
-                return Err(format!("camera: {name} must be > 0, got {v}"));
+                return Err(ScenarioError::Invalid(format!(
+                    "camera: {name} must be > 0, got {v}"
+                )));
             }
         }
         if c.exposure_s > 1.0 / c.frame_rate_hz {
-            return Err("camera: exposure longer than the frame interval".into());
+            return Err(ScenarioError::Invalid(
+                "camera: exposure longer than the frame interval".into(),
+            ));
         }
         for (name, v) in [
             ("background_gradient", c.background_gradient),
@@ -235,11 +275,15 @@ impl Scenario {
             ("read_noise", c.read_noise),
         ] {
             if !nonneg(v) {
-                return Err(format!("camera: {name} must be >= 0, got {v}"));
+                return Err(ScenarioError::Invalid(format!(
+                    "camera: {name} must be >= 0, got {v}"
+                )));
             }
         }
         if c.background_gradient >= 1.0 || c.shadow_transmission > 1.0 {
-            return Err("camera: background_gradient < 1 and shadow_transmission <= 1".into());
+            return Err(ScenarioError::Invalid(
+                "camera: background_gradient < 1 and shadow_transmission <= 1".into(),
+            ));
         }
         let f = &self.feeder;
         if !(nonneg(f.release_rate_hz)
@@ -250,18 +294,20 @@ impl Scenario {
             && f.tip_mm.iter().all(|v| v.is_finite())
             && f.tip_mm[1] > 0.0)
         {
-            return Err(
+            return Err(ScenarioError::Invalid(
                 "feeder: rates and spreads must be >= 0, the tip above the substrate".into(),
-            );
+            ));
         }
         if self.particles.shapes.is_empty() {
-            return Err("particles: at least one shape".into());
+            return Err(ScenarioError::Invalid(
+                "particles: at least one shape".into(),
+            ));
         }
         if self.frames == 0 {
-            return Err("frames must be at least 1".into());
+            return Err(ScenarioError::Invalid("frames must be at least 1".into()));
         }
         self.air.validate()?;
-        self.material().validate().map_err(|e| e.to_string())
+        Ok(self.material().validate()?)
     }
 }
 

@@ -19,6 +19,17 @@ pub const AIR_VISCOSITY: f64 = 1.81e-5;
 /// Standard gravity (m/s^2).
 pub const GRAVITY: f64 = 9.81;
 
+/// Air the flights cannot use.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum AirError {
+    #[error("air: {name} must be finite and >= 0, got {value}")]
+    Negative { name: &'static str, value: f64 },
+    #[error("air: drag needs a viscosity > 0")]
+    NoViscosity,
+    #[error("air: flow must be finite")]
+    Flow,
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum DragLaw {
@@ -54,16 +65,21 @@ impl Default for Air {
 }
 
 impl Air {
-    pub fn validate(&self) -> Result<(), String> {
-        let ok = |v: f64| v.is_finite() && v >= 0.0;
-        if !(ok(self.gravity) && ok(self.density) && ok(self.viscosity)) {
-            return Err("air: gravity, density and viscosity must be finite and >= 0".into());
+    pub fn validate(&self) -> Result<(), AirError> {
+        for (name, value) in [
+            ("gravity", self.gravity),
+            ("density", self.density),
+            ("viscosity", self.viscosity),
+        ] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(AirError::Negative { name, value });
+            }
         }
         if self.drag != DragLaw::None && self.viscosity <= 0.0 {
-            return Err("air: drag needs a viscosity > 0".into());
+            return Err(AirError::NoViscosity);
         }
         if !self.flow.iter().all(|v| v.is_finite()) {
-            return Err("air: flow must be finite".into());
+            return Err(AirError::Flow);
         }
         Ok(())
     }

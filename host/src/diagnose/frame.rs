@@ -4,6 +4,7 @@
 use rand::seq::SliceRandom;
 use rand_pcg::Pcg64;
 
+use super::DiagnoseError;
 use super::Options;
 use super::gap::{Cols, Target, per_observable, scales, total};
 use super::measured::{Measured, Stats, observables_of};
@@ -31,7 +32,7 @@ pub(super) struct Frame {
     pub(super) n_meas: usize,
 }
 
-pub(super) fn frame(m: &Measured, opt: &Options) -> Result<Frame, String> {
+pub(super) fn frame(m: &Measured, opt: &Options) -> Result<Frame, DiagnoseError> {
     match m {
         Measured::Impacts(rows) => {
             let names = observables_of(rows);
@@ -41,10 +42,7 @@ pub(super) fn frame(m: &Measured, opt: &Options) -> Result<Frame, String> {
             let hold: Vec<CollisionRow> = idx[..n_hold].iter().map(|&i| rows[i].clone()).collect();
             let cal: Vec<CollisionRow> = idx[n_hold..].iter().map(|&i| rows[i].clone()).collect();
             if hold.len() < MIN_ROWS || cal.len() < MIN_ROWS {
-                return Err(format!(
-                    "{} impacts are too few to split for a held-out check",
-                    rows.len()
-                ));
+                return Err(DiagnoseError::TooFewToSplit { found: rows.len() });
             }
             let all = Target::Impacts(Cols::from_rows(rows, &names));
             Ok(Frame {

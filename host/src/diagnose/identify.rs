@@ -17,6 +17,7 @@ use rand::seq::SliceRandom;
 use rand_pcg::Pcg64;
 use serde::Serialize;
 
+use super::DiagnoseError;
 use super::Options;
 use super::gap::{Cols, Target, joint, per_observable, scales, total};
 use super::measured::observables_of;
@@ -62,7 +63,7 @@ impl IdentifiabilityReport {
     }
 }
 
-fn draws_for(setup: &Setup, opt: &Options, n: u64) -> Result<u64, String> {
+fn draws_for(setup: &Setup, opt: &Options, n: u64) -> Result<u64, DiagnoseError> {
     let probe = simulate(setup, &opt.baseline, 0x1d_5eed, 0..400)?;
     let q = probe.iter().filter(|s| s.row.qualified).count();
     let rate = (q.max(1) as f64 / 400.0).max(0.05);
@@ -84,7 +85,7 @@ pub fn identifiability(
     setup: &Setup,
     opt: &Options,
     n_meas: u64,
-) -> Result<IdentifiabilityReport, String> {
+) -> Result<IdentifiabilityReport, DiagnoseError> {
     let (seed_a, seed_b) = (0x1d_000a, 0x1d_000b);
     let draw_a = draws_for(setup, opt, n_meas)?;
     let draw_b = draws_for(setup, opt, opt.n_sim)?;

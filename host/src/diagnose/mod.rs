@@ -26,6 +26,35 @@ use crate::collisions::CollisionRow;
 use crate::effects::{ALL, Effect, Effects};
 pub use locate::WhereEntry;
 
+use crate::simulation::SimulationError;
+
+/// A diagnosis that cannot be made or written, with what was wrong.
+#[derive(Debug, thiserror::Error)]
+pub enum DiagnoseError {
+    #[error(transparent)]
+    Simulation(#[from] SimulationError),
+    #[error("{found} impacts are too few to split for a held-out check")]
+    TooFewToSplit { found: usize },
+    #[error("the baseline model qualifies only {qualified} of {drawn} simulated impacts")]
+    BaselineQualifies { qualified: usize, drawn: u64 },
+    #[error("{path}: {source}")]
+    Io {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{path}: {source}")]
+    Json {
+        path: String,
+        #[source]
+        source: serde_json::Error,
+    },
+    #[error("{file}: {message}")]
+    Plot { file: String, message: String },
+    #[error("a simulation thread panicked while holding the batch cache")]
+    Poisoned,
+}
+
 /// How a diagnosis runs (defaults: 30 % held out, 1000 simulated impacts per trial strength).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Options {

@@ -7,6 +7,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
+use super::DiagnoseError;
 use super::distance::Decile;
 use super::measured::value;
 use super::{Diagnosis, Samples};
@@ -208,7 +209,7 @@ pub fn plots(
     d: &Diagnosis,
     s: &Samples,
     summary_x50: &[(String, f64)],
-) -> Result<Vec<String>, String> {
+) -> Result<Vec<String>, DiagnoseError> {
     let mut names = Vec::new();
     let exts: &[&str] = if font_available() {
         &["svg", "png"]
@@ -219,12 +220,20 @@ pub fn plots(
         for o in &d.observables {
             let f = format!("cdf_{o}.{ext}");
             let x50 = summary_x50.iter().find(|x| &x.0 == o).map(|x| x.1);
-            cdf_plot(&dir.join(&f), o, s, x50).map_err(|e| format!("{f}: {e}"))?;
+            cdf_plot(&dir.join(&f), o, s, x50).map_err(|e| DiagnoseError::Plot {
+                file: f.clone(),
+                message: e.to_string(),
+            })?;
             names.push(f);
         }
         if let Some(w) = d.where_.iter().find(|w| !w.shift.is_empty()) {
             let f = format!("shift_{}.{ext}", w.observable);
-            shift_plot(&dir.join(&f), &w.observable, &w.shift).map_err(|e| format!("{f}: {e}"))?;
+            shift_plot(&dir.join(&f), &w.observable, &w.shift).map_err(|e| {
+                DiagnoseError::Plot {
+                    file: f.clone(),
+                    message: e.to_string(),
+                }
+            })?;
             names.push(f);
         }
     }

@@ -3,14 +3,23 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use super::DiagnoseError;
 use super::plot::plots;
 use super::{Diagnosis, Samples};
 
 /// Write `diagnosis.json`, `report.md` and the SVG plots into `dir` (created if missing).
-pub fn write_outputs(dir: &Path, d: &Diagnosis, s: &Samples) -> Result<(), String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let json = serde_json::to_string_pretty(d).map_err(|e| e.to_string())?;
-    std::fs::write(dir.join("diagnosis.json"), json).map_err(|e| format!("diagnosis.json: {e}"))?;
+pub fn write_outputs(dir: &Path, d: &Diagnosis, s: &Samples) -> Result<(), DiagnoseError> {
+    let io = |path: &Path| {
+        let path = path.display().to_string();
+        move |source| DiagnoseError::Io { path, source }
+    };
+    std::fs::create_dir_all(dir).map_err(io(dir))?;
+    let path = dir.join("diagnosis.json");
+    let json = serde_json::to_string_pretty(d).map_err(|source| DiagnoseError::Json {
+        path: path.display().to_string(),
+        source,
+    })?;
+    std::fs::write(&path, json).map_err(io(&path))?;
     let x50: Vec<(String, f64)> = d
         .where_
         .iter()
@@ -18,8 +27,8 @@ pub fn write_outputs(dir: &Path, d: &Diagnosis, s: &Samples) -> Result<(), Strin
         .filter_map(|w| w.measured.map(|m| (w.observable.clone(), m)))
         .collect();
     let figures = plots(dir, d, s, &x50)?;
-    std::fs::write(dir.join("report.md"), markdown(d, &figures))
-        .map_err(|e| format!("report.md: {e}"))?;
+    let path = dir.join("report.md");
+    std::fs::write(&path, markdown(d, &figures)).map_err(io(&path))?;
     Ok(())
 }
 

@@ -11,7 +11,8 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::camera::{camera_check, expressible};
+use super::DiagnoseError;
+use super::camera::camera_check;
 use super::frame::{MIN_ROWS, frame, gap_of, rng};
 use super::gap::{Target, joint, total};
 use super::locate::{locate_impacts, locate_summary};
@@ -28,6 +29,7 @@ use crate::camera::Observation;
 use crate::collisions::CollisionRow;
 use crate::effects::{Effect, Effects};
 use crate::simulation::effects::{Setup, simulate};
+use crate::simulation::rendered::expressible;
 
 /// A fitted candidate: effect, strength, calibration objective [fitted, at 0], held-out batch.
 type Fitted = (Effect, f64, [f64; 2], Arc<Vec<CollisionRow>>);
@@ -37,7 +39,7 @@ pub fn diagnose(
     setup: &Setup,
     m: &Measured,
     opt: &Options,
-) -> Result<(Diagnosis, Samples), String> {
+) -> Result<(Diagnosis, Samples), DiagnoseError> {
     let t0 = Instant::now();
     let f = frame(m, opt)?;
     let (seed_fit, seed_eval) = (
@@ -63,11 +65,10 @@ pub fn diagnose(
     );
     let base_eval = sims.rows(&base_fx, seed_eval)?;
     if base_eval.len() < MIN_ROWS {
-        return Err(format!(
-            "the baseline model qualifies only {} of {} simulated impacts",
-            base_eval.len(),
-            n_draw
-        ));
+        return Err(DiagnoseError::BaselineQualifies {
+            qualified: base_eval.len(),
+            drawn: n_draw,
+        });
     }
     let (total_all, per_all) = gap_of(&f.all, &f.scale, &base_eval, &f.names);
     // The test statistic: the largest of the per-observable gaps and the joint gap (NaN, so
@@ -135,7 +136,7 @@ pub fn diagnose(
             let (s, cal) = fit1(base_fx, e);
             Ok((e, s, cal, sims.rows(&base_fx.with(e, s), seed_eval)?))
         })
-        .collect::<Result<_, String>>()?;
+        .collect::<Result<_, DiagnoseError>>()?;
     // The known truth of a self-check, evaluated like a candidate (last batch), never ranked.
     let truth_rows = match opt.truth {
         Some(fx) if fx != base_fx => Some((fx, sims.rows(&fx, seed_eval)?)),

@@ -11,6 +11,7 @@ use rand::RngExt;
 use rand_pcg::Pcg64;
 use serde::Serialize;
 
+use super::DiagnoseError;
 use super::Options;
 use super::identify::{IdentifiabilityReport, identifiability};
 use super::measured::Measured;
@@ -109,7 +110,7 @@ pub fn self_check(
     trials: usize,
     n_meas: u64,
     identifiable_only: bool,
-) -> Result<SelfCheck, String> {
+) -> Result<SelfCheck, DiagnoseError> {
     let t0 = std::time::Instant::now();
     let ident = identifiability(setup, opt, n_meas)?;
     let mut rng = Pcg64::new(u128::from(opt.seed) | (0x5e1f << 64), 0xc4ec);

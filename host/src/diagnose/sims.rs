@@ -5,6 +5,7 @@
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
+use super::DiagnoseError;
 use crate::collisions::CollisionRow;
 use crate::effects::Effects;
 use crate::simulation::effects::{
@@ -30,7 +31,7 @@ impl<'a> Simulator<'a> {
         base_fx: Effects,
         n_draw: u64,
         seeds: &[u64],
-    ) -> Result<Self, String> {
+    ) -> Result<Self, DiagnoseError> {
         let mut base = HashMap::new();
         for &s in seeds {
             base.insert(s, simulate(setup, &base_fx, s, 0..n_draw)?);
@@ -55,9 +56,14 @@ impl<'a> Simulator<'a> {
     }
 
     /// The qualified records of batch `seed` simulated with effects `fx`.
-    pub fn rows(&self, fx: &Effects, seed: u64) -> Result<Arc<Vec<CollisionRow>>, String> {
+    pub fn rows(&self, fx: &Effects, seed: u64) -> Result<Arc<Vec<CollisionRow>>, DiagnoseError> {
         let key = (seed, fx.bits());
-        if let Some(r) = self.memo.lock().map_err(|e| e.to_string())?.get(&key) {
+        if let Some(r) = self
+            .memo
+            .lock()
+            .map_err(|_| DiagnoseError::Poisoned)?
+            .get(&key)
+        {
             return Ok(r.clone());
         }
         // Computed outside the lock: two threads asking for one batch compute equal results.
@@ -71,7 +77,7 @@ impl<'a> Simulator<'a> {
         let rows = Arc::new(rows);
         self.memo
             .lock()
-            .map_err(|e| e.to_string())?
+            .map_err(|_| DiagnoseError::Poisoned)?
             .insert(key, rows.clone());
         Ok(rows)
     }

@@ -194,26 +194,46 @@ impl Effects {
     }
 }
 
+/// Why an `--effect NAME=VALUE` was refused.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum EffectError {
+    #[error("expected NAME=VALUE, got `{0}`")]
+    Syntax(String),
+    #[error("unknown effect `{0}` (one of {names})", names = ALL.map(Effect::name).join(", "))]
+    Unknown(String),
+    #[error("bad value `{value}` for {name}")]
+    Value { name: String, value: String },
+    #[error(
+        "{name}={value}: strength must be >= 0 and at most twice the plausible range [{lo}, {hi}]"
+    )]
+    OutOfRange {
+        name: String,
+        value: f64,
+        lo: f64,
+        hi: f64,
+    },
+}
+
 /// Parse `NAME=VALUE` (the `--effect` flag); the value must lie in the effect's range.
-pub fn parse_effect(s: &str) -> Result<(Effect, f64), String> {
+pub fn parse_effect(s: &str) -> Result<(Effect, f64), EffectError> {
     let (n, v) = s
         .split_once('=')
-        .ok_or_else(|| format!("expected NAME=VALUE, got `{s}`"))?;
-    let e = Effect::from_name(n).ok_or_else(|| {
-        let names: Vec<&str> = ALL.iter().map(|e| e.name()).collect();
-        format!("unknown effect `{n}` (one of {})", names.join(", "))
+        .ok_or_else(|| EffectError::Syntax(s.to_string()))?;
+    let e = Effect::from_name(n).ok_or_else(|| EffectError::Unknown(n.to_string()))?;
+    let value: f64 = v.trim().parse().map_err(|_| EffectError::Value {
+        name: n.to_string(),
+        value: v.to_string(),
     })?;
-    let v: f64 = v
-        .trim()
-        .parse()
-        .map_err(|_| format!("bad value `{v}` for {n}"))?;
     let [lo, hi] = e.spec().range;
-    if !(v.is_finite() && v >= 0.0 && v <= 2.0 * hi.max(lo)) {
-        return Err(format!(
-            "{n}={v}: strength must be >= 0 and at most twice the plausible range [{lo}, {hi}]"
-        ));
+    if !(value.is_finite() && value >= 0.0 && value <= 2.0 * hi.max(lo)) {
+        return Err(EffectError::OutOfRange {
+            name: n.to_string(),
+            value,
+            lo,
+            hi,
+        });
     }
-    Ok((e, v))
+    Ok((e, value))
 }
 
 #[cfg(test)]
@@ -229,7 +249,12 @@ mod tests {
         }
         assert_eq!(parse_effect("adhesion=0.1"), Ok((Effect::Adhesion, 0.1)));
         assert!(parse_effect("adhesion").is_err());
-        assert!(parse_effect("glue=1").unwrap_err().contains("unknown"));
+        assert!(
+            parse_effect("glue=1")
+                .unwrap_err()
+                .to_string()
+                .contains("unknown")
+        );
         assert!(parse_effect("drag=-1").is_err());
         let fx = Effects::default().with(Effect::Lens, 1.0);
         assert_eq!(fx.active(), vec![(Effect::Lens, 1.0)]);

@@ -5,6 +5,7 @@ use std::borrow::Cow;
 
 use rayon::prelude::*;
 
+use super::SimulationError;
 use crate::camera::Observation;
 use crate::camera::ideal::{EXTRA_COLUMNS, observe};
 use crate::camera::stand_in::{DragBody, Rejection, measure};
@@ -49,7 +50,10 @@ fn drag_body(shape: &Shape, density: f64) -> DragBody {
 }
 
 /// The impactors of the shape set (one per level; just the shape when the population is off).
-pub fn impactors(setup: &Setup, fx: &Effects) -> Result<Vec<(Impactor, DragBody)>, String> {
+pub fn impactors(
+    setup: &Setup,
+    fx: &Effects,
+) -> Result<Vec<(Impactor, DragBody)>, SimulationError> {
     let shapes: Vec<Shape> = if fx.shape_population > 0.0 {
         SHAPE_LEVELS
             .iter()
@@ -60,8 +64,7 @@ pub fn impactors(setup: &Setup, fx: &Effects) -> Result<Vec<(Impactor, DragBody)
                     setup.material.density,
                 )
             })
-            .collect::<Result<_, _>>()
-            .map_err(|e| e.to_string())?
+            .collect::<Result<_, _>>()?
     } else {
         vec![setup.shape.clone()]
     };
@@ -69,7 +72,7 @@ pub fn impactors(setup: &Setup, fx: &Effects) -> Result<Vec<(Impactor, DragBody)
         .into_iter()
         .map(|s| {
             let fl = drag_body(&s, setup.material.density);
-            let mut imp = Impactor::new(s, setup.material).map_err(|e| e.to_string())?;
+            let mut imp = Impactor::new(s, setup.material)?;
             imp.surface.surface_energy = fx.adhesion;
             imp.surface.rolling = fx.rolling_resistance;
             Ok((imp, fl))
@@ -77,8 +80,6 @@ pub fn impactors(setup: &Setup, fx: &Effects) -> Result<Vec<(Impactor, DragBody)
         .collect()
 }
 
-/// Simulate and observe particles `range` of the batch seeded `seed` with effects `fx`.
-/// Each particle depends only on (seed, index, fx), so any thread count gives the same result.
 /// Particle `i`'s drop start (with the feeder's spin) and which of `n_shapes` shapes it draws.
 pub fn particle_start(
     setup: &Setup,
@@ -115,12 +116,14 @@ pub fn plastic<'a>(base: &'a Impactor, setup: &Setup, fx: &Effects, vn: f64) -> 
     }
 }
 
+/// Simulate and observe particles `range` of the batch seeded `seed` with effects `fx`.
+/// Each particle depends only on (seed, index, fx), so any thread count gives the same result.
 pub fn simulate(
     setup: &Setup,
     fx: &Effects,
     seed: u64,
     range: std::ops::Range<u64>,
-) -> Result<Vec<Simulated>, String> {
+) -> Result<Vec<Simulated>, SimulationError> {
     let imps = impactors(setup, fx)?;
     Ok(range
         .into_par_iter()
@@ -162,7 +165,7 @@ pub fn remeasure(
     fx: &Effects,
     seed: u64,
     sims: &[Simulated],
-) -> Result<Vec<Simulated>, String> {
+) -> Result<Vec<Simulated>, SimulationError> {
     let imps = impactors(setup, fx)?;
     Ok(sims
         .par_iter()

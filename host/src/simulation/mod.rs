@@ -4,4 +4,22 @@
 pub mod batch;
 pub mod effects;
 pub mod output;
+pub mod rendered;
 pub mod shape_set;
+
+use crate::dem::material::MaterialError;
+use crate::dem::shape::ShapeError;
+use crate::effects::Effect;
+
+/// A batch that cannot be simulated, with what was wrong.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SimulationError {
+    #[error(transparent)]
+    Shape(#[from] ShapeError),
+    #[error(transparent)]
+    Material(#[from] MaterialError),
+    #[error("the shape set is empty")]
+    EmptySet,
+    #[error("the rendered lens cannot express {} ({why}): use --observe lens", .effect.name())]
+    NotRenderable { effect: Effect, why: &'static str },
+}

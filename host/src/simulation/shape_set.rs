@@ -8,6 +8,7 @@ use std::time::Instant;
 use rand::{RngExt, SeedableRng};
 use rayon::prelude::*;
 
+use super::SimulationError;
 use super::batch::Batch;
 use super::output::{RunInfo, Summary, summarise, table};
 use crate::collisions::CollisionTable;
@@ -28,16 +29,15 @@ pub fn run_set(
     set_name: &str,
     shapes: &[Shape],
     done: &(dyn Fn() + Sync),
-) -> Result<(CollisionTable, Summary), String> {
+) -> Result<(CollisionTable, Summary), SimulationError> {
     if shapes.is_empty() {
-        return Err("the shape set is empty".into());
+        return Err(SimulationError::EmptySet);
     }
     let start = Instant::now();
     let imps: Vec<Impactor> = shapes
         .iter()
         .map(|s| Impactor::new(s.clone(), base.material))
-        .collect::<Result<_, _>>()
-        .map_err(|e| e.to_string())?;
+        .collect::<Result<_, _>>()?;
     let range = base.shard.map_or(0..base.n, |s| s.range(base.n));
     let results: Vec<_> = range
         .into_par_iter()

@@ -1,6 +1,7 @@
 //! One integration-test binary per crate: each module was its own binary, and linking a dozen
 //! copies of the host library cost minutes and gigabytes on CI.
 
+mod camera_lens;
 mod dem_batch;
 mod dem_verification;
 mod diagnose_selfcheck;

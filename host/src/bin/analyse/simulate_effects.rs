@@ -86,7 +86,7 @@ pub fn run_camera_with_effects(
 ) -> anyhow::Result<()> {
     use rebound_host::camera::lens::{Lens, LensConfig};
     use rebound_host::camera::lens_batch::table;
-    use rebound_host::diagnose::camera::camera_results;
+    use rebound_host::simulation::rendered::camera_results;
     let t0 = Instant::now();
     let (fx, setup) = setup_of(batch, effects, true);
     let lens = Lens::new(LensConfig {

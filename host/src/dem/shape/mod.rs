@@ -96,7 +96,7 @@ impl Model {
 }
 
 /// A body the DEM cannot use, with what was wrong.
-#[derive(Clone, Debug, Error)]
+#[derive(Clone, Debug, PartialEq, Error)]
 pub enum ShapeError {
     #[error("invalid shape: {0}")]
     Invalid(String),
