@@ -3,8 +3,6 @@
 //! (contact forces, start state, velocity-dependent COR), one on the shape drawn per particle, and
 //! two on what the camera reports (flight drag in the 25-frame windows, the measurement lens).
 
-#[cfg(test)]
-mod signatures;
 pub mod start;
 
 use serde::Serialize;

@@ -5,6 +5,7 @@ mod camera_lens;
 mod dem_batch;
 mod dem_verification;
 mod diagnose_selfcheck;
+mod effect_signatures;
 mod feeder;
 mod frames_cli;
 mod records_cli;

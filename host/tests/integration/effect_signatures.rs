@@ -1,20 +1,20 @@
-//! Each effect's signature on the paper's drop experiment (multi-sphere P1 stand-in, common random
-//! numbers: same seed with and without the effect).
+//! Each unmodelled effect's signature on the paper's drop experiment: hundreds of simulated impacts
+//! of the built-in multi-sphere P1 with and without the effect (common random numbers: the same
+//! seed with and without it).
 
-use super::{Effect, Effects};
-use crate::camera::Observation;
-use crate::collisions::CollisionRow;
-use crate::dem::drop::{Spread, VN_DEFAULT, VT_DEFAULT};
-use crate::dem::material::ContactMaterial;
-use crate::dem::shape::{ClumpMass, Model};
-use crate::particle::resolve::resolve_shape;
-use crate::simulation::effects::{Setup, qualified_rows, simulate};
+use rebound_host::camera::Observation;
+use rebound_host::collisions::CollisionRow;
+use rebound_host::dem::drop::{Spread, VN_DEFAULT, VT_DEFAULT};
+use rebound_host::dem::material::ContactMaterial;
+use rebound_host::dem::shape::Model;
+use rebound_host::effects::{Effect, Effects};
+use rebound_host::simulation::effects::{Setup, qualified_rows, simulate};
+
+use crate::support::builtin;
 
 fn setup(vn: Spread, lens: bool) -> Setup {
     Setup {
-        shape: resolve_shape("P1", Model::MultiSphere, ClumpMass::SumOfSpheres)
-            .unwrap()
-            .0,
+        shape: builtin("P1", Model::MultiSphere),
         material: ContactMaterial::default(),
         vn,
         vt: VT_DEFAULT,
