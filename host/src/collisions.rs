@@ -1,5 +1,5 @@
 //! `collisions.csv`: one row per analysed impact, the file `analyse frames`, `records` and
-//! `simulate` all write and every reader accepts (DESIGN.md, "Files the tools exchange").
+//! `simulate` all write and every reader accepts (docs/architecture.md, "Files the tools exchange").
 //!
 //! The header begins with exactly [`BASE_COLUMNS`]; a tool may append more columns after them
 //! (e.g. the DEM's 3-D values or a rejection reason). Readers take the base columns by name and keep

@@ -204,7 +204,7 @@ pub struct TrackRow {
     pub orientation_deg: f64,
 }
 
-/// Header of `tracks.csv` (DESIGN.md).
+/// Header of `tracks.csv` (docs/architecture.md, "tracks.csv, frames.csv").
 pub const TRACK_COLUMNS: [&str; 7] = [
     "track",
     "frame",

@@ -1,4 +1,4 @@
-//! Camera-plane observables of a simulated impact (DESIGN.md, camera along z): the camera sees
+//! Camera-plane observables of a simulated impact (docs/architecture.md, "Coordinates and units"; camera along z): the camera sees
 //! (x, y) and the spin about z. e and en from the (x, y) velocity, omega2 = |omega_z|/(2 pi),
 //! theta = atan(|v_t|/|v_n|) and dtheta = |theta2 - theta1| with unsigned angles (Eq. 16).
 //! The full 3-D values go into extra columns.

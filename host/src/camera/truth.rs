@@ -6,7 +6,7 @@
 //! `gt_particles.csv`: one row per wall impact, in the collisions.csv format: `track` is the
 //! particle, `impact_frame` the frame nearest the touching instant, and e, en, et, omega2, theta1,
 //! theta2, dtheta, v1.. the ideal camera-plane measurement of the DEM impact (velocities just before
-//! and after contact, DESIGN.md's definitions, as `analyse simulate` reports them); the true 3-D
+//! and after contact, the definitions of docs/architecture.md, as `analyse simulate` reports them); the true 3-D
 //! values follow as extra columns, then `impact`, `z_mm`, `blur_px`, `in_view`.
 
 use std::path::Path;

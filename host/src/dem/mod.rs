@@ -2,7 +2,7 @@
 //! contact, rigid multi-sphere and superquadric bodies, the paper's drop experiment and its
 //! camera-plane observables.
 //!
-//! World axes (DESIGN.md): x horizontal in the camera plane, y vertical up, z along the camera
+//! World axes (docs/architecture.md, "Coordinates and units"): x horizontal in the camera plane, y vertical up, z along the camera
 //! axis; the wall is the plane y = 0.
 
 pub mod air;

@@ -24,7 +24,7 @@ use std::sync::OnceLock;
 /// 21-23 at 0.5 um) and d_min/d_max tends to about 0.21, because finer centres and radii pack the
 /// body more tightly; at 1 um/px no outline tried brought d_min/d_max below 0.18. The paper does not state the pixel size of its SEM silhouettes; 3 um/px
 /// (P1 66 px along its major axis, P3 40 px) is the one value used for all three, chosen as the grid
-/// on which the generated outlines give sphere counts near the paper's. See the README, "Shapes".
+/// on which the generated outlines give sphere counts near the paper's. See docs/architecture.md, "Built-in P1-P3".
 pub const UM_PER_PX: f64 = 3.0;
 
 /// Figure 3 of the paper for one shape (from `assets/jiang2019_figure3.toml`) and the generator's seed.

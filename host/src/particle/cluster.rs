@@ -9,7 +9,7 @@
 //! so only voxels within r_new + max F of the centre, and within a row only those within r_new + the
 //! row's maximum. Per-row maxima also make the arg-max a scan of rows, not voxels.
 //!
-//! Readings of the paper's text (README, "Shapes"): spheres touch but never overlap the chosen ones
+//! Readings of the paper's text (docs/architecture.md, "Readings of Section 3.2.1"): spheres touch but never overlap the chosen ones
 //! ("the boundary of S1 is considered to constrain the expansion"); every voxel centre of the body
 //! is a candidate (mid-plane-only candidates cap the fill near 0.42, below the stop rule); V_P is the
 //! body's volume (area x d(S1) for a silhouette), the "3D structure of the irregular particle".

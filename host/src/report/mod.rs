@@ -2,7 +2,7 @@
 //! cumulative distributions (Figure 5 style), the binned trends of en against omega2 and dtheta
 //! with their linear fits (Figures 7 and 9), `summary.json`, a printed table and SVG/PNG plots.
 //!
-//! Conventions (DESIGN.md): statistics are [`crate::report::stats::describe`] over the *qualified* rows,
+//! Conventions (docs/architecture.md, "Statistics"): statistics are [`crate::report::stats::describe`] over the *qualified* rows,
 //! non-finite values skipped and their number reported; cv in percent; span = (x90 - x10)/x50.
 
 mod plots;
@@ -51,7 +51,7 @@ pub const TRENDS: [(&str, &str, &str); 4] = [
 /// The extra `collisions.csv` column that names why an impact was rejected.
 pub const REJECT_REASON_COLUMN: &str = "reject_reason";
 
-/// What the analysis counted on the way (DESIGN.md: detected, tracked, impacts, qualified,
+/// What the analysis counted on the way (docs/architecture.md, "summary.json, report.txt, plots": detected, tracked, impacts, qualified,
 /// rejected by reason), plus every counted drop.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Counts {

@@ -208,7 +208,7 @@ fn ct_stack_of_a_ball_gives_one_sphere() {
     );
 }
 
-/// How close the built-in clumps come to the paper's Figure 3 (the README states these bounds): sphere
+/// How close the built-in clumps come to the paper's Figure 3 (docs/validation/shapes.md states these bounds): sphere
 /// count within 20 %, d_min/d_max between the paper's and 1.8 times it, porosity within 0.01, and the
 /// S1 - G_c offset under the paper's 5 %.
 #[test]
