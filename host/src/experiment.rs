@@ -2,7 +2,7 @@
 //! set-up, defined once. Every default of this crate that names the camera or the set-up reads
 //! [`JIANG2019`], the command line's included; a user changes them through options and files.
 //! The shared analyser (`rebound_shared`, no_std) keeps its own integer copy of the same figures
-//! (`AnalyserConfig::jiang2019()`); a test checks that the two agree.
+//! (`AnalyserConfig::jiang2019()`); a test of `analysis::records` checks that the two agree.
 
 use serde::{Deserialize, Serialize};
 
@@ -68,20 +68,13 @@ impl Experiment {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::records::Units;
-    use rebound_shared::analyser::AnalyserConfig;
 
     #[test]
-    fn the_shared_analyser_has_the_same_set_up() {
-        let shared = AnalyserConfig::jiang2019();
-        let units = Units::default();
-        assert_eq!(units.gravity_q16(), shared.tracker.gravity_q16);
-        assert_eq!(shared.frontend.width, JIANG2019.width_px);
-        assert_eq!(shared.frontend.height, JIANG2019.height_px);
-        assert_eq!(shared.frontend.bit_depth, JIANG2019.bit_depth);
-        assert_eq!(u32::from(shared.impact.window), JIANG2019.window_frames);
-        // The windows last 5 ms, and the exact constants are the literals they replace.
+    fn derived_figures_are_the_literals_they_replace() {
+        // The windows last 5 ms; the scale in px/m and the frame interval round exactly as the
+        // constants written out before did, so outputs did not change by a bit.
         assert_eq!(JIANG2019.window_s(), 25.0 * 2.0e-4);
         assert_eq!(JIANG2019.px_per_m(), 28.4e3);
+        assert_eq!(JIANG2019.frame_interval_s(), 2.0e-4);
     }
 }

@@ -109,6 +109,17 @@ fn gravity_matches_the_camera() {
 }
 
 #[test]
+fn the_shared_analyser_has_the_host_set_up() {
+    use crate::experiment::JIANG2019;
+    let shared = rebound_shared::analyser::AnalyserConfig::jiang2019();
+    assert_eq!(Units::default().gravity_q16(), shared.tracker.gravity_q16);
+    assert_eq!(shared.frontend.width, JIANG2019.width_px);
+    assert_eq!(shared.frontend.height, JIANG2019.height_px);
+    assert_eq!(shared.frontend.bit_depth, JIANG2019.bit_depth);
+    assert_eq!(u32::from(shared.impact.window), JIANG2019.window_frames);
+}
+
+#[test]
 fn rows_from_records_and_tracks_csv() {
     let mut rows = RecordRows::default();
     rows.push(&Record::TrackPoint(TrackPoint {
