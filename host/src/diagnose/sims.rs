@@ -87,20 +87,15 @@ impl<'a> Simulator<'a> {
 mod tests {
     use super::*;
     use crate::camera::Observation;
-    use crate::dem::drop::{VN_DEFAULT, VT_DEFAULT};
-    use crate::dem::material::ContactMaterial;
     use crate::dem::shape::{Shape, Superquadric};
     use crate::effects::Effect;
 
     #[test]
     fn reobserved_and_memoised_batches_equal_fresh_simulations() {
-        let setup = Setup {
-            shape: Shape::Superquadric(Superquadric::spheroid(150e-6, 98e-6).unwrap()),
-            material: ContactMaterial::default(),
-            vn: VN_DEFAULT,
-            vt: VT_DEFAULT,
-            observation: Observation::StandIn,
-        };
+        let setup = Setup::jiang2019(
+            Shape::Superquadric(Superquadric::spheroid(150e-6, 98e-6).unwrap()),
+            Observation::StandIn,
+        );
         let sim = Simulator::new(&setup, Effects::default(), 40, &[3]).unwrap();
         for fx in [
             Effects::default(),

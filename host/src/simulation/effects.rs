@@ -11,7 +11,9 @@ use crate::camera::ideal::{EXTRA_COLUMNS, observe};
 use crate::camera::stand_in::{DragBody, Rejection, measure};
 use crate::collisions::{CollisionRow, CollisionTable, format_value};
 use crate::dem::contact::hertz::HertzLaw;
-use crate::dem::drop::{ImpactOutcome, ImpactStart, Impactor, Spread, draw_start, impact};
+use crate::dem::drop::{
+    ImpactOutcome, ImpactStart, Impactor, Spread, VN_DEFAULT, VT_DEFAULT, draw_start, impact,
+};
 use crate::dem::material::ContactMaterial;
 use crate::dem::shape::{Shape, ShapeGeometry};
 use crate::effects::Effects;
@@ -28,6 +30,19 @@ pub struct Setup {
     pub vt: Spread,
     /// How the impacts are observed (the rendered lens: through the stand-in here).
     pub observation: Observation,
+}
+
+impl Setup {
+    /// The paper's drop experiment with `shape`: Table 1 material, Table 4 impact velocities.
+    pub fn jiang2019(shape: Shape, observation: Observation) -> Self {
+        Self {
+            shape,
+            material: ContactMaterial::default(),
+            vn: VN_DEFAULT,
+            vt: VT_DEFAULT,
+            observation,
+        }
+    }
 }
 
 /// One simulated impact: its start, its outcome (world frame) and the camera's record.

@@ -71,25 +71,14 @@ mod tests {
     use crate::camera::lens::LensConfig;
     use crate::camera::lens_batch::observe_batch;
     use crate::dem::drop::{VN_DEFAULT, VT_DEFAULT, draw_start};
-    use crate::dem::material::ContactMaterial;
     use crate::dem::shape::{Shape, Superquadric};
-
-    /// The paper's drop experiment with `shape`, observed through the lens.
-    fn lensed(shape: Shape) -> Setup {
-        Setup {
-            shape,
-            material: ContactMaterial::default(),
-            vn: VN_DEFAULT,
-            vt: VT_DEFAULT,
-            observation: Observation::StandIn,
-        }
-    }
 
     #[test]
     fn rendered_rows_are_the_lens_records_and_flat_wall_effects_are_refused() {
-        let setup = lensed(Shape::Superquadric(
-            Superquadric::spheroid(150e-6, 98e-6).unwrap(),
-        ));
+        let setup = Setup::jiang2019(
+            Shape::Superquadric(Superquadric::spheroid(150e-6, 98e-6).unwrap()),
+            Observation::StandIn,
+        );
         let lens = Lens::new(LensConfig::default());
         let rough = Effects::default().with(Effect::SubstrateRoughness, 5.0);
         assert!(camera_rows(&setup, &rough, 3, 0..4, &lens).is_err());

@@ -4,31 +4,18 @@
 use rebound_host::camera::Observation;
 use rebound_host::camera::lens::{Lens, LensConfig};
 use rebound_host::collisions::CollisionRow;
-use rebound_host::dem::drop::{VN_DEFAULT, VT_DEFAULT};
-use rebound_host::dem::material::ContactMaterial;
-use rebound_host::dem::shape::{Model, Shape};
+use rebound_host::dem::shape::Model;
 use rebound_host::effects::Effects;
 use rebound_host::simulation::effects::{Setup, qualified_rows, simulate};
 use rebound_host::simulation::rendered::camera_rows;
 
 use crate::support::builtin;
 
-/// The paper's drop experiment with `shape`, observed through the lens.
-fn lensed(shape: Shape) -> Setup {
-    Setup {
-        shape,
-        material: ContactMaterial::default(),
-        vn: VN_DEFAULT,
-        vt: VT_DEFAULT,
-        observation: Observation::StandIn,
-    }
-}
-
 /// The stand-in's net spin before impact and blob aspect follow the rendered lens on the same
 /// kind of particles (the stand-in's NET_SPIN_JITTER_REV_S is calibrated on it).
 #[test]
 fn stand_in_matches_the_rendered_lens() {
-    let setup = lensed(builtin("P1", Model::Superquadric));
+    let setup = Setup::jiang2019(builtin("P1", Model::Superquadric), Observation::StandIn);
     let lens = Lens::new(LensConfig::default());
     let rendered = camera_rows(&setup, &Effects::default(), 5, 0..400, &lens).unwrap();
     let stand_in = qualified_rows(&simulate(&setup, &Effects::default(), 5, 0..400).unwrap());

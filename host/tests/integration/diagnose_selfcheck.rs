@@ -2,28 +2,19 @@
 //! self-check reports its trials (small sizes, so CI stays fast).
 
 use rebound_host::camera::Observation;
-use rebound_host::dem::drop::{VN_DEFAULT, VT_DEFAULT};
-use rebound_host::dem::material::ContactMaterial;
-use rebound_host::dem::shape::{ClumpMass, Model};
+use rebound_host::dem::shape::Model;
 use rebound_host::diagnose::Options;
 use rebound_host::diagnose::identify::identifiability;
 use rebound_host::diagnose::measured::Measured;
 use rebound_host::diagnose::run::diagnose;
 use rebound_host::diagnose::selfcheck::self_check;
 use rebound_host::effects::{Effect, Effects};
-use rebound_host::particle::resolve::resolve_shape;
 use rebound_host::simulation::effects::{Setup, qualified_rows, simulate};
 
+use crate::support::builtin;
+
 fn setup() -> Setup {
-    Setup {
-        shape: resolve_shape("P1", Model::MultiSphere, ClumpMass::SumOfSpheres)
-            .unwrap()
-            .0,
-        material: ContactMaterial::default(),
-        vn: VN_DEFAULT,
-        vt: VT_DEFAULT,
-        observation: Observation::Ideal,
-    }
+    Setup::jiang2019(builtin("P1", Model::MultiSphere), Observation::Ideal)
 }
 
 fn options() -> Options {

@@ -4,8 +4,7 @@
 
 use rebound_host::camera::Observation;
 use rebound_host::collisions::CollisionRow;
-use rebound_host::dem::drop::{Spread, VN_DEFAULT, VT_DEFAULT};
-use rebound_host::dem::material::ContactMaterial;
+use rebound_host::dem::drop::{Spread, VN_DEFAULT};
 use rebound_host::dem::shape::Model;
 use rebound_host::effects::{Effect, Effects};
 use rebound_host::simulation::effects::{Setup, qualified_rows, simulate};
@@ -13,16 +12,14 @@ use rebound_host::simulation::effects::{Setup, qualified_rows, simulate};
 use crate::support::builtin;
 
 fn setup(vn: Spread, lens: bool) -> Setup {
+    let observation = if lens {
+        Observation::StandIn
+    } else {
+        Observation::Ideal
+    };
     Setup {
-        shape: builtin("P1", Model::MultiSphere),
-        material: ContactMaterial::default(),
         vn,
-        vt: VT_DEFAULT,
-        observation: if lens {
-            Observation::StandIn
-        } else {
-            Observation::Ideal
-        },
+        ..Setup::jiang2019(builtin("P1", Model::MultiSphere), observation)
     }
 }
 
