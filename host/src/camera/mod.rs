@@ -28,7 +28,7 @@ pub enum Observation {
     /// Every impact rendered in a window that follows the particle and measured by the shared
     /// analyser ([`lens`]), at about 10 ms per impact. Where a statistical record is needed (the
     /// diagnosis's strength search) the stand-in takes its place.
-    Rendered(lens::LensConfig),
+    Rendered(Box<lens::LensConfig>),
 }
 
 impl Observation {

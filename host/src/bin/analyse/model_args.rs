@@ -3,7 +3,6 @@
 
 use anyhow::bail;
 use rebound_host::camera::Observation;
-use rebound_host::camera::lens::LensConfig;
 use rebound_host::dem::drop::{Spread, VN_DEFAULT, VT_DEFAULT};
 use rebound_host::dem::material::{ContactMaterial, NormalForce};
 use rebound_host::dem::shape::{ClumpMass, Model};
@@ -92,7 +91,7 @@ impl ModelArgs {
                 observation: match self.observe {
                     ObserveArg::None => Observation::Ideal,
                     ObserveArg::Lens => Observation::StandIn,
-                    ObserveArg::Camera => Observation::Rendered(LensConfig::default()),
+                    ObserveArg::Camera => Observation::Rendered(Box::default()),
                 },
             },
             fx,
