@@ -23,8 +23,8 @@ use rebound_shared::record::{ImpactRecord, Record};
 use rebound_shared::threshold::{Histogram, PolarityMode};
 
 use super::optics::Prim;
-use super::render::{Rect, Scratch, Sensor};
 use super::scenario::Camera;
+use super::sensor::{Rect, Scratch, Sensor};
 use crate::analysis::frames::{FramesOptions, HostAnalyser};
 use crate::analysis::records::{Units, collision_row, reject_reasons};
 use crate::camera::ideal::observe;

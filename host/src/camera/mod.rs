@@ -1,15 +1,17 @@
 //! Observation: what a camera reports of a simulated impact, in one of three ways
 //! ([`Observation`]), and the simulated camera behind the rendered one (scenario, particle flights
-//! through the view, the renderer with its ground truth, the measurement lens).
+//! through the view, the sensor and the silhouettes it renders, a scenario's recording with its
+//! ground truth, the measurement lens).
 
-pub mod frames;
 pub mod ideal;
 pub mod lens;
 pub mod lens_batch;
 pub mod optics;
 pub mod population;
-pub mod render;
+pub mod recording;
 pub mod scenario;
+pub mod sensor;
+pub mod silhouette;
 pub mod stand_in;
 pub mod truth;
 

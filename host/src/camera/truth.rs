@@ -12,7 +12,7 @@
 use std::path::Path;
 
 use super::population::{Particle, Population};
-use super::render::silhouette;
+use super::silhouette::silhouette;
 use crate::camera::ideal::{EXTRA_COLUMNS, observe};
 use crate::collisions::{CollisionRow, CollisionTable, CollisionsError, format_value};
 use crate::dem::drop::ImpactStart;

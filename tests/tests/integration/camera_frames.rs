@@ -5,8 +5,8 @@ use std::path::PathBuf;
 
 use rebound_host::analysis::frames::{FramesOptions, analyse_frames};
 use rebound_host::analysis::records::{RecordRows, Units, collision_row};
-use rebound_host::camera::frames::write_render;
 use rebound_host::camera::ideal::observe;
+use rebound_host::camera::recording::write_render;
 use rebound_host::camera::truth::{TruthPoint, particles_table, points};
 use rebound_host::camera::{Population, Scenario};
 use rebound_host::collisions::CollisionRow;

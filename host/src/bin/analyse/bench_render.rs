@@ -3,8 +3,8 @@
 
 use std::time::Instant;
 
-use rebound_host::camera::frames::render_all;
-use rebound_host::camera::render::Sensor;
+use rebound_host::camera::recording::render_all;
+use rebound_host::camera::sensor::Sensor;
 use rebound_host::camera::{Scenario, populate};
 use serde_json::json;
 

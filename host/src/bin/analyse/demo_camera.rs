@@ -5,7 +5,7 @@
 use rebound_host::analysis::frames::{FramesOptions, analyse_frames};
 use rebound_host::analysis::records::{RecordRows, collision_row};
 use rebound_host::camera::Scenario;
-use rebound_host::camera::frames::write_render;
+use rebound_host::camera::recording::write_render;
 use rebound_host::camera::truth::particles_table;
 use rebound_host::report::stats::describe;
 

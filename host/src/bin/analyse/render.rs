@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::bail;
 use rebound_host::camera::Scenario;
-use rebound_host::camera::frames::write_render;
+use rebound_host::camera::recording::write_render;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {

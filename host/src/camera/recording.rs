@@ -8,8 +8,8 @@ use rayon::prelude::*;
 use thiserror::Error;
 
 use super::population::Population;
-use super::render::{Item, Scratch, Sensor};
 use super::scenario::{Scenario, ScenarioError};
+use super::sensor::{Item, Scratch, Sensor};
 use super::truth;
 use crate::collisions::CollisionsError;
 use crate::image::{GrayImage, ImageError, write_pgm};
