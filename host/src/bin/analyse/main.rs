@@ -1,33 +1,12 @@
 //! `analyse`: the rebound command line. One module per subcommand; each parses its flags, calls the
 //! library, and prints.
 
-mod bench;
-mod bench_dem;
-mod bench_diagnose;
-mod bench_feeder;
-mod bench_firmware;
-mod bench_frames;
-mod bench_lens;
-mod bench_render;
-mod bench_shape;
-mod bench_tracker;
-mod demo;
-mod demo_camera;
-mod demo_dem;
-mod demo_diagnose;
-mod diagnose;
-mod feeder;
-mod frames;
-mod merge;
-mod model_args;
-mod records;
-mod render;
-mod report_args;
-mod shape;
-mod simulate;
-mod simulate_effects;
+mod args;
+mod commands;
 
 use clap::{Parser, Subcommand};
+
+use commands::{bench, demo, diagnose, feeder, frames, merge, records, render, shape, simulate};
 
 #[derive(Debug, Parser)]
 #[command(

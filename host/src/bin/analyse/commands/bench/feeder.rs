@@ -12,7 +12,7 @@ use rebound_shared::record::Record;
 use rebound_shared::signals::Signals;
 use serde_json::json;
 
-use super::bench_tracker::{PERIOD, SIDE, render};
+use super::tracker::{PERIOD, SIDE, render};
 
 const LOOPS: u32 = 10;
 const CONTROL_FRAMES: u32 = 2_000_000;

@@ -1,37 +1,12 @@
-//! `analyse bench NAME`: benchmarks, each printing its figures with the last line as JSON.
+//! `analyse bench frontend`: the shared front end on synthetic frames, one thread.
 
 use anyhow::{Context, bail};
-use clap::{Args, Subcommand};
 use rebound_host::bench::frontend::{BenchResult, bench};
 use rebound_host::synthetic::blobs::{SyntheticScene, render_frame};
 use rebound_shared::{FrontEnd, FrontEndConfig};
 
-#[derive(Debug, Subcommand)]
-pub enum Which {
-    /// The shared front end (threshold, labelling, moments) on synthetic 10-bit frames, one thread.
-    Frontend(FrontendArgs),
-    /// 1000 impacts of the built-in P1 clump and of its superquadric (the DEM, all cores).
-    Dem,
-    /// The firmware's budget: static RAM, instructions per row and frame, Cortex-M7 projection.
-    Firmware(super::bench_firmware::Args),
-    /// Tracker + impact analysis against the front end, 50 particles on 384 x 384 frames.
-    Tracker,
-    /// `analyse frames` on 1000 recorded frames of 384x384 (16-bit PGM), reading included.
-    Frames(super::bench_frames::FramesBenchArgs),
-    /// Signals + feeder controller per frame against the whole analyser (50 particles, 384x384).
-    Feeder,
-    /// A 400 x 400 px silhouette to a 50-sphere clump.
-    Shape,
-    /// Full-frame rendering of the simulated camera (about 40 particles in view).
-    Render,
-    /// The measurement lens over 1000 DEM impacts.
-    Lens,
-    /// `analyse diagnose` on 1000 measured impacts with all candidates (target < 60 s).
-    Diagnose(super::bench_diagnose::Args),
-}
-
-#[derive(Debug, Args)]
-pub struct FrontendArgs {
+#[derive(Debug, clap::Args)]
+pub struct Args {
     /// Frame width in pixels (default: run both 384x384 and 1024x1024).
     #[arg(long)]
     width: Option<u16>,
@@ -52,25 +27,10 @@ pub struct FrontendArgs {
     seed: u64,
 }
 
-pub fn run(which: Which) -> anyhow::Result<()> {
-    match which {
-        Which::Frontend(a) => frontend(a),
-        Which::Dem => super::bench_dem::run(),
-        Which::Diagnose(a) => super::bench_diagnose::run(a),
-        Which::Firmware(a) => super::bench_firmware::run(a),
-        Which::Tracker => super::bench_tracker::run(),
-        Which::Frames(a) => super::bench_frames::run(a),
-        Which::Feeder => super::bench_feeder::run(),
-        Which::Shape => super::bench_shape::run(),
-        Which::Render => super::bench_render::run(),
-        Which::Lens => super::bench_lens::run(),
-    }
-}
-
 /// Each timed repeat streams at least this many pixels (about 20-40 ms at the target speed).
 const MIN_PIXELS_PER_REPEAT: u64 = 40_000_000;
 
-fn frontend(a: FrontendArgs) -> anyhow::Result<()> {
+pub fn run(a: Args) -> anyhow::Result<()> {
     let sizes = match (a.width, a.height) {
         (None, None) => vec![(384, 384), (1024, 1024)],
         (Some(w), h) => vec![(w, h.unwrap_or(w))],

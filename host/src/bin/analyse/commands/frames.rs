@@ -14,7 +14,7 @@ use rebound_host::collisions::CollisionTable;
 use rebound_shared::record::Estimator;
 use rebound_shared::threshold::{Polarity, PolarityMode};
 
-use crate::report_args::{ReportArgs, UnitArgs};
+use crate::args::report::{ReportArgs, UnitArgs};
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
 pub enum PolarityArg {

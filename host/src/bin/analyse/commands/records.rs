@@ -8,7 +8,7 @@ use clap::Args;
 use rebound_host::analysis::output::write_outputs;
 use rebound_host::analysis::record_stream::{decode_stream, describe_stats, stream_drops};
 
-use crate::report_args::{ReportArgs, UnitArgs};
+use crate::args::report::{ReportArgs, UnitArgs};
 
 #[derive(Debug, Args)]
 pub struct RecordsArgs {

@@ -10,7 +10,7 @@ use rebound_host::effects::{Effect, Effects, parse_effect};
 use rebound_host::particle::resolve::resolve_shape;
 use rebound_host::simulation::effects::Setup;
 
-use super::simulate::parse_spread;
+use crate::commands::simulate::parse_spread;
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct ModelArgs {

@@ -13,8 +13,8 @@ use rebound_host::simulation::batch::Batch;
 use rebound_host::simulation::output::{Shard, write};
 use rebound_host::simulation::shape_set::run_set;
 
-use super::model_args::ObserveArg;
 use super::simulate_effects::run_with_effects;
+use crate::args::model::ObserveArg;
 use rebound_host::effects::{Effect, parse_effect};
 
 #[derive(Debug, clap::Args)]

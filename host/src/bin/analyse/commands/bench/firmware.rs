@@ -4,7 +4,7 @@
 //! station loop the board image runs, projected to a 480 MHz Cortex-M7.
 //!
 //! The counts come from this binary run again under
-//! `valgrind --tool=callgrind --collect-atstart=no --toggle-collect=*bench_firmware*step_*`
+//! `valgrind --tool=callgrind --collect-atstart=no --toggle-collect=*bench::firmware::step_*`
 //! with `--inner WORKLOAD`, and `callgrind_annotate --inclusive=yes` for the share of each part.
 //! Without valgrind the counts are skipped with one line saying so.
 
@@ -210,8 +210,8 @@ fn callgrind(name: &str) -> anyhow::Result<Counts> {
         .args([
             "--tool=callgrind",
             "--collect-atstart=no",
-            "--toggle-collect=*bench_firmware::step_row*",
-            "--toggle-collect=*bench_firmware::step_frame*",
+            "--toggle-collect=*bench::firmware::step_row*",
+            "--toggle-collect=*bench::firmware::step_frame*",
         ])
         .arg(format!("--callgrind-out-file={}", out.display()))
         .arg(&exe)
@@ -244,9 +244,9 @@ fn annotate(file: &Path) -> anyhow::Result<Counts> {
         let Ok(ir) = num.replace(',', "").parse::<u64>() else {
             continue;
         };
-        let slot = if rest.contains("bench_firmware::step_row") {
+        let slot = if rest.contains("bench::firmware::step_row") {
             &mut c.row
-        } else if rest.contains("bench_firmware::step_frame") {
+        } else if rest.contains("bench::firmware::step_frame") {
             &mut c.frame
         } else if rest.contains("FrontEnd") && rest.contains(">::push_row") {
             &mut c.frontend_row

@@ -13,7 +13,7 @@ use rebound_host::effects::{ALL, Effect};
 use rebound_host::camera::Observation;
 use rebound_host::simulation::effects::Setup;
 
-use super::model_args::ModelArgs;
+use crate::args::model::ModelArgs;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {

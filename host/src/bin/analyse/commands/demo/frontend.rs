@@ -1,21 +1,13 @@
-//! `analyse demo`: the chain on built-in defaults, one printed section per capability.
+//! The demo's first part: the shared front end on synthetic frames, against the drawn truth.
 
 use rebound_host::bench::frontend::{compare_with_truth, run_frames};
 use rebound_host::synthetic::blobs::{SyntheticScene, render_frame};
 use rebound_shared::{FrameSummary, FrontEnd, FrontEndConfig};
 
-pub fn run() -> anyhow::Result<()> {
-    front_end()?;
-    super::demo_dem::run()?;
-    super::demo_camera::run()?;
-    super::demo_diagnose::run()?;
-    Ok(())
-}
-
 /// Frames the demo streams through the front end.
 const DEMO_FRAMES: u32 = 5;
 
-fn front_end() -> anyhow::Result<()> {
+pub fn run() -> anyhow::Result<()> {
     println!(
         "== front end: threshold, labelling, moments (synthetic 384x384 10-bit frames, 50 particles)"
     );

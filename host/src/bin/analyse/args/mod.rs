@@ -1,0 +1,4 @@
+//! Flags shared by several commands, declared once.
+
+pub mod model;
+pub mod report;
