@@ -7,7 +7,23 @@ use std::time::Instant;
 
 use rebound_shared::{Blob, ConfigError, FrameSummary, FrontEnd, FrontEndConfig};
 
-use crate::synthetic::blobs::SyntheticFrame;
+use crate::synthetic::blobs::{SyntheticError, SyntheticFrame, SyntheticScene, render_frame};
+
+/// Each timed repeat streams at least this many pixels (about 20-40 ms at the target speed).
+pub const MIN_PIXELS_PER_REPEAT: u64 = 40_000_000;
+/// The widest front end the benchmark instantiates.
+pub const MAX_WIDTH: u16 = 4096;
+
+/// Why the front-end benchmark could not run at a frame size.
+#[derive(Debug, thiserror::Error)]
+pub enum FrontendBenchError {
+    #[error("width {0} above the benchmark's largest front end ({MAX_WIDTH})")]
+    TooWide(u16),
+    #[error("synthetic frames: {0}")]
+    Synthetic(#[from] SyntheticError),
+    #[error("front end configuration: {0}")]
+    Config(#[from] ConfigError),
+}
 
 /// One frame's output.
 #[derive(Clone, Debug)]
@@ -152,6 +168,33 @@ pub fn bench<const W: usize, const B: usize>(
     })
 }
 
+/// [`bench`] on `frames` synthetic frames of `scene` with the paper's front-end configuration at
+/// the scene's size, on the smallest of the front ends for 384, 1024 and 4096 px that fits it.
+pub fn bench_scene(
+    scene: &SyntheticScene,
+    frames: u32,
+    repeats: usize,
+) -> Result<BenchResult, FrontendBenchError> {
+    let w = scene.width;
+    if w > MAX_WIDTH {
+        return Err(FrontendBenchError::TooWide(w));
+    }
+    let frames = (0..frames.max(1))
+        .map(|i| render_frame(scene, i))
+        .collect::<Result<Vec<_>, _>>()?;
+    let cfg = FrontEndConfig {
+        width: w,
+        height: scene.height,
+        ..FrontEndConfig::jiang2019()
+    };
+    let min = MIN_PIXELS_PER_REPEAT;
+    Ok(match w {
+        0..=384 => bench::<384, 64>(cfg, &frames, repeats, min),
+        385..=1024 => bench::<1024, 256>(cfg, &frames, repeats, min),
+        _ => bench::<4096, 1024>(cfg, &frames, repeats, min),
+    }?)
+}
+
 /// Nanoseconds this thread has run on a CPU (first field of /proc/thread-self/schedstat).
 fn thread_cpu_ns() -> Option<u64> {
     let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
@@ -161,7 +204,6 @@ fn thread_cpu_ns() -> Option<u64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::synthetic::blobs::{SyntheticScene, render_frame};
 
     #[test]
     fn synthetic_frames_are_recovered_exactly() {
@@ -221,5 +263,13 @@ mod tests {
         assert_eq!(r.state_bytes, core::mem::size_of::<FrontEnd<128, 32>>());
         let bad = FrontEndConfig { width: 200, ..cfg };
         assert!(bench::<128, 32>(bad, &frames, 1, 1).is_err());
+        let wide = SyntheticScene {
+            width: 5000,
+            ..scene
+        };
+        assert!(matches!(
+            bench_scene(&wide, 1, 1),
+            Err(FrontendBenchError::TooWide(5000))
+        ));
     }
 }

@@ -1,7 +1,8 @@
-//! Synthetic camera frames with known truth, for the front-end benchmark, the demo and tests:
+//! Static synthetic camera frames with known truth, for the front-end benchmark, the demo and tests:
 //! irregular dark blobs 3-7 px across on a noisy, vignetted back-lit background (10 bit by
-//! default), about 50 per frame as in the paper's experiments. Deterministic: frame `i` of a scene
-//! depends only on (seed, i).
+//! default), about 50 per frame as in the paper's experiments, and regular 1-px patterns
+//! ([`Pattern`]: stripes, checkerboard), the labeller's worst cases. Deterministic: frame `i` of a
+//! scene depends only on (seed, i).
 //!
 //! A pixel belongs to a blob iff its centre lies inside the blob's outline, and the particle and
 //! background levels are many noise deviations apart, so any threshold between them recovers the
@@ -257,6 +258,46 @@ impl Outline {
     }
 }
 
+/// Regular 1-px patterns, the labeller's worst cases: every particle pixel its own run, known
+/// without drawing ([`Pattern::runs_per_row`]). Drawn over any frame, row by row.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pattern {
+    /// 1-px vertical lines every `period` px, from column 0.
+    Stripes { period: usize },
+    /// A 1-px checkerboard, column 0 of row 0 a particle pixel.
+    Checker,
+}
+
+impl Pattern {
+    /// Whether pixel (`x`, `y`) is a particle pixel.
+    pub fn is_particle(self, x: usize, y: usize) -> bool {
+        match self {
+            Pattern::Stripes { period } => x % period.max(1) == 0,
+            Pattern::Checker => (x + y) % 2 == 0,
+        }
+    }
+
+    /// Overwrites row `y` with the pattern: `particle` or `background` in every pixel.
+    pub fn fill_row(self, y: usize, row: &mut [u16], particle: u16, background: u16) {
+        for (x, p) in row.iter_mut().enumerate() {
+            *p = if self.is_particle(x, y) {
+                particle
+            } else {
+                background
+            };
+        }
+    }
+
+    /// Runs (horizontal stretches of particle pixels) in a row `width` px wide: the pattern's
+    /// truth.
+    pub fn runs_per_row(self, width: usize) -> usize {
+        match self {
+            Pattern::Stripes { period } => width.div_ceil(period.max(1)),
+            Pattern::Checker => width.div_ceil(2),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -283,6 +324,25 @@ mod tests {
             );
         }
         assert!(a.pixels.iter().all(|&v| v <= 1023));
+    }
+
+    #[test]
+    fn patterns_have_the_runs_they_promise() {
+        for (p, runs) in [
+            (Pattern::Stripes { period: 3 }, 128),
+            (Pattern::Checker, 192),
+        ] {
+            assert_eq!(p.runs_per_row(384), runs);
+            for y in 0..3 {
+                let mut row = vec![0u16; 384];
+                p.fill_row(y, &mut row, 100, 800);
+                let counted = (0..384)
+                    .filter(|&x| row[x] == 100 && (x == 0 || row[x - 1] != 100))
+                    .count();
+                assert_eq!(counted, runs, "{p:?} row {y}");
+                assert!(row.iter().all(|&v| v == 100 || v == 800));
+            }
+        }
     }
 
     #[test]

@@ -1,5 +1,6 @@
 //! Falling and bouncing ellipses drawn into grey frames, with their exact trajectories: the fixture
-//! of the `analyse frames` tests and benchmark (the physically rendered camera is elsewhere).
+//! of the `analyse frames` tests and benchmark (the physically rendered camera is elsewhere), and a
+//! looping kinematic variant ([`Periodic`]) for the tracker and feeder benchmarks.
 //!
 //! Image axes (x right, y down, pixels); gravity 9.81 m/s^2 downward, no drag. A particle falls
 //! from its start frame until its lowest point touches the substrate line (centroid at
@@ -190,6 +191,108 @@ impl Scene {
     }
 }
 
+/// A looping scene: ellipses that fall at a constant speed, rebound at a constant velocity and
+/// re-enter at the top, each repeating its path every `period` frames from its own phase, so any
+/// stretch of frames shows tracks being born, impacting and dying at a steady rate. Kinematic (no
+/// gravity): the fixture of the tracker and feeder benchmarks, where only the workload matters.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Periodic {
+    pub width: u32,
+    pub height: u32,
+    pub bit_depth: u8,
+    pub background: u16,
+    pub foreground: u16,
+    /// Frames of one loop; frame `k` shows what frame `k % period` shows.
+    pub period: u32,
+    /// Frames of the fall in each loop (the rebound takes the rest).
+    pub fall_frames: u32,
+    /// Centroid row at the top of the fall (px) and the fall speed (px/frame, y down).
+    pub top_y_px: f64,
+    pub fall_px_per_frame: f64,
+    /// Rebound velocity (px/frame): x right, y up.
+    pub rebound_px_per_frame: (f64, f64),
+    pub semi_major_px: f64,
+    pub semi_minor_px: f64,
+    /// Each particle's column (centroid x during the fall, px) and phase (frames).
+    pub paths: Vec<(f64, u32)>,
+}
+
+impl Periodic {
+    /// The paper's worst case on its 384 x 384 sensor: 50 particles in view, 10 columns 38 px
+    /// apart with 5 particles each about 86 px apart; each falls at 3.6 px/frame, rebounds at 1.5
+    /// px/frame (one impact per 120 frames) to the right, so that it clears the next particle of
+    /// its column falling behind it; ellipses of semi-axes sqrt(12) x sqrt(7) px.
+    pub fn jiang2019() -> Self {
+        Self {
+            width: u32::from(JIANG2019.width_px),
+            height: u32::from(JIANG2019.height_px),
+            bit_depth: JIANG2019.bit_depth,
+            background: 900,
+            foreground: 120,
+            period: 120,
+            fall_frames: 90,
+            top_y_px: 20.0,
+            fall_px_per_frame: 3.6,
+            rebound_px_per_frame: (0.8, 1.5),
+            semi_major_px: 12f64.sqrt(),
+            semi_minor_px: 7f64.sqrt(),
+            paths: (0..50u32)
+                .map(|i| {
+                    let (c, r) = (i % 10, i / 10);
+                    (15.0 + 38.0 * f64::from(c), r * 24 + c * 5)
+                })
+                .collect(),
+        }
+    }
+
+    /// Centroid (px) of particle `i` in frame `k`.
+    pub fn centre(&self, i: usize, k: u32) -> (f64, f64) {
+        let (x0, phase) = self.paths[i];
+        let tau = f64::from((k + phase) % self.period);
+        let fall = f64::from(self.fall_frames);
+        if tau < fall {
+            (x0, self.top_y_px + self.fall_px_per_frame * tau)
+        } else {
+            let (vx, vy) = self.rebound_px_per_frame;
+            let bottom = self.top_y_px + self.fall_px_per_frame * fall;
+            (x0 + vx * (tau - fall), bottom - vy * (tau - fall))
+        }
+    }
+
+    /// Draw frame `k` into `img` (resized to the scene).
+    pub fn render(&self, k: u32, img: &mut GrayImage) {
+        img.width = self.width;
+        img.height = self.height;
+        img.bit_depth = self.bit_depth;
+        img.pixels.clear();
+        img.pixels
+            .resize(self.width as usize * self.height as usize, self.background);
+        for i in 0..self.paths.len() {
+            let (cx, cy) = self.centre(i, k);
+            draw_ellipse(
+                img,
+                cx,
+                cy,
+                self.semi_major_px,
+                self.semi_minor_px,
+                0.0,
+                self.foreground,
+            );
+        }
+    }
+
+    /// The pixels of every frame of one loop, row-major.
+    pub fn loop_frames(&self) -> Vec<Vec<u16>> {
+        let mut img = GrayImage::new(0, 0, 0);
+        (0..self.period)
+            .map(|k| {
+                self.render(k, &mut img);
+                std::mem::take(&mut img.pixels)
+            })
+            .collect()
+    }
+}
+
 /// Fill the pixels whose centres lie inside the ellipse.
 pub fn draw_ellipse(img: &mut GrayImage, cx: f64, cy: f64, a: f64, b: f64, deg: f64, v: u16) {
     let (s, c) = deg.to_radians().sin_cos();
@@ -267,6 +370,48 @@ mod tests {
                 bit_depth: 10
             }
         );
+    }
+
+    /// The tracker benchmark's frames as they were drawn before they became a [`Periodic`]
+    /// scene: a 9 x 9 box around each centre, `dx^2 / 12 + dy^2 / 7 <= 1`.
+    fn periodic_reference(k: u32) -> Vec<u16> {
+        const SIDE: usize = 384;
+        let mut img = vec![900u16; SIDE * SIDE];
+        for i in 0..50u32 {
+            let (c, r) = (i % 10, i / 10);
+            let tau = f64::from((k + r * 24 + c * 5) % 120);
+            let (dx, y) = if tau < 90.0 {
+                (0.0, 20.0 + 3.6 * tau)
+            } else {
+                (0.8 * (tau - 90.0), 344.0 - 1.5 * (tau - 90.0))
+            };
+            let (cx, cy) = (15.0 + 38.0 * f64::from(c) + dx, y);
+            let (x0, y0) = ((cx - 4.0) as usize, (cy - 4.0).max(0.0) as usize);
+            for y in y0..(y0 + 9).min(SIDE) {
+                for x in x0..(x0 + 9).min(SIDE) {
+                    let (dx, dy) = (x as f64 - cx, y as f64 - cy);
+                    if dx * dx / 12.0 + dy * dy / 7.0 <= 1.0 {
+                        img[y * SIDE + x] = 120;
+                    }
+                }
+            }
+        }
+        img
+    }
+
+    #[test]
+    fn periodic_scene_loops_and_draws_the_benchmark_frames() {
+        let p = Periodic::jiang2019();
+        let frames = p.loop_frames();
+        assert_eq!(frames.len(), 120);
+        for (k, f) in frames.iter().enumerate() {
+            assert!(*f == periodic_reference(k as u32), "frame {k}");
+        }
+        let mut img = GrayImage::new(0, 0, 0);
+        p.render(120 + 7, &mut img);
+        assert!(img.pixels == frames[7]);
+        // Every particle reaches the substrate once per loop, at the end of its fall.
+        assert_eq!(p.centre(0, 90), (15.0, 344.0));
     }
 
     #[test]

@@ -31,7 +31,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         return Ok(());
     }
     let mut sc = match &a.scenario {
-        Some(p) => Scenario::read(p).map_err(anyhow::Error::msg)?,
+        Some(p) => Scenario::read(p)?,
         None => Scenario::jiang2019(),
     };
     if let Some(n) = a.frames {

@@ -1,9 +1,9 @@
 //! `analyse bench frontend`: the shared front end on synthetic frames, one thread.
 
-use anyhow::{Context, bail};
-use rebound_host::bench::frontend::{BenchResult, bench};
-use rebound_host::synthetic::blobs::{SyntheticScene, render_frame};
-use rebound_shared::{FrontEnd, FrontEndConfig};
+use rebound_host::bench::frontend::{BenchResult, bench_scene};
+use rebound_host::experiment::JIANG2019;
+use rebound_host::synthetic::blobs::SyntheticScene;
+use rebound_shared::FrontEnd;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -27,18 +27,16 @@ pub struct Args {
     seed: u64,
 }
 
-/// Each timed repeat streams at least this many pixels (about 20-40 ms at the target speed).
-const MIN_PIXELS_PER_REPEAT: u64 = 40_000_000;
-
 pub fn run(a: Args) -> anyhow::Result<()> {
+    let sensor = (JIANG2019.width_px, JIANG2019.height_px);
     let sizes = match (a.width, a.height) {
-        (None, None) => vec![(384, 384), (1024, 1024)],
+        (None, None) => vec![sensor, (1024, 1024)],
         (Some(w), h) => vec![(w, h.unwrap_or(w))],
         (None, Some(h)) => vec![(h, h)],
     };
-    let seed_state = core::mem::size_of::<FrontEnd<384, 64>>();
+    let sensor_state = core::mem::size_of::<FrontEnd<{ JIANG2019.width_px as usize }, 64>>();
     println!(
-        "front end state, FrontEnd<384, 64> (384-px sensor, 64 open blobs): {seed_state} bytes (budget 16384)"
+        "front end state, FrontEnd<384, 64> (384-px sensor, 64 open blobs): {sensor_state} bytes (budget 16384)"
     );
     let mut results = Vec::new();
     for (w, h) in sizes {
@@ -49,29 +47,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             seed: a.seed,
             ..SyntheticScene::default()
         };
-        let frames = (0..a.frames.max(1))
-            .map(|i| render_frame(&scene, i))
-            .collect::<Result<Vec<_>, _>>()
-            .context("synthetic frames")?;
-        let cfg = FrontEndConfig {
-            width: w,
-            height: h,
-            ..FrontEndConfig::jiang2019()
-        };
-        let r = match w {
-            0..=384 => bench::<384, 64>(cfg, &frames, a.repeats, MIN_PIXELS_PER_REPEAT),
-            385..=1024 => bench::<1024, 256>(cfg, &frames, a.repeats, MIN_PIXELS_PER_REPEAT),
-            1025..=4096 => bench::<4096, 1024>(cfg, &frames, a.repeats, MIN_PIXELS_PER_REPEAT),
-            _ => bail!("width {w} above the benchmark's largest front end (4096)"),
-        }
-        .map_err(|e| anyhow::anyhow!("front end configuration: {e:?}"))?;
+        let r = bench_scene(&scene, a.frames, a.repeats)?;
         print_result(&r);
         results.push(r);
     }
     let json = serde_json::json!({
         "bench": "frontend",
         "threads": 1,
-        "state_bytes_384x64": seed_state,
+        "state_bytes_384x64": sensor_state,
         "results": results,
     });
     println!("{json}");

@@ -32,7 +32,7 @@ pub fn run() -> anyhow::Result<()> {
         pairs: false,
         ..Options::default()
     };
-    let (d, _) = diagnose(&setup, &m, &opt).map_err(anyhow::Error::msg)?;
+    let (d, _) = diagnose(&setup, &m, &opt)?;
     print!("{}", short(&d));
     println!(
         "(full run: analyse diagnose --measured host/assets/jiang2019_table4.toml --table tablet --out DIR)"

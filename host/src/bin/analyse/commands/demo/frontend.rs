@@ -1,6 +1,7 @@
 //! The demo's first part: the shared front end on synthetic frames, against the drawn truth.
 
 use rebound_host::bench::frontend::{compare_with_truth, run_frames};
+use rebound_host::experiment::JIANG2019;
 use rebound_host::synthetic::blobs::{SyntheticScene, render_frame};
 use rebound_shared::{FrameSummary, FrontEnd, FrontEndConfig};
 
@@ -16,7 +17,7 @@ pub fn run() -> anyhow::Result<()> {
         .map(|i| render_frame(&scene, i))
         .collect::<Result<Vec<_>, _>>()?;
     let cfg = FrontEndConfig::jiang2019();
-    let mut fe = FrontEnd::<384, 64>::new(cfg).map_err(|e| anyhow::anyhow!("{e:?}"))?;
+    let mut fe = FrontEnd::<{ JIANG2019.width_px as usize }, 64>::new(cfg)?;
     let results = run_frames(&mut fe, &frames, 0);
     println!("frame  threshold  polarity      blobs  exact/drawn  dropped  flags");
     for (r, f) in results.iter().zip(&frames) {

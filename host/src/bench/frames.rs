@@ -1,0 +1,112 @@
+//! `analyse bench frames`: `analyse frames` on a recorded sequence of 16-bit PGM files (rendered
+//! first, not timed, from a [`Scene`] of falling particles), reading included; target 1000 frames
+//! of 384 x 384 in under 2 s.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use super::BenchError;
+use crate::analysis::frames::{FramesOptions, FramesRun, analyse_frames};
+use crate::analysis::output::{ReportOptions, Written, write_outputs};
+use crate::analysis::records::RecordRows;
+use crate::image::{FrameSequence, GrayImage, write_pgm};
+use crate::synthetic::bounces::Scene;
+
+pub const TARGET_S: f64 = 2.0;
+
+/// The recorded sequence: `frames` frames, a new particle every `every` frames (4: about 40 in
+/// view), particles drawn from `seed`.
+pub fn scene(frames: u64, every: u64, seed: u64) -> Scene {
+    let every = every.max(1);
+    Scene::jiang2019().with_falling_particles((frames / every) as usize, every, seed)
+}
+
+/// Writes frames `0..n` of `scene` into `dir` as `frame_NNNNNN.pgm` (with `reuse`, a frame file
+/// already there is kept); returns the seconds it took.
+pub fn write_frames(scene: &Scene, n: u64, dir: &Path, reuse: bool) -> Result<f64, BenchError> {
+    std::fs::create_dir_all(dir).map_err(|e| BenchError::Io(dir.display().to_string(), e))?;
+    let t = Instant::now();
+    let mut img = GrayImage::new(0, 0, 0);
+    for k in 0..n {
+        let path = dir.join(format!("frame_{k:06}.pgm"));
+        if !reuse || !path.exists() {
+            scene.render(k, &mut img);
+            write_pgm(&img, &path)?;
+        }
+    }
+    Ok(t.elapsed().as_secs_f64())
+}
+
+/// One timed pass: wall seconds of reading + analysing and of the outputs, and the on-CPU seconds
+/// of this thread for both when the system reports them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pass {
+    pub analyse_s: f64,
+    pub outputs_s: f64,
+    pub cpu: Option<(f64, f64)>,
+}
+
+/// The figures of `analyse bench frames`.
+#[derive(Debug)]
+pub struct FramesBench {
+    /// Reading the frames alone.
+    pub read_s: f64,
+    /// The median pass (by total wall time) and how many were run.
+    pub median: Pass,
+    pub repeats: usize,
+    /// What the last pass found and wrote.
+    pub run: FramesRun,
+    pub written: Written,
+}
+
+/// Reads the frames in `dir`, then analyses them `repeats` times with the default options, each
+/// time writing the outputs into `dir/analysis`. Wall and on-CPU time of this thread are both
+/// measured: the machine may be shared, and then wall time includes waiting for a CPU.
+pub fn run(dir: &Path, repeats: usize) -> Result<FramesBench, BenchError> {
+    let paths: Vec<PathBuf> = vec![dir.to_path_buf()];
+    let t = Instant::now();
+    let mut img = GrayImage::new(0, 0, 0);
+    let mut seq = FrameSequence::open(&paths)?;
+    while seq.next_into(&mut img)?.is_some() {}
+    let read_s = t.elapsed().as_secs_f64();
+
+    let opts = FramesOptions::default();
+    let report = ReportOptions::default();
+    let out = dir.join("analysis");
+    let mut passes = Vec::new();
+    let mut last = None;
+    for _ in 0..repeats.max(1) {
+        let mut rows = RecordRows::default();
+        let (t, cpu0) = (Instant::now(), thread_cpu_s());
+        let run = analyse_frames(&paths, &opts, &mut |r| rows.push(r), &mut |_, _| {})?;
+        let (analyse_s, cpu1) = (t.elapsed().as_secs_f64(), thread_cpu_s());
+        let written = write_outputs(&rows, &opts.units, &Default::default(), &out, &report)?;
+        let (outputs_s, cpu2) = (t.elapsed().as_secs_f64() - analyse_s, thread_cpu_s());
+        let cpu = match (cpu0, cpu1, cpu2) {
+            (Some(a), Some(b), Some(c)) => Some((b - a, c - b)),
+            _ => None,
+        };
+        passes.push(Pass {
+            analyse_s,
+            outputs_s,
+            cpu,
+        });
+        last = Some((run, written));
+    }
+    passes.sort_by(|a, b| (a.analyse_s + a.outputs_s).total_cmp(&(b.analyse_s + b.outputs_s)));
+    let (run, written) = last.expect("at least one pass");
+    Ok(FramesBench {
+        read_s,
+        median: passes[passes.len() / 2],
+        repeats: passes.len(),
+        run,
+        written,
+    })
+}
+
+/// Seconds this thread has run on a CPU (Linux: first field of /proc/thread-self/schedstat).
+fn thread_cpu_s() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: u64 = s.split_whitespace().next()?.parse().ok()?;
+    Some(ns as f64 * 1e-9)
+}
