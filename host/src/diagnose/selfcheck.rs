@@ -87,6 +87,51 @@ pub struct Shares {
     pub median_truth_shrink: f64,
 }
 
+/// The one-line summary `analyse diagnose --self-check` prints last, as JSON: the shares of
+/// [`SelfCheck`] without the trials and the identifiability report. The keys are in alphabetical
+/// order (also inside `identifiable`), as the line has always been printed.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Summary<'a> {
+    pub first_or_rival_upper: f64,
+    #[serde(serialize_with = "keys_sorted")]
+    pub identifiable: &'a Shares,
+    pub identified: f64,
+    pub median_excess_shrink: f64,
+    pub median_shrink: f64,
+    pub median_truth_excess_shrink: f64,
+    pub median_truth_shrink: f64,
+    pub none_correct: f64,
+    pub ranked_first_upper: f64,
+    pub seconds: f64,
+    /// Trials run.
+    pub trials: usize,
+}
+
+impl SelfCheck {
+    pub fn summary(&self) -> Summary<'_> {
+        Summary {
+            first_or_rival_upper: self.first_or_rival_upper,
+            identifiable: &self.identifiable,
+            identified: self.identified,
+            median_excess_shrink: self.median_excess_shrink,
+            median_shrink: self.median_shrink,
+            median_truth_excess_shrink: self.median_truth_excess_shrink,
+            median_truth_shrink: self.median_truth_shrink,
+            none_correct: self.none_correct,
+            ranked_first_upper: self.ranked_first_upper,
+            seconds: self.seconds,
+            trials: self.trials.len(),
+        }
+    }
+}
+
+/// `value` with its keys in alphabetical order (through serde_json's map).
+fn keys_sorted<S: serde::Serializer, T: Serialize>(value: &T, s: S) -> Result<S::Ok, S::Error> {
+    serde_json::to_value(value)
+        .map_err(serde::ser::Error::custom)?
+        .serialize(s)
+}
+
 fn share(v: impl Iterator<Item = bool>) -> f64 {
     let (mut n, mut k) = (0usize, 0usize);
     for b in v {
@@ -256,4 +301,61 @@ pub fn confusion_text(s: &SelfCheck) -> String {
         out.push('\n');
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The summary line as `analyse diagnose --self-check` built it by hand before [`Summary`].
+    fn by_hand(s: &SelfCheck) -> String {
+        serde_json::to_string(&serde_json::json!({
+            "trials": s.trials.len(), "ranked_first_upper": s.ranked_first_upper,
+            "first_or_rival_upper": s.first_or_rival_upper, "identified": s.identified,
+            "none_correct": s.none_correct, "median_shrink": s.median_shrink,
+            "median_excess_shrink": s.median_excess_shrink,
+            "median_truth_shrink": s.median_truth_shrink,
+            "median_truth_excess_shrink": s.median_truth_excess_shrink,
+            "identifiable": s.identifiable, "seconds": s.seconds
+        }))
+        .unwrap()
+    }
+
+    #[test]
+    fn summary_line_is_the_hand_built_one() {
+        let s = SelfCheck {
+            identifiability: IdentifiabilityReport {
+                n_measured: 300,
+                n_simulated: 300,
+                critical: 0.1,
+                critical_marginal: 0.08,
+                effects: Vec::new(),
+            },
+            trials: Vec::new(),
+            confusion: BTreeMap::new(),
+            ranked_first_upper: f64::NAN,
+            first_or_rival_upper: 0.25,
+            identified: 0.5,
+            none_correct: 1.0,
+            median_shrink: 0.291_215_019_648_438_16,
+            median_excess_shrink: 0.83,
+            median_truth_shrink: 0.28,
+            median_truth_excess_shrink: 0.77,
+            identifiable: Shares {
+                effects: vec!["drag".into(), "lens".into()],
+                upper_trials: 0,
+                ranked_first_upper: f64::NAN,
+                class_first_upper: 0.5,
+                identified: 0.5,
+                median_shrink: 0.29,
+                median_excess_shrink: 0.82,
+                median_truth_shrink: 0.27,
+            },
+            seconds: 12.442_086_986,
+        };
+        let line = serde_json::to_string(&s.summary()).unwrap();
+        assert_eq!(line, by_hand(&s));
+        assert!(line.starts_with(r#"{"first_or_rival_upper":0.25,"identifiable":{"class_first_upper":0.5,"effects":["drag","lens"],"#));
+        assert!(line.contains(r#""ranked_first_upper":null"#));
+    }
 }

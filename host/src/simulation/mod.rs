@@ -3,6 +3,7 @@
 
 pub mod batch;
 pub mod effects;
+pub mod observed;
 pub mod output;
 pub mod rendered;
 pub mod shape_set;

@@ -1,53 +1,145 @@
-//! The model flags `analyse diagnose` shares with `analyse simulate`, and the effect setup they
-//! describe.
+//! The model flags `analyse simulate` and `analyse diagnose` share, declared once: the particle
+//! (`--model`, `--shape`), its impact velocities (`--vn`, `--vt`), the contact law
+//! (`--normal-force`, `--cor`, `--friction`, `--clump-mass`), and the effects and the observation
+//! (`--effect`, `--observe`). Four groups, so that each command keeps its own flags between them.
+//!
+//! `--model`, `--shape` and `--observe` have no default here: each command sets its own with
+//! `#[command(mut_arg(..))]` and says why they differ.
 
-use anyhow::bail;
 use rebound_host::camera::Observation;
 use rebound_host::dem::drop::{Spread, VN_DEFAULT, VT_DEFAULT};
-use rebound_host::dem::material::{ContactMaterial, NormalForce};
+use rebound_host::dem::material::{ContactMaterial, MaterialError, NormalForce};
 use rebound_host::dem::shape::{ClumpMass, Model};
 use rebound_host::effects::{Effect, Effects, parse_effect};
-use rebound_host::particle::resolve::resolve_shape;
-use rebound_host::simulation::effects::Setup;
+use rebound_host::simulation::observed::effects_of;
 
-use crate::commands::simulate::parse_spread;
-
+/// The particle.
 #[derive(Debug, Clone, clap::Args)]
-pub struct ModelArgs {
+pub struct ParticleArgs {
     /// Shape representation: multi-sphere or superquadric.
-    #[arg(long, value_enum, default_value_t = ModelArg::Ms)]
+    #[arg(long, value_enum)]
     pub model: ModelArg,
     /// P1, P2, P3 (Figure 3) or a clump CSV file `x,y,z,r` in metres (multi-sphere).
-    #[arg(long, default_value = "P1")]
-    pub shape: String,
+    #[arg(long)]
+    pub shape: Option<String>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ModelArg {
+    Ms,
+    Sq,
+}
+
+impl ModelArg {
+    pub fn model(self) -> Model {
+        match self {
+            ModelArg::Ms => Model::MultiSphere,
+            ModelArg::Sq => Model::Superquadric,
+        }
+    }
+}
+
+/// The impact velocities.
+#[derive(Debug, Clone, clap::Args)]
+pub struct VelocityArgs {
     /// Normal impact velocity MEAN,SD in m/s [default: Table 4, 0.635,0.0211]
     #[arg(long, value_parser = parse_spread)]
     pub vn: Option<Spread>,
-    /// Tangential impact velocity MEAN,SD in m/s [default: Table 4, 0.078,0.0975]
+    /// Tangential impact velocity (along x, signed) MEAN,SD in m/s [default: Table 4, 0.078,0.0975]
     #[arg(long, value_parser = parse_spread)]
     pub vt: Option<Spread>,
+}
+
+impl VelocityArgs {
+    /// `--vn` and `--vt`, Table 4's where not given.
+    pub fn spreads(&self) -> (Spread, Spread) {
+        (self.vn.unwrap_or(VN_DEFAULT), self.vt.unwrap_or(VT_DEFAULT))
+    }
+}
+
+/// `MEAN,SD` in m/s.
+pub fn parse_spread(s: &str) -> Result<Spread, String> {
+    let (m, sd) = s
+        .split_once(',')
+        .ok_or_else(|| format!("expected MEAN,SD in m/s, got `{s}`"))?;
+    let mean: f64 = m.trim().parse().map_err(|_| format!("bad mean `{m}`"))?;
+    let sd: f64 = sd.trim().parse().map_err(|_| format!("bad SD `{sd}`"))?;
+    if !(mean.is_finite() && sd >= 0.0 && sd.is_finite()) {
+        return Err(format!("MEAN must be finite and SD >= 0, got `{s}`"));
+    }
+    Ok(Spread { mean, sd })
+}
+
+/// The contact law and the clump's mass properties.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ContactArgs {
+    /// Normal force where the dashpot pulls: tensile (LIGGGHTS default, sphere e = input e),
+    /// clamped (Eq. A.3 as printed), clamped-corrected (clamped, damping remapped to the input e).
+    #[arg(long, value_enum, default_value_t = NormalForceArg::Tensile)]
+    pub normal_force: NormalForceArg,
     /// Input coefficient of restitution of the contact law [default: Table 1, 0.536]
     #[arg(long)]
     pub cor: Option<f64>,
     /// Particle-wall friction coefficient [default: Table 1, 0.5]
     #[arg(long)]
     pub friction: Option<f64>,
-    /// Effects already in the model, NAME=VALUE (repeatable; `--list-effects` names them).
-    #[arg(long = "effect", value_parser = parse_effect)]
-    pub effects: Vec<(Effect, f64)>,
-    /// How the simulated impacts are observed: `lens` (the statistical stand-in for the camera:
-    /// 25-frame windows under gravity, jitter, qualification; the default, fast enough for the
-    /// strength search), `camera` (the stand-in for the search, then the baseline and the best
-    /// expressible candidate rendered through the camera and the shared analyser for the held-out
-    /// check) or `none` (ideal camera-plane records).
-    #[arg(long, value_enum, default_value_t = ObserveArg::Lens)]
-    pub observe: ObserveArg,
+    /// Clump mass properties: `spheres` (Eq. 20-22, overlaps counted twice, as the paper writes
+    /// them) or `voxel` (the union of the spheres, integrated on a 200-voxel grid).
+    #[arg(long, value_enum, default_value_t = ClumpMassArg::Spheres)]
+    pub clump_mass: ClumpMassArg,
 }
 
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
-pub enum ModelArg {
-    Ms,
-    Sq,
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ClumpMassArg {
+    Spheres,
+    Voxel,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum NormalForceArg {
+    Tensile,
+    Clamped,
+    ClampedCorrected,
+}
+
+impl ContactArgs {
+    /// The paper's material (Table 1) with the given contact law, validated.
+    pub fn material(&self) -> Result<ContactMaterial, MaterialError> {
+        let d = ContactMaterial::default();
+        let material = ContactMaterial {
+            normal_force: match self.normal_force {
+                NormalForceArg::Tensile => NormalForce::Tensile,
+                NormalForceArg::Clamped => NormalForce::Clamped,
+                NormalForceArg::ClampedCorrected => NormalForce::ClampedCorrected,
+            },
+            cor: self.cor.unwrap_or(d.cor),
+            friction: self.friction.unwrap_or(d.friction),
+            ..d
+        };
+        material.validate()?;
+        Ok(material)
+    }
+
+    pub fn clump_mass(&self) -> ClumpMass {
+        match self.clump_mass {
+            ClumpMassArg::Spheres => ClumpMass::SumOfSpheres,
+            ClumpMassArg::Voxel => ClumpMass::Voxel(200),
+        }
+    }
+}
+
+/// The effects and how the impacts are observed.
+#[derive(Debug, Clone, clap::Args)]
+pub struct EffectArgs {
+    /// Switch on an unmodelled effect, NAME=VALUE (repeatable; `analyse diagnose --list-effects`).
+    #[arg(long = "effect", value_parser = parse_effect)]
+    pub effects: Vec<(Effect, f64)>,
+    /// none: ideal camera-plane records; lens: the statistical stand-in of the camera
+    /// (25-frame windows under gravity, jitter, qualification filters); camera: each impact seen
+    /// through the simulated camera and the shared analyser (collisions.csv measured, the ideal
+    /// table moved to collisions_ideal.csv).
+    #[arg(long, value_enum)]
+    pub observe: ObserveArg,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -58,43 +150,18 @@ pub enum ObserveArg {
     Camera,
 }
 
-impl ModelArgs {
-    pub fn setup(&self) -> anyhow::Result<(Setup, Effects)> {
-        let model = match self.model {
-            ModelArg::Ms => Model::MultiSphere,
-            ModelArg::Sq => Model::Superquadric,
-        };
-        let (shape, note) = resolve_shape(&self.shape, model, ClumpMass::SumOfSpheres)?;
-        if let Some(n) = note {
-            eprintln!("note: {n}");
+impl EffectArgs {
+    /// The effects switched on.
+    pub fn effects(&self) -> Effects {
+        effects_of(&self.effects)
+    }
+
+    /// What `--observe` maps to; the rendered camera's lens has the default settings.
+    pub fn observation(&self) -> Observation {
+        match self.observe {
+            ObserveArg::None => Observation::Ideal,
+            ObserveArg::Lens => Observation::StandIn,
+            ObserveArg::Camera => Observation::Rendered(Box::default()),
         }
-        let d = ContactMaterial::default();
-        let material = ContactMaterial {
-            cor: self.cor.unwrap_or(d.cor),
-            friction: self.friction.unwrap_or(d.friction),
-            normal_force: NormalForce::Tensile,
-            ..d
-        };
-        if let Err(e) = material.validate() {
-            bail!("{e}");
-        }
-        let mut fx = Effects::default();
-        for (e, v) in &self.effects {
-            fx.set(*e, *v);
-        }
-        Ok((
-            Setup {
-                shape,
-                material,
-                vn: self.vn.unwrap_or(VN_DEFAULT),
-                vt: self.vt.unwrap_or(VT_DEFAULT),
-                observation: match self.observe {
-                    ObserveArg::None => Observation::Ideal,
-                    ObserveArg::Lens => Observation::StandIn,
-                    ObserveArg::Camera => Observation::Rendered(Box::default()),
-                },
-            },
-            fx,
-        ))
     }
 }

@@ -1,21 +1,46 @@
-//! `analyse diagnose`: the sim-to-real gap, which effect explains it, how far it shrinks.
+//! `analyse diagnose`: the sim-to-real gap, which effect explains it, how far it shrinks
+//! (`rebound_host::diagnose`). Three modes by flag: a diagnosis (`--measured F --out D`),
+//! `--self-check` and `--list-effects`.
 
+use std::ffi::OsStr;
 use std::path::PathBuf;
+use std::sync::LazyLock;
 
 use anyhow::{Context, bail};
+use clap::ValueEnum;
+use clap::builder::{EnumValueParser, PossibleValue, TypedValueParser};
+use rebound_host::camera::Observation;
 use rebound_host::diagnose::Options;
 use rebound_host::diagnose::measured::load;
-use rebound_host::diagnose::report::write_outputs;
+use rebound_host::diagnose::report::{short, write_outputs};
 use rebound_host::diagnose::run::diagnose;
-use rebound_host::diagnose::selfcheck::{confusion_text, self_check};
+use rebound_host::diagnose::selfcheck::{SelfCheck, confusion_text, self_check};
 use rebound_host::effects::{ALL, Effect};
-
-use rebound_host::camera::Observation;
+use rebound_host::particle::resolve::resolve_shape;
 use rebound_host::simulation::effects::Setup;
 
-use crate::args::model::ModelArgs;
+use crate::args::model::{ContactArgs, EffectArgs, ParticleArgs, VelocityArgs};
+use crate::args::out::check_out_dir;
 
+/// The defaults that differ from `analyse simulate`'s: a diagnosis compares a measurement with the
+/// model, so it defaults to the paper's multi-sphere P1 seen through the camera's stand-in (a
+/// measurement went through a camera), where a DEM batch names its model and shape and defaults to
+/// ideal records. `--effect` and `--observe` mean something else here, and say so.
 #[derive(Debug, clap::Args)]
+#[command(
+    mut_arg("model", |a| a.required(false).default_value("ms")),
+    mut_arg("shape", |a| a.default_value("P1")),
+    mut_arg("effects", |a| a.help(
+        "Effects already in the model, NAME=VALUE (repeatable; `--list-effects` names them)"
+    )),
+    mut_arg("observe", |a| a.required(false).default_value("lens").help(
+        "How the simulated impacts are observed: `lens` (the statistical stand-in for the camera: \
+         25-frame windows under gravity, jitter, qualification; the default, fast enough for the \
+         strength search), `camera` (the stand-in for the search, then the baseline and the best \
+         expressible candidate rendered through the camera and the shared analyser for the \
+         held-out check) or `none` (ideal camera-plane records)"
+    )),
+)]
 pub struct Args {
     /// The measurement: a collisions.csv, a summary.json, or a TOML with `[measured.X]` tables.
     #[arg(long)]
@@ -24,10 +49,16 @@ pub struct Args {
     #[arg(long)]
     table: Option<String>,
     #[command(flatten)]
-    model: ModelArgs,
+    particle: ParticleArgs,
+    #[command(flatten)]
+    velocities: VelocityArgs,
+    #[command(flatten)]
+    contact: ContactArgs,
+    #[command(flatten)]
+    effects: EffectArgs,
     /// Candidate effects, comma-separated [default: all].
-    #[arg(long, value_delimiter = ',')]
-    candidates: Option<Vec<String>>,
+    #[arg(long, value_parser = TrimmedCandidate, value_delimiter = ',')]
+    candidates: Option<Vec<Candidate>>,
     /// Share of the measured impacts held out for the before/after check.
     #[arg(long, default_value_t = 0.3)]
     holdout: f64,
@@ -66,16 +97,70 @@ pub struct Args {
     n_meas: u64,
 }
 
-fn candidates(list: &Option<Vec<String>>) -> anyhow::Result<Vec<Effect>> {
+/// `--candidates`: an effect by the library's name, or `all`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Candidate {
+    One(Effect),
+    All,
+}
+
+static CANDIDATES: LazyLock<Vec<Candidate>> = LazyLock::new(|| {
+    ALL.iter()
+        .map(|&e| Candidate::One(e))
+        .chain([Candidate::All])
+        .collect()
+});
+
+impl ValueEnum for Candidate {
+    fn value_variants<'a>() -> &'a [Self] {
+        &CANDIDATES
+    }
+
+    fn to_possible_value(&self) -> Option<PossibleValue> {
+        Some(PossibleValue::new(match self {
+            Candidate::One(e) => e.name(),
+            Candidate::All => "all",
+        }))
+    }
+}
+
+/// Parses a candidate as clap's enum parser does, after trimming (`--candidates "drag, lens"`).
+#[derive(Clone, Debug)]
+struct TrimmedCandidate;
+
+impl TypedValueParser for TrimmedCandidate {
+    type Value = Candidate;
+
+    fn parse_ref(
+        &self,
+        cmd: &clap::Command,
+        arg: Option<&clap::Arg>,
+        value: &OsStr,
+    ) -> Result<Candidate, clap::Error> {
+        let value = value.to_str().map_or(value, |v| OsStr::new(v.trim()));
+        EnumValueParser::<Candidate>::new().parse_ref(cmd, arg, value)
+    }
+
+    fn possible_values(&self) -> Option<Box<dyn Iterator<Item = PossibleValue> + '_>> {
+        Some(Box::new(
+            Candidate::value_variants()
+                .iter()
+                .filter_map(Candidate::to_possible_value),
+        ))
+    }
+}
+
+/// The candidate effects of `--candidates` (all when absent or when `all` is among them).
+fn candidates(list: &Option<Vec<Candidate>>) -> Vec<Effect> {
     match list {
-        None => Ok(ALL.to_vec()),
-        Some(v) => v
+        Some(v) if !v.contains(&Candidate::All) => v
             .iter()
-            .map(|n| {
-                Effect::from_name(n)
-                    .with_context(|| format!("unknown effect `{n}` (see --list-effects)"))
+            .filter_map(|c| match c {
+                Candidate::One(e) => Some(*e),
+                Candidate::All => None,
             })
             .collect(),
+        _ => ALL.to_vec(),
     }
 }
 
@@ -85,129 +170,173 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string_pretty(&specs)?);
         return Ok(());
     }
+    // Everything is checked before the diagnosis runs, and nothing is written before it ran.
     if !(a.holdout > 0.0 && a.holdout < 1.0) {
         bail!("--holdout must lie in (0, 1)");
     }
     if a.n_sim < 50 {
         bail!("--n-sim must be at least 50");
     }
-    let (setup, baseline) = a.model.setup()?;
+    if !a.self_check {
+        if a.measured.is_none() {
+            bail!("give --measured FILE (or --list-effects, --self-check)");
+        }
+        if a.out.is_none() {
+            bail!("give --out DIR");
+        }
+    }
+    if let Some(dir) = &a.out {
+        check_out_dir(dir)?;
+    }
+    let material = a.contact.material()?;
+    let model = a.particle.model.model();
+    let name = a.particle.shape.as_deref().context("give --shape")?;
+    let (shape, note) = resolve_shape(name, model, a.contact.clump_mass())?;
+    if let Some(n) = note {
+        eprintln!("note: {n}");
+    }
+    let (vn, vt) = a.velocities.spreads();
+    let setup = Setup {
+        shape,
+        material,
+        vn,
+        vt,
+        observation: a.effects.observation(),
+    };
     let opt = Options {
-        candidates: candidates(&a.candidates)?,
+        candidates: candidates(&a.candidates),
         holdout: a.holdout,
         seed: a.seed,
         n_sim: a.n_sim,
         boot: a.boot.max(20),
         perms: a.perms.max(19),
-        baseline,
+        baseline: a.effects.effects(),
         camera_particles: a.camera_n.max(100),
         ..Options::default()
     };
     if a.self_check {
-        // The trials' "measured" impacts are simulated through the stand-in, so a rendered
-        // held-out check would compare two different lenses.
-        let setup = if let Observation::Rendered(_) = setup.observation {
-            eprintln!(
-                "note: the self-check simulates its measured impacts through the stand-in lens; the rendered check of --observe camera is skipped"
-            );
-            Setup {
-                observation: Observation::StandIn,
-                ..setup
-            }
-        } else {
-            setup
-        };
-        let s = self_check(&setup, &opt, a.trials.max(1), a.n_meas, a.identifiable_only)
-            .map_err(anyhow::Error::msg)?;
-        let id = &s.identifiability;
-        println!(
-            "identifiability at {} measured / {} simulated qualified impacts (gap-test critical value {:.3}):",
-            id.n_measured, id.n_simulated, id.critical
-        );
-        for e in &id.effects {
-            println!("  {:>20}: {}", e.effect, e.reason);
-            println!(
-                "  {:>20}  without the joint gap (critical {:.3}): {} {:.3} vs {:.3} needed",
-                "", id.critical_marginal, e.marginal.0, e.marginal.1, e.marginal.2
-            );
-        }
-        for t in &s.trials {
-            println!(
-                "hidden {:>20} {:>9.4}{} -> verdict {:>20}{}  top {:>20}  rank {:?}  fitted {:?}  shrink {:?} (truth {:?}; above the floor {:?})  p {:.3}",
-                t.hidden,
-                t.strength,
-                if t.identifiable { " " } else { "*" },
-                t.verdict,
-                if t.rivals.is_empty() {
-                    String::new()
-                } else {
-                    format!(" (rivals {})", t.rivals.join(", "))
-                },
-                t.top,
-                t.rank,
-                t.fitted.map(|x| (x * 1e4).round() / 1e4),
-                t.shrink.map(|x| (x * 1e3).round() / 1e3),
-                t.truth_shrink.map(|x| (x * 1e3).round() / 1e3),
-                t.excess_shrink.map(|x| (x * 1e3).round() / 1e3),
-                t.p_value
-            );
-        }
-        println!("(* not identifiable at these sizes)");
-        print!("{}", confusion_text(&s));
-        println!(
-            "ranked first (upper half) {:.0} % (or a rival the verdict names: {:.0} %), identified {:.0} %, none on no-effect trials {:.0} %, median held-out shrink of the gap above the noise floor {:.0} % (the true effect at its true strength: {:.0} %); of the raw gap {:.0} % (true effect: {:.0} %), {:.1} s",
-            100.0 * s.ranked_first_upper,
-            100.0 * s.first_or_rival_upper,
-            100.0 * s.identified,
-            100.0 * s.none_correct,
-            100.0 * s.median_excess_shrink,
-            100.0 * s.median_truth_excess_shrink,
-            100.0 * s.median_shrink,
-            100.0 * s.median_truth_shrink,
-            s.seconds
-        );
-        let i = &s.identifiable;
-        println!(
-            "over the {} identifiable effects ({}; the others are listed above as not identifiable from these observables): ranked first in {:.0} % of {} upper-half trials ({:.0} % counting a confusable partner as its class), identified {:.0} %, median held-out shrink above the noise floor {:.0} %, of the raw gap {:.0} % (true effect: {:.0} %)",
-            i.effects.len(),
-            i.effects.join(", "),
-            100.0 * i.ranked_first_upper,
-            i.upper_trials,
-            100.0 * i.class_first_upper,
-            100.0 * i.identified,
-            100.0 * i.median_excess_shrink,
-            100.0 * i.median_shrink,
-            100.0 * i.median_truth_shrink
-        );
-        if let Some(dir) = &a.out {
-            std::fs::create_dir_all(dir)?;
-            std::fs::write(
-                dir.join("selfcheck.json"),
-                serde_json::to_string_pretty(&s)?,
-            )?;
-        }
-        println!(
-            "{}",
-            serde_json::to_string(&serde_json::json!({
-                "trials": s.trials.len(), "ranked_first_upper": s.ranked_first_upper, "first_or_rival_upper": s.first_or_rival_upper, "identified": s.identified,
-                "none_correct": s.none_correct, "median_shrink": s.median_shrink,
-            "median_excess_shrink": s.median_excess_shrink, "median_truth_shrink": s.median_truth_shrink,
-            "median_truth_excess_shrink": s.median_truth_excess_shrink, "identifiable": s.identifiable, "seconds": s.seconds
-            }))?
-        );
-        return Ok(());
+        return run_self_check(&a, setup, &opt);
     }
-    let Some(path) = &a.measured else {
-        bail!("give --measured FILE (or --list-effects, --self-check)");
-    };
-    let Some(out) = &a.out else {
-        bail!("give --out DIR");
+    let (Some(path), Some(out)) = (&a.measured, &a.out) else {
+        unreachable!("checked above");
     };
     let m = load(path, a.table.as_deref())?;
-    let (d, samples) = diagnose(&setup, &m, &opt).map_err(anyhow::Error::msg)?;
-    write_outputs(out, &d, &samples)
-        .map_err(|e| anyhow::anyhow!("writing {}: {e}", out.display()))?;
-    print!("{}", rebound_host::diagnose::report::short(&d));
+    let (d, samples) = diagnose(&setup, &m, &opt)?;
+    write_outputs(out, &d, &samples).with_context(|| format!("writing {}", out.display()))?;
+    print!("{}", short(&d));
     println!("-> {}", out.display());
     Ok(())
+}
+
+fn run_self_check(a: &Args, setup: Setup, opt: &Options) -> anyhow::Result<()> {
+    // The trials' "measured" impacts are simulated through the stand-in, so a rendered held-out
+    // check would compare two different lenses.
+    let setup = if let Observation::Rendered(_) = setup.observation {
+        eprintln!(
+            "note: the self-check simulates its measured impacts through the stand-in lens; the rendered check of --observe camera is skipped"
+        );
+        Setup {
+            observation: Observation::StandIn,
+            ..setup
+        }
+    } else {
+        setup
+    };
+    let s = self_check(&setup, opt, a.trials.max(1), a.n_meas, a.identifiable_only)?;
+    if let Some(dir) = &a.out {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        let path = dir.join("selfcheck.json");
+        std::fs::write(&path, serde_json::to_string_pretty(&s)?)
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
+    print_self_check(&s);
+    println!("{}", serde_json::to_string(&s.summary())?);
+    Ok(())
+}
+
+fn print_self_check(s: &SelfCheck) {
+    let id = &s.identifiability;
+    println!(
+        "identifiability at {} measured / {} simulated qualified impacts (gap-test critical value {:.3}):",
+        id.n_measured, id.n_simulated, id.critical
+    );
+    for e in &id.effects {
+        println!("  {:>20}: {}", e.effect, e.reason);
+        println!(
+            "  {:>20}  without the joint gap (critical {:.3}): {} {:.3} vs {:.3} needed",
+            "", id.critical_marginal, e.marginal.0, e.marginal.1, e.marginal.2
+        );
+    }
+    for t in &s.trials {
+        println!(
+            "hidden {:>20} {:>9.4}{} -> verdict {:>20}{}  top {:>20}  rank {:?}  fitted {:?}  shrink {:?} (truth {:?}; above the floor {:?})  p {:.3}",
+            t.hidden,
+            t.strength,
+            if t.identifiable { " " } else { "*" },
+            t.verdict,
+            if t.rivals.is_empty() {
+                String::new()
+            } else {
+                format!(" (rivals {})", t.rivals.join(", "))
+            },
+            t.top,
+            t.rank,
+            t.fitted.map(|x| (x * 1e4).round() / 1e4),
+            t.shrink.map(|x| (x * 1e3).round() / 1e3),
+            t.truth_shrink.map(|x| (x * 1e3).round() / 1e3),
+            t.excess_shrink.map(|x| (x * 1e3).round() / 1e3),
+            t.p_value
+        );
+    }
+    println!("(* not identifiable at these sizes)");
+    print!("{}", confusion_text(s));
+    println!(
+        "ranked first (upper half) {:.0} % (or a rival the verdict names: {:.0} %), identified {:.0} %, none on no-effect trials {:.0} %, median held-out shrink of the gap above the noise floor {:.0} % (the true effect at its true strength: {:.0} %); of the raw gap {:.0} % (true effect: {:.0} %), {:.1} s",
+        100.0 * s.ranked_first_upper,
+        100.0 * s.first_or_rival_upper,
+        100.0 * s.identified,
+        100.0 * s.none_correct,
+        100.0 * s.median_excess_shrink,
+        100.0 * s.median_truth_excess_shrink,
+        100.0 * s.median_shrink,
+        100.0 * s.median_truth_shrink,
+        s.seconds
+    );
+    let i = &s.identifiable;
+    println!(
+        "over the {} identifiable effects ({}; the others are listed above as not identifiable from these observables): ranked first in {:.0} % of {} upper-half trials ({:.0} % counting a confusable partner as its class), identified {:.0} %, median held-out shrink above the noise floor {:.0} %, of the raw gap {:.0} % (true effect: {:.0} %)",
+        i.effects.len(),
+        i.effects.join(", "),
+        100.0 * i.ranked_first_upper,
+        i.upper_trials,
+        100.0 * i.class_first_upper,
+        100.0 * i.identified,
+        100.0 * i.median_excess_shrink,
+        100.0 * i.median_shrink,
+        100.0 * i.median_truth_shrink
+    );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn candidate_names_are_the_library_effects_and_all() {
+        let names: Vec<String> = Candidate::value_variants()
+            .iter()
+            .map(|c| c.to_possible_value().unwrap().get_name().to_string())
+            .collect();
+        let mut want: Vec<String> = ALL.iter().map(|e| e.name().to_string()).collect();
+        want.push("all".into());
+        assert_eq!(names, want);
+        assert_eq!(candidates(&None), ALL.to_vec());
+        let some = Some(vec![
+            Candidate::One(Effect::Lens),
+            Candidate::One(Effect::Drag),
+        ]);
+        assert_eq!(candidates(&some), vec![Effect::Lens, Effect::Drag]);
+        let with_all = Some(vec![Candidate::One(Effect::Lens), Candidate::All]);
+        assert_eq!(candidates(&with_all), ALL.to_vec());
+    }
 }

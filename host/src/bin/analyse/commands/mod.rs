@@ -10,4 +10,3 @@ pub mod records;
 pub mod render;
 pub mod shape;
 pub mod simulate;
-mod simulate_effects;
