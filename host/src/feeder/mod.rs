@@ -11,10 +11,12 @@
 //!   controller sees its inputs through the same code path as on the firmware.
 //! * [`metrics`]: qualified impacts per minute, ambiguity, time to 800 qualified, settling after
 //!   the step, and the fixed-frequency sweep.
+//! * [`report`]: the controller against the sweep on the scenario's variants, and `feeder.json`.
 
 pub mod flight;
 pub mod metrics;
 pub mod plots;
+pub mod report;
 pub mod scenario;
 pub mod sim;
 

@@ -60,7 +60,7 @@ fn main() -> anyhow::Result<()> {
         Command::Diagnose(a) => diagnose::run(a),
         Command::Frames(args) => frames::run(&args),
         Command::Records(args) => records::run(&args),
-        Command::Feeder(a) => feeder::run_cmd(a),
+        Command::Feeder(a) => feeder::run(a),
         Command::Shape(a) => shape::run(a),
         Command::Render(a) => render::run(a),
     }

@@ -1,20 +1,24 @@
-//! Flags shared by the subcommands that write an analysis folder (`frames`, `records`).
+//! Flags shared by the commands that write an analysis folder (`frames`, `records`): the units of
+//! the records and the report's options.
 
 use std::path::PathBuf;
+use std::sync::LazyLock;
 
 use anyhow::{Result, bail};
 use clap::Args;
+use clap::builder::PossibleValue;
 use rebound_host::analysis::output::ReportOptions;
 use rebound_host::analysis::records::Units;
+use rebound_host::experiment::JIANG2019;
 use rebound_host::report::{REFERENCES, Reference, TrendConfig};
 
 #[derive(Debug, Args)]
 pub struct UnitArgs {
     /// Camera frame rate in frames per second (the paper's camera: 5000).
-    #[arg(long, default_value_t = 5000.0)]
+    #[arg(long, default_value_t = JIANG2019.frame_rate_hz)]
     pub frame_rate: f64,
     /// Image scale in pixels per millimetre (the paper's optics: 28.4).
-    #[arg(long, default_value_t = 28.4)]
+    #[arg(long, default_value_t = JIANG2019.scale_px_per_mm)]
     pub scale: f64,
 }
 
@@ -48,11 +52,34 @@ pub struct ReportArgs {
     #[arg(long, default_value_t = 5)]
     pub min_bin_count: usize,
     /// Published figures to print beside ours: tablet, glass or none.
-    #[arg(long, default_value = "tablet")]
-    pub reference: String,
+    #[arg(long, value_enum, default_value = "tablet")]
+    pub reference: ReferenceArg,
     /// Do not draw the plots.
     #[arg(long)]
     pub no_plots: bool,
+}
+
+/// `--reference`: a published set of figures by the library's key (`report::REFERENCES`), or
+/// `none`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReferenceArg(pub Option<&'static Reference>);
+
+static REFERENCE_ARGS: LazyLock<Vec<ReferenceArg>> = LazyLock::new(|| {
+    REFERENCES
+        .iter()
+        .map(|r| ReferenceArg(Some(r)))
+        .chain([ReferenceArg(None)])
+        .collect()
+});
+
+impl clap::ValueEnum for ReferenceArg {
+    fn value_variants<'a>() -> &'a [Self] {
+        &REFERENCE_ARGS
+    }
+
+    fn to_possible_value(&self) -> Option<PossibleValue> {
+        Some(PossibleValue::new(self.0.map_or("none", |r| r.key)))
+    }
 }
 
 impl ReportArgs {
@@ -60,23 +87,39 @@ impl ReportArgs {
         if self.bins == 0 {
             bail!("--bins must be at least 1");
         }
-        let reference: Option<&'static Reference> = match self.reference.as_str() {
-            "none" => None,
-            key => match Reference::by_key(key) {
-                Some(r) => Some(r),
-                None => bail!(
-                    "--reference {key}: unknown (choose none, {})",
-                    REFERENCES.map(|r| r.key).join(", ")
-                ),
-            },
-        };
         Ok(ReportOptions {
             trend: TrendConfig {
                 bins: self.bins,
                 min_count: self.min_bin_count,
             },
-            reference,
+            reference: self.reference.0,
             no_plots: self.no_plots,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::ValueEnum;
+
+    #[test]
+    fn reference_names_are_the_library_keys_and_none() {
+        let names: Vec<&str> = ReferenceArg::value_variants()
+            .iter()
+            .map(|r| r.0.map_or("none", |r| r.key))
+            .collect();
+        let mut want: Vec<&str> = REFERENCES.iter().map(|r| r.key).collect();
+        want.push("none");
+        assert_eq!(names, want);
+        assert_eq!(
+            ReferenceArg::from_str("glass", false).map(|r| r.0.map(|r| r.key)),
+            Ok(Some("glass"))
+        );
+        assert_eq!(
+            ReferenceArg::from_str("none", false),
+            Ok(ReferenceArg(None))
+        );
+        assert!(ReferenceArg::from_str("steel", false).is_err());
     }
 }

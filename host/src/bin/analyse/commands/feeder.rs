@@ -1,14 +1,15 @@
 //! `analyse feeder`: the feeder controller closed around the feeder model, against fixed
-//! frequencies, on the scenario as given and on its stationary version (no drift, no step).
+//! frequencies, on the scenario as given and on its stationary version (no drift, no step)
+//! (`rebound_host::feeder::report`).
 
 use std::path::PathBuf;
 
-use anyhow::{Context, bail};
+use anyhow::bail;
 use clap::ValueEnum;
-use rebound_host::feeder::metrics::{StepResponse, step_response};
-use rebound_host::feeder::sim::controller_config;
-use rebound_host::feeder::{Drive, FeederScenario, RunSummary, plots, run, summarise, sweep};
-use serde::Serialize;
+use rebound_host::feeder::FeederScenario;
+use rebound_host::feeder::report::{Driver, compare};
+
+use crate::args::out::check_out_dir;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum OnOff {
@@ -44,30 +45,12 @@ pub struct Args {
     out: PathBuf,
 }
 
-#[derive(Serialize)]
-struct Variant {
-    name: String,
-    run: RunSummary,
-    best_fixed: Option<RunSummary>,
-    /// Qualified impacts per minute of the run over those of the best fixed frequency.
-    yield_ratio: Option<f64>,
-    sweep: Vec<RunSummary>,
-}
-
-#[derive(Serialize)]
-struct Report<'a> {
-    scenario: &'a FeederScenario,
-    duration_s: f64,
-    variants: Vec<Variant>,
-    /// Step response of the controller in expectation (the scenario's step, many seeds).
-    step_response: Option<StepResponse>,
-}
-
 fn opt(v: Option<f64>, digits: usize) -> String {
     v.map_or("-".to_string(), |x| format!("{x:.digits$}"))
 }
 
-pub fn run_cmd(a: Args) -> anyhow::Result<()> {
+pub fn run(a: Args) -> anyhow::Result<()> {
+    // Everything is checked before the runs, and nothing is written before they are done.
     if !(a.duration > 1.0 && a.duration <= 3600.0) {
         bail!("--duration must be in (1, 3600] s");
     }
@@ -89,50 +72,16 @@ pub fn run_cmd(a: Args) -> anyhow::Result<()> {
             scenario.max_hz
         );
     }
-    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    check_out_dir(&a.out)?;
+    let driver = match a.controller {
+        OnOff::On => Driver::Controller,
+        OnOff::Off => Driver::Fixed(a.fixed),
+    };
+    let report = compare(&scenario, driver, a.duration, a.sweep_step, a.step_runs);
+    let path = report.write(&a.out)?;
 
-    let drifting = scenario.step.at_s >= 0.0
-        || scenario.release.fill_drift_per_s != 0.0
-        || scenario.release.moisture_amplitude != 0.0;
-    let mut variants = vec![("stationary", scenario.stationary())];
-    if drifting {
-        variants.push(("drift+step", scenario.clone()));
-    }
-    let mut out = Vec::new();
-    for (name, s) in &variants {
-        let drive = match a.controller {
-            OnOff::On => Drive::Controller(controller_config(s)),
-            OnOff::Off => Drive::Fixed(a.fixed),
-        };
-        let (output, sw) = rayon::join(
-            || run(s, drive, a.duration),
-            || (a.sweep_step > 0.0).then(|| sweep(s, a.duration, a.sweep_step)),
-        );
-        let summary = summarise(s, drive, &output);
-        let best = sw.as_ref().and_then(|w| w.best_run().cloned());
-        let ratio = best
-            .as_ref()
-            .map(|b| summary.qualified_per_min / b.qualified_per_min.max(1e-9));
-        plots::write(
-            &a.out,
-            &format!("feeder_{}", name.replace('+', "_")),
-            &output.samples,
-            best.as_ref()
-                .map(|b| (b.frequency_hz, b.qualified_per_min / 60.0)),
-            s.ambiguity_ceiling,
-        )?;
-        out.push(Variant {
-            name: name.to_string(),
-            run: summary,
-            best_fixed: best,
-            yield_ratio: ratio,
-            sweep: sw.map(|w| w.runs).unwrap_or_default(),
-        });
-    }
-
-    let step = (a.controller == OnOff::On && scenario.step.at_s >= 0.0 && a.step_runs > 0)
-        .then(|| step_response(&scenario, a.step_runs, 20.0, 5.0));
-    if let Some(r) = &step {
+    let step = report.step_response.as_ref();
+    if let Some(r) = step {
         println!(
             "step response ({} runs, step at 20 s of the same scenario): ideal frequency {:+.2} Hz, \
              settled within +-{:.2} Hz after {:.2} s",
@@ -162,7 +111,7 @@ pub fn run_cmd(a: Args) -> anyhow::Result<()> {
         "ambig %",
         "ratio"
     );
-    for v in &out {
+    for v in &report.variants {
         let r = &v.run;
         let b = v.best_fixed.as_ref();
         println!(
@@ -175,8 +124,7 @@ pub fn run_cmd(a: Args) -> anyhow::Result<()> {
             r.mean_in_view,
             opt(r.time_to_800_s, 1),
             opt(
-                step.as_ref()
-                    .filter(|_| v.name != "stationary")
+                step.filter(|_| v.name != "stationary")
                     .map(|x| x.settling_s),
                 2
             ),
@@ -186,15 +134,6 @@ pub fn run_cmd(a: Args) -> anyhow::Result<()> {
             opt(v.yield_ratio, 3),
         );
     }
-    let report = Report {
-        scenario: &scenario,
-        duration_s: a.duration,
-        variants: out,
-        step_response: step,
-    };
-    let path = a.out.join("feeder.json");
-    std::fs::write(&path, serde_json::to_string_pretty(&report)?)
-        .with_context(|| format!("writing {}", path.display()))?;
     println!("wrote {} and feeder_*.svg/png", path.display());
     Ok(())
 }

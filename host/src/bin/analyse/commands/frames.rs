@@ -3,7 +3,7 @@
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
-use anyhow::{Result, bail};
+use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rebound_host::analysis::frames::{FramesOptions, analyse_frames};
@@ -14,6 +14,7 @@ use rebound_host::collisions::CollisionTable;
 use rebound_shared::record::Estimator;
 use rebound_shared::threshold::{Polarity, PolarityMode};
 
+use crate::args::out::{check_out_dir, check_out_file};
 use crate::args::report::{ReportArgs, UnitArgs};
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -123,25 +124,25 @@ fn progress_bar() -> ProgressBar {
 }
 
 pub fn run(args: &FramesArgs) -> Result<()> {
+    // Everything is checked before the frames are read, and nothing is written before the
+    // analysis ran: the record stream is kept in memory (the encoded records, a few hundred
+    // bytes per frame) and written with the analysis folder.
     let opts = args.options()?;
     let report = args.report.options()?;
+    check_out_dir(&args.report.out)?;
+    if let Some(p) = &args.records {
+        check_out_file(p)?;
+    }
     let truth = args
         .truth
         .as_deref()
         .map(CollisionTable::read)
         .transpose()?;
     let mut rows = RecordRows::default();
-    let mut stream = match &args.records {
-        Some(p) => {
-            let file = std::fs::File::create(p)
-                .map_err(|e| anyhow::anyhow!("{}: cannot create: {e}", p.display()))?;
-            Some(StreamWriter::new(
-                std::io::BufWriter::new(file),
-                &p.display().to_string(),
-            ))
-        }
-        None => None,
-    };
+    let mut stream = args
+        .records
+        .as_ref()
+        .map(|p| StreamWriter::new(Vec::new(), &p.display().to_string()));
     let mut stream_error: Option<StreamError> = None;
     let bar = progress_bar();
     let run = analyse_frames(
@@ -165,10 +166,7 @@ pub fn run(args: &FramesArgs) -> Result<()> {
     bar.finish_and_clear();
     let run = run?;
     if let Some(e) = stream_error {
-        bail!(e);
-    }
-    if let Some(w) = stream {
-        w.finish()?;
+        return Err(e.into());
     }
     if let Some(f) = run.format {
         eprintln!(
@@ -178,6 +176,10 @@ pub fn run(args: &FramesArgs) -> Result<()> {
             run.substrate_y_px
                 .map_or_else(|| "(none found)".to_string(), |y| format!("{y} px"))
         );
+    }
+    if let (Some(w), Some(p)) = (stream, &args.records) {
+        let bytes = w.finish()?;
+        std::fs::write(p, bytes).with_context(|| format!("{}: cannot create", p.display()))?;
     }
     let written = write_outputs_with_truth(
         &rows,

@@ -5,6 +5,8 @@ use std::path::PathBuf;
 use anyhow::Context;
 use rebound_host::simulation::output::{merge, write};
 
+use crate::args::out::check_out_dir;
+
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Output directories of `simulate --shard K/N`, all N of them, any order.
@@ -15,6 +17,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
+    check_out_dir(&a.out)?;
     let dirs: Vec<&std::path::Path> = a.dirs.iter().map(PathBuf::as_path).collect();
     let (table, summary) = merge(&dirs)?;
     write(&a.out, &table, &summary).with_context(|| format!("writing {}", a.out.display()))?;

@@ -8,6 +8,7 @@ use clap::Args;
 use rebound_host::analysis::output::write_outputs;
 use rebound_host::analysis::record_stream::{decode_stream, describe_stats, stream_drops};
 
+use crate::args::out::check_out_dir;
 use crate::args::report::{ReportArgs, UnitArgs};
 
 #[derive(Debug, Args)]
@@ -23,6 +24,7 @@ pub struct RecordsArgs {
 pub fn run(args: &RecordsArgs) -> Result<()> {
     let units = args.units.units()?;
     let opts = args.report.options()?;
+    check_out_dir(&args.report.out)?;
     let name = args.input.display().to_string();
     let input: Box<dyn Read> = if name == "-" {
         Box::new(std::io::stdin().lock())

@@ -6,6 +6,8 @@ use anyhow::bail;
 use rebound_host::camera::Scenario;
 use rebound_host::camera::recording::write_render;
 
+use crate::args::out::check_out_dir;
+
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Scenario TOML (every field optional) [default: the paper's set-up]
@@ -43,6 +45,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if let Some(s) = a.seed {
         sc.seed = s;
     }
+    check_out_dir(&a.out)?;
     let start = std::time::Instant::now();
     let r = write_render(&sc, &a.out)?;
     let pop = &r.population;

@@ -1,6 +1,8 @@
 //! `analyse shape`: a particle image (or CT stack, or a built-in shape) to a multi-sphere clump and
 //! a superquadric, with the paper's Figure 3 figures.
 
+use std::path::PathBuf;
+
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use rebound_host::image::{FrameSequence, GrayImage, read_image};
@@ -8,7 +10,8 @@ use rebound_host::particle::builtin;
 use rebound_host::particle::mask::silhouette_from_image;
 use rebound_host::particle::output::{report_md, write_all};
 use rebound_host::particle::pipeline::{ShapeModel, ShapeParams, from_silhouette, from_voxels};
-use std::path::PathBuf;
+
+use crate::args::out::check_out_dir;
 
 #[derive(Debug, Args)]
 pub struct ShapeArgs {
@@ -47,42 +50,67 @@ pub struct ShapeArgs {
     pub blockiness: [f64; 2],
 }
 
+/// Where the particle comes from, with its pixel or voxel size in micrometres.
+enum Source<'a> {
+    Builtin(&'a str),
+    Ct(&'a PathBuf, f64),
+    Image(&'a PathBuf, f64),
+}
+
 pub fn run(args: ShapeArgs) -> Result<()> {
+    // Everything is checked before the particle is read, and nothing is written before it is
+    // modelled.
+    let source = if let Some(name) = &args.builtin {
+        Source::Builtin(name)
+    } else if let Some(stack) = &args.ct {
+        Source::Ct(
+            stack,
+            args.um_per_voxel.context("--ct needs --um-per-voxel")?,
+        )
+    } else if let Some(image) = &args.image {
+        Source::Image(
+            image,
+            args.um_per_px.context(
+                "--um-per-px is required for an image (nothing is assumed about the pixel size)",
+            )?,
+        )
+    } else {
+        bail!("give an IMAGE, --ct STACK or --builtin P1|P2|P3");
+    };
     let params = ShapeParams {
         fill: args.fill,
         max_spheres: args.max_spheres,
         min_radius: args.min_radius_um * 1e-6,
         blockiness: args.blockiness,
     };
+    check_out_dir(&args.out)?;
     let mut reference = None;
-    let model: ShapeModel = if let Some(name) = &args.builtin {
-        let t = builtin::target(name)?;
-        reference = Some(t);
-        let mask = builtin::silhouette(&t.name)?;
-        from_silhouette(&mask, builtin::UM_PER_PX, &params, &t.name)?
-    } else if let Some(stack) = &args.ct {
-        let um = args.um_per_voxel.context("--ct needs --um-per-voxel")?;
-        let (inside, dims) = read_stack(stack)?;
-        from_voxels(&inside, dims, um, &params, &stack.display().to_string())?
-    } else if let Some(image) = &args.image {
-        let um = args.um_per_px.context(
-            "--um-per-px is required for an image (nothing is assumed about the pixel size)",
-        )?;
-        let img = read_image(image)?;
-        let mask = silhouette_from_image(&img).with_context(|| image.display().to_string())?;
-        let mask = if args.bin > 1 {
-            mask.binned(args.bin)?.largest_blob()?
-        } else {
-            mask
-        };
-        from_silhouette(
-            &mask,
-            um * args.bin as f64,
-            &params,
-            &image.display().to_string(),
-        )?
-    } else {
-        bail!("give an IMAGE, --ct STACK or --builtin P1|P2|P3");
+    let model: ShapeModel = match source {
+        Source::Builtin(name) => {
+            let t = builtin::target(name)?;
+            reference = Some(t);
+            let mask = builtin::silhouette(&t.name)?;
+            from_silhouette(&mask, builtin::UM_PER_PX, &params, &t.name)?
+        }
+        Source::Ct(stack, um) => {
+            let (inside, dims) = read_stack(stack)?;
+            from_voxels(&inside, dims, um, &params, &stack.display().to_string())?
+        }
+        Source::Image(image, um) => {
+            let img = read_image(image)?;
+            let mask = silhouette_from_image(&img).with_context(|| image.display().to_string())?;
+            let mask = if args.bin > 1 {
+                mask.binned(args.bin)?.largest_blob()?
+            } else {
+                mask
+            };
+            from_silhouette(
+                &mask,
+                um * args.bin as f64,
+                &params,
+                &image.display().to_string(),
+            )?
+        }
     };
     write_all(&model, &args.out, reference)?;
     print!("{}", report_md(&model, reference));
