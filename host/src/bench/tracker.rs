@@ -14,10 +14,11 @@ use rebound_shared::record::{Record, Reject};
 use rebound_shared::track::{Observation, Tracker};
 use rebound_shared::{ConfigError, RowError};
 
+use crate::experiment::JIANG2019;
 use crate::synthetic::bounces::Periodic;
 
 /// Frame width of the benchmarks' analyser (the scene's).
-pub const SIDE: usize = 384;
+pub const SIDE: usize = JIANG2019.width_px as usize;
 /// Times the scene's loop is played.
 pub const LOOPS: u32 = 10;
 

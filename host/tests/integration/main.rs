@@ -2,6 +2,7 @@
 //! copies of the host library cost minutes and gigabytes on CI.
 
 mod camera_lens;
+mod cli;
 mod dem_batch;
 mod dem_verification;
 mod diagnose_selfcheck;

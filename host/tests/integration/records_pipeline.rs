@@ -2,26 +2,43 @@
 
 use rebound_host::analysis::records::{RecordRows, Units, write_tracks};
 use rebound_host::collisions::CollisionTable;
+use rebound_host::experiment::GRAVITY;
+use rebound_host::image::GrayImage;
+use rebound_host::synthetic::bounces::{Scene, SyntheticParticle};
 use rebound_shared::analyser::{Analyser, AnalyserConfig};
 use rebound_shared::record::{Decoder, MAX_ENCODED_LEN, Record, encode};
 
 const SIDE: usize = 128;
-const G: f64 = 730.0 / 65536.0;
 
-/// One elliptical dark particle: falls at 3.6 px/frame, impacts at frame 32.3 on y = 110 and
-/// rebounds with (0.9, -1.5) px/frame.
-fn frame(k: u32) -> Vec<u16> {
-    let s = f64::from(k) - 32.3;
-    let (vx, vy) = if s <= 0.0 { (0.1, 3.6) } else { (0.9, -1.5) };
-    let (cx, cy) = (50.0 + vx * s, 110.0 + vy * s + 0.5 * G * s * s);
-    let mut img = vec![900u16; SIDE * SIDE];
-    for (i, px) in img.iter_mut().enumerate() {
-        let (dx, dy) = ((i % SIDE) as f64 - cx, (i / SIDE) as f64 - cy);
-        if (dx / 4.5).powi(2) + (dy / 3.3).powi(2) <= 1.0 {
-            *px = 150;
-        }
-    }
-    img
+/// One elliptical dark particle on 128 x 128 frames: falls at 3.6 px/frame when it impacts at
+/// frame 32.3 with its centroid on y = 110 (the substrate line 3.3 px lower) and rebounds with
+/// (0.9, -1.5) px/frame.
+fn scene() -> Scene {
+    let mut s = Scene::jiang2019();
+    (s.width, s.height) = (SIDE as u32, SIDE as u32);
+    (s.background, s.foreground) = (900, 150);
+    s.substrate_y_px = 113.3;
+    let m_per_s = |px_per_frame: f64| px_per_frame * s.frame_rate_hz / (s.scale_px_per_mm * 1e3);
+    let (g, t) = (g_px(&s), 32.3);
+    s.particles.push(SyntheticParticle {
+        start_frame: 0,
+        x0_px: 50.0 - 0.1 * t,
+        y0_px: 110.0 - 3.6 * t + 0.5 * g * t * t,
+        v0: (m_per_s(0.1), m_per_s(3.6 - g * t)),
+        en: 1.5 / 3.6,
+        et: 9.0,
+        spin2_rev_s: 0.0,
+        semi_major_px: 4.5,
+        semi_minor_px: 3.3,
+        orientation_deg: 0.0,
+        after_frames: 1000,
+    });
+    s
+}
+
+/// Gravity of `s` in px/frame^2.
+fn g_px(s: &Scene) -> f64 {
+    GRAVITY * s.scale_px_per_mm * 1e3 / (s.frame_rate_hz * s.frame_rate_hz)
 }
 
 fn analyse() -> Vec<Record> {
@@ -30,9 +47,12 @@ fn analyse() -> Vec<Record> {
     cfg.frontend.height = SIDE as u16;
     let mut an = Analyser::<SIDE, 16, 16>::new(cfg).expect("valid config");
     let mut out = Vec::new();
+    let s = scene();
+    let mut img = GrayImage::new(0, 0, 0);
     for k in 0..75 {
+        s.render(u64::from(k), &mut img);
         an.begin_frame(k);
-        for row in frame(k).chunks_exact(SIDE) {
+        for row in img.pixels.chunks_exact(SIDE) {
             an.push_row(row, &mut |r| out.push(*r))
                 .expect("row of the configured width");
         }
@@ -44,6 +64,9 @@ fn analyse() -> Vec<Record> {
 
 #[test]
 fn damaged_stream_keeps_every_intact_record_and_converts_to_si() {
+    let s = scene();
+    let truth = s.impact(&s.particles[0]).expect("it reaches the substrate");
+    assert!((truth.frame - 32.3).abs() < 1e-9, "{}", truth.frame);
     let records = analyse();
     let mut bytes = Vec::new();
     let mut spans = Vec::new();
@@ -91,8 +114,8 @@ fn damaged_stream_keeps_every_intact_record_and_converts_to_si() {
     let table = rows.collision_table(&units).expect("columns fit");
     let row = &table.rows[0];
     assert!(row.qualified, "{:?}", table.extra[0]);
-    // Seed estimator: the means over 25 frames; v1n is the fall speed at the window's middle.
-    let v1n_px = 3.6 + G * (row.impact_frame as f64 - 32.3 - 13.5);
+    // The paper's estimator: the means over 25 frames; v1n is the fall speed at the window's middle.
+    let v1n_px = 3.6 + g_px(&s) * (row.impact_frame as f64 - 32.3 - 13.5);
     let v1n = v1n_px * 5000.0 / 28_400.0;
     assert!((row.v1n - v1n).abs() < 0.003, "{} vs {v1n}", row.v1n);
     assert!(row.v2t > 0.0 && row.v1t > 0.0);

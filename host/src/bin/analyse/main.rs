@@ -65,3 +65,20 @@ fn main() -> anyhow::Result<()> {
         Command::Render(a) => render::run(a),
     }
 }
+
+/// `analyse ARGS` parsed as the command line would be (for the commands' tests).
+#[cfg(test)]
+fn parse(args: &[&str]) -> Result<Command, clap::Error> {
+    Cli::try_parse_from(std::iter::once("analyse").chain(args.iter().copied())).map(|c| c.command)
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::CommandFactory;
+
+    #[test]
+    fn the_command_line_is_consistent() {
+        // clap's own checks: every `mut_arg` names a flag that exists, no clashing names, ...
+        super::Cli::command().debug_assert();
+    }
+}

@@ -320,6 +320,8 @@ fn print_self_check(s: &SelfCheck) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Command;
+    use crate::args::model::{ClumpMassArg, ModelArg, NormalForceArg, ObserveArg};
 
     #[test]
     fn candidate_names_are_the_library_effects_and_all() {
@@ -338,5 +340,45 @@ mod tests {
         assert_eq!(candidates(&some), vec![Effect::Lens, Effect::Drag]);
         let with_all = Some(vec![Candidate::One(Effect::Lens), Candidate::All]);
         assert_eq!(candidates(&with_all), ALL.to_vec());
+    }
+
+    fn diagnose(args: &[&str]) -> super::Args {
+        let mut all = vec!["diagnose"];
+        all.extend(args);
+        match crate::parse(&all).unwrap() {
+            Command::Diagnose(a) => a,
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn defaults_are_the_papers_p1_through_the_stand_in() {
+        let a = diagnose(&[]);
+        assert_eq!(a.particle.model, ModelArg::Ms);
+        assert_eq!(a.particle.shape.as_deref(), Some("P1"));
+        assert_eq!(a.effects.observe, ObserveArg::Lens);
+        assert_eq!(a.contact.normal_force, NormalForceArg::Tensile);
+        assert_eq!(a.contact.clump_mass, ClumpMassArg::Spheres);
+        assert!(a.candidates.is_none());
+        let a = diagnose(&[
+            "--normal-force",
+            "clamped",
+            "--clump-mass",
+            "voxel",
+            "--observe",
+            "none",
+            "--candidates",
+            "drag, lens",
+        ]);
+        assert_eq!(a.contact.normal_force, NormalForceArg::Clamped);
+        assert_eq!(a.contact.clump_mass, ClumpMassArg::Voxel);
+        assert_eq!(a.effects.observe, ObserveArg::None);
+        assert_eq!(
+            super::candidates(&a.candidates),
+            vec![Effect::Drag, Effect::Lens]
+        );
+        // The flag forms later work relies on.
+        assert!(diagnose(&["--list-effects"]).list_effects);
+        assert!(diagnose(&["--self-check", "--trials", "2"]).self_check);
     }
 }

@@ -211,3 +211,43 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::Command;
+    use crate::args::model::{ModelArg, ObserveArg};
+
+    fn simulate(args: &[&str]) -> Result<super::Args, clap::Error> {
+        let mut all = vec!["simulate"];
+        all.extend(args);
+        crate::parse(&all).map(|c| match c {
+            Command::Simulate(a) => a,
+            other => panic!("{other:?}"),
+        })
+    }
+
+    #[test]
+    fn model_and_shape_are_required_and_observe_defaults_to_none() {
+        assert!(simulate(&["--shape", "P1", "--out", "o"]).is_err());
+        assert!(simulate(&["--model", "ms", "--out", "o"]).is_err());
+        let a = simulate(&["--model", "sq", "--shape", "P2", "--out", "o"]).unwrap();
+        assert_eq!(a.particle.model, ModelArg::Sq);
+        assert_eq!(a.particle.shape.as_deref(), Some("P2"));
+        assert_eq!(a.effects.observe, ObserveArg::None);
+        let a = simulate(&["--model", "ms", "--shape-set", "d", "--out", "o"]).unwrap();
+        assert!(a.particle.shape.is_none() && a.shape_set.is_some());
+        assert!(
+            simulate(&[
+                "--model",
+                "ms",
+                "--shape",
+                "P1",
+                "--shape-set",
+                "d",
+                "--out",
+                "o"
+            ])
+            .is_err()
+        );
+    }
+}

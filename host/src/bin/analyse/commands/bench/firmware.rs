@@ -172,3 +172,22 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     );
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::ValueEnum;
+
+    #[test]
+    fn inner_takes_the_library_workload_names() {
+        let names: Vec<String> = WorkloadArg::value_variants()
+            .iter()
+            .map(|w| w.to_possible_value().unwrap().get_name().to_string())
+            .collect();
+        assert_eq!(names, Workload::ALL.map(|w| w.name().to_string()));
+        for w in Workload::ALL {
+            assert_eq!(WorkloadArg::from_str(w.name(), false), Ok(WorkloadArg(w)));
+        }
+        assert!(WorkloadArg::from_str("busy", false).is_err());
+    }
+}
