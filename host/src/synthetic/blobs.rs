@@ -272,8 +272,8 @@ impl Pattern {
     /// Whether pixel (`x`, `y`) is a particle pixel.
     pub fn is_particle(self, x: usize, y: usize) -> bool {
         match self {
-            Pattern::Stripes { period } => x % period.max(1) == 0,
-            Pattern::Checker => (x + y) % 2 == 0,
+            Pattern::Stripes { period } => x.is_multiple_of(period.max(1)),
+            Pattern::Checker => (x + y).is_multiple_of(2),
         }
     }
 

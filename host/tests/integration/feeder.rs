@@ -2,6 +2,7 @@
 //! the step response, and the scenario file.
 
 use rebound_host::feeder::metrics::step_response;
+use rebound_host::feeder::report::{Driver, compare};
 use rebound_host::feeder::sim::{controller_config, ideal_frequency};
 use rebound_host::feeder::{Drive, FeederScenario, run, summarise, sweep};
 
@@ -91,5 +92,48 @@ fn scenario_file_round_trips_and_bad_values_are_refused() {
             .contains(path.to_str().unwrap())
     );
     assert!(FeederScenario::load(&dir.join("missing.toml")).is_err());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn report_compares_the_variants_and_writes_feeder_json_without_the_blocks() {
+    let s = FeederScenario::jiang2019();
+    let r = compare(&s, Driver::Controller, 5.0, 10.0, 0);
+    // The paper's scenario steps to a new powder: the stationary version and the one as given.
+    let names: Vec<&str> = r.variants.iter().map(|v| v.name.as_str()).collect();
+    assert_eq!(names, ["stationary", "drift+step"]);
+    assert!(r.step_response.is_none(), "no step runs asked for");
+    for v in &r.variants {
+        assert!(!v.samples.is_empty() && !v.sweep.is_empty());
+        assert!(v.best_fixed.is_none() || v.yield_ratio.is_some());
+    }
+    let fixed = compare(&s.stationary(), Driver::Fixed(66.0), 5.0, 0.0, 8);
+    assert_eq!(fixed.variants.len(), 1);
+    assert!(fixed.variants[0].sweep.is_empty() && fixed.step_response.is_none());
+    assert!(
+        fixed.variants[0]
+            .samples
+            .iter()
+            .all(|x| x.setpoint_hz == 66.0)
+    );
+
+    let dir = std::env::temp_dir().join(format!("rebound_feeder_report_{}", std::process::id()));
+    let path = r.write(&dir).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let keys =
+        |v: &serde_json::Value| -> Vec<String> { v.as_object().unwrap().keys().cloned().collect() };
+    let mut top = keys(&json);
+    top.sort();
+    assert_eq!(top, ["duration_s", "scenario", "step_response", "variants"]);
+    let mut variant = keys(&json["variants"][0]);
+    variant.sort();
+    assert_eq!(
+        variant,
+        ["best_fixed", "name", "run", "sweep", "yield_ratio"]
+    );
+    for name in ["feeder_stationary", "feeder_drift_step"] {
+        assert!(dir.join(format!("{name}.svg")).exists(), "{name}");
+    }
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -1,5 +1,10 @@
-//! `analyse`: the rebound command line. One module per subcommand; each parses its flags, calls the
-//! library, and prints.
+//! `analyse`: the rebound command line, in cargo's layout: this file holds the command tree and the
+//! dispatch, `args/` the flags several commands share (declared once), `commands/` one module per
+//! command (`bench/` and `demo/` one per part). Each command is an `Args` and a `run` that checks
+//! the flags, calls `rebound_host` and prints; everything else is in the library.
+//!
+//! `analyse diagnose` keeps its three modes as flags (`--measured F --out D`, `--self-check`,
+//! `--list-effects`): scripts and the documentation use them, and the modes share the model flags.
 
 mod args;
 mod commands;
@@ -37,15 +42,15 @@ enum Command {
     /// Run the shared analyser on recorded frames (PGM/TIFF/PNG folders, multi-page TIFF) and
     /// write the analysis folder: collisions.csv, tracks.csv, frames.csv, summary.json, report.txt,
     /// plots.
-    Frames(frames::FramesArgs),
+    Frames(frames::Args),
     /// Decode a record stream (firmware serial capture, file or `-` for stdin) into the analysis
     /// folder: collisions.csv, tracks.csv, frames.csv, summary.json, report.txt, plots.
-    Records(records::RecordsArgs),
+    Records(records::Args),
     /// Closed-loop feeder-rate tuning in simulation: the controller against fixed frequencies;
     /// writes feeder.json and plots.
     Feeder(feeder::Args),
     /// Silhouette (image, CT stack or built-in P1-P3) -> multi-sphere clump and superquadric.
-    Shape(shape::ShapeArgs),
+    Shape(shape::Args),
     /// Simulated camera frames of a scenario (16-bit PGM) with ground truth.
     Render(render::Args),
 }
@@ -58,8 +63,8 @@ fn main() -> anyhow::Result<()> {
         Command::Simulate(a) => simulate::run(a),
         Command::Merge(a) => merge::run(a),
         Command::Diagnose(a) => diagnose::run(a),
-        Command::Frames(args) => frames::run(&args),
-        Command::Records(args) => records::run(&args),
+        Command::Frames(a) => frames::run(a),
+        Command::Records(a) => records::run(a),
         Command::Feeder(a) => feeder::run(a),
         Command::Shape(a) => shape::run(a),
         Command::Render(a) => render::run(a),

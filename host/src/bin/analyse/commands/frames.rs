@@ -4,7 +4,7 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use clap::{Args, ValueEnum};
+use clap::ValueEnum;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rebound_host::analysis::frames::{FramesOptions, analyse_frames};
 use rebound_host::analysis::output::write_outputs_with_truth;
@@ -35,8 +35,8 @@ pub enum EstimatorArg {
     Fit,
 }
 
-#[derive(Debug, Args)]
-pub struct FramesArgs {
+#[derive(Debug, clap::Args)]
+pub struct Args {
     /// Frames: folders of PGM/TIFF/PNG files (sorted by name), files, multi-page TIFFs; in order.
     #[arg(required = true)]
     pub paths: Vec<PathBuf>,
@@ -82,7 +82,7 @@ pub struct FramesArgs {
     pub truth: Option<PathBuf>,
 }
 
-impl FramesArgs {
+impl Args {
     pub fn options(&self) -> Result<FramesOptions> {
         let d = FramesOptions::default();
         Ok(FramesOptions {
@@ -123,7 +123,7 @@ fn progress_bar() -> ProgressBar {
     bar
 }
 
-pub fn run(args: &FramesArgs) -> Result<()> {
+pub fn run(args: Args) -> Result<()> {
     // Everything is checked before the frames are read, and nothing is written before the
     // analysis ran: the record stream is kept in memory (the encoded records, a few hundred
     // bytes per frame) and written with the analysis folder.

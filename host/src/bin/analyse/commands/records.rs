@@ -4,15 +4,14 @@ use std::io::{BufReader, Read};
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use clap::Args;
 use rebound_host::analysis::output::write_outputs;
 use rebound_host::analysis::record_stream::{decode_stream, describe_stats, stream_drops};
 
 use crate::args::out::check_out_dir;
 use crate::args::report::{ReportArgs, UnitArgs};
 
-#[derive(Debug, Args)]
-pub struct RecordsArgs {
+#[derive(Debug, clap::Args)]
+pub struct Args {
     /// The record stream: a file, or `-` for standard input.
     pub input: PathBuf,
     #[command(flatten)]
@@ -21,7 +20,7 @@ pub struct RecordsArgs {
     pub report: ReportArgs,
 }
 
-pub fn run(args: &RecordsArgs) -> Result<()> {
+pub fn run(args: Args) -> Result<()> {
     let units = args.units.units()?;
     let opts = args.report.options()?;
     check_out_dir(&args.report.out)?;

@@ -4,7 +4,6 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
-use clap::Args;
 use rebound_host::image::{FrameSequence, GrayImage, read_image};
 use rebound_host::particle::builtin;
 use rebound_host::particle::mask::silhouette_from_image;
@@ -13,8 +12,8 @@ use rebound_host::particle::pipeline::{ShapeModel, ShapeParams, from_silhouette,
 
 use crate::args::out::check_out_dir;
 
-#[derive(Debug, Args)]
-pub struct ShapeArgs {
+#[derive(Debug, clap::Args)]
+pub struct Args {
     /// Grey or binary image of one particle (PGM, PNG, TIFF).
     pub image: Option<PathBuf>,
     /// Stack of binary slices (multi-page TIFF or a folder of slices): starts at step 4.
@@ -57,7 +56,7 @@ enum Source<'a> {
     Image(&'a PathBuf, f64),
 }
 
-pub fn run(args: ShapeArgs) -> Result<()> {
+pub fn run(args: Args) -> Result<()> {
     // Everything is checked before the particle is read, and nothing is written before it is
     // modelled.
     let source = if let Some(name) = &args.builtin {

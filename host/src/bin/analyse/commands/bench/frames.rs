@@ -4,11 +4,10 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
-use clap::Args;
 use rebound_host::bench::frames::{self, TARGET_S};
 
-#[derive(Debug, Args)]
-pub struct FramesBenchArgs {
+#[derive(Debug, clap::Args)]
+pub struct Args {
     /// Frames in the sequence.
     #[arg(long, default_value_t = 1000)]
     frames: u64,
@@ -26,7 +25,7 @@ pub struct FramesBenchArgs {
     dir: Option<PathBuf>,
 }
 
-pub fn run(a: FramesBenchArgs) -> Result<()> {
+pub fn run(a: Args) -> Result<()> {
     let n = a.frames.max(1);
     let tmp = a.dir.is_none();
     let dir = a.dir.clone().unwrap_or_else(|| {

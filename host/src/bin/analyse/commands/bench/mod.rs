@@ -24,7 +24,7 @@ pub enum Which {
     /// Tracker + impact analysis against the front end, 50 particles on 384 x 384 frames.
     Tracker,
     /// `analyse frames` on 1000 recorded frames of 384x384 (16-bit PGM), reading included.
-    Frames(frames::FramesBenchArgs),
+    Frames(frames::Args),
     /// Signals + feeder controller per frame against the whole analyser (50 particles, 384x384).
     Feeder,
     /// A 400 x 400 px silhouette to a 50-sphere clump.

@@ -2,26 +2,23 @@
 //! analyser (as `analyse frames` runs it), the measured statistics beside the truth (ideal
 //! camera-plane values of the same impacts) and the paper's Table 4 (tablet).
 
+use anyhow::Context;
 use rebound_host::analysis::frames::{FramesOptions, analyse_frames};
 use rebound_host::analysis::records::{RecordRows, collision_row};
 use rebound_host::camera::Scenario;
 use rebound_host::camera::recording::write_render;
 use rebound_host::camera::truth::particles_table;
+use rebound_host::report::Reference;
 use rebound_host::report::stats::describe;
 
 /// Frames of the demo's scenario (0.1 s at 5000 fps).
 const FRAMES: u32 = 500;
 
-/// Seed Table 4, tablet: (observable, mean, cv %).
-const TABLE4: [(&str, f64, f64); 5] = [
-    ("e", 0.536, 15.71),
-    ("en", 0.386, 39.44),
-    ("omega2", 261.0, 55.23),
-    ("dtheta", 20.56, 71.97),
-    ("v1", 0.64, 3.21),
-];
+/// The observables printed beside the paper's Table 4 (tablet).
+const OBSERVABLES: [&str; 5] = ["e", "en", "omega2", "dtheta", "v1"];
 
 pub fn run() -> anyhow::Result<()> {
+    let table4 = Reference::by_key("tablet").context("the paper's Table 4 (tablet)")?;
     println!(
         "== simulated camera: default scenario, {FRAMES} frames rendered and analysed (analyse render + frames)"
     );
@@ -62,9 +59,15 @@ pub fn run() -> anyhow::Result<()> {
         qualified.len()
     );
     println!(
-        "observable   measured (qualified)      measured (all)          truth (ideal)           seed Table 4"
+        "observable   measured (qualified)      measured (all)          truth (ideal)          paper Table 4"
     );
-    for (name, seed_mean, seed_cv) in TABLE4 {
+    for name in OBSERVABLES {
+        let paper = table4
+            .stats
+            .iter()
+            .find(|s| s.name == name)
+            .with_context(|| format!("{name} in the paper's Table 4"))?;
+        let (paper_mean, paper_cv) = (paper.mean, paper.cv.unwrap_or(f64::NAN));
         let cell = |v: Vec<f64>| {
             describe(v).map_or("-".to_string(), |d| {
                 format!("{:>8.3} cv {:>5.1} n {:>3}", d.mean, d.cv, d.n)
@@ -73,7 +76,7 @@ pub fn run() -> anyhow::Result<()> {
         let q = cell(qualified.iter().filter_map(|m| m.get(name)).collect());
         let a = cell(measured.iter().filter_map(|m| m.get(name)).collect());
         let t = cell(in_frames.iter().filter_map(|m| m.get(name)).collect());
-        println!("{name:<10} {q:<24} {a:<24} {t:<24} {seed_mean:>8.3} cv {seed_cv:>5.1}");
+        println!("{name:<10} {q:<24} {a:<24} {t:<24} {paper_mean:>8.3} cv {paper_cv:>5.1}");
     }
     println!(
         "(the paper's 25-frame mean estimator reads e and en low near terminal velocity; most \

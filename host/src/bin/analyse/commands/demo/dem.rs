@@ -9,8 +9,8 @@ use rebound_host::simulation::batch::Batch;
 
 const IMPACTS: u64 = 200;
 
-/// Seed Table 5/7, P1, 1000 particles: (observable, [mean, cv %, x50, span]) for ms and sq.
-const SEED_P1: [(&str, [f64; 4], [f64; 4]); 4] = [
+/// The paper's Table 5/7, P1, 1000 particles: (observable, [mean, cv %, x50, span]) for ms and sq.
+const PAPER_P1: [(&str, [f64; 4], [f64; 4]); 4] = [
     (
         "e",
         [0.488, 14.79, 0.496, 0.323],
@@ -64,14 +64,14 @@ pub fn run() -> anyhow::Result<()> {
                 .map_or(String::new(), |n| format!("\n  note: {n}"))
         );
         println!(
-            "  observable   mean (seed)        cv % (seed)      x50 (seed)         span (seed)"
+            "  observable   mean (paper)       cv % (paper)     x50 (paper)        span (paper)"
         );
-        for (name, ms, sq) in SEED_P1 {
-            let seed = if model == Model::MultiSphere { ms } else { sq };
+        for (name, ms, sq) in PAPER_P1 {
+            let paper = if model == Model::MultiSphere { ms } else { sq };
             if let Some(Some(d)) = s.observables.get(name) {
                 println!(
                     "  {name:9} {:8.3} ({:7.3})  {:6.2} ({:6.2})  {:8.3} ({:7.3})  {:6.3} ({:6.3})",
-                    d.mean, seed[0], d.cv, seed[1], d.x50, seed[2], d.span, seed[3]
+                    d.mean, paper[0], d.cv, paper[1], d.x50, paper[2], d.span, paper[3]
                 );
             }
         }

@@ -13,7 +13,9 @@ use rebound_host::particle::resolve::resolve_shape;
 use rebound_host::simulation::effects::Setup;
 
 pub fn run() -> anyhow::Result<()> {
-    println!("\n== sim-to-real diagnosis: seed Table 4 (tablet) against ms P1 through the lens ==");
+    println!(
+        "\n== sim-to-real diagnosis: the paper's Table 4 (tablet) against ms P1 through the lens =="
+    );
     let table = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/jiang2019_table4.toml");
     let m = load(std::path::Path::new(table), Some("tablet"))?;
     let setup = Setup {
