@@ -6,8 +6,6 @@ use std::time::Instant;
 
 use super::BenchError;
 use crate::camera::Observation;
-use crate::dem::drop::{VN_DEFAULT, VT_DEFAULT};
-use crate::dem::material::{ContactMaterial, NormalForce};
 use crate::dem::shape::{ClumpMass, Model};
 use crate::diagnose::Options;
 use crate::diagnose::measured::Measured;
@@ -30,16 +28,7 @@ pub struct DiagnoseBench {
 
 pub fn run(repeats: usize) -> Result<DiagnoseBench, BenchError> {
     let (shape, _) = resolve_shape("P1", Model::MultiSphere, ClumpMass::SumOfSpheres)?;
-    let setup = Setup {
-        shape,
-        material: ContactMaterial {
-            normal_force: NormalForce::Tensile,
-            ..ContactMaterial::default()
-        },
-        vn: VN_DEFAULT,
-        vt: VT_DEFAULT,
-        observation: Observation::StandIn,
-    };
+    let setup = Setup::jiang2019(shape, Observation::StandIn);
     let hidden = Effects::default().with(Effect::RollingResistance, 0.2);
     // Draw until 1000 impacts qualify, as a measurement would report them.
     let mut rows = Vec::new();

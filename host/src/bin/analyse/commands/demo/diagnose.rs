@@ -2,8 +2,6 @@
 //! (summary mode) against the multi-sphere P1 model observed through the lens stand-in.
 
 use rebound_host::camera::Observation;
-use rebound_host::dem::drop::{VN_DEFAULT, VT_DEFAULT};
-use rebound_host::dem::material::ContactMaterial;
 use rebound_host::dem::shape::{ClumpMass, Model};
 use rebound_host::diagnose::Options;
 use rebound_host::diagnose::measured::load;
@@ -18,13 +16,8 @@ pub fn run() -> anyhow::Result<()> {
     );
     let table = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/jiang2019_table4.toml");
     let m = load(std::path::Path::new(table), Some("tablet"))?;
-    let setup = Setup {
-        shape: resolve_shape("P1", Model::MultiSphere, ClumpMass::SumOfSpheres)?.0,
-        material: ContactMaterial::default(),
-        vn: VN_DEFAULT,
-        vt: VT_DEFAULT,
-        observation: Observation::StandIn,
-    };
+    let shape = resolve_shape("P1", Model::MultiSphere, ClumpMass::SumOfSpheres)?.0;
+    let setup = Setup::jiang2019(shape, Observation::StandIn);
     let opt = Options {
         n_sim: 300,
         boot: 50,
