@@ -2,25 +2,25 @@
 //! (`rebound_host::diagnose`). Three modes by flag: a diagnosis (`--measured F --out D`),
 //! `--self-check` and `--list-effects`.
 
-use std::ffi::OsStr;
+mod candidates;
+mod self_check_text;
+
 use std::path::PathBuf;
-use std::sync::LazyLock;
 
 use anyhow::{Context, bail};
-use clap::ValueEnum;
-use clap::builder::{EnumValueParser, PossibleValue, TypedValueParser};
 use rebound_host::camera::Observation;
 use rebound_host::diagnose::Options;
 use rebound_host::diagnose::measured::load;
 use rebound_host::diagnose::report::{short, write_outputs};
 use rebound_host::diagnose::run::diagnose;
-use rebound_host::diagnose::selfcheck::{SelfCheck, confusion_text, self_check};
-use rebound_host::effects::{ALL, Effect};
+use rebound_host::diagnose::selfcheck::self_check;
+use rebound_host::effects::ALL;
 use rebound_host::particle::resolve::resolve_shape;
 use rebound_host::simulation::effects::Setup;
 
 use crate::args::model::{ContactArgs, EffectArgs, ParticleArgs, VelocityArgs};
 use crate::args::out::check_out_dir;
+use candidates::{Candidate, TrimmedCandidate, candidates};
 
 /// The defaults that differ from `analyse simulate`'s: a diagnosis compares a measurement with the
 /// model, so it defaults to the paper's multi-sphere P1 seen through the camera's stand-in (a
@@ -95,73 +95,6 @@ pub struct Args {
     /// Measured impacts per self-check trial.
     #[arg(long, default_value_t = 1000)]
     n_meas: u64,
-}
-
-/// `--candidates`: an effect by the library's name, or `all`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Candidate {
-    One(Effect),
-    All,
-}
-
-static CANDIDATES: LazyLock<Vec<Candidate>> = LazyLock::new(|| {
-    ALL.iter()
-        .map(|&e| Candidate::One(e))
-        .chain([Candidate::All])
-        .collect()
-});
-
-impl ValueEnum for Candidate {
-    fn value_variants<'a>() -> &'a [Self] {
-        &CANDIDATES
-    }
-
-    fn to_possible_value(&self) -> Option<PossibleValue> {
-        Some(PossibleValue::new(match self {
-            Candidate::One(e) => e.name(),
-            Candidate::All => "all",
-        }))
-    }
-}
-
-/// Parses a candidate as clap's enum parser does, after trimming (`--candidates "drag, lens"`).
-#[derive(Clone, Debug)]
-struct TrimmedCandidate;
-
-impl TypedValueParser for TrimmedCandidate {
-    type Value = Candidate;
-
-    fn parse_ref(
-        &self,
-        cmd: &clap::Command,
-        arg: Option<&clap::Arg>,
-        value: &OsStr,
-    ) -> Result<Candidate, clap::Error> {
-        let value = value.to_str().map_or(value, |v| OsStr::new(v.trim()));
-        EnumValueParser::<Candidate>::new().parse_ref(cmd, arg, value)
-    }
-
-    fn possible_values(&self) -> Option<Box<dyn Iterator<Item = PossibleValue> + '_>> {
-        Some(Box::new(
-            Candidate::value_variants()
-                .iter()
-                .filter_map(Candidate::to_possible_value),
-        ))
-    }
-}
-
-/// The candidate effects of `--candidates` (all when absent or when `all` is among them).
-fn candidates(list: &Option<Vec<Candidate>>) -> Vec<Effect> {
-    match list {
-        Some(v) if !v.contains(&Candidate::All) => v
-            .iter()
-            .filter_map(|c| match c {
-                Candidate::One(e) => Some(*e),
-                Candidate::All => None,
-            })
-            .collect(),
-        _ => ALL.to_vec(),
-    }
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
@@ -249,98 +182,16 @@ fn run_self_check(a: &Args, setup: Setup, opt: &Options) -> anyhow::Result<()> {
         std::fs::write(&path, serde_json::to_string_pretty(&s)?)
             .with_context(|| format!("writing {}", path.display()))?;
     }
-    print_self_check(&s);
+    self_check_text::print(&s);
     println!("{}", serde_json::to_string(&s.summary())?);
     Ok(())
 }
 
-fn print_self_check(s: &SelfCheck) {
-    let id = &s.identifiability;
-    println!(
-        "identifiability at {} measured / {} simulated qualified impacts (gap-test critical value {:.3}):",
-        id.n_measured, id.n_simulated, id.critical
-    );
-    for e in &id.effects {
-        println!("  {:>20}: {}", e.effect, e.reason);
-        println!(
-            "  {:>20}  without the joint gap (critical {:.3}): {} {:.3} vs {:.3} needed",
-            "", id.critical_marginal, e.marginal.0, e.marginal.1, e.marginal.2
-        );
-    }
-    for t in &s.trials {
-        println!(
-            "hidden {:>20} {:>9.4}{} -> verdict {:>20}{}  top {:>20}  rank {:?}  fitted {:?}  shrink {:?} (truth {:?}; above the floor {:?})  p {:.3}",
-            t.hidden,
-            t.strength,
-            if t.identifiable { " " } else { "*" },
-            t.verdict,
-            if t.rivals.is_empty() {
-                String::new()
-            } else {
-                format!(" (rivals {})", t.rivals.join(", "))
-            },
-            t.top,
-            t.rank,
-            t.fitted.map(|x| (x * 1e4).round() / 1e4),
-            t.shrink.map(|x| (x * 1e3).round() / 1e3),
-            t.truth_shrink.map(|x| (x * 1e3).round() / 1e3),
-            t.excess_shrink.map(|x| (x * 1e3).round() / 1e3),
-            t.p_value
-        );
-    }
-    println!("(* not identifiable at these sizes)");
-    print!("{}", confusion_text(s));
-    println!(
-        "ranked first (upper half) {:.0} % (or a rival the verdict names: {:.0} %), identified {:.0} %, none on no-effect trials {:.0} %, median held-out shrink of the gap above the noise floor {:.0} % (the true effect at its true strength: {:.0} %); of the raw gap {:.0} % (true effect: {:.0} %), {:.1} s",
-        100.0 * s.ranked_first_upper,
-        100.0 * s.first_or_rival_upper,
-        100.0 * s.identified,
-        100.0 * s.none_correct,
-        100.0 * s.median_excess_shrink,
-        100.0 * s.median_truth_excess_shrink,
-        100.0 * s.median_shrink,
-        100.0 * s.median_truth_shrink,
-        s.seconds
-    );
-    let i = &s.identifiable;
-    println!(
-        "over the {} identifiable effects ({}; the others are listed above as not identifiable from these observables): ranked first in {:.0} % of {} upper-half trials ({:.0} % counting a confusable partner as its class), identified {:.0} %, median held-out shrink above the noise floor {:.0} %, of the raw gap {:.0} % (true effect: {:.0} %)",
-        i.effects.len(),
-        i.effects.join(", "),
-        100.0 * i.ranked_first_upper,
-        i.upper_trials,
-        100.0 * i.class_first_upper,
-        100.0 * i.identified,
-        100.0 * i.median_excess_shrink,
-        100.0 * i.median_shrink,
-        100.0 * i.median_truth_shrink
-    );
-}
-
 #[cfg(test)]
 mod tests {
-    use super::*;
     use crate::Command;
     use crate::args::model::{ClumpMassArg, ModelArg, NormalForceArg, ObserveArg};
-
-    #[test]
-    fn candidate_names_are_the_library_effects_and_all() {
-        let names: Vec<String> = Candidate::value_variants()
-            .iter()
-            .map(|c| c.to_possible_value().unwrap().get_name().to_string())
-            .collect();
-        let mut want: Vec<String> = ALL.iter().map(|e| e.name().to_string()).collect();
-        want.push("all".into());
-        assert_eq!(names, want);
-        assert_eq!(candidates(&None), ALL.to_vec());
-        let some = Some(vec![
-            Candidate::One(Effect::Lens),
-            Candidate::One(Effect::Drag),
-        ]);
-        assert_eq!(candidates(&some), vec![Effect::Lens, Effect::Drag]);
-        let with_all = Some(vec![Candidate::One(Effect::Lens), Candidate::All]);
-        assert_eq!(candidates(&with_all), ALL.to_vec());
-    }
+    use rebound_host::effects::Effect;
 
     fn diagnose(args: &[&str]) -> super::Args {
         let mut all = vec!["diagnose"];
