@@ -2,7 +2,7 @@
 //! set-up, defined once. Every default of this crate that names the camera or the set-up reads
 //! [`JIANG2019`], the command line's included; a user changes them through options and files.
 //! The shared analyser (`rebound_shared`, no_std) keeps its own integer copy of the same figures
-//! (`AnalyserConfig::jiang2019()`); a test of `analysis::records` checks that the two agree.
+//! (`AnalyserConfig::jiang2019()`); a test of `analysis::rows` checks that the two agree.
 
 use serde::{Deserialize, Serialize};
 

@@ -13,7 +13,7 @@ use rebound_shared::record::{Estimator, Record};
 use rebound_shared::threshold::PolarityMode;
 use thiserror::Error;
 
-use crate::analysis::records::Units;
+use crate::analysis::rows::Units;
 use crate::image::{FrameFormat, FrameSequence, GrayImage, ImageError};
 
 /// Longest row the host analyser takes (the firmware's is the camera's 384).

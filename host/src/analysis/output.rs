@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
-use crate::analysis::records::{FrameRow, FrameTotals, RecordRows, Units, write_tracks};
+use crate::analysis::rows::{FrameRow, FrameTotals, RecordRows, Units, write_tracks};
 use crate::collisions::{CollisionTable, CollisionsError};
 use crate::report::truth::{compare, format_truth};
 use crate::report::{

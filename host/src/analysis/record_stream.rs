@@ -8,7 +8,7 @@ use std::io::{ErrorKind, Read, Write};
 use rebound_shared::record::{DecodeStats, Decoder, MAX_ENCODED_LEN, Record, encode};
 use thiserror::Error;
 
-use crate::analysis::records::RecordRows;
+use crate::analysis::rows::RecordRows;
 
 #[derive(Debug, Error)]
 pub enum StreamError {

@@ -37,7 +37,7 @@ pub const CAMERA_LINES_PER_S: f64 = JIANG2019.height_px as f64 * JIANG2019.frame
 /// The projected microcontroller's clock.
 pub const CM7_HZ: f64 = 480e6;
 /// Assumed Cortex-M7 instructions per cycle on this integer code from TCM, and Thumb-2
-/// instructions per host (x86-64) instruction: see the README's deployment section.
+/// instructions per host (x86-64) instruction: see docs/validation/firmware.md.
 pub const CM7_IPC: f64 = 1.0;
 
 /// What the station is played on.

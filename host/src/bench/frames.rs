@@ -8,7 +8,7 @@ use std::time::Instant;
 use super::BenchError;
 use crate::analysis::frames::{FramesOptions, FramesRun, analyse_frames};
 use crate::analysis::output::{ReportOptions, Written, write_outputs};
-use crate::analysis::records::RecordRows;
+use crate::analysis::rows::RecordRows;
 use crate::image::{FrameSequence, GrayImage, write_pgm};
 use crate::synthetic::bounces::Scene;
 

@@ -26,7 +26,7 @@ use super::optics::Prim;
 use super::scenario::Camera;
 use super::sensor::{Rect, Scratch, Sensor};
 use crate::analysis::frames::{FramesOptions, HostAnalyser};
-use crate::analysis::records::{Units, collision_row, reject_reasons};
+use crate::analysis::rows::{Units, collision_row, reject_reasons};
 use crate::camera::ideal::observe;
 use crate::collisions::CollisionRow;
 use crate::dem::air::Air;

@@ -32,7 +32,7 @@ use rand::RngExt;
 use rand_distr::{Distribution, StandardNormal};
 use rebound_shared::impact::ImpactConfig;
 
-use crate::analysis::records::Units;
+use crate::analysis::rows::Units;
 use crate::camera::ideal::observe;
 use crate::camera::optics::View;
 use crate::camera::scenario::Camera;

@@ -16,6 +16,7 @@ pub mod output;
 pub mod pipeline;
 pub mod resolve;
 pub mod set;
+pub mod stack;
 pub mod superquadric_fit;
 
 /// Errors of turning particles into bodies: a bad image or parameter, a file, a name.

@@ -1,6 +1,6 @@
 //! Rendered frames -> shared analyser -> wire bytes (partly damaged) -> decoder -> host rows.
 
-use rebound_host::analysis::records::{RecordRows, Units, write_tracks};
+use rebound_host::analysis::rows::{RecordRows, Units, write_tracks};
 use rebound_host::collisions::CollisionTable;
 use rebound_host::experiment::GRAVITY;
 use rebound_host::image::GrayImage;

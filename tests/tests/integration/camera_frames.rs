@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use rebound_host::analysis::frames::{FramesOptions, analyse_frames};
-use rebound_host::analysis::records::{RecordRows, Units, collision_row};
+use rebound_host::analysis::rows::{RecordRows, Units, collision_row};
 use rebound_host::camera::ideal::observe;
 use rebound_host::camera::recording::write_render;
 use rebound_host::camera::truth::{TruthPoint, particles_table, points};
@@ -238,7 +238,7 @@ fn rendered_scenario_through_the_analyser_matches_the_truth() {
             m.en,
             ti.ideal.e,
             ti.ideal.en,
-            rebound_host::analysis::records::reject_reasons(rec.reject)
+            rebound_host::analysis::rows::reject_reasons(rec.reject)
         );
         // Complete windows on both sides (the cv filters aside: most rendered particles leave
         // the depth of field after the impact and fail cv(area) < 10 %, as the paper's filter

@@ -8,7 +8,7 @@ use anyhow::{Result, bail};
 use clap::Args;
 use clap::builder::PossibleValue;
 use rebound_host::analysis::output::ReportOptions;
-use rebound_host::analysis::records::Units;
+use rebound_host::analysis::rows::Units;
 use rebound_host::experiment::JIANG2019;
 use rebound_host::report::{REFERENCES, Reference, TrendConfig};
 

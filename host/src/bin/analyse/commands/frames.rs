@@ -9,7 +9,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rebound_host::analysis::frames::{FramesOptions, analyse_frames};
 use rebound_host::analysis::output::write_outputs_with_truth;
 use rebound_host::analysis::record_stream::{StreamError, StreamWriter};
-use rebound_host::analysis::records::RecordRows;
+use rebound_host::analysis::rows::RecordRows;
 use rebound_host::collisions::CollisionTable;
 use rebound_shared::record::Estimator;
 use rebound_shared::threshold::{Polarity, PolarityMode};

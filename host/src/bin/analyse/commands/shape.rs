@@ -4,11 +4,12 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
-use rebound_host::image::{FrameSequence, GrayImage, read_image};
+use rebound_host::image::read_image;
 use rebound_host::particle::builtin;
 use rebound_host::particle::mask::silhouette_from_image;
 use rebound_host::particle::output::{report_md, write_all};
 use rebound_host::particle::pipeline::{ShapeModel, ShapeParams, from_silhouette, from_voxels};
+use rebound_host::particle::stack::read_stack;
 
 use crate::args::out::check_out_dir;
 
@@ -127,32 +128,4 @@ fn parse_pair(s: &str) -> Result<[f64; 2], String> {
             .map_err(|_| format!("bad number `{v}`"))
     };
     Ok([parse(a)?, parse(b)?])
-}
-
-/// Binary slices (non-zero = particle) from a multi-page TIFF or a folder of slice images.
-fn read_stack(path: &PathBuf) -> Result<(Vec<bool>, [usize; 3])> {
-    let mut seq = FrameSequence::open(std::slice::from_ref(path))?;
-    let mut img = GrayImage::new(0, 0, 8);
-    let mut inside = Vec::new();
-    let mut size: Option<(u32, u32)> = None;
-    let mut slices = 0usize;
-    while seq.next_into(&mut img)?.is_some() {
-        match size {
-            None => size = Some((img.width, img.height)),
-            Some(s) if s != (img.width, img.height) => {
-                bail!(
-                    "slice {slices} is {}x{}, the first was {}x{}",
-                    img.width,
-                    img.height,
-                    s.0,
-                    s.1
-                )
-            }
-            _ => {}
-        }
-        inside.extend(img.pixels.iter().map(|&p| p > 0));
-        slices += 1;
-    }
-    let (w, h) = size.context("the stack holds no slices")?;
-    Ok((inside, [w as usize, h as usize, slices]))
 }

@@ -4,7 +4,7 @@
 
 use anyhow::Context;
 use rebound_host::analysis::frames::{FramesOptions, analyse_frames};
-use rebound_host::analysis::records::{RecordRows, collision_row};
+use rebound_host::analysis::rows::{RecordRows, collision_row};
 use rebound_host::camera::Scenario;
 use rebound_host::camera::recording::write_render;
 use rebound_host::camera::truth::particles_table;
