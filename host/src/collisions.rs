@@ -14,6 +14,8 @@ use std::path::Path;
 
 use thiserror::Error;
 
+use crate::file_error::FileError;
+
 /// The columns every `collisions.csv` begins with, in this order.
 pub const BASE_COLUMNS: [&str; 18] = [
     "track",
@@ -172,18 +174,8 @@ pub struct CollisionTable {
 
 #[derive(Debug, Error)]
 pub enum CollisionsError {
-    #[error("{path}: {source}")]
-    Io {
-        path: String,
-        #[source]
-        source: std::io::Error,
-    },
-    #[error("{path}: {source}")]
-    Csv {
-        path: String,
-        #[source]
-        source: csv::Error,
-    },
+    #[error(transparent)]
+    File(#[from] FileError),
     #[error("{path}: missing column `{column}` (a collisions.csv begins with {expected})")]
     MissingColumn {
         path: String,
@@ -264,22 +256,19 @@ impl CollisionTable {
     }
 
     pub fn write(&self, path: &Path) -> Result<(), CollisionsError> {
-        let file = std::fs::File::create(path).map_err(|source| CollisionsError::Io {
-            path: path.display().to_string(),
-            source,
-        })?;
-        self.write_to(std::io::BufWriter::new(file))
-            .map_err(|source| CollisionsError::Csv {
-                path: path.display().to_string(),
-                source,
-            })
+        let file = std::fs::File::create(path).map_err(FileError::io(path))?;
+        Ok(self
+            .write_to(std::io::BufWriter::new(file))
+            .map_err(FileError::csv(path))?)
     }
 
     /// Read a table; `name` is used in error messages.
     pub fn read_from(r: impl Read, name: &str) -> Result<Self, CollisionsError> {
-        let csv_err = |source| CollisionsError::Csv {
-            path: name.to_string(),
-            source,
+        let csv_err = |source| {
+            CollisionsError::File(FileError::Csv {
+                path: name.to_string(),
+                source,
+            })
         };
         let mut rdr = csv::ReaderBuilder::new()
             .trim(csv::Trim::All)
@@ -386,10 +375,7 @@ impl CollisionTable {
     }
 
     pub fn read(path: &Path) -> Result<Self, CollisionsError> {
-        let file = std::fs::File::open(path).map_err(|source| CollisionsError::Io {
-            path: path.display().to_string(),
-            source,
-        })?;
+        let file = std::fs::File::open(path).map_err(FileError::io(path))?;
         Self::read_from(std::io::BufReader::new(file), &path.display().to_string())
     }
 

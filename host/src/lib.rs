@@ -7,8 +7,9 @@
 //! Layers, bottom first; a module imports only from the layers below it:
 //! 1. [`dem`]: particle-wall impacts (bodies, shapes, contact laws, drops, flights). It imports no
 //!    other module of this crate.
-//! 2. [`experiment`] (the paper's set-up), [`collisions`] (the `collisions.csv` format) and
-//!    [`report`] (statistics, Table 4, trends, plots): the vocabulary of every layer above.
+//! 2. [`experiment`] (the paper's set-up), [`collisions`] (the `collisions.csv` format),
+//!    [`file_error`] (a file that could not be read or written) and [`report`] (statistics,
+//!    Table 4, trends, plots): the vocabulary of every layer above.
 //! 3. [`particle`] (real particles as DEM bodies), [`effects`] (the unmodelled effects) and
 //!    [`analysis`] (measured data through the shared analyser).
 //! 4. [`camera`]: how a simulated impact is observed (ideal, statistical stand-in, rendered).
@@ -27,6 +28,7 @@ pub mod diagnose;
 pub mod effects;
 pub mod experiment;
 pub mod feeder;
+pub mod file_error;
 pub mod image;
 pub mod particle;
 pub mod report;

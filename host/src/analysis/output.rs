@@ -11,6 +11,7 @@ use thiserror::Error;
 
 use crate::analysis::rows::{FrameRow, FrameTotals, RecordRows, Units, write_tracks};
 use crate::collisions::{CollisionTable, CollisionsError};
+use crate::file_error::FileError;
 use crate::report::truth::{compare, format_truth};
 use crate::report::{
     Counts, Reference, ReportError, Summary, TrendConfig, format_table, summarise, write_plots,
@@ -29,18 +30,8 @@ pub struct ReportOptions {
 
 #[derive(Debug, Error)]
 pub enum OutputError {
-    #[error("{path}: {source}")]
-    Io {
-        path: String,
-        #[source]
-        source: std::io::Error,
-    },
-    #[error("{path}: {source}")]
-    Csv {
-        path: String,
-        #[source]
-        source: csv::Error,
-    },
+    #[error(transparent)]
+    File(#[from] FileError),
     #[error(transparent)]
     Collisions(#[from] CollisionsError),
     #[error(transparent)]
@@ -116,10 +107,7 @@ pub fn write_outputs_with_truth(
     opts: &ReportOptions,
     truth: Option<&CollisionTable>,
 ) -> Result<Written, OutputError> {
-    let io = |p: &Path| {
-        let path = p.display().to_string();
-        move |source| OutputError::Io { path, source }
-    };
+    let io = FileError::io;
     std::fs::create_dir_all(dir).map_err(io(dir))?;
     let mut files = Vec::new();
 
@@ -130,24 +118,18 @@ pub fn write_outputs_with_truth(
 
     let path = dir.join("tracks.csv");
     let file = File::create(&path).map_err(io(&path))?;
-    write_tracks(&rows.tracks, BufWriter::new(file)).map_err(|source| OutputError::Csv {
-        path: path.display().to_string(),
-        source,
-    })?;
+    write_tracks(&rows.tracks, BufWriter::new(file)).map_err(FileError::csv(&path))?;
     files.push(path);
 
     let path = dir.join("frames.csv");
-    let csv_err = |source| OutputError::Csv {
-        path: path.display().to_string(),
-        source,
-    };
-    let mut w = csv::Writer::from_path(&path).map_err(csv_err)?;
+    let csv_err = FileError::csv(&path);
+    let mut w = csv::Writer::from_path(&path).map_err(&csv_err)?;
     if rows.frames.is_empty() {
         // serde writes the header with the first row; an empty file still gets its header.
-        w.write_record(frame_columns()).map_err(csv_err)?;
+        w.write_record(frame_columns()).map_err(&csv_err)?;
     }
     for f in &rows.frames {
-        w.serialize(f).map_err(csv_err)?;
+        w.serialize(f).map_err(&csv_err)?;
     }
     w.flush().map_err(io(&path))?;
     files.push(path.clone());

@@ -16,6 +16,7 @@ use super::silhouette::silhouette;
 use crate::camera::ideal::{EXTRA_COLUMNS, observe};
 use crate::collisions::{CollisionRow, CollisionTable, CollisionsError, format_value};
 use crate::dem::drop::ImpactStart;
+use crate::file_error::FileError;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TruthPoint {
@@ -104,11 +105,8 @@ pub fn particles_table(pop: &Population) -> CollisionTable {
 }
 
 pub fn write_points(path: &Path, pts: &[TruthPoint]) -> Result<(), CollisionsError> {
-    let io = |source: csv::Error| CollisionsError::Csv {
-        path: path.display().to_string(),
-        source,
-    };
-    let mut w = csv::Writer::from_path(path).map_err(io)?;
+    let io = FileError::csv(path);
+    let mut w = csv::Writer::from_path(path).map_err(&io)?;
     w.write_record([
         "particle",
         "frame",
@@ -120,7 +118,7 @@ pub fn write_points(path: &Path, pts: &[TruthPoint]) -> Result<(), CollisionsErr
         "z_mm",
         "blur_px",
     ])
-    .map_err(io)?;
+    .map_err(&io)?;
     for p in pts {
         w.write_record([
             p.particle.to_string(),
@@ -133,10 +131,7 @@ pub fn write_points(path: &Path, pts: &[TruthPoint]) -> Result<(), CollisionsErr
             format_value(p.z_mm),
             format_value(p.blur_px),
         ])
-        .map_err(io)?;
+        .map_err(&io)?;
     }
-    w.flush().map_err(|source| CollisionsError::Io {
-        path: path.display().to_string(),
-        source,
-    })
+    Ok(w.flush().map_err(FileError::io(path))?)
 }

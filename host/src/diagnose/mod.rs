@@ -26,6 +26,7 @@ use crate::collisions::CollisionRow;
 use crate::effects::{ALL, Effect, Effects};
 pub use locate::WhereEntry;
 
+use crate::file_error::FileError;
 use crate::simulation::SimulationError;
 
 /// A diagnosis that cannot be made or written, with what was wrong.
@@ -37,18 +38,8 @@ pub enum DiagnoseError {
     TooFewToSplit { found: usize },
     #[error("the baseline model qualifies only {qualified} of {drawn} simulated impacts")]
     BaselineQualifies { qualified: usize, drawn: u64 },
-    #[error("{path}: {source}")]
-    Io {
-        path: String,
-        #[source]
-        source: std::io::Error,
-    },
-    #[error("{path}: {source}")]
-    Json {
-        path: String,
-        #[source]
-        source: serde_json::Error,
-    },
+    #[error(transparent)]
+    File(#[from] FileError),
     #[error("{file}: {message}")]
     Plot { file: String, message: String },
     #[error("a simulation thread panicked while holding the batch cache")]

@@ -6,19 +6,14 @@ use std::path::Path;
 use super::DiagnoseError;
 use super::plot::plots;
 use super::{Diagnosis, Samples};
+use crate::file_error::FileError;
 
 /// Write `diagnosis.json`, `report.md` and the SVG plots into `dir` (created if missing).
 pub fn write_outputs(dir: &Path, d: &Diagnosis, s: &Samples) -> Result<(), DiagnoseError> {
-    let io = |path: &Path| {
-        let path = path.display().to_string();
-        move |source| DiagnoseError::Io { path, source }
-    };
+    let io = FileError::io;
     std::fs::create_dir_all(dir).map_err(io(dir))?;
     let path = dir.join("diagnosis.json");
-    let json = serde_json::to_string_pretty(d).map_err(|source| DiagnoseError::Json {
-        path: path.display().to_string(),
-        source,
-    })?;
+    let json = serde_json::to_string_pretty(d).map_err(FileError::json(&path))?;
     std::fs::write(&path, json).map_err(io(&path))?;
     let x50: Vec<(String, f64)> = d
         .where_

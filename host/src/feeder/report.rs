@@ -10,6 +10,7 @@ use super::metrics::{StepResponse, step_response};
 use super::plots::{self, PlotError};
 use super::sim::{Drive, Sample, controller_config, run};
 use super::{FeederScenario, RunSummary, summarise, sweep};
+use crate::file_error::FileError;
 
 /// What drives the feeder in the compared runs.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -49,10 +50,8 @@ pub struct Report {
 pub enum ReportError {
     #[error(transparent)]
     Plot(#[from] PlotError),
-    #[error("{0}: {1}")]
-    Io(String, #[source] std::io::Error),
-    #[error("{0}: {1}")]
-    Json(String, #[source] serde_json::Error),
+    #[error(transparent)]
+    File(#[from] FileError),
 }
 
 /// The comparison: each variant run for `duration_s` by `driver`, with a sweep in steps of
@@ -112,8 +111,7 @@ impl Report {
     /// Writes `feeder_<variant>.svg/png` and `feeder.json` into `dir` (created if missing);
     /// returns the path of `feeder.json`.
     pub fn write(&self, dir: &Path) -> Result<std::path::PathBuf, ReportError> {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| ReportError::Io(format!("creating {}", dir.display()), e))?;
+        std::fs::create_dir_all(dir).map_err(FileError::io(dir))?;
         for v in &self.variants {
             plots::write(
                 dir,
@@ -126,10 +124,8 @@ impl Report {
             )?;
         }
         let path = dir.join("feeder.json");
-        let text = serde_json::to_string_pretty(self)
-            .map_err(|e| ReportError::Json(path.display().to_string(), e))?;
-        std::fs::write(&path, text)
-            .map_err(|e| ReportError::Io(format!("writing {}", path.display()), e))?;
+        let text = serde_json::to_string_pretty(self).map_err(FileError::json(&path))?;
+        std::fs::write(&path, text).map_err(FileError::io(&path))?;
         Ok(path)
     }
 }

@@ -23,6 +23,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::collisions::{CollisionRow, CollisionTable};
+use crate::file_error::FileError;
 use crate::report::stats::{Describe, LineFit, describe, fit_line};
 
 /// The observables of the report, in the printed order, with their units: Table 4's seven, then
@@ -100,18 +101,8 @@ pub struct Summary {
 
 #[derive(Debug, Error)]
 pub enum ReportError {
-    #[error("{path}: {source}")]
-    Io {
-        path: String,
-        #[source]
-        source: std::io::Error,
-    },
-    #[error("{path}: {source}")]
-    Json {
-        path: String,
-        #[source]
-        source: serde_json::Error,
-    },
+    #[error(transparent)]
+    File(#[from] FileError),
     #[error(transparent)]
     Plot(#[from] PlotError),
 }
@@ -193,14 +184,9 @@ pub fn summarise(table: &CollisionTable, mut counts: Counts, trend: &TrendConfig
 /// Write `summary.json` into `dir`.
 pub fn write_summary(summary: &Summary, dir: &Path) -> Result<(), ReportError> {
     let path = dir.join("summary.json");
-    let text = serde_json::to_string_pretty(summary).map_err(|source| ReportError::Json {
-        path: path.display().to_string(),
-        source,
-    })?;
-    std::fs::write(&path, text + "\n").map_err(|source| ReportError::Io {
-        path: path.display().to_string(),
-        source,
-    })
+    let text = serde_json::to_string_pretty(summary).map_err(FileError::json(&path))?;
+    std::fs::write(&path, text + "\n").map_err(FileError::io(&path))?;
+    Ok(())
 }
 
 #[cfg(test)]

@@ -21,6 +21,7 @@ use crate::collisions::{CollisionRow, CollisionTable};
 use crate::dem::drop::Impactor;
 use crate::dem::shape::Shape;
 use crate::effects::{Effect, Effects};
+use crate::file_error::FileError;
 
 /// Which of the four runs a batch is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -154,10 +155,11 @@ impl Outcome {
     pub fn write(&self, dir: &Path) -> Result<(), OutputError> {
         let effects_file = |effects: &Effects, observe: &str| {
             let path = dir.join("effects.json");
-            let json = |e| OutputError::Json(path.display().to_string(), e);
-            let value = serde_json::to_value(EffectsFile { effects, observe }).map_err(json)?;
-            let text = serde_json::to_string_pretty(&value).map_err(json)?;
-            std::fs::write(&path, text).map_err(|e| OutputError::Io(path.display().to_string(), e))
+            let json = FileError::json(&path);
+            let value = serde_json::to_value(EffectsFile { effects, observe }).map_err(&json)?;
+            let text = serde_json::to_string_pretty(&value).map_err(&json)?;
+            std::fs::write(&path, text).map_err(FileError::io(&path))?;
+            Ok::<(), OutputError>(())
         };
         match self {
             Outcome::Ideal { table, summary } => write(dir, table, summary),

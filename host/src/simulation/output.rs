@@ -13,6 +13,7 @@ use crate::collisions::{CollisionTable, CollisionsError};
 use crate::dem::drop::{ImpactOutcome, ImpactStart, Spread};
 use crate::dem::material::ContactMaterial;
 use crate::dem::shape::ClumpMass;
+use crate::file_error::FileError;
 use crate::report::stats::{Describe, describe};
 
 /// Everything that defines a batch (identical in all its shards).
@@ -68,10 +69,8 @@ pub struct Summary {
 pub enum OutputError {
     #[error(transparent)]
     Collisions(#[from] CollisionsError),
-    #[error("{0}: {1}")]
-    Io(String, #[source] std::io::Error),
-    #[error("{0}: {1}")]
-    Json(String, #[source] serde_json::Error),
+    #[error(transparent)]
+    File(#[from] FileError),
     #[error("cannot merge: {0}")]
     Merge(String),
 }
@@ -161,21 +160,19 @@ pub fn summarise(
 
 /// Write `collisions.csv` and `summary.json` into `dir` (created if missing).
 pub fn write(dir: &Path, table: &CollisionTable, summary: &Summary) -> Result<(), OutputError> {
-    std::fs::create_dir_all(dir).map_err(|e| OutputError::Io(dir.display().to_string(), e))?;
+    std::fs::create_dir_all(dir).map_err(FileError::io(dir))?;
     table.write(&dir.join("collisions.csv"))?;
     let path = dir.join("summary.json");
-    let text = serde_json::to_string_pretty(summary)
-        .map_err(|e| OutputError::Json(path.display().to_string(), e))?;
-    std::fs::write(&path, text + "\n").map_err(|e| OutputError::Io(path.display().to_string(), e))
+    let text = serde_json::to_string_pretty(summary).map_err(FileError::json(&path))?;
+    std::fs::write(&path, text + "\n").map_err(FileError::io(&path))?;
+    Ok(())
 }
 
 /// Read the output of one run or shard.
 pub fn read(dir: &Path) -> Result<(CollisionTable, Summary), OutputError> {
     let path = dir.join("summary.json");
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| OutputError::Io(path.display().to_string(), e))?;
-    let summary: Summary = serde_json::from_str(&text)
-        .map_err(|e| OutputError::Json(path.display().to_string(), e))?;
+    let text = std::fs::read_to_string(&path).map_err(FileError::io(&path))?;
+    let summary: Summary = serde_json::from_str(&text).map_err(FileError::json(&path))?;
     let table = CollisionTable::read(&dir.join("collisions.csv"))?;
     Ok((table, summary))
 }
