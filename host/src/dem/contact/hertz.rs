@@ -168,7 +168,7 @@ mod tests {
 
     #[test]
     fn clamped_law_restitution_and_its_correction() {
-        // The tensile law's mapping gives the clamped law a higher e (the 0.536 -> ~0.579).
+        // The tensile law's mapping gives the clamped law a higher e (input 0.536 -> about 0.579).
         let e = e_clamped(alpha(0.536));
         assert!((e - 0.579).abs() < 0.002, "{e}");
         let a = alpha_clamped(0.536);
