@@ -9,6 +9,7 @@ mod diagnose_selfcheck;
 mod effect_signatures;
 mod feeder;
 mod frames_cli;
+mod layers;
 mod records_cli;
 mod records_pipeline;
 mod shape;
