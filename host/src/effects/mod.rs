@@ -172,6 +172,15 @@ impl Effects {
         *slot = v;
     }
 
+    /// The set of `--effect NAME=VALUE` pairs, all else off (the last value of a name counts).
+    pub fn from_list(list: &[(Effect, f64)]) -> Self {
+        let mut fx = Self::default();
+        for (e, v) in list {
+            fx.set(*e, *v);
+        }
+        fx
+    }
+
     /// This set with effect `e` at strength `v`.
     pub fn with(mut self, e: Effect, v: f64) -> Self {
         self.set(e, v);

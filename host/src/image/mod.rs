@@ -39,6 +39,15 @@ impl GrayImage {
         }
     }
 
+    /// Resize to `width` x `height` at `bit_depth`, every pixel `fill` (the buffer is reused).
+    pub fn reset(&mut self, width: u32, height: u32, bit_depth: u8, fill: u16) {
+        self.width = width;
+        self.height = height;
+        self.bit_depth = bit_depth;
+        self.pixels.clear();
+        self.pixels.resize(width as usize * height as usize, fill);
+    }
+
     /// The largest value a pixel may take.
     pub fn max_value(&self) -> u16 {
         max_for_depth(self.bit_depth)

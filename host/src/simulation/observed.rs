@@ -54,15 +54,6 @@ pub enum PlanError {
     Simulation(#[from] SimulationError),
 }
 
-/// The effects switched on by `list` (`NAME=VALUE` pairs, the last value of a name counting).
-pub fn effects_of(list: &[(Effect, f64)]) -> Effects {
-    let mut fx = Effects::default();
-    for (e, v) in list {
-        fx.set(*e, *v);
-    }
-    fx
-}
-
 /// The run for the effects `list` (given at all, even at strength 0, makes it a run with effects)
 /// observed by `observation`, `set` telling whether the particles draw from a shape set; refuses
 /// what cannot run. An effect the rendered camera cannot show is refused by the rendered run
@@ -98,9 +89,6 @@ pub enum Outcome {
         effects: Effects,
         /// `lens` (the stand-in) or `none`.
         observe: &'static str,
-        impacts: usize,
-        /// Rejected by the lens or unfinished.
-        rejected: usize,
     },
     Rendered {
         /// The analyser's records of the rendered impacts.
@@ -114,8 +102,6 @@ pub enum Outcome {
         table: CollisionTable,
         summary: Summary,
         effects: Effects,
-        impacts: usize,
-        qualified: usize,
     },
 }
 
@@ -148,6 +134,16 @@ impl Outcome {
             | Outcome::Effects { summary, .. }
             | Outcome::Rendered { summary, .. }
             | Outcome::RenderedEffects { summary, .. } => summary,
+        }
+    }
+
+    /// The table written as `collisions.csv`: one row per particle of the batch.
+    pub fn table(&self) -> &CollisionTable {
+        match self {
+            Outcome::Ideal { table, .. }
+            | Outcome::Effects { table, .. }
+            | Outcome::RenderedEffects { table, .. } => table,
+            Outcome::Rendered { measured, .. } => measured,
         }
     }
 
@@ -207,7 +203,7 @@ pub fn run(
     done: &(dyn Fn() + Sync),
 ) -> Result<Outcome, PlanError> {
     let plan = plan(list, observation, set.is_some())?;
-    let fx = &effects_of(list);
+    let fx = &Effects::from_list(list);
     let range = batch.shard.map_or(0..batch.n, |s| s.range(batch.n));
     let setup = Setup {
         shape: batch.shape.clone(),
@@ -253,8 +249,6 @@ pub fn run(
                 } else {
                     "none"
                 },
-                impacts: sims.len(),
-                rejected: sims.iter().filter(|s| !s.row.qualified).count(),
             }
         }
         (Plan::Rendered, Observation::Rendered(cfg)) => {
@@ -307,13 +301,10 @@ pub fn run(
                 batch.shard,
                 t0.elapsed().as_secs_f64(),
             );
-            let qualified = table.rows.iter().filter(|r| r.qualified).count();
             Outcome::RenderedEffects {
                 table,
                 summary,
                 effects: *fx,
-                impacts: results.len(),
-                qualified,
             }
         }
         (Plan::Rendered | Plan::RenderedEffects, _) => {
@@ -336,7 +327,7 @@ mod tests {
         // An effect at strength 0 still asks for the run with effects (and its effects.json).
         let off = [(Effect::Adhesion, 0.0)];
         assert_eq!(plan(&off, &Observation::Ideal, false), Ok(Plan::Effects));
-        assert!(effects_of(&off).active().is_empty());
+        assert!(Effects::from_list(&off).active().is_empty());
         assert_eq!(plan(&[], &rendered, false), Ok(Plan::Rendered));
         assert_eq!(plan(&glue, &rendered, false), Ok(Plan::RenderedEffects));
         assert_eq!(plan(&[], &rendered, true), Err(PlanError::RenderedSet));

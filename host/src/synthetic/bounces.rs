@@ -146,12 +146,7 @@ impl Scene {
 
     /// Draw frame `frame` into `img` (resized to the scene).
     pub fn render(&self, frame: u64, img: &mut GrayImage) {
-        img.width = self.width;
-        img.height = self.height;
-        img.bit_depth = self.bit_depth;
-        img.pixels.clear();
-        img.pixels
-            .resize(self.width as usize * self.height as usize, self.background);
+        img.reset(self.width, self.height, self.bit_depth, self.background);
         for p in &self.particles {
             if let Some((cx, cy, deg)) = self.pose(p, frame) {
                 draw_ellipse(
@@ -261,12 +256,7 @@ impl Periodic {
 
     /// Draw frame `k` into `img` (resized to the scene).
     pub fn render(&self, k: u32, img: &mut GrayImage) {
-        img.width = self.width;
-        img.height = self.height;
-        img.bit_depth = self.bit_depth;
-        img.pixels.clear();
-        img.pixels
-            .resize(self.width as usize * self.height as usize, self.background);
+        img.reset(self.width, self.height, self.bit_depth, self.background);
         for i in 0..self.paths.len() {
             let (cx, cy) = self.centre(i, k);
             draw_ellipse(

@@ -11,7 +11,6 @@ use rebound_host::dem::drop::{Spread, VN_DEFAULT, VT_DEFAULT};
 use rebound_host::dem::material::{ContactMaterial, MaterialError, NormalForce};
 use rebound_host::dem::shape::{ClumpMass, Model};
 use rebound_host::effects::{Effect, Effects, parse_effect};
-use rebound_host::simulation::observed::effects_of;
 
 /// The particle.
 #[derive(Debug, Clone, clap::Args)]
@@ -153,7 +152,7 @@ pub enum ObserveArg {
 impl EffectArgs {
     /// The effects switched on.
     pub fn effects(&self) -> Effects {
-        effects_of(&self.effects)
+        Effects::from_list(&self.effects)
     }
 
     /// What `--observe` maps to; the rendered camera's lens has the default settings.

@@ -7,7 +7,7 @@ use std::sync::LazyLock;
 use anyhow::{Result, bail};
 use clap::Args;
 use clap::builder::PossibleValue;
-use rebound_host::analysis::output::ReportOptions;
+use rebound_host::analysis::output::{ReportOptions, Written};
 use rebound_host::analysis::rows::Units;
 use rebound_host::experiment::JIANG2019;
 use rebound_host::report::{REFERENCES, Reference, TrendConfig};
@@ -83,6 +83,16 @@ impl clap::ValueEnum for ReferenceArg {
 }
 
 impl ReportArgs {
+    /// What an analysis wrote into `--out`: the table on stdout, the count of files on stderr.
+    pub fn print(&self, written: &Written) {
+        print!("{}", written.table);
+        eprintln!(
+            "wrote {} files into {}",
+            written.files.len(),
+            self.out.display()
+        );
+    }
+
     pub fn options(&self) -> Result<ReportOptions> {
         if self.bins == 0 {
             bail!("--bins must be at least 1");

@@ -189,11 +189,6 @@ pub fn run(args: Args) -> Result<()> {
         &report,
         truth.as_ref(),
     )?;
-    print!("{}", written.table);
-    eprintln!(
-        "wrote {} files into {}",
-        written.files.len(),
-        args.report.out.display()
-    );
+    args.report.print(&written);
     Ok(())
 }

@@ -44,11 +44,6 @@ pub fn run(args: Args) -> Result<()> {
         &args.report.out,
         &opts,
     )?;
-    print!("{}", written.table);
-    eprintln!(
-        "wrote {} files into {}",
-        written.files.len(),
-        args.report.out.display()
-    );
+    args.report.print(&written);
     Ok(())
 }

@@ -3,17 +3,16 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, bail};
+use anyhow::{Context, anyhow, bail};
 use indicatif::{ProgressBar, ProgressStyle};
-use rebound_host::camera::Observation;
 use rebound_host::dem::shape::Model;
 use rebound_host::particle::resolve::{clumps_of, resolve_shape};
 use rebound_host::particle::set::load_dir;
 use rebound_host::simulation::batch::Batch;
-use rebound_host::simulation::observed::{self, Outcome};
+use rebound_host::simulation::observed::{self, Outcome, PlanError};
 use rebound_host::simulation::output::Shard;
 
-use crate::args::model::{ContactArgs, EffectArgs, ObserveArg, ParticleArgs, VelocityArgs};
+use crate::args::model::{ContactArgs, EffectArgs, ParticleArgs, VelocityArgs};
 use crate::args::out::check_out_dir;
 
 /// The defaults that differ from `analyse diagnose`'s: a DEM batch names its model and shape (the
@@ -74,25 +73,22 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if a.n == 0 {
         bail!("--n must be at least 1");
     }
-    if a.shape_set.is_some() {
-        if model != Model::MultiSphere {
-            bail!("--shape-set holds clumps: use --model ms");
-        }
-        if a.effects.observe == ObserveArg::Camera {
-            bail!("--observe camera takes one shape, not a set");
-        }
-        if !a.effects.effects.is_empty() || a.effects.observe == ObserveArg::Lens {
-            bail!(
+    if a.shape_set.is_some() && model != Model::MultiSphere {
+        bail!("--shape-set holds clumps: use --model ms");
+    }
+    // The library decides what can run (and seeds a rendered lens with the batch's seed); here
+    // only its refusals are put in terms of the flags.
+    let observation = a.effects.observation();
+    let plan = observed::plan(&a.effects.effects, &observation, a.shape_set.is_some()).map_err(
+        |e| match e {
+            PlanError::RenderedSet => anyhow!("--observe camera takes one shape, not a set"),
+            PlanError::SetWithEffects => anyhow!(
                 "--shape-set runs without --effect and without --observe lens (the batch with \
                  effects takes one shape)"
-            );
-        }
-    }
-    let mut observation = a.effects.observation();
-    if let Observation::Rendered(lens) = &mut observation {
-        lens.seed = a.seed;
-    }
-    let plan = observed::plan(&a.effects.effects, &observation, a.shape_set.is_some())?;
+            ),
+            other => other.into(),
+        },
+    )?;
     check_out_dir(&a.out)?;
     let (shape_name, shape, shape_note, set) = match (&a.particle.shape, &a.shape_set) {
         (_, Some(dir)) => {
@@ -150,6 +146,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         .with_context(|| format!("writing {}", a.out.display()))?;
 
     let summary = outcome.summary();
+    let impacts = outcome.table().rows.len();
+    let qualified = outcome.table().qualified().count();
     let out = a.out.display();
     let batch_line = || {
         println!(
@@ -171,26 +169,16 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             );
             batch_line();
         }
-        Outcome::Effects {
-            effects,
-            impacts,
-            rejected,
-            ..
-        } => println!(
+        Outcome::Effects { effects, .. } => println!(
             "{} impacts ({} qualified, {} rejected by the lens or unfinished) with {:?} in {:.2} s \
              -> {out}",
             impacts,
-            impacts - rejected,
-            rejected,
+            qualified,
+            impacts - qualified,
             effects.active(),
             summary.wall_time_s,
         ),
-        Outcome::RenderedEffects {
-            effects,
-            impacts,
-            qualified,
-            ..
-        } => {
+        Outcome::RenderedEffects { effects, .. } => {
             // The rendered batch with effects prints no statistics (its table is mostly rejected).
             println!(
                 "camera: {qualified} of {impacts} impacts measured and qualified with {:?} in \
