@@ -9,6 +9,7 @@ use super::BenchError;
 use crate::analysis::frames::{FramesOptions, FramesRun, analyse_frames};
 use crate::analysis::output::{ReportOptions, Written, write_outputs};
 use crate::analysis::rows::RecordRows;
+use crate::file_error::FileError;
 use crate::image::{FrameSequence, GrayImage, write_pgm};
 use crate::synthetic::bounces::Scene;
 
@@ -24,7 +25,7 @@ pub fn scene(frames: u64, every: u64, seed: u64) -> Scene {
 /// Writes frames `0..n` of `scene` into `dir` as `frame_NNNNNN.pgm` (with `reuse`, a frame file
 /// already there is kept); returns the seconds it took.
 pub fn write_frames(scene: &Scene, n: u64, dir: &Path, reuse: bool) -> Result<f64, BenchError> {
-    std::fs::create_dir_all(dir).map_err(|e| BenchError::Io(dir.display().to_string(), e))?;
+    std::fs::create_dir_all(dir).map_err(FileError::io(dir))?;
     let t = Instant::now();
     let mut img = GrayImage::new(0, 0, 0);
     for k in 0..n {

@@ -17,6 +17,7 @@ use crate::analysis::frames::FramesError;
 use crate::camera::scenario::ScenarioError;
 use crate::dem::material::MaterialError;
 use crate::diagnose::DiagnoseError;
+use crate::file_error::FileError;
 use crate::image::ImageError;
 use crate::particle::ParticleError;
 use crate::simulation::SimulationError;
@@ -42,6 +43,6 @@ pub enum BenchError {
     Output(#[from] crate::analysis::output::OutputError),
     #[error("thread pool: {0}")]
     ThreadPool(#[from] rayon::ThreadPoolBuildError),
-    #[error("{0}: {1}")]
-    Io(String, #[source] std::io::Error),
+    #[error(transparent)]
+    File(#[from] FileError),
 }

@@ -12,14 +12,15 @@ use super::scenario::{Scenario, ScenarioError};
 use super::sensor::{Item, Scratch, Sensor};
 use super::truth;
 use crate::collisions::CollisionsError;
+use crate::file_error::FileError;
 use crate::image::{GrayImage, ImageError, write_pgm};
 
 #[derive(Debug, Error)]
 pub enum RenderError {
     #[error("scenario: {0}")]
     Scenario(#[from] ScenarioError),
-    #[error("{0}: {1}")]
-    Io(String, #[source] std::io::Error),
+    #[error(transparent)]
+    File(#[from] FileError),
     #[error(transparent)]
     Image(#[from] ImageError),
     #[error(transparent)]
@@ -101,7 +102,7 @@ pub struct Rendered {
 /// Populate, render and write frames, `gt_frames.csv`, `gt_particles.csv` and `scenario.toml`.
 pub fn write_render(sc: &Scenario, dir: &Path) -> Result<Rendered, RenderError> {
     let pop = super::populate(sc)?;
-    std::fs::create_dir_all(dir).map_err(|e| RenderError::Io(dir.display().to_string(), e))?;
+    std::fs::create_dir_all(dir).map_err(FileError::io(dir))?;
     let sensor = Sensor::new(&sc.camera, sc.seed);
     render_all(&pop, &sensor, sc.camera.bit_depth, &|k, img| {
         write_pgm(img, &dir.join(frame_name(k)))
@@ -117,8 +118,7 @@ pub fn write_render(sc: &Scenario, dir: &Path) -> Result<Rendered, RenderError> 
     let gt_particles = dir.join("gt_particles.csv");
     table.write(&gt_particles)?;
     let scen = dir.join("scenario.toml");
-    std::fs::write(&scen, sc.to_toml())
-        .map_err(|e| RenderError::Io(scen.display().to_string(), e))?;
+    std::fs::write(&scen, sc.to_toml()).map_err(FileError::io(&scen))?;
     Ok(Rendered {
         truth_points: pts.len(),
         truth_impacts: table.rows.len(),

@@ -9,6 +9,7 @@ use serde::Serialize;
 use thiserror::Error;
 
 use crate::collisions::{CollisionRow, CollisionTable, CollisionsError};
+use crate::file_error::FileError;
 
 /// The observables the diagnosis compares, in report order.
 pub const OBSERVABLES: [&str; 6] = ["e", "en", "omega2", "dtheta", "theta1", "theta2"];
@@ -61,8 +62,8 @@ pub enum Measured {
 pub enum MeasuredError {
     #[error(transparent)]
     Collisions(#[from] CollisionsError),
-    #[error("{0}: {1}")]
-    Io(String, #[source] std::io::Error),
+    #[error(transparent)]
+    File(#[from] FileError),
     #[error("{0}: {1}")]
     Format(String, String),
 }
@@ -127,8 +128,7 @@ pub fn load(path: &Path, table: Option<&str>) -> Result<Measured, MeasuredError>
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
     match ext {
         "json" | "toml" => {
-            let text =
-                std::fs::read_to_string(path).map_err(|e| MeasuredError::Io(name.clone(), e))?;
+            let text = std::fs::read_to_string(path).map_err(FileError::io(path))?;
             let v: serde_json::Value = if ext == "json" {
                 serde_json::from_str(&text)
                     .map_err(|e| MeasuredError::Format(name.clone(), e.to_string()))?
