@@ -16,7 +16,8 @@
 //! 5. [`simulation`]: drop batches with effects and an observation, to collisions.csv.
 //! 6. [`diagnose`] (the sim-to-real gap) and [`feeder`] (feeder-rate tuning).
 //!
-//! Beside them: [`image`] (frame files), [`synthetic`] (frames with known truth for demos, benches
+//! Beside them: [`limits`] (the size limit of every input, checked before allocating; a leaf),
+//! [`image`] (frame files), [`synthetic`] (frames with known truth for demos, benches
 //! and tests) and [`bench`] (what `analyse bench` times and counts).
 
 pub mod analysis;
@@ -30,6 +31,7 @@ pub mod experiment;
 pub mod feeder;
 pub mod file_error;
 pub mod image;
+pub mod limits;
 pub mod particle;
 pub mod report;
 pub mod simulation;

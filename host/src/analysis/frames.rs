@@ -47,6 +47,10 @@ pub struct FramesOptions {
     pub min_area_px: u32,
     /// Emit track points (for tracks.csv).
     pub track_points: bool,
+    /// Significant bits of the frames (`--bit-depth`); `None`: the PGM maxval, the PNG sBIT or
+    /// TIFF MaxSampleValue when the pixels fit them, else from the data for 16-bit samples
+    /// ([`crate::image::FrameSequence::set_bit_depth`]).
+    pub bit_depth: Option<u8>,
 }
 
 impl Default for FramesOptions {
@@ -68,6 +72,7 @@ impl Default for FramesOptions {
             pre_spin_max_rev_s: units.rev_per_s(f64::from(seed.impact.pre_spin_max_q8)),
             min_area_px: seed.frontend.min_area,
             track_points: seed.track_points,
+            bit_depth: None,
         }
     }
 }
@@ -93,6 +98,17 @@ pub enum FramesError {
     },
     #[error("more than {} frames", u32::MAX)]
     TooManyFrames,
+}
+
+/// A grey-level figure of the 10-bit seed camera at `bits` significant bits.
+fn scale_to_depth(v10: u16, bits: u8) -> u16 {
+    let v = u32::from(v10);
+    let v = if bits >= 10 {
+        v << (bits - 10).min(6)
+    } else {
+        v >> (10 - bits.max(1))
+    };
+    u16::try_from(v).unwrap_or(u16::MAX).max(1)
 }
 
 fn q(x: f64, scale: f64, what: &str) -> Result<u32, FramesError> {
@@ -123,6 +139,9 @@ impl FramesOptions {
             FramesError::Option(format!("frame height {} above 65535", format.height))
         })?;
         cfg.frontend.bit_depth = format.bit_depth;
+        // The seed's contrast floor is 5 % of the 10-bit full scale; it stays 5 % of the full
+        // scale at every depth (the threshold rule itself works in grey levels).
+        cfg.frontend.min_contrast = scale_to_depth(cfg.frontend.min_contrast, format.bit_depth);
         cfg.frontend.polarity = self.polarity;
         cfg.frontend.min_area = self.min_area_px;
         cfg.tracker.gravity_q16 = u.gravity_q16();
@@ -154,10 +173,12 @@ pub struct FramesRun {
     pub files: usize,
     /// The substrate line the analyser ended with (px).
     pub substrate_y_px: Option<i64>,
+    /// How the significant bits were found ("from the data (...)", "given (--bit-depth)").
+    pub depth_source: String,
 }
 
 fn analyser_error(e: AnalyserError) -> FramesError {
-    FramesError::Option(format!("the analyser refuses the configuration: {e:?}"))
+    FramesError::Option(format!("the analyser refuses the configuration: {e}"))
 }
 
 /// Analyse the frames of `paths` (folders sorted by name, files, multi-page TIFFs), handing every
@@ -168,7 +189,15 @@ pub fn analyse_frames(
     sink: &mut impl FnMut(&Record),
     progress: &mut impl FnMut(u64, Option<u64>),
 ) -> Result<FramesRun, FramesError> {
+    if let Some(b) = opts.bit_depth
+        && !(1..=16).contains(&b)
+    {
+        return Err(FramesError::Option(format!(
+            "bit depth {b}: give 1..=16 significant bits"
+        )));
+    }
     let mut seq = FrameSequence::open(paths)?;
+    seq.set_bit_depth(opts.bit_depth);
     let total = seq.len_hint();
     let mut img = GrayImage::new(0, 0, 0);
     let mut analyser: Option<Box<HostAnalyser>> = None;
@@ -195,7 +224,7 @@ pub fn analyse_frames(
                 path: info.path.display().to_string(),
                 frame: info.index,
                 row: y,
-                what: format!("{e:?}"),
+                what: e.to_string(),
             })?;
         }
         a.end_frame(sink);
@@ -210,6 +239,7 @@ pub fn analyse_frames(
         format: seq.format(),
         files: seq.files().len(),
         substrate_y_px: substrate,
+        depth_source: seq.depth_source().to_string(),
     })
 }
 

@@ -69,6 +69,7 @@ pub fn stream_drops(s: &DecodeStats) -> BTreeMap<String, u64> {
         ("stream_unknown_tag", s.unknown_tag),
         ("stream_bad_version", s.bad_version),
         ("stream_bad_layout", s.bad_layout),
+        ("stream_truncated", s.truncated),
     ]
     .into_iter()
     .filter(|(_, v)| *v > 0)
@@ -79,6 +80,12 @@ pub fn stream_drops(s: &DecodeStats) -> BTreeMap<String, u64> {
 /// One line for people: records kept and what was dropped.
 pub fn describe_stats(s: &DecodeStats, bytes: u64) -> String {
     let mut text = format!("{} records from {bytes} bytes", s.records);
+    if s.truncated > 0 {
+        text += &format!(
+            "; the last {} frame is cut (no closing delimiter)",
+            s.truncated
+        );
+    }
     if s.dropped_frames > 0 {
         text += &format!(
             "; dropped {} damaged frames ({} bytes: oversize {}, cobs {}, crc {}, unknown tag {}, bad version {}, bad layout {})",
@@ -115,7 +122,7 @@ impl<W: Write> StreamWriter<W> {
     pub fn write(&mut self, r: &Record) -> Result<(), StreamError> {
         let n = encode(r, &mut self.buf).map_err(|e| StreamError::Encode {
             path: self.name.clone(),
-            what: format!("{e:?}"),
+            what: e.to_string(),
         })?;
         self.out
             .write_all(self.buf.get(..n).unwrap_or(&[]))

@@ -111,6 +111,7 @@ mod tests {
             dt: 1e-7,
             steps: 10,
             finished: true,
+            energy_ratio: 0.5,
             final_orientation: UnitQuaternion::identity(),
         };
         let s = ImpactStart {

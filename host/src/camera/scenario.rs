@@ -94,10 +94,11 @@ impl Default for Substrate {
 /// A scenario that cannot be read or flown, with what was wrong.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
+    // The inner errors are printed in the text, not as a source: the CLI would print them twice.
     #[error("{0}")]
-    Io(#[source] std::io::Error),
+    Io(std::io::Error),
     #[error("{0}")]
-    Toml(#[source] Box<toml::de::Error>),
+    Toml(Box<toml::de::Error>),
     #[error("{0}")]
     Invalid(String),
     #[error(transparent)]
@@ -106,11 +107,10 @@ pub enum ScenarioError {
     Material(#[from] MaterialError),
     #[error(transparent)]
     Shape(#[from] ParticleError),
-    #[error("{path}: {source}")]
+    #[error("{path}: {inner}")]
     File {
         path: String,
-        #[source]
-        source: Box<ScenarioError>,
+        inner: Box<ScenarioError>,
     },
 }
 
@@ -204,9 +204,9 @@ impl Scenario {
     }
 
     pub fn read(path: &Path) -> Result<Self, ScenarioError> {
-        let in_file = |source| ScenarioError::File {
+        let in_file = |inner| ScenarioError::File {
             path: path.display().to_string(),
-            source: Box::new(source),
+            inner: Box::new(inner),
         };
         let text = std::fs::read_to_string(path).map_err(|e| in_file(ScenarioError::Io(e)))?;
         Self::from_toml(&text).map_err(in_file)
@@ -241,6 +241,17 @@ impl Scenario {
             return Err(ScenarioError::Invalid(format!(
                 "camera: bad size {}x{}",
                 c.width, c.height
+            )));
+        }
+        crate::limits::check_image(u64::from(c.width), u64::from(c.height))
+            .map_err(|e| ScenarioError::Invalid(format!("camera: {e}")))?;
+        // Every number must be one: NaN passes no comparison, so range checks alone let it by.
+        if let Some(field) = toml::Value::try_from(self)
+            .ok()
+            .and_then(|v| crate::limits::first_non_finite(&v))
+        {
+            return Err(ScenarioError::Invalid(format!(
+                "{field} is not a finite number"
             )));
         }
         if !(1..=16).contains(&c.bit_depth) {
@@ -306,6 +317,27 @@ impl Scenario {
         if self.frames == 0 {
             return Err(ScenarioError::Invalid("frames must be at least 1".into()));
         }
+        // Counts and rates against the limits before anything is sized by them.
+        let limit = |e: crate::limits::LimitError| ScenarioError::Invalid(e.to_string());
+        crate::limits::check(
+            "frames",
+            u64::from(self.frames),
+            crate::limits::MAX_RENDER_FRAMES,
+        )
+        .map_err(limit)?;
+        crate::limits::check_f64(
+            "feeder.release_rate_hz",
+            f.release_rate_hz,
+            crate::limits::MAX_RELEASE_RATE_PER_S,
+        )
+        .map_err(limit)?;
+        let released = f.release_rate_hz * f64::from(self.frames) / c.frame_rate_hz;
+        crate::limits::check_f64(
+            "particles released (feeder.release_rate_hz x frames / camera.frame_rate_hz)",
+            released.ceil(),
+            crate::limits::MAX_RENDER_PARTICLES as f64,
+        )
+        .map_err(limit)?;
         self.air.validate()?;
         Ok(self.material().validate()?)
     }

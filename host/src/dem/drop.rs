@@ -28,6 +28,14 @@ use super::shape::{Shape, ShapeGeometry};
 pub const STEPS_PER_CONTACT: f64 = 100.0;
 /// Simulated time after which an impact is given up and reported as unfinished (s).
 pub const MAX_IMPACT_TIME: f64 = 0.05;
+/// Steps after which an impact is given up and reported as unfinished: a bound on the work of
+/// one impact whatever the body (a P1 impact takes a few thousand).
+pub const MAX_IMPACT_STEPS: u64 = 5_000_000;
+/// Relative gain of kinetic energy above which an impact counts as gaining energy (a contact
+/// only dissipates; a gain means the time step does not resolve the contact).
+pub const ENERGY_GAIN_TOLERANCE: f64 = 1e-3;
+/// Times the time step is cut by 4 and the impact rerun when it gained energy.
+pub const ENERGY_RETRIES: u32 = 2;
 
 /// A shape with its material, ready to simulate impacts.
 #[derive(Clone, Debug)]
@@ -105,8 +113,12 @@ pub struct ImpactOutcome {
     pub peak_force: f64,
     pub dt: f64,
     pub steps: u64,
-    /// False if the body was still near the wall after MAX_IMPACT_TIME.
+    /// False if the body was still near the wall after MAX_IMPACT_TIME or MAX_IMPACT_STEPS, or
+    /// its velocities are not finite numbers.
     pub finished: bool,
+    /// Kinetic energy (translation and rotation) after the impact over before; above
+    /// 1 + ENERGY_GAIN_TOLERANCE the impact gained energy ([`ImpactOutcome::gains_energy`]).
+    pub energy_ratio: f64,
     /// Orientation when the impact ended (body to world).
     pub final_orientation: UnitQuaternion<f64>,
 }
@@ -116,10 +128,37 @@ pub fn impact(imp: &Impactor, start: &ImpactStart) -> ImpactOutcome {
     impact_with_body(imp, start).0
 }
 
+impl ImpactOutcome {
+    /// More kinetic energy after the impact than before (beyond ENERGY_GAIN_TOLERANCE).
+    pub fn gains_energy(&self) -> bool {
+        !(self.energy_ratio <= 1.0 + ENERGY_GAIN_TOLERANCE)
+    }
+}
+
+/// [`impact_with_body`] at the time-step rule's step, rerun up to ENERGY_RETRIES times with a
+/// step 4 times shorter while it gains energy (many spheres in contact at once stiffen the
+/// contact beyond what the rule's single-contact time assumes). An impact that still gains
+/// energy is returned as it is: [`ImpactOutcome::gains_energy`] flags it.
+pub fn impact_with_body(imp: &Impactor, start: &ImpactStart) -> (ImpactOutcome, RigidBody, f64) {
+    let mut result = impact_at_step(imp, start);
+    if imp.fixed_dt.is_some() || !result.0.gains_energy() {
+        return result;
+    }
+    let mut finer = imp.clone();
+    for _ in 0..ENERGY_RETRIES {
+        finer.steps_per_contact *= 4.0;
+        result = impact_at_step(&finer, start);
+        if !result.0.gains_energy() {
+            break;
+        }
+    }
+    result
+}
+
 /// [`impact`], also returning the body at the end (centroid relative to the start, which has the
 /// centroid at x = z = 0 with the body touching the wall) and the simulated time (s), so flights
 /// (`dem::flight`) can carry on from there.
-pub fn impact_with_body(imp: &Impactor, start: &ImpactStart) -> (ImpactOutcome, RigidBody, f64) {
+fn impact_at_step(imp: &Impactor, start: &ImpactStart) -> (ImpactOutcome, RigidBody, f64) {
     let shape = &imp.shape;
     let mut b = RigidBody::new(imp.mass, imp.inertia);
     b.q = start.orientation;
@@ -128,6 +167,7 @@ pub fn impact_with_body(imp: &Impactor, start: &ImpactStart) -> (ImpactOutcome, 
     let mut rot = b.rotation();
     b.x = Vector3::new(0.0, -shape.lowest_offset(&rot), 0.0);
     let (v1, w1) = (b.v, b.omega());
+    let energy_before = b.kinetic_energy();
     let dt = imp.time_step(start.velocity.norm());
     let r_bound = shape.bounding_radius();
     let parts = shape.parts();
@@ -145,7 +185,7 @@ pub fn impact_with_body(imp: &Impactor, start: &ImpactStart) -> (ImpactOutcome, 
     let mut in_contact = false;
     let up = Vector3::y();
     let finished = loop {
-        if t > MAX_IMPACT_TIME {
+        if t > MAX_IMPACT_TIME || steps > MAX_IMPACT_STEPS {
             break false;
         }
         if !in_contact {
@@ -238,7 +278,10 @@ pub fn impact_with_body(imp: &Impactor, start: &ImpactStart) -> (ImpactOutcome, 
         .filter(|(t, _)| **t)
         .map(|(_, r)| *r)
         .collect();
+    let finite = b.v.iter().chain(b.omega().iter()).all(|x| x.is_finite());
     let outcome = ImpactOutcome {
+        energy_ratio: b.kinetic_energy() / energy_before,
+        finished: finished && finite,
         v1,
         w1,
         v2: b.v,
@@ -251,7 +294,6 @@ pub fn impact_with_body(imp: &Impactor, start: &ImpactStart) -> (ImpactOutcome, 
         peak_force,
         dt,
         steps,
-        finished,
         final_orientation: b.q,
     };
     (outcome, b, t)

@@ -91,6 +91,15 @@ impl ContactMaterial {
         1.0 / (t(self.particle) + t(self.wall))
     }
 
+    /// The fastest impact the contact law describes (m/s): a tenth of the particle's bar sound
+    /// speed sqrt(E / rho). Hertz's law is quasi-static: above this the contact time is no longer
+    /// long against the time elastic waves take to cross the particle, and for the seed's soft
+    /// material (E = 1e7 Pa) the elastic strain of such an impact passes any yield strain, so the
+    /// model's e means nothing there.
+    pub fn max_valid_speed(&self) -> f64 {
+        0.1 * (self.particle.youngs / self.density).sqrt()
+    }
+
     /// A clear message for parameters the law cannot use.
     pub fn validate(&self) -> Result<(), MaterialError> {
         let ok_elastic = |m: Elastic| {
@@ -98,14 +107,16 @@ impl ContactMaterial {
         };
         if !ok_elastic(self.particle) || !self.particle.youngs.is_finite() {
             return Err(MaterialError(format!(
-                "invalid particle elasticity {:?}",
-                self.particle
+                "invalid particle elasticity: Young's modulus {} Pa, Poisson ratio {} (need a \
+                 finite modulus > 0 and a ratio in (-1, 0.5))",
+                self.particle.youngs, self.particle.poisson
             )));
         }
         if !ok_elastic(self.wall) {
             return Err(MaterialError(format!(
-                "invalid wall elasticity {:?}",
-                self.wall
+                "invalid wall elasticity: Young's modulus {} Pa, Poisson ratio {} (need a \
+                 modulus > 0 and a ratio in (-1, 0.5))",
+                self.wall.youngs, self.wall.poisson
             )));
         }
         if !(self.friction >= 0.0 && self.friction.is_finite()) {
@@ -125,6 +136,30 @@ impl ContactMaterial {
                 "density must be > 0, got {}",
                 self.density
             )));
+        }
+        // The time step follows the contact time, which scales as (rho^2 / E^2)^(1/5): outside
+        // these ranges (a gel to diamond, aerogel to osmium) it underflows or the contact is
+        // never resolved.
+        for (what, v, lo, hi) in [
+            (
+                "particle Young's modulus (Pa)",
+                self.particle.youngs,
+                1e3,
+                1e13,
+            ),
+            (
+                "wall Young's modulus (Pa)",
+                self.wall.youngs,
+                1e3,
+                f64::INFINITY,
+            ),
+            ("density (kg/m^3)", self.density, 1.0, 1e5),
+        ] {
+            if !(lo..=hi).contains(&v) {
+                return Err(MaterialError(format!(
+                    "{what} {v:e} is outside the range the time-step rule resolves, {lo:e}..={hi:e}"
+                )));
+            }
         }
         Ok(())
     }

@@ -12,6 +12,11 @@ use crate::collisions::CollisionRow;
 
 pub(super) const MIN_ROWS: usize = 20;
 
+/// Impacts held out of `n` at share `holdout`.
+pub(super) fn holdout_size(n: usize, holdout: f64) -> usize {
+    ((n as f64) * holdout.clamp(0.05, 0.95)).round() as usize
+}
+
 pub(super) fn rng(seed: u64, purpose: u64) -> Pcg64 {
     Pcg64::new(
         (u128::from(seed) << 64) | 0xd1a9_0000 | u128::from(purpose),
@@ -38,11 +43,15 @@ pub(super) fn frame(m: &Measured, opt: &Options) -> Result<Frame, DiagnoseError>
             let names = observables_of(rows);
             let mut idx: Vec<usize> = (0..rows.len()).collect();
             idx.shuffle(&mut rng(opt.seed, 1));
-            let n_hold = ((rows.len() as f64) * opt.holdout.clamp(0.05, 0.95)).round() as usize;
+            let n_hold = holdout_size(rows.len(), opt.holdout);
             let hold: Vec<CollisionRow> = idx[..n_hold].iter().map(|&i| rows[i].clone()).collect();
             let cal: Vec<CollisionRow> = idx[n_hold..].iter().map(|&i| rows[i].clone()).collect();
             if hold.len() < MIN_ROWS || cal.len() < MIN_ROWS {
-                return Err(DiagnoseError::TooFewToSplit { found: rows.len() });
+                return Err(DiagnoseError::TooFewToSplit {
+                    found: rows.len(),
+                    need: super::min_measured(opt.holdout),
+                    holdout: opt.holdout,
+                });
             }
             let all = Target::Impacts(Cols::from_rows(rows, &names));
             Ok(Frame {
@@ -81,6 +90,35 @@ pub(super) fn frame(m: &Measured, opt: &Options) -> Result<Frame, DiagnoseError>
             })
         }
     }
+}
+
+/// Observables whose measured spread is zero or not finite (every measured value equal): a gap in
+/// measured SDs is undefined for them, so on purpose their unit becomes the spread of the baseline
+/// simulation `base` (1 if that is zero too). Returns their names.
+pub(super) fn baseline_scales(f: &mut Frame, base: &[CollisionRow]) -> Vec<&'static str> {
+    let measured: Vec<Option<f64>> = match &f.all {
+        Target::Impacts(c) => (0..f.names.len())
+            .map(|k| c.stats(k).map(|s| s.1))
+            .collect(),
+        Target::Summary(s) => s.iter().map(|s| Some(s.sd())).collect(),
+    };
+    let sim = Cols::from_rows(base, &f.names);
+    let mut out = Vec::new();
+    for (k, sd) in measured.iter().enumerate() {
+        if sd.is_some_and(|s| s > 0.0 && s.is_finite()) {
+            continue;
+        }
+        let s = sim
+            .stats(k)
+            .map(|s| s.1)
+            .filter(|s| *s > 0.0 && s.is_finite())
+            .unwrap_or(1.0);
+        if let Some(slot) = f.scale.get_mut(k) {
+            *slot = s;
+        }
+        out.push(f.names[k]);
+    }
+    out
 }
 
 pub(super) fn gap_of(

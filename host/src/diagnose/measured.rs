@@ -87,7 +87,7 @@ fn summary_from(v: &serde_json::Value, path: &str) -> Result<Measured, MeasuredE
     let mut stats = BTreeMap::new();
     for name in SUMMARY_OBSERVABLES {
         if let Some(s) = obs.get(name).and_then(stats_of) {
-            if !(s.mean.is_finite() && s.cv > 0.0 && s.x50.is_finite()) {
+            if !(s.mean.is_finite() && s.cv > 0.0 && s.cv.is_finite() && s.x50.is_finite()) {
                 return Err(MeasuredError::Format(
                     path.into(),
                     format!("{name}: need finite mean and x50 and cv > 0"),
@@ -111,7 +111,15 @@ fn summary_from(v: &serde_json::Value, path: &str) -> Result<Measured, MeasuredE
                 .and_then(|e| e.get("n"))
                 .and_then(serde_json::Value::as_u64)
         })
-        .unwrap_or(0) as usize;
+        .unwrap_or(0);
+    // The permutation null draws `n` impacts per permutation: the count is bounded first.
+    crate::limits::check(
+        "the number of impacts `n`",
+        n,
+        crate::limits::MAX_DIAGNOSIS_IMPACTS,
+    )
+    .map_err(|e| MeasuredError::Format(path.into(), e.to_string()))?;
+    let n = n as usize;
     if n < 2 {
         return Err(MeasuredError::Format(
             path.into(),
@@ -121,9 +129,48 @@ fn summary_from(v: &serde_json::Value, path: &str) -> Result<Measured, MeasuredE
     Ok(Measured::Summary { n, stats })
 }
 
+/// The qualified impacts of a measured `collisions.csv` left out because an observable is not a
+/// finite number, counted per observable (a row may count in several).
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct Dropped {
+    pub qualified: usize,
+    pub dropped: usize,
+    pub per_column: BTreeMap<String, usize>,
+}
+
+impl std::fmt::Display for Dropped {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} qualified impacts, {} left out for a non-finite value",
+            self.qualified, self.dropped
+        )?;
+        if !self.per_column.is_empty() {
+            let cols: Vec<String> = self
+                .per_column
+                .iter()
+                .map(|(k, v)| format!("{k}: {v}"))
+                .collect();
+            write!(f, " ({})", cols.join(", "))?;
+        }
+        write!(f, ", {} used", self.qualified - self.dropped)
+    }
+}
+
 /// Read the measurement: `.csv` as impacts (qualified rows), `.json` as a summary, `.toml` as the
 /// `[measured.TABLE]` table (`table` may be left out when the file holds one).
 pub fn load(path: &Path, table: Option<&str>) -> Result<Measured, MeasuredError> {
+    load_counted(path, table, super::Options::default().holdout).map(|(m, _)| m)
+}
+
+/// [`load`], with the impacts left out for non-finite values counted per observable; fewer
+/// impacts than a diagnosis with held-out share `holdout` takes ([`super::min_measured`]) is an
+/// error naming the file and the counts.
+pub fn load_counted(
+    path: &Path,
+    table: Option<&str>,
+    holdout: f64,
+) -> Result<(Measured, Option<Dropped>), MeasuredError> {
     let name = path.display().to_string();
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
     match ext {
@@ -144,11 +191,12 @@ pub fn load(path: &Path, table: Option<&str>) -> Result<Measured, MeasuredError>
                     })?,
                     None => match tables.as_object() {
                         Some(o) if o.values().all(|t| t.get("e").is_some()) && o.len() > 1 => {
-                            let names: Vec<&String> = o.keys().collect();
+                            let names: Vec<&str> = o.keys().map(String::as_str).collect();
                             return Err(MeasuredError::Format(
                                 name.clone(),
                                 format!(
-                                    "several [measured.X] tables ({names:?}): choose one with --table"
+                                    "several [measured.X] tables ({}): choose one with --table",
+                                    names.join(", ")
                                 ),
                             ));
                         }
@@ -159,25 +207,40 @@ pub fn load(path: &Path, table: Option<&str>) -> Result<Measured, MeasuredError>
                     },
                 }
             };
-            summary_from(&v, &name)
+            summary_from(&v, &name).map(|m| (m, None))
         }
         _ => {
             let t = CollisionTable::read(path)?;
-            let rows: Vec<CollisionRow> = t
-                .qualified()
-                .filter(|r| OBSERVABLES.iter().all(|o| value(r, o).is_finite()))
-                .cloned()
-                .collect();
-            if rows.len() < 20 {
+            let mut drops = Dropped::default();
+            let mut rows = Vec::new();
+            for r in t.qualified() {
+                drops.qualified += 1;
+                let bad: Vec<&str> = OBSERVABLES
+                    .iter()
+                    .copied()
+                    .filter(|o| !value(r, o).is_finite())
+                    .collect();
+                if bad.is_empty() {
+                    rows.push(r.clone());
+                } else {
+                    drops.dropped += 1;
+                    for o in bad {
+                        *drops.per_column.entry(o.to_string()).or_default() += 1;
+                    }
+                }
+            }
+            let need = super::min_measured(holdout);
+            if rows.len() < need {
                 return Err(MeasuredError::Format(
                     name,
                     format!(
-                        "{} qualified impacts with finite observables; need at least 20",
-                        rows.len()
+                        "{drops}; a diagnosis with a held-out share of {holdout} needs at least \
+                         {need} (the calibration and held-out parts {} each)",
+                        super::frame::MIN_ROWS
                     ),
                 ));
             }
-            Ok(Measured::Impacts(rows))
+            Ok((Measured::Impacts(rows), Some(drops)))
         }
     }
 }

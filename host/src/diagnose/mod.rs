@@ -34,8 +34,18 @@ use crate::simulation::SimulationError;
 pub enum DiagnoseError {
     #[error(transparent)]
     Simulation(#[from] SimulationError),
-    #[error("{found} impacts are too few to split for a held-out check")]
-    TooFewToSplit { found: usize },
+    #[error(
+        "{found} impacts are too few to split for a held-out check: a held-out share of {holdout} \
+         needs at least {need} ({} in each part)",
+        frame::MIN_ROWS
+    )]
+    TooFewToSplit {
+        found: usize,
+        need: usize,
+        holdout: f64,
+    },
+    #[error("{0}")]
+    Options(String),
     #[error("the baseline model qualifies only {qualified} of {drawn} simulated impacts")]
     BaselineQualifies { qualified: usize, drawn: u64 },
     #[error(transparent)]
@@ -77,6 +87,65 @@ pub struct Options {
     /// set-up's observation is [`Observation::Rendered`](crate::camera::Observation::Rendered).
     pub camera_particles: u64,
 }
+
+/// The fewest measured impacts a diagnosis (or a self-check trial) takes with held-out share
+/// `holdout`: both parts of the split need [`frame::MIN_ROWS`] impacts. The one minimum: the
+/// measured-file reader and the split both use it.
+pub fn min_measured(holdout: f64) -> usize {
+    (2 * frame::MIN_ROWS..1 << 20)
+        .find(|&n| {
+            let hold = frame::holdout_size(n, holdout);
+            hold >= frame::MIN_ROWS && n - hold >= frame::MIN_ROWS
+        })
+        .unwrap_or(usize::MAX)
+}
+
+/// The fewest permutations whose smallest p-value, 1 / (perms + 1), reaches `alpha`.
+pub fn min_perms(alpha: f64) -> usize {
+    (1.0 / alpha - 1.0).ceil().max(1.0) as usize
+}
+
+impl Options {
+    /// Refuses options under which the diagnosis cannot answer: a permutation count whose
+    /// smallest p-value is above alpha (every verdict would be `none`), too few resamples for an
+    /// interval, a held-out share outside (0, 1).
+    pub fn check(&self) -> Result<(), DiagnoseError> {
+        if !(self.alpha > 0.0 && self.alpha < 1.0) {
+            return Err(DiagnoseError::Options(format!(
+                "alpha {} must lie in (0, 1)",
+                self.alpha
+            )));
+        }
+        let need = min_perms(self.alpha);
+        if self.perms < need {
+            return Err(DiagnoseError::Options(format!(
+                "--perms {}: the smallest p-value {} permutations can give, 1/{} = {:.3}, is \
+                 above alpha = {}, so no gap could ever be significant; give at least {need}",
+                self.perms,
+                self.perms,
+                self.perms + 1,
+                1.0 / (self.perms + 1) as f64,
+                self.alpha
+            )));
+        }
+        if self.boot < MIN_BOOT {
+            return Err(DiagnoseError::Options(format!(
+                "--boot {}: the intervals need at least {MIN_BOOT} resamples",
+                self.boot
+            )));
+        }
+        if !(self.holdout > 0.0 && self.holdout < 1.0) {
+            return Err(DiagnoseError::Options(format!(
+                "--holdout {} must lie in (0, 1)",
+                self.holdout
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// The fewest bootstrap resamples (`--boot`) for the 90 % intervals.
+pub const MIN_BOOT: usize = 20;
 
 impl Default for Options {
     fn default() -> Self {

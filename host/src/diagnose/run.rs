@@ -13,7 +13,7 @@ use rayon::prelude::*;
 
 use super::DiagnoseError;
 use super::camera::camera_check;
-use super::frame::{MIN_ROWS, frame, gap_of, rng};
+use super::frame::{MIN_ROWS, baseline_scales, frame, gap_of, rng};
 use super::gap::{Target, joint, total};
 use super::locate::{locate_impacts, locate_summary};
 use super::measured::Measured;
@@ -41,7 +41,8 @@ pub fn diagnose(
     opt: &Options,
 ) -> Result<(Diagnosis, Samples), DiagnoseError> {
     let t0 = Instant::now();
-    let f = frame(m, opt)?;
+    opt.check()?;
+    let mut f = frame(m, opt)?;
     let (seed_fit, seed_eval) = (
         opt.seed.wrapping_mul(2).wrapping_add(101),
         opt.seed.wrapping_mul(2).wrapping_add(102),
@@ -70,6 +71,7 @@ pub fn diagnose(
             drawn: n_draw,
         });
     }
+    let degenerate = baseline_scales(&mut f, &base_eval);
     let (total_all, per_all) = gap_of(&f.all, &f.scale, &base_eval, &f.names);
     // The test statistic: the largest of the per-observable gaps and the joint gap (NaN, so
     // ignored, in summary mode); the permutation null takes the same maximum.
@@ -337,6 +339,14 @@ pub fn diagnose(
         .map(|c| batches[c.1].to_vec())
         .unwrap_or_default();
     let mut notes = Vec::new();
+    if !degenerate.is_empty() {
+        notes.push(format!(
+            "zero spread in the measurement for {}: every measured value is the same, so the gap \
+             of these observables is counted in the baseline simulation's SD instead of the \
+             measured SD",
+            degenerate.join(", ")
+        ));
+    }
     if matches!(m, Measured::Summary { .. }) {
         notes.push("summary mode: distances work on the published statistics (mean, x50, sd from cv) through matched normal distributions; there are no impacts to hold out, so strengths are fitted and shrinks measured on the same statistics (in-sample), and intervals come from resampling the simulated impacts".into());
     }

@@ -157,6 +157,7 @@ pub fn self_check(
     identifiable_only: bool,
 ) -> Result<SelfCheck, DiagnoseError> {
     let t0 = std::time::Instant::now();
+    opt.check()?;
     let ident = identifiability(setup, opt, n_meas)?;
     let mut rng = Pcg64::new(u128::from(opt.seed) | (0x5e1f << 64), 0xc4ec);
     let pool: Vec<Effect> = opt

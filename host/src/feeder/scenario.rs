@@ -201,6 +201,14 @@ impl FeederScenario {
 
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
         let p = path.display().to_string();
+        Self::load_inner(path).map_err(|e| match e {
+            ScenarioError::Invalid(m) => ScenarioError::Invalid(format!("{p}: {m}")),
+            other => other,
+        })
+    }
+
+    fn load_inner(path: &Path) -> Result<Self, ScenarioError> {
+        let p = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
             path: p.clone(),
             source,
@@ -214,6 +222,25 @@ impl FeederScenario {
     pub fn validate(&self) -> Result<(), ScenarioError> {
         let bad = |m: &str| Err(ScenarioError::Invalid(m.to_string()));
         let r = &self.release;
+        // Every number must be a number: a NaN passes no comparison, so it would slip through
+        // the range checks below as "not out of range".
+        if let Some(field) = toml::Value::try_from(self)
+            .ok()
+            .and_then(|v| crate::limits::first_non_finite(&v))
+        {
+            return Err(ScenarioError::Invalid(format!(
+                "{field} is not a finite number"
+            )));
+        }
+        let rate_limit = crate::limits::MAX_RELEASE_RATE_PER_S;
+        let peak = r.saturation_per_s * self.step.gain_factor.max(1.0);
+        if let Err(e) = crate::limits::check_f64(
+            "release.saturation_per_s (x step.gain_factor when above 1)",
+            peak,
+            rate_limit,
+        ) {
+            return Err(ScenarioError::Invalid(e.to_string()));
+        }
         if !(self.frame_rate_hz >= 100.0 && self.frame_rate_hz <= 1e6) {
             return bad("frame_rate_hz must be in 100..1e6");
         }
@@ -293,5 +320,31 @@ impl FeederScenario {
         } else {
             self.release.burst_mean
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn non_numbers_and_huge_rates_are_refused_by_name() {
+        let nan = "[release]\nthreshold_hz = nan\n";
+        let s: FeederScenario = toml::from_str(nan).unwrap();
+        let e = s.validate().unwrap_err().to_string();
+        assert!(e.contains("release.threshold_hz"), "{e}");
+        let inf = "[flight]\ndrop_height_m = inf\n";
+        let s: FeederScenario = toml::from_str(inf).unwrap();
+        assert!(
+            s.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("drop_height_m")
+        );
+        let huge = "[release]\nsaturation_per_s = 1e12\n";
+        let s: FeederScenario = toml::from_str(huge).unwrap();
+        let e = s.validate().unwrap_err().to_string();
+        assert!(e.contains("saturation_per_s") && e.contains("limit"), "{e}");
+        assert!(FeederScenario::jiang2019().validate().is_ok());
     }
 }

@@ -10,7 +10,7 @@ mod sequence;
 mod tiff_file;
 
 pub use pgm::{PgmReader, read_pgm, read_pgm_file_into, read_pgm_from, write_pgm, write_pgm_to};
-pub use png_file::read_png;
+pub use png_file::{read_png, read_png_from};
 pub use sequence::{FrameSequence, natural_cmp};
 pub use tiff_file::{TiffPages, read_tiff_pages, write_tiff_gray16};
 
@@ -118,6 +118,26 @@ pub fn depth_for_max(maxval: u16) -> u8 {
     (16 - maxval.leading_zeros()) as u8
 }
 
+/// The depth of 16-bit samples given the significant bits a file declares (PNG sBIT, TIFF
+/// MaxSampleValue): the declared bits when every pixel fits them (the data sit in the low bits),
+/// 16 otherwise (no declaration, or data scaled up to the full range, which 16 bits read right).
+pub fn declared_depth(declared: Option<u8>, pixels: &[u16]) -> u8 {
+    match declared {
+        Some(b) if (1..16).contains(&b) => {
+            let max = pixels.iter().copied().max().unwrap_or(0);
+            if max <= max_for_depth(b) { b } else { 16 }
+        }
+        _ => 16,
+    }
+}
+
+/// The significant bits of 16-bit samples read from the data alone: the bits the largest pixel
+/// needs, rounded up to an even count of at least 8 (cameras write 8, 10, 12, 14 or 16 bits).
+pub fn depth_from_data(pixels: &[u16]) -> u8 {
+    let needed = depth_for_max(pixels.iter().copied().max().unwrap_or(0));
+    (needed.max(8) + 1) & !1
+}
+
 #[derive(Debug, Error)]
 pub enum ImageError {
     #[error("{path}: {source}")]
@@ -169,8 +189,22 @@ pub enum ImageError {
         expected: FrameFormat,
         got: FrameFormat,
     },
+    #[error(
+        "{path}: pixel ({x}, {y}) is {value}, above {max}, the largest value of the {bits} significant bits {source_of_bits}"
+    )]
+    AboveDepth {
+        path: String,
+        x: u32,
+        y: u32,
+        value: u16,
+        max: u16,
+        bits: u8,
+        source_of_bits: String,
+    },
     #[error("{path}: no frames (no .pgm, .tif, .tiff or .png files)")]
     NoFrames { path: String },
+    #[error("{path}: no such file or folder")]
+    Missing { path: String },
     #[error("{path}: not a frame file (expected .pgm, .pnm, .tif, .tiff or .png)")]
     UnknownFormat { path: String },
 }

@@ -7,10 +7,6 @@ use std::path::Path;
 
 use super::{GrayImage, ImageError, depth_for_max, io_err, max_for_depth};
 
-/// Largest accepted side and pixel count: a malformed header must not make us allocate gigabytes.
-const MAX_SIDE: u64 = 1 << 16;
-const MAX_PIXELS: u64 = 1 << 28;
-
 /// A PGM whose header has been read; the pixels are read row by row into the caller's buffer.
 #[derive(Debug)]
 pub struct PgmReader<R> {
@@ -65,14 +61,13 @@ impl<R: BufRead> PgmReader<R> {
         let width = field("width")?;
         let height = field("height")?;
         let maxval = field("maxval")?;
-        if width == 0 || height == 0 || width > MAX_SIDE || height > MAX_SIDE {
+        // A malformed header must not make us allocate gigabytes: the size is checked first.
+        if width == 0 || height == 0 {
             return Err(bad(format!(
-                "size {width}x{height} (each side must be 1..={MAX_SIDE})"
+                "size {width}x{height} (each side must be at least 1)"
             )));
         }
-        if width * height > MAX_PIXELS {
-            return Err(bad(format!("size {width}x{height} is too large")));
-        }
+        crate::limits::check_image(width, height).map_err(|e| bad(e.to_string()))?;
         if maxval == 0 || maxval > 65535 {
             return Err(ImageError::BadMaxval {
                 path: name.to_string(),
@@ -222,9 +217,15 @@ pub fn read_pgm_file_into(
     scratch: &mut Vec<u8>,
 ) -> Result<(), ImageError> {
     scratch.clear();
-    File::open(path)
-        .and_then(|mut f| f.read_to_end(scratch))
-        .map_err(io_err(path))?;
+    let mut file = File::open(path).map_err(io_err(path))?;
+    let len = file.metadata().map_err(io_err(path))?.len();
+    if len > crate::limits::MAX_IMAGE_PIXELS * 2 + (1 << 16) {
+        // Larger than any binary PGM within the limits: streamed, so the header is checked
+        // before anything of the file's size is held (an ASCII P2 file may be this large).
+        let mut r = PgmReader::open(path)?;
+        return r.read_into(img);
+    }
+    file.read_to_end(scratch).map_err(io_err(path))?;
     let name = path.display().to_string();
     let mut r = PgmReader::new(std::io::Cursor::new(&scratch[..]), &name)?;
     if r.ascii {

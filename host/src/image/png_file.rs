@@ -3,28 +3,64 @@
 //! wrong input.
 
 use std::fs::File;
-use std::io::BufReader;
+use std::io::{BufRead, BufReader, Seek};
 use std::path::Path;
 
-use super::{GrayImage, ImageError, io_err};
+use super::{GrayImage, ImageError, declared_depth, io_err};
+use crate::limits::{MAX_IMAGE_PIXELS, check_image};
 
 pub fn read_png(path: &Path) -> Result<GrayImage, ImageError> {
-    let name = path.display().to_string();
+    let file = File::open(path).map_err(io_err(path))?;
+    read_png_from(BufReader::new(file), &path.display().to_string())
+}
+
+/// [`read_png`] from any reader; `name` is used in error messages. The header's size is checked
+/// against [`crate::limits`] before any pixel buffer exists, and the decoder is held to the same
+/// byte count, so a small file that inflates to gigabytes (a zlib bomb) stops with an error.
+pub fn read_png_from(input: impl BufRead + Seek, name: &str) -> Result<GrayImage, ImageError> {
+    let name = name.to_string();
     let png_err = |source| ImageError::Png {
         path: name.clone(),
         source,
     };
-    let file = File::open(path).map_err(io_err(path))?;
-    let mut decoder = png::Decoder::new(BufReader::new(file));
+    let limit = MAX_IMAGE_PIXELS * 2;
+    let mut decoder = png::Decoder::new_with_limits(
+        input,
+        png::Limits {
+            bytes: usize::try_from(limit).unwrap_or(usize::MAX),
+        },
+    );
     decoder.set_transformations(png::Transformations::EXPAND);
     let mut reader = decoder.read_info().map_err(png_err)?;
-    let color = reader.info().color_type;
+    let info = reader.info();
+    check_image(u64::from(info.width), u64::from(info.height)).map_err(|e| {
+        ImageError::BadHeader {
+            path: name.clone(),
+            what: e.to_string(),
+        }
+    })?;
+    let color = info.color_type;
     if color != png::ColorType::Grayscale {
         return Err(ImageError::Unsupported {
             path: name,
-            what: format!("PNG colour type {color:?} (only grey PNGs are frames)"),
+            what: format!(
+                "PNG colour type {} (only grey PNGs are frames)",
+                match color {
+                    png::ColorType::Rgb => "RGB",
+                    png::ColorType::Rgba => "RGBA",
+                    png::ColorType::GrayscaleAlpha => "grey with alpha",
+                    png::ColorType::Indexed => "palette",
+                    png::ColorType::Grayscale => "grey",
+                }
+            ),
         });
     }
+    // sBIT: the significant bits the writer declares for 16-bit samples (a 10-bit camera).
+    let significant = info
+        .sbit
+        .as_deref()
+        .and_then(|b| b.first().copied())
+        .filter(|&b| (1..16).contains(&b));
     let size = reader
         .output_buffer_size()
         .ok_or_else(|| ImageError::Unsupported {
@@ -59,10 +95,15 @@ pub fn read_png(path: &Path) -> Result<GrayImage, ImageError> {
             what: format!("{} of {} pixels decoded", pixels.len(), w * h),
         });
     }
+    let bit_depth = if depth == 16 {
+        declared_depth(significant, &pixels)
+    } else {
+        depth
+    };
     Ok(GrayImage {
         width: out.width,
         height: out.height,
-        bit_depth: depth,
+        bit_depth,
         pixels,
     })
 }

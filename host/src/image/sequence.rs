@@ -72,6 +72,20 @@ pub struct FrameSequence {
     frames: u64,
     /// The bytes of the last PGM file, reused.
     scratch: Vec<u8>,
+    /// Significant bits given by the user (`--bit-depth`); `None`: from the files and the data.
+    bit_depth: Option<u8>,
+    /// Read every file at its sample depth (no detection from the data).
+    sample_depth: bool,
+    /// How the significant bits were found (set with the first frame).
+    depth_source: String,
+}
+
+/// Where the significant bits of a sequence come from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum DepthSource {
+    Given,
+    File,
+    Data,
 }
 
 impl FrameSequence {
@@ -93,13 +107,11 @@ impl FrameSequence {
                 }
                 found.sort_by(|a, b| natural_cmp(&file_name(a), &file_name(b)));
                 files.extend(found);
+            } else if !path.exists() {
+                return Err(ImageError::Missing {
+                    path: path.display().to_string(),
+                });
             } else if FileKind::of(path).is_some() {
-                if !path.exists() {
-                    return Err(ImageError::Io {
-                        path: path.display().to_string(),
-                        source: std::io::Error::from(std::io::ErrorKind::NotFound),
-                    });
-                }
                 files.push(path.clone());
             } else {
                 return Err(ImageError::UnknownFormat {
@@ -119,7 +131,28 @@ impl FrameSequence {
             format: None,
             frames: 0,
             scratch: Vec::new(),
+            bit_depth: None,
+            sample_depth: false,
+            depth_source: String::new(),
         })
+    }
+
+    /// Read every frame with `bits` significant bits (`None`: from the files and the data, see
+    /// [`FrameSequence::depth_source`]). A pixel above `2^bits - 1` is an error naming it.
+    pub fn set_bit_depth(&mut self, bits: Option<u8>) {
+        self.bit_depth = bits;
+    }
+
+    /// Read every file at the depth of its samples (the PGM maxval, PNG/TIFF sample size): for
+    /// readers to whom the grey levels' resolution does not matter (CT slices).
+    pub fn keep_sample_depth(&mut self) {
+        self.sample_depth = true;
+    }
+
+    /// How the significant bits were found, once the first frame is read: "given",
+    /// "from the PGM maxval", "from the data", ...
+    pub fn depth_source(&self) -> &str {
+        &self.depth_source
     }
 
     /// The files in reading order.
@@ -188,18 +221,81 @@ impl FrameSequence {
         }
     }
 
-    fn accept(&mut self, img: &GrayImage, info: FrameInfo) -> Result<FrameInfo, ImageError> {
+    /// The significant bits of `img` under the sequence's rule, and where they came from.
+    fn depth_of(&self, img: &GrayImage) -> (u8, DepthSource) {
+        if let Some(b) = self.bit_depth {
+            return (b, DepthSource::Given);
+        }
+        if let Some(f) = self.format {
+            // Every frame is read at the first frame's depth (a later frame that needs more is
+            // an error, not a silent change of the threshold's resolution).
+            let source = if self.depth_source.starts_with("from the data") {
+                DepthSource::Data
+            } else {
+                DepthSource::File
+            };
+            // A deeper file later on is held to the first frame's bits; a shallower one is a
+            // format change (below).
+            return (f.bit_depth, source);
+        }
+        if img.bit_depth == 16 && !self.sample_depth {
+            // 16-bit samples with no declaration: 10- and 12-bit cameras write these.
+            (super::depth_from_data(&img.pixels), DepthSource::Data)
+        } else {
+            (img.bit_depth, DepthSource::File)
+        }
+    }
+
+    fn accept(&mut self, img: &mut GrayImage, info: FrameInfo) -> Result<FrameInfo, ImageError> {
+        let sample_bits = img.bit_depth;
+        let (bits, source) = self.depth_of(img);
+        let frame_path = || {
+            if info.page > 0 {
+                format!("{} (page {})", info.path.display(), info.page)
+            } else {
+                info.path.display().to_string()
+            }
+        };
+        if self.format.is_none() {
+            self.depth_source = match source {
+                DepthSource::Given => "given (--bit-depth)".to_string(),
+                DepthSource::File => format!("from the file ({sample_bits}-bit samples)"),
+                DepthSource::Data => format!(
+                    "from the data (16-bit samples, largest pixel of the first frame {};                      --bit-depth sets them)",
+                    img.pixels.iter().copied().max().unwrap_or(0)
+                ),
+            };
+        }
+        if bits > sample_bits {
+            return Err(ImageError::Unsupported {
+                path: frame_path(),
+                what: format!(
+                    "--bit-depth {bits} is more than its {sample_bits}-bit samples hold (give at most {sample_bits})"
+                ),
+            });
+        }
+        if bits < sample_bits || source == DepthSource::Given {
+            let max = super::max_for_depth(bits);
+            if let Some(i) = img.pixels.iter().position(|&p| p > max) {
+                let w = img.width.max(1) as usize;
+                return Err(ImageError::AboveDepth {
+                    path: frame_path(),
+                    x: (i % w) as u32,
+                    y: (i / w) as u32,
+                    value: img.pixels[i],
+                    max,
+                    bits,
+                    source_of_bits: self.depth_source.clone(),
+                });
+            }
+            img.bit_depth = bits;
+        }
         let got = img.format();
         match self.format {
             None => self.format = Some(got),
             Some(expected) if expected != got => {
-                let path = if info.page > 0 {
-                    format!("{} (page {})", info.path.display(), info.page)
-                } else {
-                    info.path.display().to_string()
-                };
                 return Err(ImageError::FormatChange {
-                    path,
+                    path: frame_path(),
                     frame: info.index,
                     expected,
                     got,
@@ -293,6 +389,42 @@ mod tests {
     }
 
     #[test]
+    fn sixteen_bit_samples_are_read_at_the_bits_their_data_need() {
+        let d = TempDir::new("depth");
+        // 10-bit data in 16-bit samples (PGM maxval 65535): read as 10 bit.
+        write_pgm(&frame(4, 3, 16, 1000), &d.0.join("f1.pgm")).unwrap();
+        write_pgm(&frame(4, 3, 16, 700), &d.0.join("f2.pgm")).unwrap();
+        let mut seq = FrameSequence::open(std::slice::from_ref(&d.0)).unwrap();
+        read_all(&mut seq).unwrap();
+        assert_eq!(seq.format().unwrap().bit_depth, 10);
+        assert!(seq.depth_source().contains("from the data"));
+        // A later frame that needs more bits is an error naming it and the remedy.
+        write_pgm(&frame(4, 3, 16, 3000), &d.0.join("f3.pgm")).unwrap();
+        let mut seq = FrameSequence::open(std::slice::from_ref(&d.0)).unwrap();
+        let err = read_all(&mut seq).unwrap_err().to_string();
+        assert!(
+            err.contains("f3.pgm") && err.contains("--bit-depth"),
+            "{err}"
+        );
+        // Given bits are used as given.
+        let mut seq = FrameSequence::open(std::slice::from_ref(&d.0)).unwrap();
+        seq.set_bit_depth(Some(12));
+        read_all(&mut seq).unwrap();
+        assert_eq!(seq.format().unwrap().bit_depth, 12);
+        // Declared bits (a 12-bit PGM) are not second-guessed from a dark first frame.
+        let e = TempDir::new("depth12");
+        write_pgm(&frame(4, 3, 12, 5), &e.0.join("f1.pgm")).unwrap();
+        let mut seq = FrameSequence::open(std::slice::from_ref(&e.0)).unwrap();
+        read_all(&mut seq).unwrap();
+        assert_eq!(seq.format().unwrap().bit_depth, 12);
+        assert_eq!(crate::image::depth_from_data(&[0, 300]), 10);
+        assert_eq!(crate::image::depth_from_data(&[2047]), 12);
+        assert_eq!(crate::image::depth_from_data(&[3]), 8);
+        assert_eq!(crate::image::declared_depth(Some(10), &[1023]), 10);
+        assert_eq!(crate::image::declared_depth(Some(10), &[64 * 1023]), 16);
+    }
+
+    #[test]
     fn size_or_depth_change_mid_sequence_names_the_file() {
         let d = TempDir::new("change");
         write_pgm(&frame(4, 3, 16, 1), &d.0.join("f1.pgm")).unwrap();
@@ -310,6 +442,9 @@ mod tests {
             "{msg}"
         );
 
+        // A declared depth (12-bit PGMs) then another (10 bit): a change of format.
+        write_pgm(&frame(4, 3, 12, 1), &d.0.join("f1.pgm")).unwrap();
+        write_pgm(&frame(4, 3, 12, 2), &d.0.join("f2.pgm")).unwrap();
         write_pgm(&frame(4, 3, 10, 3), &d.0.join("f3.pgm")).unwrap();
         let mut seq = FrameSequence::open(std::slice::from_ref(&d.0)).unwrap();
         let err = read_all(&mut seq).unwrap_err();

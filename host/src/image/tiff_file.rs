@@ -7,8 +7,46 @@ use std::path::Path;
 
 use tiff::ColorType;
 use tiff::decoder::{Decoder, DecodingResult};
+use tiff::tags::Tag;
 
-use super::{GrayImage, ImageError, io_err};
+use super::{GrayImage, ImageError, declared_depth, depth_for_max, io_err};
+use crate::limits::check_image;
+
+/// A TIFF colour layout in words ("RGB, 8 bit per sample").
+fn layout_name(c: ColorType) -> String {
+    let (what, bits) = match c {
+        ColorType::Gray(b) => ("grey", b),
+        ColorType::RGB(b) => ("RGB", b),
+        ColorType::RGBA(b) => ("RGBA", b),
+        ColorType::GrayA(b) => ("grey with alpha", b),
+        ColorType::Palette(b) => ("palette", b),
+        ColorType::CMYK(b) => ("CMYK", b),
+        ColorType::YCbCr(b) => ("YCbCr", b),
+        ColorType::CMYKA(b) => ("CMYK with alpha", b),
+        ColorType::Lab(b) => ("Lab", b),
+        ColorType::Multiband { bit_depth, .. } => ("several samples per pixel", bit_depth),
+        _ => ("another colour type", 0),
+    };
+    if bits > 0 {
+        format!("{what}, {bits} bit per sample")
+    } else {
+        what.to_string()
+    }
+}
+
+/// A TIFF decoding error of page `page` of `name`; a file that ends early says so.
+fn tiff_error(name: &str, page: usize, source: tiff::TiffError) -> ImageError {
+    let path = format!("{name} (page {page})");
+    match source {
+        tiff::TiffError::IoError(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => {
+            ImageError::Truncated {
+                path,
+                what: "the file ends inside this page's header or pixel data".into(),
+            }
+        }
+        source => ImageError::Tiff { path, source },
+    }
+}
 
 /// The pages of one TIFF file, decoded on demand.
 #[derive(Debug)]
@@ -33,10 +71,7 @@ pub fn read_tiff_pages(path: &Path) -> Result<TiffPages<BufReader<File>>, ImageE
 impl<R: Read + Seek> TiffPages<R> {
     /// `name` is used in error messages.
     pub fn new(input: R, name: &str) -> Result<Self, ImageError> {
-        let decoder = Decoder::new(input).map_err(|source| ImageError::Tiff {
-            path: name.to_string(),
-            source,
-        })?;
+        let decoder = Decoder::new(input).map_err(|source| tiff_error(name, 0, source))?;
         Ok(Self {
             decoder,
             name: name.to_string(),
@@ -47,10 +82,7 @@ impl<R: Read + Seek> TiffPages<R> {
     }
 
     fn tiff_err(&self, page: usize) -> impl Fn(tiff::TiffError) -> ImageError + '_ {
-        move |source| ImageError::Tiff {
-            path: format!("{} (page {page})", self.name),
-            source,
-        }
+        move |source| tiff_error(&self.name, page, source)
     }
 
     /// The next page, `None` after the last one.
@@ -75,6 +107,14 @@ impl<R: Read + Seek> TiffPages<R> {
         self.started = true;
         self.page += 1;
         let (w, h) = self.decoder.dimensions().map_err(self.tiff_err(page))?;
+        // The header's size against the limits before the decoder allocates the page.
+        if let Err(e) = check_image(u64::from(w), u64::from(h)) {
+            self.done = true;
+            return Err(ImageError::BadHeader {
+                path: format!("{} (page {page})", self.name),
+                what: e.to_string(),
+            });
+        }
         let color = self.decoder.colortype().map_err(self.tiff_err(page))?;
         let depth = match color {
             ColorType::Gray(8) => 8,
@@ -84,7 +124,8 @@ impl<R: Read + Seek> TiffPages<R> {
                 return Err(ImageError::Unsupported {
                     path: format!("{} (page {page})", self.name),
                     what: format!(
-                        "TIFF layout {other:?} (frames must be one grey sample of 8 or 16 bit)"
+                        "TIFF layout {} (frames must be one grey sample of 8 or 16 bit)",
+                        layout_name(other)
                     ),
                 });
             }
@@ -110,6 +151,17 @@ impl<R: Read + Seek> TiffPages<R> {
                     what: "TIFF sample format (frames must be unsigned integers)".into(),
                 });
             }
+        }
+        if depth == 16 {
+            // MaxSampleValue: what the writer says the samples reach (a 10-bit camera: 1023).
+            let declared = self
+                .decoder
+                .find_tag_unsigned::<u32>(Tag::MaxSampleValue)
+                .ok()
+                .flatten()
+                .and_then(|m| u16::try_from(m).ok())
+                .map(depth_for_max);
+            img.bit_depth = declared_depth(declared, &img.pixels);
         }
         if img.pixels.len() != w as usize * h as usize {
             self.done = true;

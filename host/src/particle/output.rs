@@ -203,6 +203,17 @@ pub fn write_all(
     dir: &Path,
     reference: Option<&super::builtin::Target>,
 ) -> Result<(), ParticleError> {
+    // What `simulate --shape` will read back must be a body the DEM takes: finite numbers within
+    // its size limits, checked before anything is written.
+    let members: Vec<(nalgebra::Vector3<f64>, f64)> = model
+        .spheres
+        .iter()
+        .map(|s| (nalgebra::Vector3::from(s.centre), s.radius))
+        .collect();
+    crate::dem::shape::Clump::new(&members).map_err(|e| ParticleError::File {
+        path: dir.join("clump.csv").display().to_string(),
+        message: format!("the clump would not be a valid DEM body: {e}"),
+    })?;
     std::fs::create_dir_all(dir).map_err(|e| file_err(dir, e))?;
     write(&dir.join("clump.csv"), &clump_csv(model))?;
     let sq = toml::to_string(&model.superquadric).map_err(|e| file_err(dir, e))?;

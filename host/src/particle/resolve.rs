@@ -41,6 +41,18 @@ pub fn resolve_shape(
         };
     }
     if !Path::new(name).is_file() {
+        // A name that looks like a path is a missing file, not a mistyped built-in name.
+        let looks_like_path = name.contains(['/', '\\', '.']);
+        if looks_like_path {
+            return Err(ParticleError::File {
+                path: name.to_string(),
+                message: if Path::new(name).exists() {
+                    "not a file (a clump CSV `x,y,z,r` in metres is expected)".into()
+                } else {
+                    "no such file (a clump CSV `x,y,z,r` in metres, or P1, P2, P3)".into()
+                },
+            });
+        }
         return Err(ParticleError::UnknownShape(name.to_string()));
     }
     match model {

@@ -39,6 +39,12 @@ pub fn parse_clump(r: impl Read, name: &str) -> Result<Vec<SphereSpec>, Particle
     for (k, rec) in rdr.records().enumerate() {
         let rec = rec.map_err(|e| err(e.to_string()))?;
         let line = rec.position().map_or(k as u64 + 1, |p| p.line());
+        crate::limits::check(
+            "spheres in a clump file",
+            spheres.len() as u64 + 1,
+            crate::limits::MAX_CLUMP_SPHERES,
+        )
+        .map_err(|e| err(format!("line {line}: {e}")))?;
         let fields: Vec<&str> = rec.iter().collect();
         if k == 0 && fields == ["x", "y", "z", "r"] {
             continue;

@@ -15,6 +15,8 @@ pub fn read_stack(path: &Path) -> Result<(Vec<bool>, [usize; 3]), ParticleError>
     };
     let mut seq =
         FrameSequence::open(&[path.to_path_buf()]).map_err(|e| file_err(e.to_string()))?;
+    // A slice is inside or outside; how many bits its grey levels carry does not matter.
+    seq.keep_sample_depth();
     let mut img = GrayImage::new(0, 0, 8);
     let mut inside = Vec::new();
     let mut size: Option<(u32, u32)> = None;
@@ -34,6 +36,13 @@ pub fn read_stack(path: &Path) -> Result<(Vec<bool>, [usize; 3]), ParticleError>
             }
             _ => {}
         }
+        let voxels = (inside.len() + img.pixels.len()) as u64;
+        crate::limits::check(
+            "voxels of the stack",
+            voxels,
+            crate::limits::MAX_STACK_VOXELS,
+        )
+        .map_err(|e| file_err(format!("slice {slices}: {e}")))?;
         inside.extend(img.pixels.iter().map(|&p| p > 0));
         slices += 1;
     }

@@ -58,6 +58,13 @@ pub struct Summary {
     pub impacts: usize,
     pub finished: usize,
     pub unfinished: usize,
+    /// Impacts that gained kinetic energy even at the finest time step (flagged in the
+    /// `energy_gain` column of collisions.csv and not qualified).
+    #[serde(default)]
+    pub energy_gain: usize,
+    /// Finished impacts that rebound faster than they came (e > 1).
+    #[serde(default)]
+    pub e_above_1: usize,
     /// Table 4/5/7 statistics over the finished impacts.
     pub observables: BTreeMap<String, Option<Describe>>,
     /// Table 6: ns_c (parts touching per impact), rs_c_um (radii of those parts, pooled).
@@ -76,11 +83,26 @@ pub enum OutputError {
 }
 
 /// The table of a batch's results (rows in particle order).
+/// An impact that gains energy is flagged (`energy_gain` = 1) and not qualified: its rebound is an
+/// artefact of the time step, not physics.
 pub fn table(results: &[(u64, ImpactStart, ImpactOutcome)]) -> CollisionTable {
-    let (rows, extra): (Vec<_>, Vec<_>) = results.iter().map(|(i, s, o)| observe(*i, s, o)).unzip();
+    let (rows, extra): (Vec<_>, Vec<_>) = results
+        .iter()
+        .map(|(i, s, o)| {
+            let (mut row, mut extra) = observe(*i, s, o);
+            let gain = o.gains_energy();
+            row.qualified &= !gain;
+            extra.push(u8::from(gain).to_string());
+            (row, extra)
+        })
+        .unzip();
     CollisionTable {
         rows,
-        extra_columns: EXTRA_COLUMNS.iter().map(|s| s.to_string()).collect(),
+        extra_columns: EXTRA_COLUMNS
+            .iter()
+            .chain(&["energy_gain"])
+            .map(|s| s.to_string())
+            .collect(),
         extra,
     }
 }
@@ -145,13 +167,19 @@ pub fn summarise(
             .collect::<Vec<f64>>()
     });
     contacts.insert("rs_c_um".to_string(), radii.and_then(describe));
+    let energy_gain = table
+        .extra_f64("energy_gain")
+        .map_or(0, |v| v.iter().filter(|x| **x == 1.0).count());
+    let e_above_1 = table.qualified().filter(|r| r.e > 1.0).count();
     Summary {
+        energy_gain,
+        e_above_1,
         tool: "analyse simulate".into(),
         run: run.clone(),
         shard,
         impacts: table.rows.len(),
         finished,
-        unfinished: table.rows.len() - finished,
+        unfinished: (table.rows.len() - finished).saturating_sub(energy_gain),
         observables,
         contacts,
         wall_time_s,

@@ -5,9 +5,10 @@
 use std::path::Path;
 
 /// Each top-level module and its layer (lib.rs); the modules beside the stack take the layer of
-/// what they may use: `image` is a leaf, `synthetic` sits on the vocabulary, `bench` on top.
-const LAYERS: [(&str, u8); 16] = [
+/// what they may use: `image` and `limits` are leaves, `synthetic` sits on the vocabulary, `bench` on top.
+const LAYERS: [(&str, u8); 17] = [
     ("dem", 1),
+    ("limits", 1),
     ("image", 1),
     ("experiment", 2),
     ("collisions", 2),

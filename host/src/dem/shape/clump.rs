@@ -7,6 +7,13 @@ use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 use super::union_mass::union_moments;
 use super::{MassProps, ShapeError, ShapeGeometry};
 
+/// Smallest member radius the DEM takes (m): 0.1 um, a tenth of a micrometre-scale particle's
+/// finest feature; the time step (proportional to the radius) stays above ~1e-10 s.
+pub const MIN_RADIUS: f64 = 1e-7;
+/// Largest member radius, and farthest centre from the clump's origin (m): far above any
+/// particle, low enough that no mass or inertia overflows.
+pub const MAX_RADIUS: f64 = 1e3;
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct Clump {
     /// Member centres in the principal frame.
@@ -60,9 +67,20 @@ impl Clump {
         for (i, (c, r)) in spheres.iter().enumerate() {
             if !(*r > 0.0 && r.is_finite() && c.iter().all(|v| v.is_finite())) {
                 return Err(ShapeError::Invalid(format!(
-                    "sphere {}: centre {:?} radius {r} (radius must be > 0, all finite)",
+                    "sphere {}: centre ({}, {}, {}) radius {r} (radius must be > 0, all finite)",
                     i + 1,
-                    c.as_slice()
+                    c.x,
+                    c.y,
+                    c.z
+                )));
+            }
+            if !(MIN_RADIUS..=MAX_RADIUS).contains(r) || c.amax() > MAX_RADIUS {
+                return Err(ShapeError::Invalid(format!(
+                    "sphere {}: radius {r:e} m, centre {:e} m from the origin: radii must lie in \
+                     {MIN_RADIUS:e}..={MAX_RADIUS:e} m and centres within {MAX_RADIUS:e} m (the \
+                     time step scales with the radius: a degenerate one never finishes)",
+                    i + 1,
+                    c.amax()
                 )));
             }
         }

@@ -34,6 +34,13 @@ impl Superquadric {
                 "superquadric half-lengths must be > 0, got {a}, {b}, {c}"
             )));
         }
+        let (lo, hi) = (super::clump::MIN_RADIUS, super::clump::MAX_RADIUS);
+        if [a, b, c].iter().any(|v| !(lo..=hi).contains(v)) {
+            return Err(ShapeError::Invalid(format!(
+                "superquadric half-lengths {a:e}, {b:e}, {c:e} m: each must lie in {lo:e}..={hi:e} m (the \
+                 time step scales with the size: a degenerate one never finishes)"
+            )));
+        }
         if !(n1 >= 2.0 && n2 >= 2.0 && n1.is_finite() && n2.is_finite()) {
             return Err(ShapeError::Invalid(format!(
                 "superquadric blockiness must be >= 2 (convex), got n1 = {n1}, n2 = {n2}"

@@ -10,6 +10,7 @@ use clap::builder::PossibleValue;
 use rebound_host::analysis::output::{ReportOptions, Written};
 use rebound_host::analysis::rows::Units;
 use rebound_host::experiment::JIANG2019;
+use rebound_host::limits;
 use rebound_host::report::{REFERENCES, Reference, TrendConfig};
 
 #[derive(Debug, Args)]
@@ -97,6 +98,12 @@ impl ReportArgs {
         if self.bins == 0 {
             bail!("--bins must be at least 1");
         }
+        limits::check("--bins", self.bins as u64, limits::MAX_BINS)?;
+        limits::check(
+            "--min-bin-count",
+            self.min_bin_count as u64,
+            limits::MAX_IMPACTS,
+        )?;
         Ok(ReportOptions {
             trend: TrendConfig {
                 bins: self.bins,

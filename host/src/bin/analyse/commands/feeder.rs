@@ -8,8 +8,9 @@ use anyhow::bail;
 use clap::ValueEnum;
 use rebound_host::feeder::FeederScenario;
 use rebound_host::feeder::report::{Driver, compare};
+use rebound_host::limits;
 
-use crate::args::out::check_out_dir;
+use crate::args::out::OutDir;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum OnOff {
@@ -54,15 +55,27 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if !(a.duration > 1.0 && a.duration <= 3600.0) {
         bail!("--duration must be in (1, 3600] s");
     }
-    if a.sweep_step.is_nan() || a.sweep_step < 0.0 {
-        bail!("--sweep-step must be >= 0");
+    if !(a.sweep_step.is_finite() && a.sweep_step >= 0.0) {
+        bail!("--sweep-step must be a number >= 0 (0: no sweep)");
     }
+    if !a.fixed.is_finite() {
+        bail!("--fixed must be a number, got {}", a.fixed);
+    }
+    limits::check("--step-runs", u64::from(a.step_runs), limits::MAX_STEP_RUNS)?;
     let mut scenario = match &a.scenario {
         Some(p) => FeederScenario::load(p)?,
         None => FeederScenario::jiang2019(),
     };
     if let Some(seed) = a.seed {
         scenario.seed = seed;
+    }
+    if a.sweep_step > 0.0 {
+        let points = ((scenario.max_hz - scenario.min_hz) / a.sweep_step).floor() + 1.0;
+        limits::check_f64(
+            "sweep points ((max_hz - min_hz) / --sweep-step + 1)",
+            points,
+            limits::MAX_SWEEP_POINTS as f64,
+        )?;
     }
     if a.controller == OnOff::Off && !(scenario.min_hz..=scenario.max_hz).contains(&a.fixed) {
         bail!(
@@ -72,13 +85,16 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             scenario.max_hz
         );
     }
-    check_out_dir(&a.out)?;
+    let inputs: Vec<PathBuf> = a.scenario.iter().cloned().collect();
+    let mut out = OutDir::prepare(&a.out, "feeder", &inputs)?;
     let driver = match a.controller {
         OnOff::On => Driver::Controller,
         OnOff::Off => Driver::Fixed(a.fixed),
     };
     let report = compare(&scenario, driver, a.duration, a.sweep_step, a.step_runs);
-    let path = report.write(&a.out)?;
+    let written = report.write(out.path()?)?;
+    out.commit()?;
+    let path = a.out.join(written.file_name().unwrap_or_default());
 
     let step = report.step_response.as_ref();
     if let Some(r) = step {

@@ -11,10 +11,11 @@ use rebound_host::analysis::output::write_outputs_with_truth;
 use rebound_host::analysis::record_stream::{StreamError, StreamWriter};
 use rebound_host::analysis::rows::RecordRows;
 use rebound_host::collisions::CollisionTable;
+use rebound_host::image::FrameSequence;
 use rebound_shared::record::Estimator;
 use rebound_shared::threshold::{Polarity, PolarityMode};
 
-use crate::args::out::{check_out_dir, check_out_file};
+use crate::args::out::{OutDir, check_not_input, check_out_file};
 use crate::args::report::{ReportArgs, UnitArgs};
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -72,6 +73,11 @@ pub struct Args {
     /// Smallest blob counted as a particle, px [default: 3].
     #[arg(long)]
     pub min_area: Option<u32>,
+    /// Significant bits of the pixels, 1..=16 [default: the PGM maxval, a PNG's sBIT or a TIFF's
+    /// MaxSampleValue; for other 16-bit samples the bits the first frame's largest pixel needs,
+    /// rounded up to an even count: 10- and 12-bit cameras write 16-bit files].
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=16))]
+    pub bit_depth: Option<u8>,
     /// Also write the record stream (what the firmware would send) to this file.
     #[arg(long)]
     pub records: Option<PathBuf>,
@@ -106,6 +112,7 @@ impl Args {
             pre_spin_max_rev_s: self.pre_spin_max.unwrap_or(d.pre_spin_max_rev_s),
             min_area_px: self.min_area.unwrap_or(d.min_area_px),
             track_points: d.track_points,
+            bit_depth: self.bit_depth,
         })
     }
 }
@@ -129,9 +136,14 @@ pub fn run(args: Args) -> Result<()> {
     // bytes per frame) and written with the analysis folder.
     let opts = args.options()?;
     let report = args.report.options()?;
-    check_out_dir(&args.report.out)?;
+    // The inputs: the paths given, every frame file they list, and the truth file.
+    let mut inputs = args.paths.clone();
+    inputs.extend(FrameSequence::open(&args.paths)?.files().iter().cloned());
+    inputs.extend(args.truth.iter().cloned());
+    let mut out = OutDir::prepare(&args.report.out, "frames", &inputs)?;
     if let Some(p) = &args.records {
-        check_out_file(p)?;
+        check_not_input(p, &inputs)?;
+        check_out_file(p, &args.report.out)?;
     }
     let truth = args
         .truth
@@ -170,25 +182,28 @@ pub fn run(args: Args) -> Result<()> {
     }
     if let Some(f) = run.format {
         eprintln!(
-            "{} frames of {f} from {} files; substrate line at y = {}",
+            "{} frames of {f} from {} files (significant bits {}); substrate line at y = {}",
             run.frames,
             run.files,
+            run.depth_source,
             run.substrate_y_px
                 .map_or_else(|| "(none found)".to_string(), |y| format!("{y} px"))
         );
     }
     if let (Some(w), Some(p)) = (stream, &args.records) {
         let bytes = w.finish()?;
-        std::fs::write(p, bytes).with_context(|| format!("{}: cannot create", p.display()))?;
+        let tmp = out.file(p)?;
+        std::fs::write(&tmp, bytes).with_context(|| format!("{}: cannot create", p.display()))?;
     }
     let written = write_outputs_with_truth(
         &rows,
         &opts.units,
         &Default::default(),
-        &args.report.out,
+        out.path()?,
         &report,
         truth.as_ref(),
     )?;
+    out.commit()?;
     args.report.print(&written);
     Ok(())
 }

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::Context;
 use rebound_host::simulation::output::{merge, write};
 
-use crate::args::out::check_out_dir;
+use crate::args::out::OutDir;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -17,10 +17,11 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    check_out_dir(&a.out)?;
+    let mut out = OutDir::prepare(&a.out, "merge", &a.dirs)?;
     let dirs: Vec<&std::path::Path> = a.dirs.iter().map(PathBuf::as_path).collect();
     let (table, summary) = merge(&dirs)?;
-    write(&a.out, &table, &summary).with_context(|| format!("writing {}", a.out.display()))?;
+    write(out.path()?, &table, &summary).with_context(|| format!("writing {}", a.out.display()))?;
+    out.commit()?;
     println!(
         "merged {} shard(s): {} impacts -> {}",
         dirs.len(),

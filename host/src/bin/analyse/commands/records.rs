@@ -3,11 +3,11 @@
 use std::io::{BufReader, Read};
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use rebound_host::analysis::output::write_outputs;
 use rebound_host::analysis::record_stream::{decode_stream, describe_stats, stream_drops};
 
-use crate::args::out::check_out_dir;
+use crate::args::out::OutDir;
 use crate::args::report::{ReportArgs, UnitArgs};
 
 #[derive(Debug, clap::Args)]
@@ -23,8 +23,13 @@ pub struct Args {
 pub fn run(args: Args) -> Result<()> {
     let units = args.units.units()?;
     let opts = args.report.options()?;
-    check_out_dir(&args.report.out)?;
     let name = args.input.display().to_string();
+    let inputs = if name == "-" {
+        Vec::new()
+    } else {
+        vec![args.input.clone()]
+    };
+    let mut out = OutDir::prepare(&args.report.out, "records", &inputs)?;
     let input: Box<dyn Read> = if name == "-" {
         Box::new(std::io::stdin().lock())
     } else {
@@ -35,15 +40,21 @@ pub fn run(args: Args) -> Result<()> {
     let decoded = decode_stream(input, &name)?;
     eprintln!("{name}: {}", describe_stats(&decoded.stats, decoded.bytes));
     if decoded.stats.records == 0 {
-        eprintln!("{name}: warning: no record decoded (is this a record stream?)");
+        // Nothing to analyse: an empty-looking analysis folder would read as "no impacts".
+        bail!(
+            "{name}: no record decoded from {} bytes: this is not a record stream (COBS frames \
+             with CRC-32, as `frames --records` and the firmware write); nothing was written",
+            decoded.bytes
+        );
     }
     let written = write_outputs(
         &decoded.rows,
         &units,
         &stream_drops(&decoded.stats),
-        &args.report.out,
+        out.path()?,
         &opts,
     )?;
+    out.commit()?;
     args.report.print(&written);
     Ok(())
 }

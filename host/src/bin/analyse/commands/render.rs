@@ -6,7 +6,7 @@ use anyhow::bail;
 use rebound_host::camera::Scenario;
 use rebound_host::camera::recording::write_render;
 
-use crate::args::out::check_out_dir;
+use crate::args::out::OutDir;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -41,13 +41,17 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             bail!("--frames must be at least 1");
         }
         sc.frames = n;
+        // The limits on frames and released particles, as for a scenario file's `frames`.
+        sc.validate()?;
     }
     if let Some(s) = a.seed {
         sc.seed = s;
     }
-    check_out_dir(&a.out)?;
+    let inputs: Vec<PathBuf> = a.scenario.iter().cloned().collect();
+    let mut out = OutDir::prepare(&a.out, "render", &inputs)?;
     let start = std::time::Instant::now();
-    let r = write_render(&sc, &a.out)?;
+    let r = write_render(&sc, out.path()?)?;
+    out.commit()?;
     let pop = &r.population;
     println!(
         "{} frames of {}x{} with {} particles ({} truth points, {} impacts) in {:.2} s -> {}",

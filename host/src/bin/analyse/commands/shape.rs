@@ -5,13 +5,14 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use rebound_host::image::read_image;
+use rebound_host::limits;
 use rebound_host::particle::builtin;
 use rebound_host::particle::mask::silhouette_from_image;
 use rebound_host::particle::output::{report_md, write_all};
 use rebound_host::particle::pipeline::{ShapeModel, ShapeParams, from_silhouette, from_voxels};
 use rebound_host::particle::stack::read_stack;
 
-use crate::args::out::check_out_dir;
+use crate::args::out::OutDir;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -77,13 +78,36 @@ pub fn run(args: Args) -> Result<()> {
     } else {
         bail!("give an IMAGE, --ct STACK or --builtin P1|P2|P3");
     };
+    // Pixel sizes from 1 nm to 1 m: outside, the clump's numbers over- or underflow.
+    for (flag, v) in [
+        ("--um-per-px", args.um_per_px),
+        ("--um-per-voxel", args.um_per_voxel),
+    ] {
+        if let Some(um) = v
+            && !(um.is_finite() && (1e-3..=1e6).contains(&um))
+        {
+            bail!("{flag} {um:e}: give a pixel size in 1e-3..=1e6 micrometres");
+        }
+    }
+    limits::check(
+        "--max-spheres",
+        args.max_spheres as u64,
+        limits::MAX_CLUMP_SPHERES,
+    )?;
+    if !(1..=4096).contains(&args.bin) {
+        bail!("--bin {}: give 1..=4096 pixels", args.bin);
+    }
+    if !(args.min_radius_um.is_finite() && args.min_radius_um >= 0.0) {
+        bail!("--min-radius-um must be a number >= 0");
+    }
     let params = ShapeParams {
         fill: args.fill,
         max_spheres: args.max_spheres,
         min_radius: args.min_radius_um * 1e-6,
         blockiness: args.blockiness,
     };
-    check_out_dir(&args.out)?;
+    let inputs: Vec<PathBuf> = args.image.iter().chain(&args.ct).cloned().collect();
+    let mut out = OutDir::prepare(&args.out, "shape", &inputs)?;
     let mut reference = None;
     let model: ShapeModel = match source {
         Source::Builtin(name) => {
@@ -112,7 +136,8 @@ pub fn run(args: Args) -> Result<()> {
             )?
         }
     };
-    write_all(&model, &args.out, reference)?;
+    write_all(&model, out.path()?, reference)?;
+    out.commit()?;
     print!("{}", report_md(&model, reference));
     println!("{}", serde_json::to_string(&model.report)?);
     Ok(())

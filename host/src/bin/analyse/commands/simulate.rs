@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use anyhow::{Context, anyhow, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use rebound_host::dem::shape::Model;
+use rebound_host::limits;
 use rebound_host::particle::resolve::{clumps_of, resolve_shape};
 use rebound_host::particle::set::load_dir;
 use rebound_host::simulation::batch::Batch;
@@ -13,7 +14,7 @@ use rebound_host::simulation::observed::{self, Outcome, PlanError};
 use rebound_host::simulation::output::Shard;
 
 use crate::args::model::{ContactArgs, EffectArgs, ParticleArgs, VelocityArgs};
-use crate::args::out::check_out_dir;
+use crate::args::out::OutDir;
 
 /// The defaults that differ from `analyse diagnose`'s: a DEM batch names its model and shape (the
 /// paper reports both models and three shapes, none is the batch), and its records are the
@@ -53,6 +54,20 @@ pub struct Args {
     effects: EffectArgs,
 }
 
+/// The effects switched on, `NAME=VALUE, ...`.
+fn effects_text(effects: &rebound_host::effects::Effects) -> String {
+    let on: Vec<String> = effects
+        .active()
+        .iter()
+        .map(|(e, v)| format!("{}={v}", e.name()))
+        .collect();
+    if on.is_empty() {
+        "no effect".into()
+    } else {
+        on.join(", ")
+    }
+}
+
 fn parse_shard(s: &str) -> Result<Shard, String> {
     let (k, n) = s
         .split_once('/')
@@ -73,6 +88,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if a.n == 0 {
         bail!("--n must be at least 1");
     }
+    limits::check("--n", a.n, limits::MAX_IMPACTS)?;
     if a.shape_set.is_some() && model != Model::MultiSphere {
         bail!("--shape-set holds clumps: use --model ms");
     }
@@ -89,7 +105,16 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             other => other.into(),
         },
     )?;
-    check_out_dir(&a.out)?;
+    // A --shape that names a file is an input; so is every file of a --shape-set.
+    let mut inputs: Vec<PathBuf> = a.shape_set.iter().cloned().collect();
+    inputs.extend(
+        a.particle
+            .shape
+            .iter()
+            .map(PathBuf::from)
+            .filter(|p| p.exists()),
+    );
+    let mut out = OutDir::prepare(&a.out, "simulate", &inputs)?;
     let (shape_name, shape, shape_note, set) = match (&a.particle.shape, &a.shape_set) {
         (_, Some(dir)) => {
             let set = load_dir(dir)?;
@@ -104,6 +129,15 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         (None, None) => bail!("give --shape or --shape-set"),
     };
     let (vn, vt) = a.velocities.spreads();
+    let fastest = vn.mean.abs().hypot(vt.mean.abs()) + 3.0 * vn.sd.hypot(vt.sd);
+    let valid = material.max_valid_speed();
+    if fastest > valid {
+        eprintln!(
+            "warning: impact speeds up to {fastest:.3} m/s (means + 3 SD) are beyond the contact \
+             law's validity, {valid:.3} m/s (a tenth of the particle's sound speed sqrt(E / rho)): \
+             e from these impacts is not physical"
+        );
+    }
     let batch = Batch {
         model,
         shape_name: shape_name.clone(),
@@ -142,10 +176,25 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let outcome = outcome?;
     outcome
-        .write(&a.out)
+        .write(out.path()?)
         .with_context(|| format!("writing {}", a.out.display()))?;
+    out.commit()?;
 
     let summary = outcome.summary();
+    if summary.energy_gain > 0 {
+        eprintln!(
+            "warning: {} of {} impacts gained kinetic energy even at a 16 times shorter time step \
+             (flagged in the energy_gain column of collisions.csv, not qualified)",
+            summary.energy_gain, summary.impacts
+        );
+    }
+    if summary.e_above_1 > 0 {
+        eprintln!(
+            "warning: {} qualified impacts rebound with e > 1 (counted as e_above_1 in \
+             summary.json)",
+            summary.e_above_1
+        );
+    }
     let impacts = outcome.table().rows.len();
     let qualified = outcome.table().qualified().count();
     let out = a.out.display();
@@ -170,20 +219,20 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             batch_line();
         }
         Outcome::Effects { effects, .. } => println!(
-            "{} impacts ({} qualified, {} rejected by the lens or unfinished) with {:?} in {:.2} s \
+            "{} impacts ({} qualified, {} rejected by the lens or unfinished) with {} in {:.2} s \
              -> {out}",
             impacts,
             qualified,
             impacts - qualified,
-            effects.active(),
+            effects_text(effects),
             summary.wall_time_s,
         ),
         Outcome::RenderedEffects { effects, .. } => {
             // The rendered batch with effects prints no statistics (its table is mostly rejected).
             println!(
-                "camera: {qualified} of {impacts} impacts measured and qualified with {:?} in \
+                "camera: {qualified} of {impacts} impacts measured and qualified with {} in \
                  {:.2} s -> {out}",
-                effects.active(),
+                effects_text(effects),
                 summary.wall_time_s,
             );
             return Ok(());

@@ -9,17 +9,18 @@ use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use rebound_host::camera::Observation;
-use rebound_host::diagnose::Options;
-use rebound_host::diagnose::measured::load;
+use rebound_host::diagnose::measured::load_counted;
 use rebound_host::diagnose::report::{short, write_outputs};
 use rebound_host::diagnose::run::diagnose;
 use rebound_host::diagnose::selfcheck::self_check;
+use rebound_host::diagnose::{Options, min_measured};
 use rebound_host::effects::ALL;
+use rebound_host::limits;
 use rebound_host::particle::resolve::resolve_shape;
 use rebound_host::simulation::effects::Setup;
 
 use crate::args::model::{ContactArgs, EffectArgs, ParticleArgs, VelocityArgs};
-use crate::args::out::check_out_dir;
+use crate::args::out::OutDir;
 use candidates::{Candidate, TrimmedCandidate, candidates};
 
 /// The defaults that differ from `analyse simulate`'s: a diagnosis compares a measurement with the
@@ -110,6 +111,25 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if a.n_sim < 50 {
         bail!("--n-sim must be at least 50");
     }
+    limits::check("--n-sim", a.n_sim, limits::MAX_DIAGNOSIS_IMPACTS)?;
+    limits::check("--n-meas", a.n_meas, limits::MAX_DIAGNOSIS_IMPACTS)?;
+    limits::check("--camera-n", a.camera_n, limits::MAX_DIAGNOSIS_IMPACTS)?;
+    limits::check("--perms", a.perms as u64, limits::MAX_RESAMPLES)?;
+    limits::check("--boot", a.boot as u64, limits::MAX_RESAMPLES)?;
+    limits::check("--trials", a.trials as u64, limits::MAX_TRIALS)?;
+    if a.self_check {
+        let need = min_measured(a.holdout);
+        if a.n_meas < need as u64 {
+            bail!(
+                "--n-meas {}: a held-out share of {} needs at least {need} measured impacts",
+                a.n_meas,
+                a.holdout
+            );
+        }
+    }
+    if a.camera_n < 100 {
+        bail!("--camera-n must be at least 100 (fewer rendered particles qualify too few)");
+    }
     if !a.self_check {
         if a.measured.is_none() {
             bail!("give --measured FILE (or --list-effects, --self-check)");
@@ -118,9 +138,19 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             bail!("give --out DIR");
         }
     }
-    if let Some(dir) = &a.out {
-        check_out_dir(dir)?;
-    }
+    let inputs: Vec<PathBuf> = a.measured.iter().cloned().collect();
+    let out = match &a.out {
+        Some(dir) => Some(OutDir::prepare(
+            dir,
+            if a.self_check {
+                "diagnose --self-check"
+            } else {
+                "diagnose"
+            },
+            &inputs,
+        )?),
+        None => None,
+    };
     let material = a.contact.material()?;
     let model = a.particle.model.model();
     let name = a.particle.shape.as_deref().context("give --shape")?;
@@ -141,27 +171,41 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         holdout: a.holdout,
         seed: a.seed,
         n_sim: a.n_sim,
-        boot: a.boot.max(20),
-        perms: a.perms.max(19),
+        boot: a.boot,
+        perms: a.perms,
         baseline: a.effects.effects(),
-        camera_particles: a.camera_n.max(100),
+        camera_particles: a.camera_n,
         ..Options::default()
     };
+    opt.check()?;
     if a.self_check {
-        return run_self_check(&a, setup, &opt);
+        return run_self_check(&a, setup, &opt, out);
     }
-    let (Some(path), Some(out)) = (&a.measured, &a.out) else {
-        unreachable!("checked above");
+    let (Some(path), Some(dir), Some(mut out)) = (&a.measured, &a.out, out) else {
+        bail!("give --measured FILE and --out DIR");
     };
-    let m = load(path, a.table.as_deref())?;
+    let (m, dropped) = load_counted(path, a.table.as_deref(), a.holdout)?;
+    if let Some(d) = dropped.filter(|d| d.dropped > 0) {
+        eprintln!("{}: warning: {d}", path.display());
+    }
     let (d, samples) = diagnose(&setup, &m, &opt)?;
-    write_outputs(out, &d, &samples).with_context(|| format!("writing {}", out.display()))?;
+    write_outputs(out.path()?, &d, &samples)
+        .with_context(|| format!("writing {}", dir.display()))?;
+    out.commit()?;
+    for n in d.notes.iter().filter(|n| n.starts_with("zero spread")) {
+        eprintln!("{}: warning: {n}", path.display());
+    }
     print!("{}", short(&d));
-    println!("-> {}", out.display());
+    println!("-> {}", dir.display());
     Ok(())
 }
 
-fn run_self_check(a: &Args, setup: Setup, opt: &Options) -> anyhow::Result<()> {
+fn run_self_check(
+    a: &Args,
+    setup: Setup,
+    opt: &Options,
+    out: Option<OutDir>,
+) -> anyhow::Result<()> {
     // The trials' "measured" impacts are simulated through the stand-in, so a rendered held-out
     // check would compare two different lenses.
     let setup = if let Observation::Rendered(_) = setup.observation {
@@ -176,11 +220,11 @@ fn run_self_check(a: &Args, setup: Setup, opt: &Options) -> anyhow::Result<()> {
         setup
     };
     let s = self_check(&setup, opt, a.trials.max(1), a.n_meas, a.identifiable_only)?;
-    if let Some(dir) = &a.out {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-        let path = dir.join("selfcheck.json");
+    if let (Some(mut out), Some(dir)) = (out, &a.out) {
+        let path = out.path()?.join("selfcheck.json");
         std::fs::write(&path, serde_json::to_string_pretty(&s)?)
-            .with_context(|| format!("writing {}", path.display()))?;
+            .with_context(|| format!("writing {}", dir.join("selfcheck.json").display()))?;
+        out.commit()?;
     }
     self_check_text::print(&s);
     println!("{}", serde_json::to_string(&s.summary())?);

@@ -2,6 +2,11 @@
 
 use rebound_host::diagnose::selfcheck::{SelfCheck, confusion_text};
 
+/// A value to `digits` decimals, `-` when there is none.
+fn opt(v: Option<f64>, digits: usize) -> String {
+    v.map_or_else(|| "-".to_string(), |x| format!("{x:.digits$}"))
+}
+
 pub fn print(s: &SelfCheck) {
     let id = &s.identifiability;
     println!(
@@ -17,7 +22,7 @@ pub fn print(s: &SelfCheck) {
     }
     for t in &s.trials {
         println!(
-            "hidden {:>20} {:>9.4}{} -> verdict {:>20}{}  top {:>20}  rank {:?}  fitted {:?}  shrink {:?} (truth {:?}; above the floor {:?})  p {:.3}",
+            "hidden {:>20} {:>9.4}{} -> verdict {:>20}{}  top {:>20}  rank {}  fitted {}  shrink {} (truth {}; above the floor {})  p {:.3}",
             t.hidden,
             t.strength,
             if t.identifiable { " " } else { "*" },
@@ -28,11 +33,11 @@ pub fn print(s: &SelfCheck) {
                 format!(" (rivals {})", t.rivals.join(", "))
             },
             t.top,
-            t.rank,
-            t.fitted.map(|x| (x * 1e4).round() / 1e4),
-            t.shrink.map(|x| (x * 1e3).round() / 1e3),
-            t.truth_shrink.map(|x| (x * 1e3).round() / 1e3),
-            t.excess_shrink.map(|x| (x * 1e3).round() / 1e3),
+            opt(t.rank.map(|r| r as f64), 0),
+            opt(t.fitted, 4),
+            opt(t.shrink, 3),
+            opt(t.truth_shrink, 3),
+            opt(t.excess_shrink, 3),
             t.p_value
         );
     }
