@@ -107,7 +107,7 @@ fn options_are_checked_before_anything_is_written() {
             "simulate", "--model", "ms", "--shape", "P1", "--n", "4", "--cor", "1.5", "--out", o,
         ],
         &out,
-        "cor",
+        "COR",
     );
     // An output folder that cannot be created is refused before the batch runs.
     let file = d.join("file");

@@ -10,7 +10,7 @@ use crate::support::{Run, analyse, scratch};
 
 /// Four separated particles falling onto y = 370, rebounding with en 0.3..0.6 and spins
 /// 0..400 rev/s.
-fn scene() -> Scene {
+pub(crate) fn scene() -> Scene {
     let mut s = Scene::jiang2019();
     for (k, (x, en, spin)) in [
         (60.0, 0.3, 0.0),
@@ -38,7 +38,7 @@ fn scene() -> Scene {
     s
 }
 
-fn write_frames(s: &Scene, dir: &Path, n: u64) {
+pub(crate) fn write_frames(s: &Scene, dir: &Path, n: u64) {
     let mut img = GrayImage::new(0, 0, 0);
     for k in 0..n {
         s.render(k, &mut img);
@@ -296,7 +296,7 @@ fn bad_frames_are_clear_errors() {
             "--window",
             "1",
         ],
-        &["refuses", "WindowTooShort"],
+        &["refuses", "window", "at least 2"],
     );
     let _ = std::fs::remove_dir_all(&d);
 }

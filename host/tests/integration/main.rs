@@ -1,6 +1,7 @@
 //! One integration-test binary per crate: each module was its own binary, and linking a dozen
 //! copies of the host library cost minutes and gigabytes on CI.
 
+mod bad_input;
 mod camera_lens;
 mod cli;
 mod dem_batch;
@@ -9,6 +10,7 @@ mod diagnose_selfcheck;
 mod effect_signatures;
 mod feeder;
 mod frames_cli;
+mod fuzz;
 mod layers;
 mod records_cli;
 mod records_pipeline;
