@@ -15,6 +15,13 @@ pub const MAX_IMPACTS: u64 = 1_000_000;
 pub const MAX_CLUMP_SPHERES: u64 = 100_000;
 /// Voxels of one CT stack (`shape --ct`), slices x width x height.
 pub const MAX_STACK_VOXELS: u64 = 1 << 28;
+/// Mean or SD of an impact velocity (`--vn`, `--vt`), m/s: a hundred times the contact law's
+/// validity (about 8 m/s for the seed's material), which only warns.
+pub const MAX_IMPACT_SPEED: f64 = 1000.0;
+/// Camera frame rate (`--frame-rate`), frames per second.
+pub const MAX_FRAME_RATE: f64 = 1e7;
+/// Image scale (`--scale`), px per mm.
+pub const MAX_SCALE: f64 = 1e6;
 /// Impacts of one diagnosis batch or measurement: `diagnose --n-sim`, `--n-meas`, `--camera-n`
 /// and the `n` of a measured summary (the diagnosis keeps several such batches at once).
 pub const MAX_DIAGNOSIS_IMPACTS: u64 = 100_000;

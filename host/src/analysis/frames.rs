@@ -116,7 +116,11 @@ fn q(x: f64, scale: f64, what: &str) -> Result<u32, FramesError> {
     if x.is_finite() && x >= 0.0 && v <= f64::from(u32::MAX) {
         Ok(v as u32)
     } else {
-        Err(FramesError::Option(format!("{what} = {x} is out of range")))
+        Err(FramesError::Option(format!(
+            "{what} = {x} is out of range: it must be >= 0 and, in the analyser's fixed point \
+             (x {scale:e}), at most {}",
+            u32::MAX
+        )))
     }
 }
 

@@ -131,7 +131,7 @@ pub fn impact(imp: &Impactor, start: &ImpactStart) -> ImpactOutcome {
 impl ImpactOutcome {
     /// More kinetic energy after the impact than before (beyond ENERGY_GAIN_TOLERANCE).
     pub fn gains_energy(&self) -> bool {
-        !(self.energy_ratio <= 1.0 + ENERGY_GAIN_TOLERANCE)
+        self.energy_ratio.is_nan() || self.energy_ratio > 1.0 + ENERGY_GAIN_TOLERANCE
     }
 }
 
@@ -280,7 +280,11 @@ fn impact_at_step(imp: &Impactor, start: &ImpactStart) -> (ImpactOutcome, RigidB
         .collect();
     let finite = b.v.iter().chain(b.omega().iter()).all(|x| x.is_finite());
     let outcome = ImpactOutcome {
-        energy_ratio: b.kinetic_energy() / energy_before,
+        energy_ratio: match (energy_before, b.kinetic_energy()) {
+            (before, after) if before > 0.0 => after / before,
+            (_, after) if after > 0.0 => f64::INFINITY,
+            _ => 1.0,
+        },
         finished: finished && finite,
         v1,
         w1,

@@ -54,6 +54,21 @@ impl VelocityArgs {
     pub fn spreads(&self) -> (Spread, Spread) {
         (self.vn.unwrap_or(VN_DEFAULT), self.vt.unwrap_or(VT_DEFAULT))
     }
+
+    /// A warning on stderr when the impact speeds (means + 3 SD) pass the contact law's
+    /// validity for `material` ([`ContactMaterial::max_valid_speed`]).
+    pub fn warn_beyond_validity(&self, material: &ContactMaterial) {
+        let (vn, vt) = self.spreads();
+        let fastest = vn.mean.abs().hypot(vt.mean.abs()) + 3.0 * vn.sd.hypot(vt.sd);
+        let valid = material.max_valid_speed();
+        if fastest > valid {
+            eprintln!(
+                "warning: impact speeds up to {fastest:.1} m/s (means + 3 SD) are beyond the \
+                 contact law's validity, {valid:.3} m/s (a tenth of the particle's sound speed \
+                 sqrt(E / rho)): e from these impacts is not physical"
+            );
+        }
+    }
 }
 
 /// `MEAN,SD` in m/s.
@@ -65,6 +80,12 @@ pub fn parse_spread(s: &str) -> Result<Spread, String> {
     let sd: f64 = sd.trim().parse().map_err(|_| format!("bad SD `{sd}`"))?;
     if !(mean.is_finite() && sd >= 0.0 && sd.is_finite()) {
         return Err(format!("MEAN must be finite and SD >= 0, got `{s}`"));
+    }
+    let max = rebound_host::limits::MAX_IMPACT_SPEED;
+    if mean.abs() > max || sd > max {
+        return Err(format!(
+            "MEAN and SD must be at most {max} m/s (the limit), got `{s}`"
+        ));
     }
     Ok(Spread { mean, sd })
 }

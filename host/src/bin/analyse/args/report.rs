@@ -25,14 +25,19 @@ pub struct UnitArgs {
 
 impl UnitArgs {
     pub fn units(&self) -> Result<Units> {
-        if !(self.frame_rate.is_finite() && self.frame_rate > 0.0) {
+        if !(self.frame_rate >= 1.0 && self.frame_rate <= limits::MAX_FRAME_RATE) {
             bail!(
-                "--frame-rate must be a positive number, got {}",
+                "--frame-rate must be 1..={} frames per second, got {:e}",
+                limits::MAX_FRAME_RATE,
                 self.frame_rate
             );
         }
-        if !(self.scale.is_finite() && self.scale > 0.0) {
-            bail!("--scale must be a positive number, got {}", self.scale);
+        if !(self.scale >= 1e-3 && self.scale <= limits::MAX_SCALE) {
+            bail!(
+                "--scale must be 1e-3..={} px/mm, got {:e}",
+                limits::MAX_SCALE,
+                self.scale
+            );
         }
         Ok(Units {
             scale_px_per_mm: self.scale,

@@ -136,6 +136,9 @@ pub fn run(args: Args) -> Result<()> {
     // bytes per frame) and written with the analysis folder.
     let opts = args.options()?;
     let report = args.report.options()?;
+    if let Some(p) = &args.records {
+        check_out_file(p, &args.report.out)?;
+    }
     // The inputs: the paths given, every frame file they list, and the truth file.
     let mut inputs = args.paths.clone();
     inputs.extend(FrameSequence::open(&args.paths)?.files().iter().cloned());
@@ -143,7 +146,6 @@ pub fn run(args: Args) -> Result<()> {
     let mut out = OutDir::prepare(&args.report.out, "frames", &inputs)?;
     if let Some(p) = &args.records {
         check_not_input(p, &inputs)?;
-        check_out_file(p, &args.report.out)?;
     }
     let truth = args
         .truth

@@ -129,15 +129,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         (None, None) => bail!("give --shape or --shape-set"),
     };
     let (vn, vt) = a.velocities.spreads();
-    let fastest = vn.mean.abs().hypot(vt.mean.abs()) + 3.0 * vn.sd.hypot(vt.sd);
-    let valid = material.max_valid_speed();
-    if fastest > valid {
-        eprintln!(
-            "warning: impact speeds up to {fastest:.3} m/s (means + 3 SD) are beyond the contact \
-             law's validity, {valid:.3} m/s (a tenth of the particle's sound speed sqrt(E / rho)): \
-             e from these impacts is not physical"
-        );
-    }
+    a.velocities.warn_beyond_validity(&material);
     let batch = Batch {
         model,
         shape_name: shape_name.clone(),

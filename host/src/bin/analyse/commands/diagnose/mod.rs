@@ -158,6 +158,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if let Some(n) = note {
         eprintln!("note: {n}");
     }
+    a.velocities.warn_beyond_validity(&material);
     let (vn, vt) = a.velocities.spreads();
     let setup = Setup {
         shape,
