@@ -400,7 +400,10 @@ fn sixteen_bit_files_are_read_at_their_significant_bits() {
 
 /// A measured collisions.csv of `n` qualified impacts from a simulated lens batch, with `edit`
 /// applied to every row's cells.
-fn measured(d: &Path, name: &str, edit: &dyn Fn(usize, &mut Vec<String>, &[String])) -> PathBuf {
+/// An edit of row `i`'s cells, given the header.
+type RowEdit = dyn Fn(usize, &mut [String], &[String]);
+
+fn measured(d: &Path, name: &str, edit: &RowEdit) -> PathBuf {
     let sim = d.join("sim");
     if !sim.exists() {
         analyse_ok(&[
