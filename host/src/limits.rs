@@ -13,6 +13,8 @@ pub const MAX_IMAGE_PIXELS: u64 = 1 << 26;
 pub const MAX_IMPACTS: u64 = 1_000_000;
 /// Member spheres of one clump (a clump CSV, `shape --max-spheres`; the built-ins have ~50).
 pub const MAX_CLUMP_SPHERES: u64 = 100_000;
+/// Clump files of one shape set (`simulate --shape-set DIR`).
+pub const MAX_SHAPE_SET: u64 = 10_000;
 /// Voxels of one CT stack (`shape --ct`), slices x width x height.
 pub const MAX_STACK_VOXELS: u64 = 1 << 28;
 /// Mean or SD of an impact velocity (`--vn`, `--vt`), m/s: a hundred times the contact law's

@@ -272,6 +272,11 @@ impl FeederScenario {
         if !(f.restitution > 0.0 && f.restitution < 1.0) || f.fall_time_sd_s < 0.0 {
             return bad("flight: restitution in (0, 1), fall_time_sd_s >= 0");
         }
+        // The simulation keeps an event wheel as long as the slowest fall and dwell (6 SD, in
+        // frames): these bounds keep it within memory (at most ~1e8 frames at 1e6 fps).
+        if f.fall_time_sd_s > 10.0 || !(0.0..=3.0).contains(&f.dwell_sigma) {
+            return bad("flight: fall_time_sd_s at most 10 s and dwell_sigma in [0, 3]");
+        }
         let v = &self.view;
         let probs = [
             v.ambiguity_per_particle,

@@ -91,6 +91,15 @@ pub fn load_dir(dir: &Path) -> Result<Vec<NamedClump>, ParticleError> {
         .filter(|p| p.is_file() && p.extension().is_some_and(|x| x.eq_ignore_ascii_case("csv")))
         .collect();
     paths.sort();
+    crate::limits::check(
+        "clump files in a shape set",
+        paths.len() as u64,
+        crate::limits::MAX_SHAPE_SET,
+    )
+    .map_err(|e| ParticleError::File {
+        path: dir.display().to_string(),
+        message: e.to_string(),
+    })?;
     if paths.is_empty() {
         return Err(ParticleError::File {
             path: dir.display().to_string(),

@@ -79,6 +79,37 @@ fn hostile_png(path: &Path, w: u32, h: u32) {
     std::fs::write(path, bytes).unwrap();
 }
 
+/// A little-endian TIFF whose one page claims `w` x `h` 16-bit pixels over 4 bytes of data.
+fn hostile_tiff(path: &Path, w: u32, h: u32) {
+    let entries: [(u16, u16, u32); 9] = [
+        (256, 4, w),
+        (257, 4, h),
+        (258, 3, 16),
+        (259, 3, 1),
+        (262, 3, 1),
+        (273, 4, 8 + 2 + 12 * 9 + 4),
+        (277, 3, 1),
+        (278, 4, h),
+        (279, 4, 4),
+    ];
+    let mut b = b"II*\0".to_vec();
+    b.extend(8u32.to_le_bytes());
+    b.extend((entries.len() as u16).to_le_bytes());
+    for (tag, ty, v) in entries {
+        b.extend(tag.to_le_bytes());
+        b.extend(ty.to_le_bytes());
+        b.extend(1u32.to_le_bytes());
+        if ty == 3 {
+            b.extend((v as u16).to_le_bytes());
+            b.extend([0, 0]);
+        } else {
+            b.extend(v.to_le_bytes());
+        }
+    }
+    b.extend([0; 8]);
+    std::fs::write(path, b).unwrap();
+}
+
 #[test]
 fn sizes_and_counts_above_the_limits_are_refused_before_any_work() {
     let d = scratch("bad-sizes");
@@ -94,6 +125,16 @@ fn sizes_and_counts_above_the_limits_are_refused_before_any_work() {
         std::fs::create_dir_all(&dir).unwrap();
         hostile_png(&dir.join(name), w, h);
         refused(&["frames", s(&dir), "--out", o], &out, "limit");
+    }
+    for (w, h) in [(100_000, 100_000), (60_000, 60_000)] {
+        let tif = d.join("big.tif");
+        hostile_tiff(&tif, w, h);
+        refused(&["frames", s(&tif), "--out", o], &out, "big.tif (page 0)");
+        refused(
+            &["shape", s(&tif), "--um-per-px", "1", "--out", o],
+            &out,
+            "limit",
+        );
     }
     for header in ["P5 100000 100000 65535\n", "P2 9000 9000 255\n"] {
         let dir = d.join("pgm");
@@ -143,6 +184,8 @@ fn sizes_and_counts_above_the_limits_are_refused_before_any_work() {
         ("[feeder]\nrelease_rate_hz = 1e9\n", "render"),
         ("frames = 4000000000\n", "render"),
         ("[release]\nsaturation_per_s = 1e12\n", "feeder"),
+        ("[flight]\nfall_time_sd_s = 1e9\n", "feeder"),
+        ("[camera]\nwidth = 16384\nheight = 16384\n", "render"),
     ] {
         let sc = d.join("sc.toml");
         std::fs::write(&sc, text).unwrap();
