@@ -9,9 +9,13 @@ use crate::image::{FrameSequence, GrayImage};
 /// The voxels of the stack at `path` (non-zero pixels inside), x fastest then y then the slice,
 /// and its dimensions [width, height, slices]. Every slice must have the first one's size.
 pub fn read_stack(path: &Path) -> Result<(Vec<bool>, [usize; 3]), ParticleError> {
+    let name = path.display().to_string();
+    // Image errors already begin with the file's name.
     let file_err = |message: String| ParticleError::File {
-        path: path.display().to_string(),
-        message,
+        path: name.clone(),
+        message: message
+            .strip_prefix(&format!("{name}: "))
+            .map_or(message.clone(), str::to_string),
     };
     let mut seq =
         FrameSequence::open(&[path.to_path_buf()]).map_err(|e| file_err(e.to_string()))?;

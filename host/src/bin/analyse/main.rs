@@ -55,9 +55,34 @@ enum Command {
     Render(render::Args),
 }
 
-fn main() -> anyhow::Result<()> {
+/// Errors are printed as one line of text (each cause once: the library's messages already hold
+/// the text of their source), never as Rust Debug text or a backtrace.
+fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
-    match cli.command {
+    match run(cli.command) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("Error: {}", message(&e));
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+/// The error and those of its causes whose text it does not already hold.
+fn message(e: &anyhow::Error) -> String {
+    let mut text = e.to_string();
+    for cause in e.chain().skip(1) {
+        let c = cause.to_string();
+        if !text.contains(&c) {
+            text.push_str(": ");
+            text.push_str(&c);
+        }
+    }
+    text
+}
+
+fn run(command: Command) -> anyhow::Result<()> {
+    match command {
         Command::Demo => demo::run(),
         Command::Bench { which } => bench::run(which),
         Command::Simulate(a) => simulate::run(a),
@@ -80,6 +105,16 @@ fn parse(args: &[&str]) -> Result<Command, clap::Error> {
 #[cfg(test)]
 mod tests {
     use clap::CommandFactory;
+
+    #[test]
+    fn an_error_is_printed_once_with_the_causes_it_lacks() {
+        let io = std::io::Error::from(std::io::ErrorKind::NotFound);
+        let text = io.to_string();
+        let e = anyhow::Error::new(io).context(format!("a.csv: {text}"));
+        assert_eq!(super::message(&e), format!("a.csv: {text}"));
+        let e = anyhow::anyhow!("inner").context("writing out");
+        assert_eq!(super::message(&e), "writing out: inner");
+    }
 
     #[test]
     fn the_command_line_is_consistent() {
