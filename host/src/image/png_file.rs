@@ -128,6 +128,53 @@ mod tests {
         wr.write_image_data(data).unwrap();
     }
 
+    /// `png` with an sBIT chunk of `bits` inserted after IHDR.
+    fn with_sbit(png: &[u8], bits: u8) -> Vec<u8> {
+        let mut crc = 0xffff_ffffu32;
+        for &b in b"sBIT".iter().chain(&[bits]) {
+            crc ^= u32::from(b);
+            for _ in 0..8 {
+                crc = if crc & 1 != 0 {
+                    0xedb8_8320 ^ (crc >> 1)
+                } else {
+                    crc >> 1
+                };
+            }
+        }
+        let ihdr_end = 8 + 4 + 4 + 13 + 4;
+        let mut out = png[..ihdr_end].to_vec();
+        out.extend(1u32.to_be_bytes());
+        out.extend(b"sBIT");
+        out.push(bits);
+        out.extend((!crc).to_be_bytes());
+        out.extend(&png[ihdr_end..]);
+        out
+    }
+
+    #[test]
+    fn sixteen_bit_png_takes_its_sbit_when_the_pixels_fit() {
+        let encode = |pixels: &[u16]| {
+            let mut out = Vec::new();
+            let mut enc = png::Encoder::new(&mut out, pixels.len() as u32, 1);
+            enc.set_color(png::ColorType::Grayscale);
+            enc.set_depth(png::BitDepth::Sixteen);
+            let bytes: Vec<u8> = pixels.iter().flat_map(|p| p.to_be_bytes()).collect();
+            enc.write_header()
+                .unwrap()
+                .write_image_data(&bytes)
+                .unwrap();
+            out
+        };
+        let low = encode(&[0, 512, 1023]);
+        let read = |b: Vec<u8>| read_png_from(std::io::Cursor::new(b), "s.png").unwrap();
+        assert_eq!(read(with_sbit(&low, 10)).bit_depth, 10);
+        assert_eq!(read(low.clone()).bit_depth, 16);
+        // Scaled up to the full range (the low bits zero): read as 16 bit, which is right.
+        let high = encode(&[0, 512 << 6, 1023 << 6]);
+        assert_eq!(read(with_sbit(&high, 10)).bit_depth, 16);
+        assert_eq!(read(with_sbit(&low, 10)).pixels, vec![0, 512, 1023]);
+    }
+
     #[test]
     fn grey_8_and_16_bit_and_colour_refused() {
         let dir = std::env::temp_dir().join(format!("rebound-png-{}", std::process::id()));

@@ -231,6 +231,28 @@ mod tests {
     }
 
     #[test]
+    fn max_sample_value_gives_the_significant_bits_when_the_pixels_fit() {
+        let tagged = |pixels: &[u16], max: u16| {
+            let mut buf = Cursor::new(Vec::new());
+            let mut enc = tiff::encoder::TiffEncoder::new(&mut buf).unwrap();
+            let mut img = enc
+                .new_image::<tiff::encoder::colortype::Gray16>(pixels.len() as u32, 1)
+                .unwrap();
+            img.encoder().write_tag(Tag::MaxSampleValue, max).unwrap();
+            img.write_data(pixels).unwrap();
+            buf.set_position(0);
+            TiffPages::new(buf, "t.tif")
+                .unwrap()
+                .next_page()
+                .unwrap()
+                .unwrap()
+        };
+        assert_eq!(tagged(&[0, 4000, 4095], 4095).bit_depth, 12);
+        // A tag the data contradict is not believed.
+        assert_eq!(tagged(&[0, 5000], 1023).bit_depth, 16);
+    }
+
+    #[test]
     fn eight_bit_grey_is_read() {
         let mut buf = Cursor::new(Vec::new());
         let mut enc = tiff::encoder::TiffEncoder::new(&mut buf).unwrap();
