@@ -12,7 +12,30 @@ use crate::support::{Run, analyse, analyse_ok, scratch};
 /// `analyse ARGS` fails quickly with an error naming `needle`, never a panic or Debug text, and
 /// writes nothing at `out` (nor a partial folder beside it).
 fn refused(args: &[&str], out: &Path, needle: &str) -> String {
-    let Run { ok, stderr, .. } = analyse(args);
+    refused_run(analyse(args), args, out, needle)
+}
+
+/// [`refused`] with the address space capped at 1 GB (`ulimit -v`, as the user who found the
+/// allocation aborts ran): a size check that came after an allocation would abort here.
+fn refused_capped(args: &[&str], out: &Path, needle: &str) -> String {
+    let o = std::process::Command::new("sh")
+        .arg("-c")
+        .arg("ulimit -v 1000000; exec \"$0\" \"$@\"")
+        .arg(env!("CARGO_BIN_EXE_analyse"))
+        .args(args)
+        .stdin(std::process::Stdio::null())
+        .output()
+        .unwrap();
+    let run = Run {
+        ok: o.status.success(),
+        stdout: String::from_utf8_lossy(&o.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&o.stderr).into_owned(),
+    };
+    refused_run(run, args, out, needle)
+}
+
+fn refused_run(run: Run, args: &[&str], out: &Path, needle: &str) -> String {
+    let Run { ok, stderr, .. } = run;
     assert!(!ok, "{args:?} succeeded");
     assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
     assert!(!stderr.contains("memory allocation"), "{args:?}: {stderr}");
@@ -124,12 +147,12 @@ fn sizes_and_counts_above_the_limits_are_refused_before_any_work() {
         let dir = d.join(name.replace('.', "_"));
         std::fs::create_dir_all(&dir).unwrap();
         hostile_png(&dir.join(name), w, h);
-        refused(&["frames", s(&dir), "--out", o], &out, "limit");
+        refused_capped(&["frames", s(&dir), "--out", o], &out, "limit");
     }
     for (w, h) in [(100_000, 100_000), (60_000, 60_000)] {
         let tif = d.join("big.tif");
         hostile_tiff(&tif, w, h);
-        refused(&["frames", s(&tif), "--out", o], &out, "big.tif (page 0)");
+        refused_capped(&["frames", s(&tif), "--out", o], &out, "big.tif (page 0)");
         refused(
             &["shape", s(&tif), "--um-per-px", "1", "--out", o],
             &out,
@@ -140,7 +163,7 @@ fn sizes_and_counts_above_the_limits_are_refused_before_any_work() {
         let dir = d.join("pgm");
         std::fs::create_dir_all(&dir).unwrap();
         std::fs::write(dir.join("f.pgm"), header).unwrap();
-        refused(&["frames", s(&dir), "--out", o], &out, "limit");
+        refused_capped(&["frames", s(&dir), "--out", o], &out, "limit");
     }
     // Counts of the command line.
     let huge = "1000000000000";
@@ -166,7 +189,7 @@ fn sizes_and_counts_above_the_limits_are_refused_before_any_work() {
     ] {
         let mut a = args.clone();
         a.extend(["--out", o]);
-        refused(&a, &out, "limit");
+        refused_capped(&a, &out, "limit");
     }
     // Counts and rates of the scenario files.
     let m = d.join("m.toml");
@@ -189,7 +212,7 @@ fn sizes_and_counts_above_the_limits_are_refused_before_any_work() {
     ] {
         let sc = d.join("sc.toml");
         std::fs::write(&sc, text).unwrap();
-        refused(&[cmd, "--scenario", s(&sc), "--out", o], &out, "sc.toml");
+        refused_capped(&[cmd, "--scenario", s(&sc), "--out", o], &out, "sc.toml");
     }
 }
 
