@@ -23,14 +23,18 @@ pub struct Experiment {
     pub gravity: f64,
     /// Frames averaged before and after an impact by the paper's estimator (Section 2.3.3).
     pub window_frames: u32,
-    /// Depth of field (m).
+    /// Depth of field (m) as the paper states it ("approximately 0.1 mm"; the rendered camera
+    /// derives its own from the lens, `camera::thin_lens`).
     pub depth_of_field_m: f64,
+    /// The lens: focal length (m) and f-number (Table 1).
+    pub focal_length_m: f64,
+    pub f_number: f64,
     /// Height of the feeder's tip above the substrate (m).
     pub drop_height_m: f64,
 }
 
 /// The paper's set-up: 28.4 px/mm at 5000 frames/s on a 384 x 384 10-bit sensor (Table 1), 25-frame
-/// windows, a depth of field of "approximately 0.1 mm" and a 150 mm drop.
+/// windows, a 60 mm lens at f/2.8 with a depth of field of "approximately 0.1 mm" and a 150 mm drop.
 pub const JIANG2019: Experiment = Experiment::jiang2019();
 
 impl Experiment {
@@ -45,6 +49,8 @@ impl Experiment {
             gravity: GRAVITY,
             window_frames: 25,
             depth_of_field_m: 1.0e-4,
+            focal_length_m: 0.060,
+            f_number: 2.8,
             drop_height_m: 0.150,
         }
     }

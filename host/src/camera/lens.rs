@@ -18,6 +18,7 @@
 //! the frames after the analyser has emitted a record at the touching frame are not rendered
 //! (the first record nearest the touch is picked, so later ones cannot change the result).
 
+use nalgebra::UnitQuaternion;
 use rebound_shared::analyser::AnalyserConfig;
 use rebound_shared::record::{ImpactRecord, Record};
 use rebound_shared::threshold::{Histogram, PolarityMode};
@@ -34,6 +35,7 @@ use crate::dem::body::RigidBody;
 use crate::dem::drop::{ImpactStart, Impactor};
 use crate::dem::flight::{Flyer, Pose};
 use crate::dem::shape::ShapeGeometry;
+use crate::experiment::JIANG2019;
 use crate::image::FrameFormat;
 
 #[derive(Clone, Debug)]
@@ -110,6 +112,14 @@ pub struct LensResult {
     /// The window's size and its position in the frame of the touch.
     pub window: Rect,
     pub frames: u32,
+    /// Distance from the focal plane (mm): at the touch, and the largest over the 25-frame
+    /// windows before and after it (what the depth of field is compared with).
+    pub dz_touch_mm: f64,
+    pub dz_max_mm: f64,
+    /// cv of the projected area and aspect of the body's second moments over the flight's
+    /// frames ([`shape_cvs`]): how much its tumbling alone changes the silhouette.
+    pub shape_area_cv: f64,
+    pub shape_aspect_cv: f64,
 }
 
 #[derive(Debug)]
@@ -126,11 +136,25 @@ impl Lens {
 
     /// Observe particle `index` of a batch: `start` is its DEM drop start (touching the wall).
     pub fn observe(&self, imp: &Impactor, start: &ImpactStart, index: u64) -> LensResult {
+        self.observe_on(imp, start, index, UnitQuaternion::identity())
+    }
+
+    /// [`Lens::observe`] on a rough wall whose facet at the contact is turned by `tilt` (facet
+    /// frame to world, `effects::start::wall_tilt`): the flight is the same, its contact the
+    /// tilted one (`Flyer::wall_tilt`).
+    pub fn observe_on(
+        &self,
+        imp: &Impactor,
+        start: &ImpactStart,
+        index: u64,
+        tilt: UnitQuaternion<f64>,
+    ) -> LensResult {
         let c = &self.cfg;
         let view = &self.sensor.view;
         let dt = 1.0 / view.frame_rate;
         let flyer = Flyer {
             max_impacts: 1,
+            wall_tilt: tilt,
             ..Flyer::new(imp, c.air)
         };
         let mut b = RigidBody::new(imp.mass, imp.inertia);
@@ -156,6 +180,9 @@ impl Lens {
             Some(hit) => observe(index, start, &hit.outcome).0,
             None => observe(index, start, &crate::dem::drop::impact(imp, start)).0,
         };
+        let touch_k = c.frames_before as usize;
+        let w = JIANG2019.window_frames as usize;
+        let dz = |p: &[Pose; 3]| (p[1].x.z - view.focus_z).abs() * 1e3;
         let mut result = LensResult {
             ideal,
             measured: None,
@@ -167,7 +194,17 @@ impl Lens {
                 h: 0,
             },
             frames: frames.len() as u32,
+            dz_touch_mm: frames.get(touch_k).map_or(f64::NAN, dz),
+            dz_max_mm: frames
+                .iter()
+                .skip(touch_k.saturating_sub(w))
+                .take(2 * w + 1)
+                .map(dz)
+                .fold(0.0, f64::max),
+            shape_area_cv: f64::NAN,
+            shape_aspect_cv: f64::NAN,
         };
+        (result.shape_area_cv, result.shape_aspect_cv) = shape_cvs(imp, &frames);
         let Some((size, origins, proj)) = self.windows(imp, &frames) else {
             result.reason = "not_in_view".into();
             return result;
@@ -346,6 +383,41 @@ impl Lens {
     }
 }
 
+/// The cv (fractions) over `frames` of the area and the aspect ratio of the body's second
+/// moments projected along the optical axis (mid-exposure poses): the projected covariance
+/// R C R^T (its x-y block) of the principal covariances C_i = (I_j + I_k - I_i) / 2m. For an
+/// ellipsoid it is the silhouette's shape exactly (the silhouette of x^T A x <= 1 has the
+/// covariance of the x-y block of A^-1); for a clump an approximation (overlaps counted twice).
+pub fn shape_cvs(imp: &Impactor, frames: &[[Pose; 3]]) -> (f64, f64) {
+    let i = imp.inertia;
+    let c = nalgebra::Vector3::new(
+        (i.y + i.z - i.x) / (2.0 * imp.mass),
+        (i.z + i.x - i.y) / (2.0 * imp.mass),
+        (i.x + i.y - i.z) / (2.0 * imp.mass),
+    )
+    .map(|v| v.max(1e-30));
+    let (mut areas, mut aspects) = (Vec::new(), Vec::new());
+    for p in frames {
+        let r = p[1].q.to_rotation_matrix();
+        let m = r.matrix() * nalgebra::Matrix3::from_diagonal(&c) * r.matrix().transpose();
+        let (a, b, d) = (m[(0, 0)], m[(0, 1)], m[(1, 1)]);
+        let det = (a * d - b * b).max(1e-300);
+        let half = 0.5 * (a + d);
+        let root = (0.25 * (a - d) * (a - d) + b * b).sqrt();
+        areas.push(det.sqrt());
+        aspects.push(((half + root) / (half - root).max(1e-300)).sqrt());
+    }
+    (cv(&areas), cv(&aspects))
+}
+
+/// Coefficient of variation (population sd over mean) of `v` (NaN when empty).
+fn cv(v: &[f64]) -> f64 {
+    let n = v.len() as f64;
+    let mean = v.iter().sum::<f64>() / n;
+    let var = v.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / n;
+    var.sqrt() / mean
+}
+
 /// The primitives of every exposure sample of a flight, projected once (to size the window and
 /// to render it): sample j's are `prims[ends[j - 1]..ends[j]]`.
 #[derive(Debug)]
@@ -392,8 +464,7 @@ mod tests {
             let a = window.observe(&imp, &s, i);
             assert!(a.window.w < 48 && a.window.h < 48, "{:?}", a.window);
             assert_eq!(a.frames, 75);
-            // Both windows filled: the particle stayed in view and in focus for 25 frames after
-            // (most rebounds leave the 0.1 mm depth of field sooner).
+            // Both windows filled: the particle stayed in view and visible for 25 frames after.
             let filled = |m: &CollisionRow| m.v2 > 0.0 && m.e.is_finite();
             if i >= 8 && !a.measured.as_ref().is_some_and(filled) {
                 continue;
@@ -412,9 +483,22 @@ mod tests {
                 "{i}: {} / {}",
                 a.reason, b.reason
             );
-            assert!((ma.area_cv - mb.area_cv).abs() < 0.05, "{i}");
-            assert_eq!(filled(ma), filled(mb), "{i}: {} / {}", a.reason, b.reason);
-            if !filled(ma) {
+            // cv(area) agrees where it decides (near the 10 % limit); a fading rebound's large
+            // cv depends on where each threshold cuts its faint shadow.
+            assert!(
+                ma.area_cv.min(mb.area_cv) > 0.15 || (ma.area_cv - mb.area_cv).abs() < 0.05,
+                "{i}: {} {} / {} {}",
+                ma.area_cv,
+                a.reason,
+                mb.area_cv,
+                b.reason
+            );
+            // A rejected rebound's faint end may be coasted in one and measured in the other
+            // (the full frame sets its own threshold): only a qualified one must agree.
+            if ma.qualified {
+                assert_eq!(filled(ma), filled(mb), "{i}: {} / {}", a.reason, b.reason);
+            }
+            if !(filled(ma) && filled(mb)) {
                 continue;
             }
             complete += 1;

@@ -6,11 +6,12 @@
 use rayon::prelude::*;
 
 use super::lens::{Lens, LensResult};
+use super::qualification::Tally;
 use crate::collisions::{CollisionRow, CollisionTable, format_value};
 use crate::dem::drop::{Impactor, Spread, draw_start};
 
 /// Extra columns of the measured table, in order.
-pub const LENS_COLUMNS: [&str; 9] = [
+pub const LENS_COLUMNS: [&str; 13] = [
     "reason",
     "omega1",
     "aspect",
@@ -20,6 +21,10 @@ pub const LENS_COLUMNS: [&str; 9] = [
     "dtheta_ideal",
     "v1_ideal",
     "window_px",
+    "dz_touch_mm",
+    "dz_max_mm",
+    "shape_area_cv",
+    "shape_aspect_cv",
 ];
 
 /// Observe particles `range` of the batch seeded `seed` (each as `dem::drop::draw_start` draws
@@ -66,6 +71,10 @@ pub fn table(results: &[LensResult]) -> CollisionTable {
                 format_value(r.ideal.dtheta),
                 format_value(r.ideal.v1),
                 format!("{}x{}", r.window.w, r.window.h),
+                format_value(r.dz_touch_mm),
+                format_value(r.dz_max_mm),
+                format_value(r.shape_area_cv),
+                format_value(r.shape_aspect_cv),
             ];
             (row, extra)
         })
@@ -75,4 +84,23 @@ pub fn table(results: &[LensResult]) -> CollisionTable {
         extra_columns: LENS_COLUMNS.iter().map(|s| s.to_string()).collect(),
         extra,
     }
+}
+
+/// Why the impacts of `results` failed qualification, against the depth of field `dof_mm`.
+pub fn tally(results: &[LensResult], dof_mm: f64) -> Tally {
+    let mut t = Tally::new(dof_mm);
+    for r in results {
+        let reason = if r.measured.is_none() && r.reason.is_empty() {
+            "not_measured"
+        } else {
+            &r.reason
+        };
+        t.add(
+            r.reason != "not_in_view",
+            reason,
+            r.dz_touch_mm,
+            r.dz_max_mm,
+        );
+    }
+    t
 }

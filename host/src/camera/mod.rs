@@ -8,11 +8,13 @@ pub mod lens;
 pub mod lens_batch;
 pub mod optics;
 pub mod population;
+pub mod qualification;
 pub mod recording;
 pub mod scenario;
 pub mod sensor;
 pub mod silhouette;
 pub mod stand_in;
+pub mod thin_lens;
 pub mod truth;
 
 pub use population::{Population, populate};

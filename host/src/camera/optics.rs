@@ -9,11 +9,10 @@
 //! Edges: every primitive gets a linear edge ramp of width w = sqrt(1 + b^2) px centred on its
 //! outline: one pixel of anti-aliasing (box-filtered coverage) combined with the defocus blur
 //! circle b. The blur circle grows linearly with the distance from the focal plane (geometric
-//! optics, b = D/s |dz|) with the aperture ratio D/s fixed by the depth of field: b is one pixel
-//! at |dz| = dof/2. (With the paper's 0.1 mm this is a faster cone than f/2.8 at this magnification
-//! gives; the depth of field is the figure the paper measured, so it sets the blur.) A blurred
-//! primitive smaller than its blur circle therefore never reaches full shadow, as a real one.
-//! Beyond MERGE_BLUR_PX of blur a clump is drawn as one disc of its volume.
+//! optics, b = `blur_per_m` |dz|), at the thin lens's rate of Table 1's optics or that of a
+//! depth-of-field override ([`super::thin_lens`]). A blurred primitive smaller than its blur circle
+//! therefore never reaches full shadow, as a real one. Beyond MERGE_BLUR_PX of blur a clump is
+//! drawn as one disc of its volume.
 //!
 //! Blur conserves the shadow: a defocused image spreads the light a body blocks, it does not block
 //! more. A ramp centred on the outline alone would (its integral grows as the ramp widens, to
@@ -23,6 +22,7 @@
 use nalgebra::{Matrix2, Matrix3, Vector2};
 
 use super::scenario::Camera;
+use super::thin_lens::Optics;
 use crate::dem::flight::Pose;
 use crate::dem::shape::Shape;
 
@@ -42,6 +42,7 @@ pub struct View {
 }
 
 impl View {
+    /// The view of a valid camera (`Scenario::validate`, [`Optics::of`]).
     pub fn new(c: &Camera) -> Self {
         Self {
             width: c.width,
@@ -49,7 +50,8 @@ impl View {
             scale: c.scale_px_per_mm * 1e3,
             centre: [c.view_centre_mm[0] * 1e-3, c.view_centre_mm[1] * 1e-3],
             focus_z: c.focus_z_mm * 1e-3,
-            blur_per_m: 1.0 / (0.5 * c.depth_of_field_mm * 1e-3),
+            // A camera `Scenario::validate` refused has no blur (NaN): nothing renders from it.
+            blur_per_m: Optics::of(c).map_or(f64::NAN, |o| o.blur_px_per_mm * 1e3),
             frame_rate: c.frame_rate_hz,
             exposure: c.exposure_s,
         }
@@ -396,14 +398,27 @@ mod tests {
         let (c, r) = v.to_px(0.0, 5.96e-3);
         assert!((c - 191.5).abs() < 1e-9 && (r - 191.5).abs() < 1e-9);
         assert!((v.row_to_y(r) - 5.96e-3).abs() < 1e-12);
-        assert!((v.blur_px(0.05e-3) - 1.0).abs() < 1e-9);
+        assert!(
+            (v.blur_px(0.45e-3) - 1.653).abs() < 1e-3,
+            "{}",
+            v.blur_px(0.45e-3)
+        );
+        let paper = View::new(&Camera {
+            depth_of_field_mm: Some(0.1),
+            ..Camera::default()
+        });
+        assert!((paper.blur_px(0.05e-3) - 1.0).abs() < 1e-9);
         // 1 mm above the centre is 28.4 rows up.
         assert!((v.to_px(0.0, 6.96e-3).1 - (191.5 - 28.4)).abs() < 1e-9);
     }
 
     #[test]
     fn blur_conserves_the_shadow() {
-        let v = View::new(&Camera::default());
+        // The paper's stated depth of field: blur up to 10 px at 0.5 mm.
+        let v = View::new(&Camera {
+            depth_of_field_mm: Some(0.1),
+            ..Camera::default()
+        });
         let sq = Superquadric::new(60e-6, 60e-6, 100e-6, 2.0, 2.0).unwrap();
         let area = |z: f64| {
             let mut p = pose(UnitQuaternion::identity());

@@ -6,6 +6,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use super::thin_lens::{Optics, OpticsError};
 use crate::dem::air::{Air, AirError};
 use crate::dem::material::{
     ContactMaterial, Elastic, FRICTION, INPUT_COR, MALTODEXTRIN, MaterialError,
@@ -101,6 +102,8 @@ pub enum ScenarioError {
     #[error("{0}")]
     Invalid(String),
     #[error(transparent)]
+    Optics(#[from] OpticsError),
+    #[error(transparent)]
     Air(#[from] AirError),
     #[error(transparent)]
     Material(#[from] MaterialError),
@@ -114,6 +117,9 @@ pub enum ScenarioError {
     },
 }
 
+/// Sensor pixel pitch (um) assumed for Table 1's camera (`camera::thin_lens`).
+pub const PIXEL_PITCH_UM: f64 = 20.0;
+
 /// The camera (Table 1) and its optics/noise model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -124,10 +130,17 @@ pub struct Camera {
     pub exposure_s: f64,
     pub scale_px_per_mm: f64,
     pub bit_depth: u8,
+    /// The lens (Table 1): focal length (mm) and f-number.
+    pub focal_length_mm: f64,
     pub f_number: f64,
-    /// Depth of field (mm): the blur circle is one pixel at +-dof/2 from the focal plane and grows
-    /// linearly with the distance (geometric optics).
-    pub depth_of_field_mm: f64,
+    /// Sensor pixel pitch (um): not in the paper; 20 um, the pixel of the 1024 x 1024 high-speed
+    /// CMOS sensors of its time (`camera::thin_lens`). With the scale it gives the magnification.
+    pub pixel_pitch_um: f64,
+    /// Depth of field override (mm): the blur circle is then one pixel at +-dof/2 from the focal
+    /// plane, growing linearly with the distance. Unset (the default): the thin lens's blur from
+    /// focal length, f-number, pitch and scale (`render --print-default` prints it, 0.54 mm).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub depth_of_field_mm: Option<f64>,
     /// z of the focal plane (mm).
     pub focus_z_mm: f64,
     /// World (x, y) of the image centre (mm). Default: the substrate 0.8 mm above the bottom edge.
@@ -151,8 +164,10 @@ impl Default for Camera {
             exposure_s: 1e-4,
             scale_px_per_mm: JIANG2019.scale_px_per_mm,
             bit_depth: JIANG2019.bit_depth,
-            f_number: 2.8,
-            depth_of_field_mm: JIANG2019.depth_of_field_m * 1e3,
+            focal_length_mm: JIANG2019.focal_length_m * 1e3,
+            f_number: JIANG2019.f_number,
+            pixel_pitch_um: PIXEL_PITCH_UM,
+            depth_of_field_mm: None,
             focus_z_mm: 0.0,
             view_centre_mm: [0.0, 5.96],
             background: 800.0,
@@ -253,8 +268,6 @@ impl Scenario {
             ("frame_rate_hz", c.frame_rate_hz),
             ("exposure_s", c.exposure_s),
             ("scale_px_per_mm", c.scale_px_per_mm),
-            ("depth_of_field_mm", c.depth_of_field_mm),
-            ("f_number", c.f_number),
             ("background", c.background),
         ] {
             if !pos(v) {
@@ -263,6 +276,7 @@ impl Scenario {
                 )));
             }
         }
+        Optics::of(c)?;
         if c.exposure_s > 1.0 / c.frame_rate_hz {
             return Err(ScenarioError::Invalid(
                 "camera: exposure longer than the frame interval".into(),
@@ -323,7 +337,8 @@ mod tests {
         assert_eq!(s.camera.exposure_s, 1e-4);
         assert_eq!(s.camera.scale_px_per_mm, 28.4);
         assert_eq!(s.camera.bit_depth, 10);
-        assert_eq!(s.camera.depth_of_field_mm, 0.1);
+        assert_eq!(s.camera.depth_of_field_mm, None);
+        assert_eq!((s.camera.focal_length_mm, s.camera.f_number), (60.0, 2.8));
         assert_eq!(s.feeder.tip_mm[1], 150.0);
         assert_eq!(Scenario::from_toml(&s.to_toml()).unwrap(), s);
         assert_eq!(Scenario::from_toml("").unwrap(), s);
@@ -339,5 +354,16 @@ mod tests {
         assert!(Scenario::from_toml("[feeder]\ntypo = 1\n").is_err());
         assert!(Scenario::from_toml("[particles]\nshapes = []\n").is_err());
         assert!(Scenario::from_toml("[air]\ndrag = \"stokes\"\n").is_ok());
+        let dof = Scenario::from_toml("[camera]\ndepth_of_field_mm = 0.1\n").unwrap();
+        assert_eq!(dof.camera.depth_of_field_mm, Some(0.1));
+        assert_eq!(Scenario::from_toml(&dof.to_toml()).unwrap(), dof);
+        for (text, field) in [
+            ("[camera]\nf_number = 0\n", "f_number"),
+            ("[camera]\npixel_pitch_um = -1\n", "pixel_pitch_um"),
+            ("[camera]\nfocal_length_mm = 0\n", "focal_length_mm"),
+        ] {
+            let e = Scenario::from_toml(text).unwrap_err().to_string();
+            assert!(e.contains(field), "{e}");
+        }
     }
 }

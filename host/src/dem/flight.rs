@@ -9,6 +9,11 @@
 //! geometrically; within `TOUCH_GAP` the DEM impact takes over (it starts touching, ignores
 //! gravity over its ~0.1 ms) and the flight carries on from where the impact left the body.
 //! Sample times that fall inside an impact get the pose before or after it, whichever is nearer.
+//!
+//! A rough wall (`Flyer::wall_tilt`): the contact sees a facet whose normal is the wall's turned by
+//! the tilt; the DEM impact runs in the facet's frame and its result is turned back. The facet is
+//! local to the contact, so the body then leaves from the flat wall's level (lifted by the few um
+//! its turned silhouette would otherwise dip below y = 0).
 
 use nalgebra::{UnitQuaternion, Vector3};
 
@@ -85,6 +90,8 @@ pub struct Flyer<'a> {
     pub diameter: f64,
     /// Impacts simulated; the next touch ends the flight (`FlightEnd::Landed`).
     pub max_impacts: usize,
+    /// Local tilt of the wall at the contacts (facet frame to world; identity: flat).
+    pub wall_tilt: UnitQuaternion<f64>,
 }
 
 impl<'a> Flyer<'a> {
@@ -95,6 +102,7 @@ impl<'a> Flyer<'a> {
             air,
             diameter,
             max_impacts: MAX_IMPACTS,
+            wall_tilt: UnitQuaternion::identity(),
         }
     }
 
@@ -169,11 +177,9 @@ impl<'a> Flyer<'a> {
                         velocity: b.v,
                         spin: b.omega(),
                     };
-                    let (outcome, after, dt_imp) = impact_with_body(self.imp, &start);
+                    let (nb, outcome, dt_imp) = self.impact(&b, &start);
                     let finished = outcome.finished;
                     impacts.push(FlightImpact { touch, outcome });
-                    let mut nb = after;
-                    nb.x = Vector3::new(b.x.x + after.x.x, after.x.y, b.x.z + after.x.z);
                     let t_after = t + dt_imp;
                     while let Some(&s) = times.get(next) {
                         if s > t_after {
@@ -205,6 +211,42 @@ impl<'a> Flyer<'a> {
             impacts,
             end,
         }
+    }
+
+    /// The DEM impact of `b` touching the wall with `start` (its state): the body after it, the
+    /// outcome (world frame) and the impact's duration.
+    fn impact(&self, b: &RigidBody, start: &ImpactStart) -> (RigidBody, ImpactOutcome, f64) {
+        let tilt = self.wall_tilt;
+        if tilt == UnitQuaternion::identity() {
+            let (outcome, after, dt_imp) = impact_with_body(self.imp, start);
+            let mut nb = after;
+            nb.x = Vector3::new(b.x.x + after.x.x, after.x.y, b.x.z + after.x.z);
+            return (nb, outcome, dt_imp);
+        }
+        let inv = tilt.inverse();
+        let local = ImpactStart {
+            orientation: inv * start.orientation,
+            velocity: inv * start.velocity,
+            spin: inv * start.spin,
+        };
+        let (mut o, after, dt_imp) = impact_with_body(self.imp, &local);
+        let x0 = Vector3::new(
+            0.0,
+            -self
+                .imp
+                .shape
+                .lowest_offset(local.orientation.to_rotation_matrix().matrix()),
+            0.0,
+        );
+        let mut nb = after;
+        nb.q = tilt * after.q;
+        nb.v = tilt * after.v;
+        nb.x = b.x + tilt * (after.x - x0);
+        let dip = nb.x.y + self.imp.shape.lowest_offset(&nb.rotation());
+        nb.x.y -= dip.min(0.0);
+        (o.v1, o.w1, o.v2, o.w2) = (tilt * o.v1, tilt * o.w1, tilt * o.v2, tilt * o.w2);
+        o.final_orientation = tilt * o.final_orientation;
+        (nb, o, dt_imp)
     }
 
     /// Integrate `b` backwards by `duration` (s) in free flight (the approach to a DEM drop start,

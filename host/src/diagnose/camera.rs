@@ -3,8 +3,8 @@
 //! through `camera::lens::Lens` (flight in air, rendering, the shared analyser and its
 //! qualification), compared with the held-out measured impacts. The strength search stays on the
 //! statistical stand-in: the rendered lens costs ~10 ms of CPU per particle and qualifies few of
-//! them, too slow for ~100 batches. Candidates the rendered scene cannot express are skipped with
-//! a note.
+//! them, too slow for ~100 batches. Every effect renders (`simulation::rendered`); a candidate
+//! the rendered scene could not express would be skipped with a note.
 
 use serde::Serialize;
 
@@ -16,8 +16,9 @@ use crate::effects::{Effect, Effects};
 use crate::simulation::effects::Setup;
 use crate::simulation::rendered::camera_rows;
 
-/// Particles drawn per rendered batch by default.
-pub const CAMERA_PARTICLES: u64 = 2000;
+/// Particles drawn per rendered batch by default: the rendered lens qualifies about a third of
+/// P1's (multi-sphere), so 2400 give the seed's sample size, about 800 qualified.
+pub const CAMERA_PARTICLES: u64 = 2400;
 
 /// The held-out comparison through the rendered lens.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -72,13 +73,7 @@ pub fn camera_check(
             ))
         })
     };
-    let base_fx = Effects {
-        substrate_roughness: 0.0,
-        drag: 0.0,
-        lens: 0.0,
-        ..*base_fx
-    };
-    let base = camera_rows(setup, &base_fx, seed, 0..particles, &lens)?;
+    let base = camera_rows(setup, base_fx, seed, 0..particles, &lens)?;
     let before = gap(&base);
     if before.is_none() {
         notes.push(format!(

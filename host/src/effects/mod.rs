@@ -29,6 +29,8 @@ pub struct EffectSpec {
     pub unit: &'static str,
     pub range: [f64; 2],
     pub meaning: &'static str,
+    /// How `--observe camera` renders it (`simulation::rendered`).
+    pub camera: &'static str,
 }
 
 pub const ALL: [Effect; 8] = [
@@ -113,12 +115,29 @@ impl Effect {
                  centroid 0.15 px, spin 100 rev/s RMS on 3-7 px blobs) scaled by this factor",
             ),
         };
+        let camera = match self {
+            Effect::Drag => {
+                "the rendered flight flies in real air (k_drag = 1 of the stand-in); k_drag adds \
+                 k_drag times its drag"
+            }
+            Effect::RollingResistance | Effect::Adhesion | Effect::Plasticity => {
+                "in the rendered flight's contact"
+            }
+            Effect::SubstrateRoughness => {
+                "the wall's facet at the contact tilted (the same tilt per particle), the rendered \
+                 rebound leaving in the turned direction"
+            }
+            Effect::ShapePopulation => "the rendered body is the particle's drawn shape",
+            Effect::InitialSpin => "the rendered flight starts with the spin",
+            Effect::Lens => "the rendered sensor's noise (shot and read) times 1 + jitter",
+        };
         EffectSpec {
             name,
             parameter,
             unit,
             range,
             meaning,
+            camera,
         }
     }
 

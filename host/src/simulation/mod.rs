@@ -10,7 +10,6 @@ pub mod shape_set;
 
 use crate::dem::material::MaterialError;
 use crate::dem::shape::ShapeError;
-use crate::effects::Effect;
 
 /// A batch that cannot be simulated, with what was wrong.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -21,6 +20,4 @@ pub enum SimulationError {
     Material(#[from] MaterialError),
     #[error("the shape set is empty")]
     EmptySet,
-    #[error("the rendered lens cannot express {} ({why}): use --observe lens", .effect.name())]
-    NotRenderable { effect: Effect, why: &'static str },
 }

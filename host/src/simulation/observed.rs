@@ -16,7 +16,9 @@ use super::rendered::camera_results;
 use super::shape_set::run_set;
 use crate::camera::Observation;
 use crate::camera::lens::{Lens, LensConfig};
-use crate::camera::lens_batch::{observe_batch, table};
+use crate::camera::lens_batch::{observe_batch, table, tally};
+use crate::camera::qualification::Tally;
+use crate::camera::thin_lens::Optics;
 use crate::collisions::{CollisionRow, CollisionTable};
 use crate::dem::drop::Impactor;
 use crate::dem::shape::Shape;
@@ -97,12 +99,19 @@ pub enum Outcome {
         ideal: CollisionTable,
         summary: Summary,
         camera: CameraFigures,
+        qualification: Tally,
     },
     RenderedEffects {
         table: CollisionTable,
         summary: Summary,
         effects: Effects,
+        qualification: Tally,
     },
+}
+
+/// The depth of field (mm) of a rendered observation's camera (NaN if its optics are invalid).
+fn dof_mm(cfg: &LensConfig) -> f64 {
+    Optics::of(&cfg.camera).map_or(f64::NAN, |o| o.depth_of_field_mm)
 }
 
 /// What the rendered camera made of a batch without effects.
@@ -289,6 +298,7 @@ pub fn run(
                 ideal,
                 summary,
                 camera,
+                qualification: tally(&results, dof_mm(cfg)),
             }
         }
         (Plan::RenderedEffects, Observation::Rendered(cfg)) => {
@@ -305,6 +315,7 @@ pub fn run(
                 table,
                 summary,
                 effects: *fx,
+                qualification: tally(&results, dof_mm(cfg)),
             }
         }
         (Plan::Rendered | Plan::RenderedEffects, _) => {

@@ -2,6 +2,7 @@
 //! copies of the host library cost minutes and gigabytes on CI.
 
 mod camera_lens;
+mod camera_optics;
 mod cli;
 mod dem_batch;
 mod dem_verification;

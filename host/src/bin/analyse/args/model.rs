@@ -6,7 +6,10 @@
 //! `--model`, `--shape` and `--observe` have no default here: each command sets its own with
 //! `#[command(mut_arg(..))]` and says why they differ.
 
-use rebound_host::camera::Observation;
+use std::path::PathBuf;
+
+use rebound_host::camera::lens::LensConfig;
+use rebound_host::camera::{Observation, Scenario};
 use rebound_host::dem::drop::{Spread, VN_DEFAULT, VT_DEFAULT};
 use rebound_host::dem::material::{ContactMaterial, MaterialError, NormalForce};
 use rebound_host::dem::shape::{ClumpMass, Model};
@@ -139,6 +142,11 @@ pub struct EffectArgs {
     /// table moved to collisions_ideal.csv).
     #[arg(long, value_enum)]
     pub observe: ObserveArg,
+    /// The rendered camera's scenario (TOML, as `analyse render --scenario`): its [camera] and
+    /// [air] set the camera of `--observe camera`, e.g. `[camera] depth_of_field_mm = 0.1`
+    /// [default: the paper's set-up; `analyse render --print-default` prints it]
+    #[arg(long)]
+    pub camera_scenario: Option<PathBuf>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -155,12 +163,24 @@ impl EffectArgs {
         Effects::from_list(&self.effects)
     }
 
-    /// What `--observe` maps to; the rendered camera's lens has the default settings.
-    pub fn observation(&self) -> Observation {
-        match self.observe {
+    /// What `--observe` maps to; the rendered camera's lens has the default settings but for
+    /// the camera and air of `--camera-scenario`.
+    pub fn observation(&self) -> anyhow::Result<Observation> {
+        if self.camera_scenario.is_some() && self.observe != ObserveArg::Camera {
+            anyhow::bail!("--camera-scenario sets the camera of --observe camera");
+        }
+        Ok(match self.observe {
             ObserveArg::None => Observation::Ideal,
             ObserveArg::Lens => Observation::StandIn,
-            ObserveArg::Camera => Observation::Rendered(Box::default()),
-        }
+            ObserveArg::Camera => {
+                let mut lens = LensConfig::default();
+                if let Some(path) = &self.camera_scenario {
+                    let sc = Scenario::read(path)?;
+                    lens.camera = sc.camera;
+                    lens.air = sc.air;
+                }
+                Observation::Rendered(Box::new(lens))
+            }
+        })
     }
 }

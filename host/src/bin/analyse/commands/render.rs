@@ -4,7 +4,9 @@ use std::path::PathBuf;
 
 use anyhow::bail;
 use rebound_host::camera::Scenario;
+use rebound_host::camera::qualification::SceneFocus;
 use rebound_host::camera::recording::write_render;
+use rebound_host::camera::thin_lens::Optics;
 
 use crate::args::out::check_out_dir;
 
@@ -14,22 +16,23 @@ pub struct Args {
     #[arg(long)]
     scenario: Option<PathBuf>,
     /// Output directory: frame_NNNNNN.pgm, gt_frames.csv, gt_particles.csv, scenario.toml.
-    #[arg(long)]
-    out: PathBuf,
+    #[arg(long, required_unless_present = "print_default")]
+    out: Option<PathBuf>,
     /// Frames to render [default: the scenario's, 1000]
     #[arg(long)]
     frames: Option<u32>,
     /// Seed [default: the scenario's]
     #[arg(long)]
     seed: Option<u64>,
-    /// Print the default scenario as TOML and exit.
+    /// Print the default scenario as TOML (with the optics derived from it as comments) and exit.
     #[arg(long)]
     print_default: bool,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
     if a.print_default {
-        print!("{}", Scenario::jiang2019().to_toml());
+        let sc = Scenario::jiang2019();
+        print!("{}{}", Optics::of(&sc.camera)?.describe(), sc.to_toml());
         return Ok(());
     }
     let mut sc = match &a.scenario {
@@ -45,9 +48,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if let Some(s) = a.seed {
         sc.seed = s;
     }
-    check_out_dir(&a.out)?;
+    let Some(out) = a.out else {
+        bail!("give --out DIR");
+    };
+    check_out_dir(&out)?;
     let start = std::time::Instant::now();
-    let r = write_render(&sc, &a.out)?;
+    let r = write_render(&sc, &out)?;
     let pop = &r.population;
     println!(
         "{} frames of {}x{} with {} particles ({} truth points, {} impacts) in {:.2} s -> {}",
@@ -58,10 +64,29 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         r.truth_points,
         r.truth_impacts,
         start.elapsed().as_secs_f64(),
-        a.out.display()
+        out.display()
     );
     for (name, vt) in pop.shape_names.iter().zip(&pop.terminal_velocity) {
         println!("  terminal velocity of {name}: {vt:.3} m/s");
+    }
+    let optics = Optics::of(&sc.camera)?;
+    let dof = optics.depth_of_field_mm;
+    let focus = SceneFocus::of(pop, dof);
+    println!(
+        "  depth of field {dof:.2} mm ({}): of {} impacts in view, {} out of it at the touch, \
+         {} leave it within the 25-frame windows, {} stay in it",
+        if optics.overridden {
+            "camera.depth_of_field_mm"
+        } else {
+            "thin lens"
+        },
+        focus.impacts,
+        focus.blurred_at_touch,
+        focus.leave_in_windows,
+        focus.in_focus
+    );
+    if let Some(w) = focus.warning(dof) {
+        eprintln!("{w}");
     }
     Ok(())
 }

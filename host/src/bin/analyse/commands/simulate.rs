@@ -78,7 +78,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     // The library decides what can run (and seeds a rendered lens with the batch's seed); here
     // only its refusals are put in terms of the flags.
-    let observation = a.effects.observation();
+    let observation = a.effects.observation()?;
     let plan = observed::plan(&a.effects.effects, &observation, a.shape_set.is_some()).map_err(
         |e| match e {
             PlanError::RenderedSet => anyhow!("--observe camera takes one shape, not a set"),
@@ -161,7 +161,15 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     };
     match &outcome {
         Outcome::Ideal { .. } => batch_line(),
-        Outcome::Rendered { camera: c, .. } => {
+        Outcome::Rendered {
+            camera: c,
+            qualification: q,
+            ..
+        } => {
+            print!("camera: {}", q.describe());
+            if let Some(w) = q.warning() {
+                eprintln!("{w}");
+            }
             println!(
                 "camera: {} of {} impacts measured and qualified in {:.2} s; qualified mean e \
                  {:.4} (ideal {:.4}), en {:.4} -> collisions.csv (measured), collisions_ideal.csv",
@@ -178,8 +186,16 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             effects.active(),
             summary.wall_time_s,
         ),
-        Outcome::RenderedEffects { effects, .. } => {
-            // The rendered batch with effects prints no statistics (its table is mostly rejected).
+        Outcome::RenderedEffects {
+            effects,
+            qualification: q,
+            ..
+        } => {
+            // The rendered batch with effects prints its qualification, then no statistics.
+            print!("camera: {}", q.describe());
+            if let Some(w) = q.warning() {
+                eprintln!("{w}");
+            }
             println!(
                 "camera: {qualified} of {impacts} impacts measured and qualified with {:?} in \
                  {:.2} s -> {out}",

@@ -73,7 +73,7 @@ pub struct Args {
     #[arg(long, default_value_t = 199)]
     perms: usize,
     /// `--observe camera`: particles rendered per batch of the held-out check (the rendered lens
-    /// qualifies a few % of them).
+    /// qualifies about a third of P1's: the default gives the seed's ~800 qualified).
     #[arg(long, default_value_t = rebound_host::diagnose::camera::CAMERA_PARTICLES)]
     camera_n: u64,
     /// Output directory (diagnosis.json, report.md, plots).
@@ -134,7 +134,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         material,
         vn,
         vt,
-        observation: a.effects.observation(),
+        observation: a.effects.observation()?,
     };
     let opt = Options {
         candidates: candidates(&a.candidates),
