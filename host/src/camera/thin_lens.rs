@@ -17,7 +17,7 @@
 //!   five times faster (1 px of blur at +-0.05 mm). `camera.depth_of_field_mm` overrides the
 //!   derived figure (the blur is then 1 px at +-dof/2).
 //!
-//! Which one is the default is a decision by evidence (docs/camera-optics.md): with the stated
+//! Which one is the default is a decision by evidence (docs/validation/camera.md, "Optics"): with the stated
 //! 0.1 mm almost no rebound keeps cv(area) < 10 % over its 25-frame window, while the seed
 //! qualified 808 impacts on the tablet; the thin-lens figure qualifies a sizeable share and its
 //! cv(area) filter still removes the impacts that drift out of plane.

@@ -125,6 +125,11 @@ pub struct CameraFigures {
     pub mean_e: f64,
     pub mean_ideal_e: f64,
     pub mean_en: f64,
+    /// Mean ideal e and en of every impact of the batch: against `mean_ideal_e` the selection
+    /// qualification makes (it keeps the rebounds that stay in focus and in plane).
+    pub mean_ideal_e_all: f64,
+    pub mean_ideal_en_all: f64,
+    pub mean_ideal_en: f64,
 }
 
 /// `effects.json`: the effects and the observation (keys in alphabetical order, as serde_json's
@@ -292,6 +297,16 @@ pub fn run(
                 mean_e: mean(&|r| r.e),
                 mean_ideal_e,
                 mean_en: mean(&|r| r.en),
+                mean_ideal_e_all: results.iter().map(|r| r.ideal.e).sum::<f64>()
+                    / results.len().max(1) as f64,
+                mean_ideal_en_all: results.iter().map(|r| r.ideal.en).sum::<f64>()
+                    / results.len().max(1) as f64,
+                mean_ideal_en: results
+                    .iter()
+                    .filter(|r| r.measured.as_ref().is_some_and(|m| m.qualified))
+                    .map(|r| r.ideal.en)
+                    .sum::<f64>()
+                    / q.len().max(1) as f64,
             };
             Outcome::Rendered {
                 measured,

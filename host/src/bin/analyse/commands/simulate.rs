@@ -175,6 +175,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                  {:.4} (ideal {:.4}), en {:.4} -> collisions.csv (measured), collisions_ideal.csv",
                 c.qualified, c.impacts, c.seconds, c.mean_e, c.mean_ideal_e, c.mean_en,
             );
+            println!(
+                "camera: the qualified impacts' truth e {:.4} / en {:.4} against the whole \
+                 batch's {:.4} / {:.4}: the selection qualification makes (in-focus, in-plane \
+                 rebounds); measured against the truth of the same impacts: the estimator's",
+                c.mean_ideal_e, c.mean_ideal_en, c.mean_ideal_e_all, c.mean_ideal_en_all,
+            );
             batch_line();
         }
         Outcome::Effects { effects, .. } => println!(
