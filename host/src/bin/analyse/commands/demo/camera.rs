@@ -82,6 +82,9 @@ fn scene(base: &Scenario, optics: &Optics) -> anyhow::Result<()> {
         focus.in_focus
     );
     print!("analyser: {}", t.describe());
+    if let Some(w) = t.warning().or_else(|| focus.warning(optics.depth_of_field_mm)) {
+        println!("{w}");
+    }
     println!(
         "(cv(area) and cv(aspect) cover a whole track, some 300 frames here as the paper's sample \
          particle's 320: a rebound that drifts out of the depth of field fades and fails, and the \
