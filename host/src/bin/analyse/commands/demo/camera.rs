@@ -82,7 +82,10 @@ fn scene(base: &Scenario, optics: &Optics) -> anyhow::Result<()> {
         focus.in_focus
     );
     print!("analyser: {}", t.describe());
-    if let Some(w) = t.warning().or_else(|| focus.warning(optics.depth_of_field_mm)) {
+    if let Some(w) = t
+        .warning()
+        .or_else(|| focus.warning(optics.depth_of_field_mm))
+    {
         println!("{w}");
     }
     println!(
