@@ -39,7 +39,7 @@ pub fn run() -> anyhow::Result<()> {
     println!("== simulated camera: Table 1's optics");
     print!("{}", optics.describe());
     scene(&sc, &optics)?;
-    lens(&table4, &optics)
+    lens(table4, &optics)
 }
 
 /// Step 1: the rendered scenario through `analyse frames`.
