@@ -26,6 +26,7 @@ use rebound_shared::threshold::{Histogram, PolarityMode};
 use super::optics::Prim;
 use super::scenario::Camera;
 use super::sensor::{Rect, Scratch, Sensor};
+use super::thin_lens::Optics;
 use crate::analysis::frames::{FramesOptions, HostAnalyser};
 use crate::analysis::rows::{Units, collision_row, reject_reasons};
 use crate::camera::ideal::observe;
@@ -59,6 +60,11 @@ pub struct LensConfig {
     pub hold_threshold: bool,
     /// The analysis (`analyse frames` options; the substrate line is set by the lens).
     pub options: FramesOptions,
+    /// Screen: a flight that strays more than this many depths of field from the focal plane
+    /// within the 25-frame windows is not rendered (it cannot keep cv(area) < 10 %; 0 renders
+    /// every one). Every AUDIT_EVERY-th particle is rendered anyway, to measure what the screen
+    /// would have lost.
+    pub screen_depths_of_field: f64,
     pub seed: u64,
 }
 
@@ -76,10 +82,19 @@ impl Default for LensConfig {
             full_frame: false,
             hold_threshold: true,
             options: FramesOptions::default(),
+            screen_depths_of_field: SCREEN_DEPTHS_OF_FIELD,
             seed: 1,
         }
     }
 }
+
+/// The screen's default: two depths of field (1.09 mm with Table 1's optics, 4 px of blur, where
+/// the renderer draws a clump as one featureless disc). No qualified impact of 4000 P1 or P2
+/// (multi-sphere) strayed beyond 0.78 mm; the screen skips some 15 % of the flights.
+pub const SCREEN_DEPTHS_OF_FIELD: f64 = 2.0;
+
+/// Every this-th particle (by index) is rendered even when the screen would skip it: the audit.
+pub const AUDIT_EVERY: u64 = 8;
 
 /// Coverage below which a pixel is left out of the window's box: a 5 % shadow darkens the
 /// back-light by ~35 grey (5 noise sd), far above the held threshold's ~35 % coverage, so such a
@@ -120,18 +135,33 @@ pub struct LensResult {
     /// frames ([`shape_cvs`]): how much its tumbling alone changes the silhouette.
     pub shape_area_cv: f64,
     pub shape_aspect_cv: f64,
+    /// Whether the screen would skip the flight, and whether it was rendered anyway (audit).
+    pub screened: bool,
+    pub audited: bool,
 }
 
 #[derive(Debug)]
 pub struct Lens {
     pub cfg: LensConfig,
     sensor: Sensor,
+    /// The screen's limit (m from the focal plane; infinite: no screen).
+    screen_m: f64,
 }
 
 impl Lens {
     pub fn new(cfg: LensConfig) -> Self {
         let sensor = Sensor::new(&cfg.camera, cfg.seed);
-        Self { cfg, sensor }
+        let dof_m = Optics::of(&cfg.camera).map_or(f64::NAN, |o| o.depth_of_field_mm * 1e-3);
+        let screen_m = if cfg.screen_depths_of_field > 0.0 && dof_m.is_finite() {
+            cfg.screen_depths_of_field * dof_m
+        } else {
+            f64::INFINITY
+        };
+        Self {
+            cfg,
+            sensor,
+            screen_m,
+        }
     }
 
     /// Observe particle `index` of a batch: `start` is its DEM drop start (touching the wall).
@@ -203,8 +233,18 @@ impl Lens {
                 .fold(0.0, f64::max),
             shape_area_cv: f64::NAN,
             shape_aspect_cv: f64::NAN,
+            screened: false,
+            audited: false,
         };
         (result.shape_area_cv, result.shape_aspect_cv) = shape_cvs(imp, &frames);
+        if result.dz_max_mm * 1e-3 > self.screen_m {
+            result.screened = true;
+            result.audited = index.is_multiple_of(AUDIT_EVERY);
+            if !result.audited {
+                result.reason = "screened_out_of_focus".into();
+                return result;
+            }
+        }
         let Some((size, origins, proj)) = self.windows(imp, &frames) else {
             result.reason = "not_in_view".into();
             return result;
@@ -516,6 +556,28 @@ mod tests {
             compared >= 10 && complete >= 3,
             "{compared} compared, {complete} complete"
         );
+    }
+
+    #[test]
+    fn far_out_of_focus_flights_are_screened_but_audited() {
+        let imp = impactor();
+        let lens = Lens::new(LensConfig {
+            z_mm: 1.5,
+            ..LensConfig::default()
+        });
+        let s = draw_start(3, 1, VN_DEFAULT, VT_DEFAULT);
+        let skipped = lens.observe(&imp, &s, 1);
+        assert!(skipped.screened && !skipped.audited && skipped.measured.is_none());
+        assert_eq!(skipped.reason, "screened_out_of_focus");
+        let audited = lens.observe(&imp, &s, AUDIT_EVERY);
+        assert!(audited.screened && audited.audited);
+        assert_ne!(audited.reason, "screened_out_of_focus");
+        let all = Lens::new(LensConfig {
+            z_mm: 1.5,
+            screen_depths_of_field: 0.0,
+            ..LensConfig::default()
+        });
+        assert!(!all.observe(&imp, &s, 1).screened);
     }
 
     #[test]

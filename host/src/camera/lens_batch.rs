@@ -101,6 +101,9 @@ pub fn tally(results: &[LensResult], dof_mm: f64) -> Tally {
             r.dz_touch_mm,
             r.dz_max_mm,
         );
+        if r.screened {
+            t.add_screened(r.audited, r.measured.as_ref().is_some_and(|m| m.qualified));
+        }
     }
     t
 }

@@ -40,6 +40,7 @@ fn group(reason: &str) -> &'static str {
         "pre_rotation" => "pre_rotation",
         "short_before" | "short_after" | "gap" | "border" | "not_in_view" | "no_impact_found"
         | "no_frames" | "not_measured" => "window",
+        "screened_out_of_focus" => "depth_of_field",
         _ => "other",
     }
 }
@@ -55,6 +56,11 @@ pub struct Tally {
     pub qualified: usize,
     /// Impacts per group of reasons (not qualified only).
     pub reasons: BTreeMap<&'static str, usize>,
+    /// The lens's screen: flights it would not render, those of them rendered anyway (the
+    /// audit) and how many of these qualified.
+    pub screened: usize,
+    pub audited: usize,
+    pub audited_qualified: usize,
 }
 
 impl Tally {
@@ -109,6 +115,13 @@ impl Tally {
         )
     }
 
+    /// One flight the screen would skip: rendered anyway (`audited`) and qualified or not.
+    pub fn add_screened(&mut self, audited: bool, qualified: bool) {
+        self.screened += 1;
+        self.audited += usize::from(audited);
+        self.audited_qualified += usize::from(audited && qualified);
+    }
+
     /// The printed lines: the shares, then one line per group that failed an impact.
     pub fn describe(&self) -> String {
         let (all, seen) = self.shares();
@@ -127,6 +140,20 @@ impl Tally {
             if let Some(n) = self.reasons.get(g) {
                 let _ = writeln!(out, "  not qualified, {g:<14} {n:>6}  ({meaning})");
             }
+        }
+        if self.screened > 0 {
+            let missed =
+                self.audited_qualified as f64 * self.screened as f64 / self.audited.max(1) as f64;
+            let _ = writeln!(
+                out,
+                "  screen: {} flights not rendered (strayed beyond the screen's depths of field); \
+                 audit: {} of them rendered, {} qualified, so about {missed:.0} qualified impacts \
+                 ({:.1} % of those counted) are missing from the table",
+                self.screened - self.audited,
+                self.audited,
+                self.audited_qualified,
+                100.0 * missed / self.qualified.max(1) as f64
+            );
         }
         out
     }
@@ -222,6 +249,13 @@ mod tests {
         t.add(true, "area_cv;short_after", 0.6, 0.9);
         t.add(false, "not_in_view", 0.0, 0.0);
         assert_eq!((t.impacts, t.in_view, t.qualified), (4, 3, 1));
+        t.add_screened(false, false);
+        t.add_screened(true, false);
+        assert!(
+            t.describe().contains("1 flights not rendered"),
+            "{}",
+            t.describe()
+        );
         assert_eq!(t.reasons["area_cv"], 2);
         assert_eq!(t.reasons["window"], 2);
         assert_eq!(t.reasons["depth_of_field"], 1);

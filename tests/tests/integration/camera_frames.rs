@@ -10,7 +10,7 @@ use rebound_host::camera::recording::write_render;
 use rebound_host::camera::truth::{TruthPoint, particles_table, points};
 use rebound_host::camera::{Population, Scenario};
 use rebound_host::collisions::CollisionRow;
-use rebound_host::report::truth::compare;
+use rebound_host::report::truth::{MATCH_FRAMES, compare, match_impacts};
 
 const FRAMES: u32 = 400;
 
@@ -205,9 +205,7 @@ fn rendered_scenario_through_the_analyser_matches_the_truth() {
             .collect();
         located += 1;
         // The track must hold the particle through the impact for as long as it is sharp (blur
-        // under 2 px, as `must_see`). Most rebounds leave the 0.1 mm depth of field within a few
-        // frames and then fade (the blur spreads their shadow), which ends their tracks, as it
-        // would in the paper's camera.
+        // under 2 px, as `must_see`, within the 25-frame windows).
         let sharp_frames: Vec<u64> = (k - 25..=k + 25)
             .filter(|&f| {
                 r.truth.iter().any(|t| {
@@ -219,10 +217,21 @@ fn rendered_scenario_through_the_analyser_matches_the_truth() {
             })
             .collect();
         sharp_after.push(sharp_frames.iter().filter(|&&f| f > k).count());
-        if sharp_frames.iter().all(|f| frames.contains(f)) {
+        // Up to two coasted frames (a blob missed in a frame, bridged by the tracker) keep the
+        // track whole: with Table 1's optics a rebound stays sharp for some 25 frames.
+        let held = sharp_frames.iter().filter(|f| frames.contains(f)).count();
+        if held + 2 >= sharp_frames.len() {
             continuous += 1;
         } else {
-            eprintln!("track of particle {} broken near its impact", ti.particle);
+            let missing: Vec<i64> = sharp_frames
+                .iter()
+                .filter(|f| !frames.contains(f))
+                .map(|&f| f as i64 - k as i64)
+                .collect();
+            eprintln!(
+                "track of particle {} broken near its impact (frames {missing:?} from it)",
+                ti.particle
+            );
         }
         let Some(rec) = r.rows.impacts.iter().find(|m| {
             u64::from(m.track) == tp.track && (i64::from(m.impact_frame) - k as i64).abs() <= 2
@@ -243,7 +252,11 @@ fn rendered_scenario_through_the_analyser_matches_the_truth() {
         // Complete windows on both sides (the cv filters aside: most rendered particles leave
         // the depth of field after the impact and fail cv(area) < 10 %, as the paper's filter
         // intends).
-        let complete = m.e.is_finite() && m.en.is_finite() && m.v1 > 0.0 && m.v2 > 0.0;
+        // A merge or an ambiguous assignment puts another particle's pixels into the windows.
+        let clean = !rec
+            .reject
+            .contains(rebound_shared::record::Reject::AMBIGUOUS);
+        let complete = clean && m.e.is_finite() && m.en.is_finite() && m.v1 > 0.0 && m.v2 > 0.0;
         if complete {
             // The estimator's own reading: the paper's window means on the true centroids.
             let est = window_mean_on_truth(
@@ -324,7 +337,31 @@ fn rendered_scenario_through_the_analyser_matches_the_truth() {
     // The report's "measured against truth" section on the same run: the impacts are matched by
     // frame, and the matched e reads low as above.
     let measured = r.rows.collision_table(&r.units).expect("collision table");
-    let c = compare(&measured, &particles_table(&r.pop));
+    let truth_table = particles_table(&r.pop);
+    // Qualified impacts against the truth they are matched to: the 25-frame means read low by
+    // what gravity and drag take from the rebound inside the window, never high.
+    for (m, t) in match_impacts(&measured, &truth_table, MATCH_FRAMES) {
+        let (m, t) = (&measured.rows[m], &truth_table.rows[t]);
+        if m.qualified {
+            eprintln!(
+                "qualified: e {:.3} en {:.3} against truth e {:.3} en {:.3}",
+                m.e, m.en, t.e, t.en
+            );
+            assert!(
+                (0.6..1.05).contains(&(m.e / t.e)),
+                "e {} truth {}",
+                m.e,
+                t.e
+            );
+            assert!(
+                (0.4..1.05).contains(&(m.en / t.en)),
+                "en {} truth {}",
+                m.en,
+                t.en
+            );
+        }
+    }
+    let c = compare(&measured, &truth_table);
     let n = &c.counts;
     eprintln!("truth comparison counts {n:?}");
     assert_eq!(n.matched + n.unmatched_truth, n.truth_impacts);
@@ -341,7 +378,7 @@ fn rendered_scenario_through_the_analyser_matches_the_truth() {
     filled.rows.retain(|_| *it.next().unwrap_or(&false));
     let mut it = keep.iter();
     filled.extra.retain(|_| *it.next().unwrap_or(&false));
-    let c = compare(&filled, &particles_table(&r.pop));
+    let c = compare(&filled, &truth_table);
     eprintln!("filled: counts {:?}", c.counts);
     let ratio = c.observables["e"].ratio_median.expect("e ratio");
     assert!((0.6..1.0).contains(&ratio), "median e ratio {ratio}");
