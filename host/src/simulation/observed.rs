@@ -16,7 +16,9 @@ use super::rendered::camera_results;
 use super::shape_set::run_set;
 use crate::camera::Observation;
 use crate::camera::lens::{Lens, LensConfig};
-use crate::camera::lens_batch::{observe_batch, table};
+use crate::camera::lens_batch::{observe_batch, table, tally};
+use crate::camera::qualification::Tally;
+use crate::camera::thin_lens::Optics;
 use crate::collisions::{CollisionRow, CollisionTable};
 use crate::dem::drop::Impactor;
 use crate::dem::shape::Shape;
@@ -97,12 +99,19 @@ pub enum Outcome {
         ideal: CollisionTable,
         summary: Summary,
         camera: CameraFigures,
+        qualification: Tally,
     },
     RenderedEffects {
         table: CollisionTable,
         summary: Summary,
         effects: Effects,
+        qualification: Tally,
     },
+}
+
+/// The depth of field (mm) of a rendered observation's camera (NaN if its optics are invalid).
+fn dof_mm(cfg: &LensConfig) -> f64 {
+    Optics::of(&cfg.camera).map_or(f64::NAN, |o| o.depth_of_field_mm)
 }
 
 /// What the rendered camera made of a batch without effects.
@@ -116,6 +125,11 @@ pub struct CameraFigures {
     pub mean_e: f64,
     pub mean_ideal_e: f64,
     pub mean_en: f64,
+    /// Mean ideal e and en of every impact of the batch: against `mean_ideal_e` the selection
+    /// qualification makes (it keeps the rebounds that stay in focus and in plane).
+    pub mean_ideal_e_all: f64,
+    pub mean_ideal_en_all: f64,
+    pub mean_ideal_en: f64,
 }
 
 /// `effects.json`: the effects and the observation (keys in alphabetical order, as serde_json's
@@ -283,12 +297,23 @@ pub fn run(
                 mean_e: mean(&|r| r.e),
                 mean_ideal_e,
                 mean_en: mean(&|r| r.en),
+                mean_ideal_e_all: results.iter().map(|r| r.ideal.e).sum::<f64>()
+                    / results.len().max(1) as f64,
+                mean_ideal_en_all: results.iter().map(|r| r.ideal.en).sum::<f64>()
+                    / results.len().max(1) as f64,
+                mean_ideal_en: results
+                    .iter()
+                    .filter(|r| r.measured.as_ref().is_some_and(|m| m.qualified))
+                    .map(|r| r.ideal.en)
+                    .sum::<f64>()
+                    / q.len().max(1) as f64,
             };
             Outcome::Rendered {
                 measured,
                 ideal,
                 summary,
                 camera,
+                qualification: tally(&results, dof_mm(cfg)),
             }
         }
         (Plan::RenderedEffects, Observation::Rendered(cfg)) => {
@@ -305,6 +330,7 @@ pub fn run(
                 table,
                 summary,
                 effects: *fx,
+                qualification: tally(&results, dof_mm(cfg)),
             }
         }
         (Plan::Rendered | Plan::RenderedEffects, _) => {

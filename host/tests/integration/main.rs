@@ -3,6 +3,7 @@
 
 mod bad_input;
 mod camera_lens;
+mod camera_optics;
 mod cli;
 mod dem_batch;
 mod dem_verification;

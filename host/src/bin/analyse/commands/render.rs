@@ -4,7 +4,9 @@ use std::path::PathBuf;
 
 use anyhow::bail;
 use rebound_host::camera::Scenario;
+use rebound_host::camera::qualification::SceneFocus;
 use rebound_host::camera::recording::write_render;
+use rebound_host::camera::thin_lens::Optics;
 
 use crate::args::out::OutDir;
 
@@ -14,22 +16,23 @@ pub struct Args {
     #[arg(long)]
     scenario: Option<PathBuf>,
     /// Output directory: frame_NNNNNN.pgm, gt_frames.csv, gt_particles.csv, scenario.toml.
-    #[arg(long)]
-    out: PathBuf,
+    #[arg(long, required_unless_present = "print_default")]
+    out: Option<PathBuf>,
     /// Frames to render [default: the scenario's, 1000]
     #[arg(long)]
     frames: Option<u32>,
     /// Seed [default: the scenario's]
     #[arg(long)]
     seed: Option<u64>,
-    /// Print the default scenario as TOML and exit.
+    /// Print the default scenario as TOML (with the optics derived from it as comments) and exit.
     #[arg(long)]
     print_default: bool,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
     if a.print_default {
-        print!("{}", Scenario::jiang2019().to_toml());
+        let sc = Scenario::jiang2019();
+        print!("{}{}", Optics::of(&sc.camera)?.describe(), sc.to_toml());
         return Ok(());
     }
     let mut sc = match &a.scenario {
@@ -47,8 +50,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if let Some(s) = a.seed {
         sc.seed = s;
     }
+    let Some(out_dir) = a.out else {
+        bail!("give --out DIR");
+    };
     let inputs: Vec<PathBuf> = a.scenario.iter().cloned().collect();
-    let mut out = OutDir::prepare(&a.out, "render", &inputs)?;
+    let mut out = OutDir::prepare(&out_dir, "render", &inputs)?;
     let start = std::time::Instant::now();
     let r = write_render(&sc, out.path()?)?;
     out.commit()?;
@@ -62,10 +68,29 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         r.truth_points,
         r.truth_impacts,
         start.elapsed().as_secs_f64(),
-        a.out.display()
+        out_dir.display()
     );
     for (name, vt) in pop.shape_names.iter().zip(&pop.terminal_velocity) {
         println!("  terminal velocity of {name}: {vt:.3} m/s");
+    }
+    let optics = Optics::of(&sc.camera)?;
+    let dof = optics.depth_of_field_mm;
+    let focus = SceneFocus::of(pop, dof);
+    println!(
+        "  depth of field {dof:.2} mm ({}): of {} impacts in view, {} out of it at the touch, \
+         {} leave it within the 25-frame windows, {} stay in it",
+        if optics.overridden {
+            "camera.depth_of_field_mm"
+        } else {
+            "thin lens"
+        },
+        focus.impacts,
+        focus.blurred_at_touch,
+        focus.leave_in_windows,
+        focus.in_focus
+    );
+    if let Some(w) = focus.warning(dof) {
+        eprintln!("{w}");
     }
     Ok(())
 }
