@@ -339,7 +339,7 @@ impl<const T: usize> ImpactAnalyser<T> {
             let id = self.slots.get(slot).and_then(|s| s.map(|s| s.id));
             if let Some(id) = id {
                 let ev = TrackEvent::Died {
-                    slot: slot as u8,
+                    slot: slot as u16,
                     id,
                     last_frame: 0,
                 };

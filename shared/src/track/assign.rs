@@ -7,6 +7,12 @@
 //! solved exactly by a dynamic programme over subsets of its blobs; a larger group (rare: it needs
 //! many particles within one search radius) is matched greedily, nearest pair first, and counted.
 //! Distances are integer (1/256 px, rounded down), so the optimum is exact and reproducible.
+//!
+//! Cost: the blobs are sorted by row once per frame and each track looks only at the band of rows
+//! its search circle covers (a bisection and a few blobs), not at every blob; groups are read off
+//! the tracks sorted by group. The work per frame is O((tracks + blobs) log blobs) for scenes whose
+//! search circles hold a few blobs, instead of tracks x blobs, with exactly the same result (the
+//! candidates of a track are still taken in blob order; a test holds it to the all-pairs search).
 
 use heapless::Vec;
 
@@ -15,7 +21,14 @@ pub const GROUP_MAX: usize = 6;
 const MASKS: usize = 1 << GROUP_MAX;
 /// Candidates kept per track (the nearest ones; more are counted as an overflow).
 pub const CANDIDATES: usize = 8;
-const NONE: u8 = u8::MAX;
+/// Blobs inside one search circle that the banded search sorts on the stack; a track with more
+/// (an adversarial scene) is searched over every blob instead, with the same result.
+const BAND_HITS: usize = 32;
+/// Bits of a candidate's blob index: the track and blob capacity is below 2^12 - 1.
+const BLOB_BITS: u32 = 12;
+/// Largest capacity `T` of an [`Assigner`].
+pub const MAX_TRACKS: usize = (1 << BLOB_BITS) - 2;
+const NONE: u16 = u16::MAX;
 
 /// A live track's predicted centroid and search radius, 1/256 px.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -36,29 +49,34 @@ pub struct AssignStats {
 
 /// Euclidean distance in 1/256 px, rounded down; `None` beyond `radius_q8`.
 pub fn distance_q8(p: &Prediction, x_q8: i32, y_q8: i32) -> Option<u32> {
-    let dx = i128::from(x_q8) - i128::from(p.x_q8);
-    let dy = i128::from(y_q8) - i128::from(p.y_q8);
-    let d2 = dx * dx + dy * dy;
-    let r = i128::from(p.radius_q8);
-    // d <= radius < 2^32, so the root fits u32.
-    (d2 <= r * r).then(|| d2.isqrt() as u32)
+    let dx = (i64::from(x_q8) - i64::from(p.x_q8)).unsigned_abs();
+    let dy = (i64::from(y_q8) - i64::from(p.y_q8)).unsigned_abs();
+    let r = u64::from(p.radius_q8);
+    if dx > r || dy > r {
+        return None;
+    }
+    // dx, dy <= r < 2^32: d2 < 2^65 only for radii above 2^31.5; those take u128.
+    let d2 = u128::from(dx * dx) + u128::from(dy * dy);
+    (d2 <= u128::from(r * r)).then(|| d2.isqrt() as u32)
 }
 
-/// A candidate: blob index in the low 8 bits, distance (1/256 px, saturated at 2^24 - 1) above.
+/// A candidate: blob index in the low [`BLOB_BITS`] bits, distance (1/256 px, saturated at
+/// 2^20 - 1, i.e. 4096 px, far beyond any search radius) above.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Cand(u32);
 
 impl Cand {
-    fn new(blob: u8, dist_q8: u32) -> Self {
-        Self((dist_q8.min((1 << 24) - 1) << 8) | u32::from(blob))
+    const DIST_MAX: u32 = (1 << (32 - BLOB_BITS)) - 1;
+    fn new(blob: u16, dist_q8: u32) -> Self {
+        Self((dist_q8.min(Self::DIST_MAX) << BLOB_BITS) | u32::from(blob))
     }
-    pub fn blob(self) -> u8 {
-        (self.0 & 0xff) as u8
+    pub fn blob(self) -> u16 {
+        (self.0 & ((1 << BLOB_BITS) - 1)) as u16
     }
     pub fn dist_q8(self) -> u32 {
-        self.0 >> 8
+        self.0 >> BLOB_BITS
     }
-    fn pair(&self) -> (u8, u32) {
+    fn pair(&self) -> (u16, u32) {
         (self.blob(), self.dist_q8())
     }
 }
@@ -68,10 +86,13 @@ impl Cand {
 pub struct Assigner<const T: usize> {
     /// Per track: (blob, distance) candidates, nearest kept.
     cand: [Vec<Cand, CANDIDATES>; T],
-    parent: [u8; T],
-    blob_owner: [u8; T],
+    parent: [u16; T],
+    blob_owner: [u16; T],
+    /// Blob indices by row (then index) during the candidate search; track indices by group
+    /// (then index) during the solve.
+    order: [u16; T],
     /// Track matched to each blob (NONE if unmatched), after `assign`.
-    pub blob_track: [u8; T],
+    pub blob_track: [u16; T],
 }
 
 impl<const T: usize> Default for Assigner<T> {
@@ -80,8 +101,21 @@ impl<const T: usize> Default for Assigner<T> {
     }
 }
 
+/// Pushes candidate `b` at distance `d`, keeping the nearest [`CANDIDATES`].
+fn push_cand(c: &mut Vec<Cand, CANDIDATES>, b: u16, d: u32, stats: &mut AssignStats) {
+    if c.push(Cand::new(b, d)).is_err() {
+        stats.overflow = stats.overflow.saturating_add(1);
+        // Keep the nearest: replace the farthest if this one is nearer.
+        if let Some(far) = c.iter_mut().max_by_key(|e| e.dist_q8())
+            && far.dist_q8() > d
+        {
+            *far = Cand::new(b, d);
+        }
+    }
+}
+
 impl<const T: usize> Assigner<T> {
-    const FITS: () = assert!(T < NONE as usize, "track capacity must be below 255");
+    const FITS: () = assert!(T <= MAX_TRACKS, "track capacity must be below 4095");
 
     pub fn new() -> Self {
         let () = Self::FITS;
@@ -89,6 +123,7 @@ impl<const T: usize> Assigner<T> {
             cand: core::array::from_fn(|_| Vec::new()),
             parent: [0; T],
             blob_owner: [NONE; T],
+            order: [0; T],
             blob_track: [NONE; T],
         }
     }
@@ -98,7 +133,7 @@ impl<const T: usize> Assigner<T> {
         self.cand.get(t).map_or(&[], |c| c.as_slice())
     }
 
-    fn find(&mut self, mut t: u8) -> u8 {
+    fn find(&self, mut t: u16) -> u16 {
         while let Some(&p) = self.parent.get(usize::from(t)) {
             if p == t {
                 break;
@@ -108,6 +143,47 @@ impl<const T: usize> Assigner<T> {
         t
     }
 
+    /// The candidates of track `t`: the blobs of the row band of its circle (`order` sorted by
+    /// row), taken in blob order; every blob when the band holds more than [`BAND_HITS`].
+    fn search(&mut self, t: usize, p: &Prediction, blobs: &[(i32, i32)], stats: &mut AssignStats) {
+        let nb = blobs.len();
+        let r = i64::from(p.radius_q8);
+        let y_of = |b: &u16| blobs.get(usize::from(*b)).map_or(0, |q| i64::from(q.1));
+        let order = self.order.get(..nb).unwrap_or(&[]);
+        let first = order.partition_point(|b| y_of(b) < i64::from(p.y_q8) - r);
+        let mut hits: Vec<Cand, BAND_HITS> = Vec::new();
+        let mut fits = true;
+        for b in order.iter().skip(first) {
+            let Some(&(x, y)) = blobs.get(usize::from(*b)) else {
+                continue;
+            };
+            if i64::from(y) > i64::from(p.y_q8) + r {
+                break;
+            }
+            if let Some(d) = distance_q8(p, x, y)
+                && hits.push(Cand::new(*b, d)).is_err()
+            {
+                fits = false;
+                break;
+            }
+        }
+        let Some(c) = self.cand.get_mut(t) else {
+            return;
+        };
+        if fits {
+            hits.sort_unstable_by_key(|h| h.blob());
+            for h in &hits {
+                push_cand(c, h.blob(), h.dist_q8(), stats);
+            }
+        } else {
+            for (b, &(x, y)) in blobs.iter().enumerate() {
+                if let Some(d) = distance_q8(p, x, y) {
+                    push_cand(c, b as u16, d, stats);
+                }
+            }
+        }
+    }
+
     /// Match `tracks[i]` (None = slot not live) to `blobs` (centroids q8; only the first `T`
     /// are considered). Writes the matched blob of each track into `out` (None = unmatched) and
     /// fills [`Self::blob_track`].
@@ -115,11 +191,12 @@ impl<const T: usize> Assigner<T> {
         &mut self,
         tracks: &[Option<Prediction>],
         blobs: &[(i32, i32)],
-        out: &mut [Option<u8>],
+        out: &mut [Option<u16>],
     ) -> AssignStats {
         let mut stats = AssignStats::default();
         let nt = tracks.len().min(T);
-        let nb = blobs.len().min(T);
+        let blobs = blobs.get(..blobs.len().min(T)).unwrap_or(blobs);
+        let nb = blobs.len();
         self.blob_owner = [NONE; T];
         self.blob_track = [NONE; T];
         for o in out.iter_mut() {
@@ -128,25 +205,17 @@ impl<const T: usize> Assigner<T> {
         for c in self.cand.iter_mut() {
             c.clear();
         }
+        for (i, o) in self.order.iter_mut().enumerate().take(nb) {
+            *o = i as u16;
+        }
+        if let Some(order) = self.order.get_mut(..nb) {
+            order.sort_unstable_by_key(|&b| (blobs.get(usize::from(b)).map_or(0, |q| q.1), b));
+        }
         for t in 0..nt {
-            let c = &mut self.cand[t];
             if let Some(Some(p)) = tracks.get(t) {
-                for (b, &(x, y)) in blobs.iter().take(nb).enumerate() {
-                    let Some(d) = distance_q8(p, x, y) else {
-                        continue;
-                    };
-                    if c.push(Cand::new(b as u8, d)).is_err() {
-                        stats.overflow = stats.overflow.saturating_add(1);
-                        // Keep the nearest: replace the farthest if this one is nearer.
-                        if let Some(far) = c.iter_mut().max_by_key(|e| e.dist_q8())
-                            && far.dist_q8() > d
-                        {
-                            *far = Cand::new(b as u8, d);
-                        }
-                    }
-                }
+                self.search(t, p, blobs, &mut stats);
             }
-            self.parent[t] = t as u8;
+            self.parent[t] = t as u16;
         }
         // Union tracks that share a blob.
         for t in 0..nt {
@@ -154,9 +223,9 @@ impl<const T: usize> Assigner<T> {
                 let b = usize::from(self.cand[t][k].blob());
                 let owner = self.blob_owner[b];
                 if owner == NONE {
-                    self.blob_owner[b] = t as u8;
+                    self.blob_owner[b] = t as u16;
                 } else {
-                    let (ra, rb) = (self.find(owner), self.find(t as u8));
+                    let (ra, rb) = (self.find(owner), self.find(t as u16));
                     if ra != rb {
                         self.parent[usize::from(ra.max(rb))] = ra.min(rb);
                     }
@@ -164,22 +233,34 @@ impl<const T: usize> Assigner<T> {
             }
         }
         for t in 0..nt {
-            self.parent[t] = self.find(t as u8);
+            self.parent[t] = self.find(t as u16);
         }
-        // Solve each group once, from its root (the group's lowest track index).
-        for root in 0..nt {
-            if self.cand[root].is_empty() || self.find(root as u8) != root as u8 {
-                continue;
+        // The tracks with candidates, by group (root) and within a group in track order; each
+        // group is solved once, its root (lowest track index) first in its stretch.
+        let mut n = 0;
+        for t in 0..nt {
+            if !self.cand[t].is_empty() {
+                self.order[n] = t as u16;
+                n += 1;
             }
-            let mut gt: Vec<u8, GROUP_MAX> = Vec::new();
-            let mut gb: Vec<u8, GROUP_MAX> = Vec::new();
+        }
+        let parent = &self.parent;
+        if let Some(order) = self.order.get_mut(..n) {
+            order.sort_unstable_by_key(|&t| (parent.get(usize::from(t)).copied(), t));
+        }
+        let mut start = 0;
+        while start < n {
+            let root = self.parent[usize::from(self.order[start])];
+            let mut end = start;
+            while end < n && self.parent[usize::from(self.order[end])] == root {
+                end += 1;
+            }
+            let mut gt: Vec<u16, GROUP_MAX> = Vec::new();
+            let mut gb: Vec<u16, GROUP_MAX> = Vec::new();
             let mut fits = true;
-            for t in root..nt {
-                if self.cand[t].is_empty() || self.find(t as u8) != root as u8 {
-                    continue;
-                }
-                fits &= gt.push(t as u8).is_ok();
-                for b in self.cand[t].iter().map(|c| c.blob()) {
+            for &t in self.order.get(start..end).unwrap_or(&[]) {
+                fits &= gt.push(t).is_ok();
+                for b in self.cand[usize::from(t)].iter().map(|c| c.blob()) {
                     if !gb.contains(&b) {
                         fits &= gb.push(b).is_ok();
                     }
@@ -193,13 +274,14 @@ impl<const T: usize> Assigner<T> {
                 self.solve_exact(&gt, &gb, out);
             } else {
                 stats.overflow = stats.overflow.saturating_add(1);
-                self.solve_greedy(root as u8, nt, out);
+                self.solve_greedy(start, end, out);
             }
+            start = end;
         }
         stats
     }
 
-    fn solve_exact(&mut self, gt: &[u8], gb: &[u8], out: &mut [Option<u8>]) {
+    fn solve_exact(&mut self, gt: &[u16], gb: &[u16], out: &mut [Option<u16>]) {
         #[derive(Clone, Copy)]
         struct Best {
             matches: u8,
@@ -217,9 +299,10 @@ impl<const T: usize> Assigner<T> {
             cost: 0,
             valid: false,
         };
+        const NO_CHOICE: u8 = u8::MAX;
         let mut cur = [invalid; MASKS];
         cur[0].valid = true;
-        let mut choice = [[NONE; MASKS]; GROUP_MAX];
+        let mut choice = [[NO_CHOICE; MASKS]; GROUP_MAX];
         for (i, &t) in gt.iter().enumerate() {
             let mut next = [invalid; MASKS];
             for mask in 0..MASKS {
@@ -229,7 +312,7 @@ impl<const T: usize> Assigner<T> {
                 }
                 if better(here, next[mask]) {
                     next[mask] = here;
-                    choice[i][mask] = NONE;
+                    choice[i][mask] = NO_CHOICE;
                 }
                 for (b, d) in self.cand[usize::from(t)].iter().map(Cand::pair) {
                     let Some(j) = gb.iter().position(|&x| x == b) else {
@@ -270,16 +353,18 @@ impl<const T: usize> Assigner<T> {
         }
     }
 
-    fn solve_greedy(&mut self, root: u8, nt: usize, out: &mut [Option<u8>]) {
+    /// Greedy matching of the group whose tracks are `order[start..end]`, nearest pair first
+    /// (ties: the lower track, then its earlier candidate).
+    fn solve_greedy(&mut self, start: usize, end: usize, out: &mut [Option<u16>]) {
         loop {
-            let mut best: Option<(u8, u8, u32)> = None;
-            for t in 0..nt {
-                if self.find(t as u8) != root || out.get(t).is_none_or(|o| o.is_some()) {
+            let mut best: Option<(u16, u16, u32)> = None;
+            for &t in self.order.get(start..end).unwrap_or(&[]) {
+                if out.get(usize::from(t)).is_none_or(|o| o.is_some()) {
                     continue;
                 }
-                for (b, d) in self.cand[t].iter().map(Cand::pair) {
+                for (b, d) in self.cand[usize::from(t)].iter().map(Cand::pair) {
                     if self.blob_track[usize::from(b)] == NONE && best.is_none_or(|x| d < x.2) {
-                        best = Some((t as u8, b, d));
+                        best = Some((t, b, d));
                     }
                 }
             }
@@ -293,6 +378,10 @@ impl<const T: usize> Assigner<T> {
         }
     }
 }
+
+#[cfg(test)]
+#[path = "assign_reference.rs"]
+mod reference;
 
 #[cfg(test)]
 mod tests {
@@ -352,7 +441,7 @@ mod tests {
     fn value(
         tracks: &[Option<Prediction>],
         blobs: &[(i32, i32)],
-        out: &[Option<u8>],
+        out: &[Option<u16>],
     ) -> (u32, u64) {
         let mut seen = std::collections::BTreeSet::new();
         let mut v = (0, 0);
@@ -405,9 +494,86 @@ mod tests {
             }
             for (b, &t) in a.blob_track.iter().enumerate().take(blobs.len()) {
                 if t != NONE {
-                    prop_assert_eq!(out[usize::from(t)], Some(b as u8));
+                    prop_assert_eq!(out[usize::from(t)], Some(b as u16));
                 }
             }
+        }
+    }
+
+    /// Scenes of many tracks and blobs over a field of 64 x 64 px: bands of a few blobs, dense
+    /// corners that overflow the candidates, groups beyond the exact bound, and circles holding
+    /// more blobs than the banded search sorts (its fallback).
+    fn arb_crowd() -> impl Strategy<Value = (Vec<Option<Prediction>>, Vec<(i32, i32)>)> {
+        let track = proptest::option::weighted(
+            0.9,
+            (0i32..64 * 256, 0i32..64 * 256, 1u32 * 256..40 * 256).prop_map(|(x, y, r)| {
+                Prediction {
+                    x_q8: x,
+                    y_q8: y,
+                    radius_q8: r,
+                }
+            }),
+        );
+        let coord = prop_oneof![0i32..64 * 256, 0i32..4 * 256];
+        (
+            proptest::collection::vec(track, 0..60),
+            proptest::collection::vec((coord.clone(), coord), 0..70),
+        )
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(300))]
+
+        /// The banded search and the grouping by sorting give exactly what the all-pairs
+        /// assignment gave: the same candidates in the same order, matches and counters.
+        #[test]
+        fn same_as_all_pairs((tracks, blobs) in arb_crowd()) {
+            let mut a = Assigner::<64>::new();
+            let mut r = reference::Assigner::<64>::new();
+            let (mut out, mut want) = ([None; 64], [None; 64]);
+            let n = tracks.len();
+            let got = a.assign(&tracks, &blobs, &mut out[..n]);
+            let stats = r.assign(&tracks, &blobs, &mut want[..n]);
+            prop_assert_eq!(got, stats);
+            for t in 0..n {
+                prop_assert_eq!(out[t], want[t].map(u16::from));
+                let c: Vec<(u16, u32)> = a.candidates(t).iter().map(Cand::pair).collect();
+                let w: Vec<(u16, u32)> = r
+                    .candidates(t)
+                    .iter()
+                    .map(|c| (u16::from(c.blob()), c.dist_q8()))
+                    .collect();
+                prop_assert_eq!(c, w);
+            }
+            for b in 0..blobs.len().min(64) {
+                let w = r.blob_track[b];
+                prop_assert_eq!(a.blob_track[b], if w == u8::MAX { NONE } else { u16::from(w) });
+            }
+        }
+    }
+
+    #[test]
+    fn capacities_beyond_255_tracks_work() {
+        // 600 tracks on a grid 20 px apart, each with its blob 1 px off: all matched, none shared.
+        let tracks: Vec<Option<Prediction>> = (0..600)
+            .map(|i| {
+                Some(Prediction {
+                    x_q8: (i % 30) * 20 * 256,
+                    y_q8: (i / 30) * 20 * 256,
+                    radius_q8: 8 * 256,
+                })
+            })
+            .collect();
+        let blobs: Vec<(i32, i32)> = (0..600)
+            .rev()
+            .map(|i| ((i % 30) * 20 * 256 + 256, (i / 30) * 20 * 256))
+            .collect();
+        let mut a = Box::new(Assigner::<1024>::new());
+        let mut out = std::vec![None; 600];
+        let stats = a.assign(&tracks, &blobs, &mut out);
+        assert_eq!(stats, AssignStats::default());
+        for (t, o) in out.iter().enumerate() {
+            assert_eq!(*o, Some(599 - t as u16));
         }
     }
 

@@ -68,13 +68,13 @@ pub struct Observation {
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum TrackEvent {
     Born {
-        slot: u8,
+        slot: u16,
         id: u32,
     },
     /// A measured point; `ambiguous` when the match was chosen among several or the track was in
     /// a merge this frame.
     Point {
-        slot: u8,
+        slot: u16,
         id: u32,
         frame: u32,
         obs: Observation,
@@ -82,13 +82,13 @@ pub enum TrackEvent {
     },
     /// No blob this frame; the track coasts on its prediction.
     Coast {
-        slot: u8,
+        slot: u16,
         id: u32,
         frame: u32,
     },
     /// The track ended (coasted too long); its slot is free from now on.
     Died {
-        slot: u8,
+        slot: u16,
         id: u32,
         last_frame: u32,
     },
@@ -122,7 +122,8 @@ struct Track {
     has_velocity: bool,
 }
 
-/// Tracker for at most `T` (< 255) simultaneous tracks and `T` blobs per frame.
+/// Tracker for at most `T` (at most [`assign::MAX_TRACKS`]) simultaneous tracks and `T` blobs per
+/// frame.
 #[derive(Debug)]
 pub struct Tracker<const T: usize> {
     cfg: TrackerConfig,
@@ -130,7 +131,7 @@ pub struct Tracker<const T: usize> {
     next_id: u32,
     assigner: Assigner<T>,
     preds: [Option<Prediction>; T],
-    matched: [Option<u8>; T],
+    matched: [Option<u16>; T],
     positions: [(i32, i32); T],
 }
 
@@ -262,7 +263,7 @@ impl<const T: usize> Tracker<T> {
                 self.tracks[t] = None;
                 stats.deaths = stats.deaths.saturating_add(1);
                 sink(TrackEvent::Died {
-                    slot: t as u8,
+                    slot: t as u16,
                     id: track.id,
                     last_frame: track.frame,
                 });
@@ -294,7 +295,7 @@ impl<const T: usize> Tracker<T> {
                 };
                 self.tracks[t] = Some(track);
                 sink(TrackEvent::Point {
-                    slot: t as u8,
+                    slot: t as u16,
                     id: track.id,
                     frame,
                     obs: *obs,
@@ -304,13 +305,15 @@ impl<const T: usize> Tracker<T> {
                 track.coast = track.coast.saturating_add(1);
                 self.tracks[t] = Some(track);
                 sink(TrackEvent::Coast {
-                    slot: t as u8,
+                    slot: t as u16,
                     id: track.id,
                     frame,
                 });
             }
         }
-        // Births from unmatched blobs.
+        // Births from unmatched blobs, each into the lowest free slot (slots below `free_from`
+        // are taken: births only fill slots, so the search goes on where the last one stopped).
+        let mut free_from = 0;
         for (b, obs) in blobs.iter().enumerate() {
             if self
                 .assigner
@@ -320,10 +323,13 @@ impl<const T: usize> Tracker<T> {
             {
                 continue;
             }
-            let Some(slot) = self.tracks.iter().position(Option::is_none) else {
+            let free = self.tracks.iter().skip(free_from).position(Option::is_none);
+            let Some(slot) = free.map(|i| i + free_from) else {
+                free_from = T;
                 stats.births_dropped = stats.births_dropped.saturating_add(1);
                 continue;
             };
+            free_from = slot + 1;
             let id = self.next_id;
             self.next_id = self.next_id.wrapping_add(1);
             self.tracks[slot] = Some(Track {
@@ -339,11 +345,11 @@ impl<const T: usize> Tracker<T> {
             });
             stats.births = stats.births.saturating_add(1);
             sink(TrackEvent::Born {
-                slot: slot as u8,
+                slot: slot as u16,
                 id,
             });
             sink(TrackEvent::Point {
-                slot: slot as u8,
+                slot: slot as u16,
                 id,
                 frame,
                 obs: *obs,
@@ -361,7 +367,7 @@ impl<const T: usize> Tracker<T> {
             if let Some(track) = self.tracks[t].take() {
                 n = n.saturating_add(1);
                 sink(TrackEvent::Died {
-                    slot: t as u8,
+                    slot: t as u16,
                     id: track.id,
                     last_frame: track.frame,
                 });
