@@ -17,9 +17,12 @@
 use heapless::Vec;
 
 use crate::blob::Blob;
-use crate::frontend::{ConfigError, FrameSummary, FrontEnd, FrontEndConfig, RowError};
+use crate::frontend::{
+    ConfigError, FrameSummary, FrontEnd, FrontEndConfig, PixelRun, RowError, RunError,
+};
 use crate::impact::{ImpactAnalyser, ImpactConfig, ImpactConfigError};
 use crate::record::{FrameRecord, Record, TrackPoint};
+use crate::threshold::HIST_BINS;
 use crate::track::{Observation, StepStats, TrackEvent, Tracker, TrackerConfig};
 
 /// Everything the analyser is configured with.
@@ -84,7 +87,7 @@ impl From<ImpactConfigError> for AnalyserError {
     }
 }
 
-/// Rows of at most `W` pixels, at most `B` open blobs, at most `T` (< 255) tracks and `T` blobs
+/// Rows of at most `W` pixels, at most `B` open blobs, at most `T` (at most 4094) tracks and `T` blobs
 /// per frame handed to the tracker (more are counted in `FrameRecord::blobs_unprocessed`).
 #[derive(Debug)]
 pub struct Analyser<const W: usize, const B: usize, const T: usize> {
@@ -129,6 +132,12 @@ impl<const W: usize, const B: usize, const T: usize> Analyser<W, B, T> {
         &self.frontend
     }
 
+    /// The blobs of the open (or the last ended) frame that went to the tracker, in the order the
+    /// front end emitted them: every blob of the frame unless its `blobs_unprocessed` is non-zero.
+    pub fn observations(&self) -> &[Observation] {
+        &self.blobs
+    }
+
     /// The substrate line in use (1/256 px; None while `Auto` has seen no turning point).
     pub fn substrate_y_q8(&self) -> Option<i32> {
         self.impact.substrate_y_q8()
@@ -162,6 +171,40 @@ impl<const W: usize, const B: usize, const T: usize> Analyser<W, B, T> {
         })
     }
 
+    /// Feed a block of runs from a hardware front end ([`FrontEnd::push_runs`]) instead of rows.
+    pub fn push_runs(
+        &mut self,
+        runs: &[PixelRun],
+        _sink: &mut impl FnMut(&Record),
+    ) -> Result<(), RunError> {
+        let (blobs, unprocessed, o) = (&mut self.blobs, &mut self.unprocessed, self.origin_q8);
+        self.frontend.push_runs(runs, &mut |b| {
+            if blobs.push(to_observation(&b, o)).is_err() {
+                *unprocessed = unprocessed.saturating_add(1);
+            }
+        })
+    }
+
+    /// End a frame fed with runs, with the hardware front end's row count, histogram and bad
+    /// pixels ([`FrontEnd::end_frame_with_histogram`]); otherwise as [`Analyser::end_frame`].
+    pub fn end_frame_with_histogram(
+        &mut self,
+        rows: u16,
+        bins: &[u32; HIST_BINS],
+        bad_pixels: u32,
+        sink: &mut impl FnMut(&Record),
+    ) -> FrameRecord {
+        let (blobs, unprocessed, o) = (&mut self.blobs, &mut self.unprocessed, self.origin_q8);
+        let summary = self
+            .frontend
+            .end_frame_with_histogram(rows, bins, bad_pixels, &mut |b| {
+                if blobs.push(to_observation(&b, o)).is_err() {
+                    *unprocessed = unprocessed.saturating_add(1);
+                }
+            });
+        self.after_front_end(&summary, sink)
+    }
+
     /// End the frame: track, analyse, emit the frame's records; returns its frame record.
     pub fn end_frame(&mut self, sink: &mut impl FnMut(&Record)) -> FrameRecord {
         let (blobs, unprocessed, o) = (&mut self.blobs, &mut self.unprocessed, self.origin_q8);
@@ -170,6 +213,15 @@ impl<const W: usize, const B: usize, const T: usize> Analyser<W, B, T> {
                 *unprocessed = unprocessed.saturating_add(1);
             }
         });
+        self.after_front_end(&summary, sink)
+    }
+
+    /// The frame's blobs are in: track, analyse impacts, emit the records.
+    fn after_front_end(
+        &mut self,
+        summary: &FrameSummary,
+        sink: &mut impl FnMut(&Record),
+    ) -> FrameRecord {
         let mut impacts = 0u16;
         let (impact, track_points) = (&mut self.impact, self.track_points);
         let stats = self.tracker.step(summary.frame, &self.blobs, &mut |e| {
@@ -189,7 +241,7 @@ impl<const W: usize, const B: usize, const T: usize> Analyser<W, B, T> {
             let n = impact.on_event(&e, &mut |r| sink(&Record::Impact(*r)));
             impacts = impacts.saturating_add(n);
         });
-        let rec = frame_record(&summary, &stats, self.unprocessed, impacts);
+        let rec = frame_record(summary, &stats, self.unprocessed, impacts);
         sink(&Record::Frame(rec));
         rec
     }

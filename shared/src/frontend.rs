@@ -140,6 +140,62 @@ impl core::fmt::Display for RowError {
 
 impl core::error::Error for RowError {}
 
+/// A run of particle pixels `x0..=x1` on row `row` of the open frame, as a front end in hardware
+/// delivers them (an FPGA that thresholds the pixel stream with the threshold the analyser set,
+/// histograms it, and sends only the runs: no work per pixel, and none for rows without a
+/// particle). See [`FrontEnd::push_runs`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct PixelRun {
+    pub row: u16,
+    pub x0: u16,
+    pub x1: u16,
+}
+
+/// A block of runs that was refused whole (none of its runs is taken; the frame goes on, and a
+/// deployment ends it there, like a fault in its line stream).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum RunError {
+    /// No `begin_frame` before these runs.
+    NoFrame,
+    /// A run on row `row` came after runs of the later row `after` (rows must increase).
+    OutOfOrder { row: u16, after: u16 },
+    /// A run of row `row` starting at `x0` overlaps or touches the run before it (runs of a row
+    /// must increase and be apart by at least one pixel).
+    Overlap { row: u16, x0: u16 },
+    /// A run of row `row` ends beyond the row (`x1` >= width) or before its start.
+    BeyondWidth { row: u16, x1: u16 },
+    /// A run on row `row`, at or beyond the frame's height.
+    BeyondHeight { row: u16 },
+}
+
+impl core::fmt::Display for RunError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::NoFrame => f.write_str("runs came before begin_frame; open a frame first"),
+            Self::OutOfOrder { row, after } => write!(
+                f,
+                "a run on row {row} came after runs of row {after}: the rows of a run stream \
+                 must increase"
+            ),
+            Self::Overlap { row, x0 } => write!(
+                f,
+                "the run at x = {x0} on row {row} overlaps or touches the run before it"
+            ),
+            Self::BeyondWidth { row, x1 } => write!(
+                f,
+                "a run on row {row} ends at x = {x1}, beyond the row (or before its start)"
+            ),
+            Self::BeyondHeight { row } => {
+                write!(f, "a run on row {row} is beyond the frame's height")
+            }
+        }
+    }
+}
+
+impl core::error::Error for RunError {}
+
 /// What happened in one frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -344,6 +400,146 @@ impl<const W: usize, const B: usize> FrontEnd<W, B> {
         self.prev ^= 1;
         self.n_runs[self.prev] = scan.runs;
         Ok(())
+    }
+
+    /// Feeds a block of runs of the open frame (sorted by row, then by x; rows without runs are
+    /// empty rows, and a block may hold any number of rows). Blobs the runs no longer touch go to
+    /// `sink`. The block is checked whole first: a run out of order, overlapping or touching its
+    /// neighbour, or beyond the frame is an error and none of the block is taken.
+    ///
+    /// With the histogram given at [`FrontEnd::end_frame_with_histogram`], a frame fed as the
+    /// runs of its pixels at the frame's threshold gives exactly the blobs and the summary that
+    /// [`FrontEnd::push_row`] gives on the pixels (a test holds it).
+    pub fn push_runs(
+        &mut self,
+        runs: &[PixelRun],
+        sink: &mut impl FnMut(Blob),
+    ) -> Result<(), RunError> {
+        if !self.open {
+            return Err(RunError::NoFrame);
+        }
+        self.check_runs(runs)?;
+        if self.active.is_none() {
+            // A bootstrap frame has no threshold: nothing to segment (a hardware front end
+            // sends no runs then).
+            return Ok(());
+        }
+        let frame = self.frame_info();
+        let mut rest = runs;
+        while let Some(first) = rest.first() {
+            let y = first.row;
+            let n = rest.iter().take_while(|r| r.row == y).count();
+            let (this, next) = rest.split_at(n);
+            rest = next;
+            self.skip_to(y, &frame, sink);
+            let [r0, r1] = &mut self.runs;
+            let (prev, cur) = if self.prev == 0 {
+                (&*r0, r1)
+            } else {
+                (&*r1, r0)
+            };
+            // Checked runs of one row fit (at most ceil(width / 2) <= W of them).
+            let n = this.len().min(W);
+            for (c, r) in cur.iter_mut().zip(this) {
+                *c = Run {
+                    x0: r.x0,
+                    x1: r.x1,
+                    label: 0,
+                };
+            }
+            let n_prev = self.n_runs[self.prev];
+            self.labeller.row(
+                prev.get(..n_prev).unwrap_or(&[]),
+                cur.get_mut(..n).unwrap_or(&mut []),
+                y,
+                &frame,
+                sink,
+            );
+            self.prev ^= 1;
+            self.n_runs[self.prev] = n;
+            self.summary.rows = y + 1;
+        }
+        Ok(())
+    }
+
+    fn check_runs(&self, runs: &[PixelRun]) -> Result<(), RunError> {
+        // The last row taken, and the end of the run before in the same row.
+        let mut last: Option<(u16, u16)> = self.summary.rows.checked_sub(1).map(|r| (r, u16::MAX));
+        for r in runs {
+            if r.row >= self.cfg.height {
+                return Err(RunError::BeyondHeight { row: r.row });
+            }
+            if r.x1 < r.x0 || r.x1 >= self.cfg.width {
+                return Err(RunError::BeyondWidth {
+                    row: r.row,
+                    x1: r.x1,
+                });
+            }
+            match last {
+                Some((row, _)) if r.row < row => {
+                    return Err(RunError::OutOfOrder {
+                        row: r.row,
+                        after: row,
+                    });
+                }
+                // u16::MAX: a row already taken by an earlier block, which no run may extend.
+                Some((row, end)) if r.row == row && (end == u16::MAX || r.x0 <= end + 1) => {
+                    return Err(if end == u16::MAX {
+                        RunError::OutOfOrder {
+                            row: r.row,
+                            after: row,
+                        }
+                    } else {
+                        RunError::Overlap {
+                            row: r.row,
+                            x0: r.x0,
+                        }
+                    });
+                }
+                _ => {}
+            }
+            last = Some((r.row, r.x1));
+        }
+        Ok(())
+    }
+
+    /// Rows `summary.rows..y` had no runs: the blobs of the last row with runs end there.
+    fn skip_to(&mut self, y: u16, frame: &Frame, sink: &mut impl FnMut(Blob)) {
+        let next = self.summary.rows;
+        if y <= next {
+            return;
+        }
+        let n_prev = self.n_runs[self.prev];
+        if n_prev > 0 {
+            let prev = self.runs[self.prev].get(..n_prev).unwrap_or(&[]);
+            self.labeller.row(prev, &mut [], next, frame, sink);
+            self.prev ^= 1;
+            self.n_runs[self.prev] = 0;
+        }
+        self.summary.rows = y;
+    }
+
+    /// Ends a frame fed with [`FrontEnd::push_runs`]: `rows` is how many rows the hardware front
+    /// end received, `bins` its histogram of the frame (bins as [`Histogram::bins`]) and
+    /// `bad_pixels` the pixels it found above the bit depth. Otherwise as [`FrontEnd::end_frame`].
+    pub fn end_frame_with_histogram(
+        &mut self,
+        rows: u16,
+        bins: &[u32; crate::threshold::HIST_BINS],
+        bad_pixels: u32,
+        sink: &mut impl FnMut(Blob),
+    ) -> FrameSummary {
+        if self.open {
+            let rows = rows.min(self.cfg.height);
+            let frame = self.frame_info();
+            self.skip_to(rows, &frame, sink);
+            self.hist.set_bins(bins);
+            if bad_pixels > 0 {
+                self.summary.bad_pixels = self.summary.bad_pixels.saturating_add(bad_pixels);
+                self.summary.flags |= FrameSummary::BAD_PIXELS;
+            }
+        }
+        self.end_frame(sink)
     }
 
     /// Ends the open frame: emits the remaining blobs, sets the next frame's threshold from this
@@ -580,6 +776,164 @@ mod tests {
         );
         let (_, n, s) = run(&mut fe, &inv);
         assert_eq!((n, s.polarity), (1, Polarity::BrightOnDark));
+    }
+
+    /// What a hardware front end sends for a frame at threshold `t`: the runs of each row and the
+    /// histogram (pixels above the bit depth clamped and counted), straight from the pixels.
+    fn runs_of_frame(
+        rows: &[std::vec::Vec<u16>],
+        active: Option<(u16, Polarity)>,
+        max_value: u16,
+    ) -> (
+        std::vec::Vec<PixelRun>,
+        [u32; crate::threshold::HIST_BINS],
+        u32,
+    ) {
+        let mut runs = std::vec::Vec::new();
+        let mut hist = [0u32; crate::threshold::HIST_BINS];
+        let mut bad = 0;
+        for (y, row) in rows.iter().enumerate() {
+            let mut start = None;
+            for (x, &v) in row.iter().chain([&u16::MAX]).enumerate() {
+                let inside = x < row.len();
+                let v = if inside {
+                    bad += u32::from(v > max_value);
+                    let v = v.min(max_value);
+                    hist[usize::from(v)] += 1;
+                    v
+                } else {
+                    0
+                };
+                let fg = inside
+                    && match active {
+                        Some((t, Polarity::DarkOnBright)) => v <= t,
+                        Some((t, Polarity::BrightOnDark)) => v > t,
+                        None => false,
+                    };
+                match (fg, start) {
+                    (true, None) => start = Some(x as u16),
+                    (false, Some(x0)) => {
+                        runs.push(PixelRun {
+                            row: y as u16,
+                            x0,
+                            x1: x as u16 - 1,
+                        });
+                        start = None;
+                    }
+                    _ => {}
+                }
+            }
+        }
+        (runs, hist, bad)
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
+
+        /// Frames fed as runs and a histogram give exactly what the same frames give as pixels:
+        /// blobs, summaries and the thresholds they set, over several frames (so the runs follow
+        /// the threshold the previous frame set), delivered in blocks of any number of rows.
+        #[test]
+        fn runs_give_what_the_pixels_give(
+            frames in proptest::collection::vec(
+                proptest::collection::vec(
+                    proptest::collection::vec(
+                        proptest::prop_oneof![3 => 850u16..950, 2 => 50u16..200, 1 => 1000u16..1100],
+                        20,
+                    ),
+                    1..11,
+                ),
+                1..4,
+            ),
+            block in 1usize..6,
+        ) {
+            let c = FrontEndConfig {
+                first_threshold: None,
+                min_area: 2,
+                min_contrast: 10,
+                min_minority: 1,
+                ..cfg(20, 10)
+            };
+            let mut pixels = FrontEnd::<64, 8>::new(c).unwrap();
+            let mut runs = FrontEnd::<64, 8>::new(c).unwrap();
+            for (k, rows) in frames.iter().enumerate() {
+                let (mut want, mut got) = (std::vec::Vec::new(), std::vec::Vec::new());
+                pixels.begin_frame(k as u32);
+                for r in rows {
+                    pixels.push_row(r, &mut |b| want.push(b)).unwrap();
+                }
+                let s_want = pixels.end_frame(&mut |b| want.push(b));
+                let active = runs.next_threshold();
+                runs.begin_frame(k as u32);
+                let (list, hist, bad) = runs_of_frame(rows, active, c.max_value());
+                let mut i = 0;
+                while i < list.len() {
+                    // Blocks of `block` rows' runs.
+                    let first = list[i].row;
+                    let n = list[i..]
+                        .iter()
+                        .take_while(|r| usize::from(r.row) < usize::from(first) + block)
+                        .count();
+                    runs.push_runs(&list[i..i + n], &mut |b| got.push(b)).unwrap();
+                    i += n;
+                }
+                let s_got =
+                    runs.end_frame_with_histogram(rows.len() as u16, &hist, bad, &mut |b| got.push(b));
+                proptest::prop_assert_eq!(&got, &want);
+                proptest::prop_assert_eq!(s_got, s_want);
+            }
+        }
+    }
+
+    #[test]
+    fn bad_run_streams_are_refused_whole() {
+        let mut fe = FrontEnd::<64, 8>::new(cfg(8, 4)).unwrap();
+        let sink = &mut |_b: Blob| {};
+        let run = |row, x0, x1| PixelRun { row, x0, x1 };
+        assert_eq!(fe.push_runs(&[run(0, 0, 1)], sink), Err(RunError::NoFrame));
+        fe.begin_frame(1);
+        fe.push_runs(&[run(1, 0, 1), run(1, 3, 4)], sink).unwrap();
+        let bad = [
+            (
+                std::vec![run(2, 0, 1), run(2, 1, 3)],
+                RunError::Overlap { row: 2, x0: 1 },
+            ),
+            (
+                std::vec![run(2, 0, 1), run(2, 2, 3)],
+                RunError::Overlap { row: 2, x0: 2 },
+            ),
+            (
+                std::vec![run(3, 0, 1), run(2, 4, 5)],
+                RunError::OutOfOrder { row: 2, after: 3 },
+            ),
+            (
+                std::vec![run(1, 6, 7)],
+                RunError::OutOfOrder { row: 1, after: 1 },
+            ),
+            (
+                std::vec![run(2, 6, 8)],
+                RunError::BeyondWidth { row: 2, x1: 8 },
+            ),
+            (
+                std::vec![run(2, 5, 4)],
+                RunError::BeyondWidth { row: 2, x1: 4 },
+            ),
+            (std::vec![run(4, 0, 0)], RunError::BeyondHeight { row: 4 }),
+        ];
+        for (runs, err) in bad {
+            assert_eq!(fe.push_runs(&runs, sink), Err(err));
+        }
+        // Nothing of the refused blocks was taken: the frame goes on from row 2.
+        fe.push_runs(&[run(2, 0, 0)], sink).unwrap();
+        let mut blobs = std::vec::Vec::new();
+        let s = fe.end_frame_with_histogram(3, &[0; crate::threshold::HIST_BINS], 0, &mut |b| {
+            blobs.push(b)
+        });
+        assert_eq!((s.rows, s.blobs), (3, 2));
+        assert!(s.flags & FrameSummary::TRUNCATED != 0);
+        // The run at x = 3..4 ended on row 2 (emitted then); the other, on the last row, now.
+        let areas: std::vec::Vec<u64> = blobs.iter().map(|b| b.moments.m00).collect();
+        assert_eq!(areas, [3]);
     }
 
     #[test]

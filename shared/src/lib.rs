@@ -45,7 +45,9 @@ pub mod track;
 
 pub use blob::{BBox, Blob, BlobFeatures, BlobFlags, RawMoments};
 pub use features::CentralMoments;
-pub use frontend::{ConfigError, FrameSummary, FrontEnd, FrontEndConfig, RowError};
+pub use frontend::{
+    ConfigError, FrameSummary, FrontEnd, FrontEndConfig, PixelRun, RowError, RunError,
+};
 pub use threshold::{InitialThreshold, Polarity, PolarityMode, iterative_threshold};
 pub mod analyser;
 

@@ -151,13 +151,15 @@ pub fn iterative_threshold(hist: &[u32], initial: InitialThreshold) -> Option<u1
 /// Pixel count and grey-level sum of `hist[lo..=hi]` (empty if lo > hi).
 fn class_sums(hist: &[u32], lo: usize, hi: usize) -> (u128, u128) {
     let bins = hist.get(lo..=hi).unwrap_or(&[]);
-    // Per bin c * i < 2^48 fits u64; only the sums need u128.
-    bins.iter().enumerate().fold((0, 0), |(n, s), (i, &c)| {
-        (
-            n + u128::from(c),
-            s + u128::from(u64::from(c) * (lo + i) as u64),
-        )
-    })
+    // At most 2^16 bins of u32: the count stays below 2^48 and the sum of c * i below
+    // 2^32 * 2^31 = 2^63, so u64 holds both; only the products of the iteration need u128.
+    let (n, s) = bins
+        .iter()
+        .enumerate()
+        .fold((0u64, 0u64), |(n, s), (i, &c)| {
+            (n + u64::from(c), s + u64::from(c) * (lo + i) as u64)
+        });
+    (u128::from(n), u128::from(s))
 }
 
 /// A non-negative fraction; numerators < 2^113, denominators < 2^98 for u32 histograms.
@@ -239,6 +241,10 @@ impl Histogram {
     }
     pub fn clear(&mut self) {
         self.bins = [0; HIST_BINS];
+    }
+    /// Replaces the bins with a histogram made elsewhere (a hardware front end's).
+    pub fn set_bins(&mut self, bins: &[u32; HIST_BINS]) {
+        self.bins = *bins;
     }
     /// The bins: `bins()[b]` counts pixels with `value >> shift == b`.
     pub fn bins(&self) -> &[u32; HIST_BINS] {
