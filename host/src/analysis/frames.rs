@@ -11,20 +11,79 @@ use rebound_shared::analyser::{Analyser, AnalyserConfig, AnalyserError};
 use rebound_shared::impact::Substrate;
 use rebound_shared::record::{Estimator, Record};
 use rebound_shared::threshold::PolarityMode;
+use rebound_shared::track::Observation;
 use thiserror::Error;
 
 use crate::analysis::rows::Units;
 use crate::image::{FrameFormat, FrameSequence, GrayImage, ImageError};
 
-/// Longest row the host analyser takes (the firmware's is the camera's 384).
-pub const MAX_WIDTH: usize = 2048;
-/// Blobs open at once in the labeller.
-pub const MAX_OPEN_BLOBS: usize = 256;
-/// Tracks (the paper's experiment has at most 50 particles in view).
-pub const MAX_TRACKS: usize = 64;
+/// Longest row `analyse frames` takes; wider frames are refused with this limit.
+pub const MAX_WIDTH: usize = 4096;
+/// Expected particles per frame when the user gives none: one per 48 x 48 px (64 on the paper's
+/// 384 x 384 sensor, the firmware's track capacity).
+pub const PX_PER_EXPECTED_PARTICLE: u64 = 48 * 48;
 
-/// The analyser `analyse frames` runs.
-pub type HostAnalyser = Analyser<MAX_WIDTH, MAX_OPEN_BLOBS, MAX_TRACKS>;
+/// The analyser for sensor-sized frames: rows up to 2048 px, 256 open blobs, 64 tracks (the
+/// paper's experiment has at most 50 particles in view). What the camera model runs too.
+pub type HostAnalyser = Analyser<2048, 256, 64>;
+/// The analyser for large, crowded frames (PTV recordings): rows up to [`MAX_WIDTH`], 4096 open
+/// blobs, 2048 tracks and blobs per frame.
+pub type CrowdAnalyser = Analyser<MAX_WIDTH, 4096, 2048>;
+
+/// The capacities `analyse frames` runs the analyser with, picked per recording.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Capacity {
+    /// [`HostAnalyser`].
+    Sensor,
+    /// [`CrowdAnalyser`].
+    Crowd,
+}
+
+impl Capacity {
+    /// Longest row, open blobs, tracks (= blobs handed to the tracker per frame).
+    pub const fn limits(self) -> (usize, usize, usize) {
+        match self {
+            Self::Sensor => (2048, 256, 64),
+            Self::Crowd => (MAX_WIDTH, 4096, 2048),
+        }
+    }
+
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Sensor => "sensor",
+            Self::Crowd => "crowd",
+        }
+    }
+
+    /// The smallest capacity whose rows hold `width` and whose tracks hold `particles` per frame
+    /// (`None`: one per [`PX_PER_EXPECTED_PARTICLE`] of the frame); `None` if the rows are longer
+    /// than [`MAX_WIDTH`].
+    pub fn for_frames(width: u32, height: u32, particles: Option<u32>) -> Option<Self> {
+        let expected = particles.map_or(
+            u64::from(width) * u64::from(height) / PX_PER_EXPECTED_PARTICLE,
+            u64::from,
+        );
+        [Self::Sensor, Self::Crowd]
+            .into_iter()
+            .find(|c| {
+                let (w, _, t) = c.limits();
+                width as usize <= w && expected <= t as u64
+            })
+            .or((width as usize <= MAX_WIDTH).then_some(Self::Crowd))
+    }
+}
+
+impl std::fmt::Display for Capacity {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (w, b, t) = self.limits();
+        write!(
+            f,
+            "{} (rows up to {w} px, {b} open blobs, {t} tracks)",
+            self.name()
+        )
+    }
+}
 
 /// What a user sets; [`FramesOptions::default`] is the paper's analysis.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -47,6 +106,11 @@ pub struct FramesOptions {
     pub min_area_px: u32,
     /// Emit track points (for tracks.csv).
     pub track_points: bool,
+    /// Expected particles per frame, for the choice of the analyser's capacities (`None`: from
+    /// the frame size, [`PX_PER_EXPECTED_PARTICLE`]).
+    pub particles: Option<u32>,
+    /// The capacities to run with (`None`: [`Capacity::for_frames`]).
+    pub capacity: Option<Capacity>,
 }
 
 impl Default for FramesOptions {
@@ -68,6 +132,8 @@ impl Default for FramesOptions {
             pre_spin_max_rev_s: units.rev_per_s(f64::from(seed.impact.pre_spin_max_q8)),
             min_area_px: seed.frontend.min_area,
             track_points: seed.track_points,
+            particles: None,
+            capacity: None,
         }
     }
 }
@@ -154,6 +220,8 @@ pub struct FramesRun {
     pub files: usize,
     /// The substrate line the analyser ended with (px).
     pub substrate_y_px: Option<i64>,
+    /// The capacities the analyser ran with (`None`: no frame was read).
+    pub capacity: Option<Capacity>,
 }
 
 fn analyser_error(e: AnalyserError) -> FramesError {
@@ -165,52 +233,134 @@ fn analyser_error(e: AnalyserError) -> FramesError {
 pub fn analyse_frames(
     paths: &[PathBuf],
     opts: &FramesOptions,
-    sink: &mut impl FnMut(&Record),
-    progress: &mut impl FnMut(u64, Option<u64>),
+    sink: &mut (impl FnMut(&Record) + Send),
+    progress: &mut (impl FnMut(u64, Option<u64>) + Send),
+) -> Result<FramesRun, FramesError> {
+    analyse_frames_with(paths, opts, sink, &mut |_, _| {}, progress)
+}
+
+/// [`analyse_frames`], also handing each frame's blobs (every blob the tracker was given, in the
+/// order the front end emitted them) to `detections(frame, blobs)` after the frame's records.
+pub fn analyse_frames_with(
+    paths: &[PathBuf],
+    opts: &FramesOptions,
+    sink: &mut (impl FnMut(&Record) + Send),
+    detections: &mut (impl FnMut(u32, &[Observation]) + Send),
+    progress: &mut (impl FnMut(u64, Option<u64>) + Send),
 ) -> Result<FramesRun, FramesError> {
     let mut seq = FrameSequence::open(paths)?;
-    let total = seq.len_hint();
     let mut img = GrayImage::new(0, 0, 0);
-    let mut analyser: Option<Box<HostAnalyser>> = None;
-    while let Some(info) = seq.next_into(&mut img)? {
-        let a = match &mut analyser {
-            Some(a) => a,
-            None => {
-                let format = img.format();
-                if format.width as usize > MAX_WIDTH {
-                    return Err(FramesError::Format {
-                        path: info.path.display().to_string(),
-                        format,
-                        what: format!("rows longer than {MAX_WIDTH} px"),
-                    });
-                }
-                let cfg = opts.analyser_config(format)?;
-                analyser.insert(Box::new(HostAnalyser::new(cfg).map_err(analyser_error)?))
-            }
+    let Some(first) = seq.next_into(&mut img)? else {
+        return Ok(FramesRun {
+            frames: seq.frames_read(),
+            format: seq.format(),
+            files: seq.files().len(),
+            substrate_y_px: None,
+            capacity: None,
+        });
+    };
+    let format = img.format();
+    let capacity =
+        match opts.capacity {
+            Some(c) => c,
+            None => Capacity::for_frames(format.width, format.height, opts.particles).ok_or_else(
+                || FramesError::Format {
+                    path: first.path.display().to_string(),
+                    format,
+                    what: format!("rows longer than {MAX_WIDTH} px, the widest frames analysed"),
+                },
+            )?,
         };
-        let frame = u32::try_from(info.index).map_err(|_| FramesError::TooManyFrames)?;
-        a.begin_frame(frame);
-        for (y, row) in img.rows().enumerate() {
-            a.push_row(row, sink).map_err(|e| FramesError::Row {
-                path: info.path.display().to_string(),
-                frame: info.index,
-                row: y,
-                what: format!("{e:?}"),
-            })?;
-        }
-        a.end_frame(sink);
-        progress(info.index + 1, total);
+    if format.width as usize > capacity.limits().0 {
+        return Err(FramesError::Format {
+            path: first.path.display().to_string(),
+            format,
+            what: format!(
+                "rows longer than {} px of the {} capacity",
+                capacity.limits().0,
+                capacity.name()
+            ),
+        });
     }
-    let substrate = analyser.as_mut().and_then(|a| {
-        a.finish(sink);
-        a.substrate_y_q8().map(|y| i64::from(y) / 256)
-    });
+    let cfg = opts.analyser_config(format)?;
+    let mut frames = Frames {
+        seq: &mut seq,
+        img: &mut img,
+        first: Some((first.index, first.path)),
+    };
+    // The crowd analyser is megabytes: it is built and run on a thread of its own with room for
+    // it on the stack (it is moved into a box once built).
+    let substrate = std::thread::scope(|scope| {
+        std::thread::Builder::new()
+            .name("analyse frames".into())
+            .stack_size(ANALYSER_STACK)
+            .spawn_scoped(scope, || match capacity {
+                Capacity::Sensor => {
+                    run::<2048, 256, 64>(&mut frames, cfg, sink, detections, progress)
+                }
+                Capacity::Crowd => {
+                    run::<MAX_WIDTH, 4096, 2048>(&mut frames, cfg, sink, detections, progress)
+                }
+            })
+            .map_err(|e| FramesError::Option(format!("cannot start the analysis thread: {e}")))?
+            .join()
+            .unwrap_or_else(|p| std::panic::resume_unwind(p))
+    })?;
     Ok(FramesRun {
         frames: seq.frames_read(),
         format: seq.format(),
         files: seq.files().len(),
         substrate_y_px: substrate,
+        capacity: Some(capacity),
     })
+}
+
+/// Stack of the analysis thread: a few copies of the crowd analyser while it is built.
+const ANALYSER_STACK: usize = 64 << 20;
+
+/// The frames of a sequence, the first one already read (its format chose the capacities).
+struct Frames<'a> {
+    seq: &'a mut FrameSequence,
+    img: &'a mut GrayImage,
+    first: Option<(u64, PathBuf)>,
+}
+
+impl Frames<'_> {
+    /// Index and file of the next frame, now in `img`.
+    fn next(&mut self) -> Result<Option<(u64, PathBuf)>, FramesError> {
+        match self.first.take() {
+            Some(f) => Ok(Some(f)),
+            None => Ok(self.seq.next_into(self.img)?.map(|i| (i.index, i.path))),
+        }
+    }
+}
+
+fn run<const W: usize, const B: usize, const T: usize>(
+    frames: &mut Frames<'_>,
+    cfg: AnalyserConfig,
+    sink: &mut impl FnMut(&Record),
+    detections: &mut impl FnMut(u32, &[Observation]),
+    progress: &mut impl FnMut(u64, Option<u64>),
+) -> Result<Option<i64>, FramesError> {
+    let total = frames.seq.len_hint();
+    let mut a = Box::new(Analyser::<W, B, T>::new(cfg).map_err(analyser_error)?);
+    while let Some((index, path)) = frames.next()? {
+        let frame = u32::try_from(index).map_err(|_| FramesError::TooManyFrames)?;
+        a.begin_frame(frame);
+        for (y, row) in frames.img.rows().enumerate() {
+            a.push_row(row, sink).map_err(|e| FramesError::Row {
+                path: path.display().to_string(),
+                frame: index,
+                row: y,
+                what: e.to_string(),
+            })?;
+        }
+        a.end_frame(sink);
+        detections(frame, a.observations());
+        progress(index + 1, total);
+    }
+    a.finish(sink);
+    Ok(a.substrate_y_q8().map(|y| i64::from(y) / 256))
 }
 
 #[cfg(test)]

@@ -1,6 +1,6 @@
 //! The output folder of an analysis (`analyse frames`, `analyse records`): `collisions.csv`,
-//! `tracks.csv`, `frames.csv`, `summary.json`, `report.txt` and the plots, from the records the
-//! shared analyser emitted (directly or through a record stream).
+//! `tracks.csv`, `frames.csv`, `detections.csv` (if listed), `summary.json`, `report.txt` and the
+//! plots, from the records the shared analyser emitted (directly or through a record stream).
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -133,6 +133,13 @@ pub fn write_outputs_with_truth(
     }
     w.flush().map_err(io(&path))?;
     files.push(path.clone());
+
+    if let Some(d) = &rows.detections {
+        let path = dir.join("detections.csv");
+        let file = File::create(&path).map_err(io(&path))?;
+        d.write(BufWriter::new(file)).map_err(io(&path))?;
+        files.push(path);
+    }
 
     let counts = counts_from_totals(&rows.totals, extra_dropped);
     let mut summary = summarise(&table, counts, &opts.trend);

@@ -363,6 +363,8 @@ pub struct RecordRows {
     pub tracks: Vec<TrackRow>,
     pub frames: Vec<FrameRow>,
     pub totals: FrameTotals,
+    /// Every blob of every frame (`analyse frames --detections`), written as `detections.csv`.
+    pub detections: Option<crate::analysis::detections::Detections>,
 }
 
 impl RecordRows {

@@ -6,7 +6,8 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::ValueEnum;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rebound_host::analysis::frames::{FramesOptions, analyse_frames};
+use rebound_host::analysis::detections::Detections;
+use rebound_host::analysis::frames::{Capacity, FramesOptions, analyse_frames_with};
 use rebound_host::analysis::output::write_outputs_with_truth;
 use rebound_host::analysis::record_stream::{StreamError, StreamWriter};
 use rebound_host::analysis::rows::RecordRows;
@@ -25,6 +26,14 @@ pub enum PolarityArg {
     Dark,
     /// Bright particles on a dark background.
     Bright,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum CapacityArg {
+    /// Rows up to 2048 px, 256 open blobs, 64 tracks (sensor-sized frames, the paper's density).
+    Sensor,
+    /// Rows up to 4096 px, 4096 open blobs, 2048 tracks (large, crowded frames).
+    Crowd,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -72,6 +81,18 @@ pub struct Args {
     /// Smallest blob counted as a particle, px [default: 3].
     #[arg(long)]
     pub min_area: Option<u32>,
+    /// Also write detections.csv: every blob of every frame, tracked or not (centroid, area,
+    /// ellipse, flags; the first pixel's centre is at x = 0, y = 0).
+    #[arg(long)]
+    pub detections: bool,
+    /// Expected particles per frame, for sizing the analyser [default: one per 48 x 48 px of the
+    /// frame].
+    #[arg(long)]
+    pub particles: Option<u32>,
+    /// The analyser's capacities [default: the smallest that holds the frames and the expected
+    /// particles].
+    #[arg(long, value_enum)]
+    pub capacity: Option<CapacityArg>,
     /// Also write the record stream (what the firmware would send) to this file.
     #[arg(long)]
     pub records: Option<PathBuf>,
@@ -106,6 +127,11 @@ impl Args {
             pre_spin_max_rev_s: self.pre_spin_max.unwrap_or(d.pre_spin_max_rev_s),
             min_area_px: self.min_area.unwrap_or(d.min_area_px),
             track_points: d.track_points,
+            particles: self.particles,
+            capacity: self.capacity.map(|c| match c {
+                CapacityArg::Sensor => Capacity::Sensor,
+                CapacityArg::Crowd => Capacity::Crowd,
+            }),
         })
     }
 }
@@ -145,7 +171,8 @@ pub fn run(args: Args) -> Result<()> {
         .map(|p| StreamWriter::new(Vec::new(), &p.display().to_string()));
     let mut stream_error: Option<StreamError> = None;
     let bar = progress_bar();
-    let run = analyse_frames(
+    let mut detections = args.detections.then(Detections::default);
+    let run = analyse_frames_with(
         &args.paths,
         &opts,
         &mut |r| {
@@ -154,6 +181,11 @@ pub fn run(args: Args) -> Result<()> {
                 && let Err(e) = w.write(r)
             {
                 stream_error = Some(e);
+            }
+        },
+        &mut |frame, blobs| {
+            if let Some(d) = &mut detections {
+                d.push_frame(frame, blobs);
             }
         },
         &mut |done, total| {
@@ -177,6 +209,10 @@ pub fn run(args: Args) -> Result<()> {
                 .map_or_else(|| "(none found)".to_string(), |y| format!("{y} px"))
         );
     }
+    if let Some(c) = run.capacity {
+        eprintln!("analyser capacities: {c}");
+    }
+    rows.detections = detections;
     if let (Some(w), Some(p)) = (stream, &args.records) {
         let bytes = w.finish()?;
         std::fs::write(p, bytes).with_context(|| format!("{}: cannot create", p.display()))?;

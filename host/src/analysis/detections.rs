@@ -1,0 +1,114 @@
+//! `detections.csv` of `analyse frames --detections`: every blob of every frame, tracked or not,
+//! the first list a PTV tool gives (one row per particle image and frame).
+//!
+//! Pixel-centre convention: pixel (i, j) (column i, row j, both from 0) has its centre at
+//! x = i, y = j, so the first pixel's centre is at (0, 0) and its area spans -0.5..0.5; y points
+//! down as the rows do. (Tools that put the first centre at 0.5, e.g. some that work in
+//! pixel-edge coordinates, differ by half a pixel in x and y.) The same convention holds for
+//! `tracks.csv` and for the records.
+//!
+//! The blobs are not in the record stream: a record per blob would triple what the firmware's
+//! link sends at the paper's density (the link is sized for track points, impacts and frame
+//! records), and on the host the list comes straight from the analyser's blobs of each frame.
+
+use std::io::Write;
+
+use rebound_shared::track::Observation;
+
+/// Column names of `detections.csv`, after the comment lines.
+pub const COLUMNS: [&str; 9] = [
+    "frame",
+    "x_px",
+    "y_px",
+    "area_px",
+    "major_px",
+    "minor_px",
+    "orientation_deg",
+    "aspect",
+    "flags",
+];
+
+/// The comment lines at the top of `detections.csv`.
+pub const HEADER_COMMENT: &str = "\
+# detections: every blob of every frame (tracked or not), in the order the front end emitted them\n\
+# x_px, y_px: centroid; the first pixel's centre is at (0, 0), y points down\n\
+# major_px, minor_px: semi-axes of the equivalent ellipse; orientation_deg: major axis from +x, (-90, 90]\n\
+# flags: bits 1 left, 2 right, 4 top, 8 bottom border touched, 16 incomplete (a capacity overflow)\n";
+
+/// The blobs of a run, frame by frame, compactly (written out at the end with the analysis folder).
+#[derive(Clone, Debug, Default)]
+pub struct Detections {
+    rows: Vec<(u32, Observation)>,
+}
+
+impl Detections {
+    pub fn push_frame(&mut self, frame: u32, blobs: &[Observation]) {
+        self.rows.extend(blobs.iter().map(|b| (frame, *b)));
+    }
+
+    pub fn len(&self) -> usize {
+        self.rows.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+
+    /// Writes the header comment, the column names and one line per detection.
+    pub fn write(&self, mut w: impl Write) -> std::io::Result<()> {
+        w.write_all(HEADER_COMMENT.as_bytes())?;
+        writeln!(w, "{}", COLUMNS.join(","))?;
+        for (frame, b) in &self.rows {
+            let f = &b.features;
+            writeln!(
+                w,
+                "{frame},{:.4},{:.4},{},{:.4},{:.4},{:.3},{:.5},{}",
+                f64::from(f.cx_q8) / 256.0,
+                f64::from(f.cy_q8) / 256.0,
+                f.area,
+                f64::from(f.major_q8) / 256.0,
+                f64::from(f.minor_q8) / 256.0,
+                f64::from(f.orientation_mdeg) / 1000.0,
+                f64::from(f.aspect_q16) / 65536.0,
+                b.flags.0
+            )?;
+        }
+        w.flush()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rebound_shared::{BlobFeatures, BlobFlags};
+
+    #[test]
+    fn rows_have_the_columns_and_the_convention_is_stated() {
+        let mut d = Detections::default();
+        let obs = Observation {
+            features: BlobFeatures {
+                area: 9,
+                cx_q8: 256 + 128,
+                cy_q8: 0,
+                major_q8: 512,
+                minor_q8: 384,
+                orientation_mdeg: -45_000,
+                aspect_q16: 65536 * 4 / 3,
+            },
+            flags: BlobFlags(BlobFlags::TOUCHES_TOP),
+        };
+        d.push_frame(3, &[obs, obs]);
+        d.push_frame(4, &[]);
+        let mut out = Vec::new();
+        d.write(&mut out).unwrap();
+        let text = String::from_utf8(out).unwrap();
+        let lines: Vec<&str> = text.lines().filter(|l| !l.starts_with('#')).collect();
+        assert_eq!(lines[0], COLUMNS.join(","));
+        assert_eq!(lines.len(), 3);
+        assert_eq!(
+            lines[1],
+            "3,1.5000,0.0000,9,2.0000,1.5000,-45.000,1.33333,4"
+        );
+        assert!(text.contains("first pixel's centre is at (0, 0)"));
+    }
+}
