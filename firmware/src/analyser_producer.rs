@@ -5,8 +5,10 @@ use rebound_shared::record::{FrameRecord, Record};
 use rebound_shared::signals::FrameCounts;
 
 use crate::feeder::FrameObservation;
-use crate::producer::{FrameReport, RecordProducer};
+use crate::producer::{FrameReport, RecordProducer, RunProducer};
 use crate::records::to_link_dropped;
+use rebound_shared::threshold::{HIST_BINS, Polarity};
+use rebound_shared::{PixelRun, RunError};
 
 /// `rebound_shared::analyser::Analyser` as a [`RecordProducer`].
 ///
@@ -56,11 +58,54 @@ impl<const W: usize, const B: usize, const T: usize> RecordProducer for Analyser
         report: &FrameReport,
         sink: &mut F,
     ) -> FrameObservation {
-        // The frame's impact records pass through here on their way to the link: tally them for
-        // the feeder controller's signals. The frame record carries the link's drops.
+        observe(report, sink, |mut s| self.analyser.end_frame(&mut s))
+    }
+
+    fn finish<F: FnMut(&Record)>(&mut self, sink: &mut F) {
+        self.analyser.finish(sink);
+    }
+}
+
+impl<const W: usize, const B: usize, const T: usize> RunProducer for AnalyserProducer<W, B, T> {
+    fn push_runs<F: FnMut(&Record)>(
+        &mut self,
+        runs: &[PixelRun],
+        sink: &mut F,
+    ) -> Result<(), RunError> {
+        self.analyser.push_runs(runs, sink)
+    }
+
+    fn end_frame_with_histogram<F: FnMut(&Record)>(
+        &mut self,
+        report: &FrameReport,
+        histogram: &[u32; HIST_BINS],
+        bad_pixels: u32,
+        sink: &mut F,
+    ) -> FrameObservation {
+        let rows = report.rows;
+        observe(report, sink, |mut s| {
+            self.analyser
+                .end_frame_with_histogram(rows, histogram, bad_pixels, &mut s)
+        })
+    }
+
+    fn next_threshold(&self) -> Option<(u16, Polarity)> {
+        self.analyser.frontend().next_threshold()
+    }
+}
+
+/// Ends a frame with `end`, passing its records to `sink`: the frame's impact records are tallied
+/// on their way to the link for the feeder controller's signals, and the frame record carries the
+/// link's drops.
+fn observe<F: FnMut(&Record)>(
+    report: &FrameReport,
+    sink: &mut F,
+    end: impl FnOnce(&mut dyn FnMut(&Record)) -> FrameRecord,
+) -> FrameObservation {
+    {
         let link_dropped = to_link_dropped(&report.link_drops);
         let mut impacts = FrameCounts::default();
-        let rec = self.analyser.end_frame(&mut |r: &Record| match r {
+        let rec = end(&mut |r: &Record| match r {
             Record::Frame(f) => sink(&Record::Frame(FrameRecord { link_dropped, ..*f })),
             other => {
                 if let Record::Impact(i) = other {
@@ -79,9 +124,5 @@ impl<const W: usize, const B: usize, const T: usize> RecordProducer for Analyser
             faulty: report.fault.is_some(),
             counts,
         }
-    }
-
-    fn finish<F: FnMut(&Record)>(&mut self, sink: &mut F) {
-        self.analyser.finish(sink);
     }
 }

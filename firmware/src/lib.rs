@@ -4,7 +4,8 @@
 //! `embedded-hal` 1.x traits and a small line-stream trait of its own.
 //!
 //! - [`line`]: the camera's line stream ([`line::LineSource`]) and the checks for dropped and
-//!   repeated lines;
+//!   repeated lines; [`runs`]: the run stream of an FPGA front end ([`runs::RunSource`]) and its
+//!   software model;
 //! - [`link`]: the bounded, prioritised queue of encoded records drained into a non-blocking serial
 //!   writer;
 //! - [`feeder`]: the vibratory feeder's drive frequency;
@@ -28,6 +29,7 @@ pub mod pattern;
 pub mod placeholder;
 pub mod producer;
 pub mod records;
+pub mod runs;
 pub mod station;
 
 #[cfg(test)]

@@ -6,6 +6,7 @@
 //! buffer is a counted, flagged fault rather than a silently shifted image.
 
 use embedded_hal_nb::nb;
+use rebound_shared::RunError;
 
 /// One event of the line stream.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -136,6 +137,9 @@ pub enum LineFault {
     MissingFrameEnd,
     /// The interface reported an error (overrun) during the frame.
     Source,
+    /// A block of runs from a hardware front end was refused (out of order, overlapping, beyond
+    /// the row or the frame).
+    Runs(RunError),
 }
 
 /// What the checker decided about one row.
@@ -243,6 +247,15 @@ impl LineChecker {
             });
             RowVerdict::AfterGap { missing }
         }
+    }
+
+    /// A hardware front end reports the rows it received (its runs carry no sequence to check):
+    /// the frame's row count, checked as short or not by [`LineChecker::end`].
+    pub fn saw_rows(&mut self, rows: u16) {
+        if rows > self.height {
+            self.flag(LineFault::TooManyRows { row: rows - 1 });
+        }
+        self.next_row = rows.min(self.height);
     }
 
     /// Ends the frame and returns its first fault, if any (a short frame is one).

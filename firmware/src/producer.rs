@@ -7,6 +7,8 @@
 use crate::feeder::FrameObservation;
 use crate::line::LineFault;
 use crate::link::{DropCounts, Priority};
+use rebound_shared::threshold::{HIST_BINS, Polarity};
+use rebound_shared::{PixelRun, RunError};
 
 /// A record that can go on the link.
 pub trait OutgoingRecord {
@@ -49,4 +51,25 @@ pub trait RecordProducer {
     ) -> FrameObservation;
     /// Acquisition stopped: end every open track and emit what is still pending.
     fn finish<F: FnMut(&Self::Record)>(&mut self, sink: &mut F);
+}
+
+/// A producer that also takes the runs of a hardware front end ([`crate::runs`]) instead of rows.
+pub trait RunProducer: RecordProducer {
+    /// A block of runs of the open frame; an error refuses the whole block.
+    fn push_runs<F: FnMut(&Self::Record)>(
+        &mut self,
+        runs: &[PixelRun],
+        sink: &mut F,
+    ) -> Result<(), RunError>;
+    /// Ends a frame fed with runs, with the hardware front end's histogram and bad pixels (the
+    /// rows it received are in `report.rows`).
+    fn end_frame_with_histogram<F: FnMut(&Self::Record)>(
+        &mut self,
+        report: &FrameReport,
+        histogram: &[u32; HIST_BINS],
+        bad_pixels: u32,
+        sink: &mut F,
+    ) -> FrameObservation;
+    /// The threshold and polarity the next frame is to be segmented with.
+    fn next_threshold(&self) -> Option<(u16, Polarity)>;
 }

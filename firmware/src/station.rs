@@ -7,12 +7,14 @@
 use embedded_hal::digital::{InputPin, OutputPin};
 use embedded_hal_nb::{nb, serial::Write};
 
+use crate::feeder::FrameObservation;
 use crate::feeder::{FeedRate, Feeder, FrequencyOutput};
 use crate::line::{LineChecker, LineEvent, LineFault, LineSource, RowVerdict};
 use crate::link::RecordLink;
 use crate::log;
 use crate::panel::Panel;
-use crate::producer::{FrameReport, OutgoingRecord, RecordProducer};
+use crate::producer::{FrameReport, OutgoingRecord, RecordProducer, RunProducer};
+use crate::runs::{RunEvent, RunSource};
 
 /// The hardware the station drives (board-specific types, portable traits).
 #[derive(Debug)]
@@ -35,9 +37,12 @@ pub struct StationStats {
     pub rows_analysed: u32,
     /// Rows filled in (copies of the last good row) for dropped lines.
     pub rows_filled: u32,
-    /// Rows discarded (repeats, wrong frame or width, beyond the height, outside a frame).
+    /// Rows discarded (repeats, wrong frame or width, beyond the height, outside a frame), and
+    /// blocks of runs refused or outside a frame.
     pub rows_discarded: u32,
     pub source_errors: u32,
+    /// Blocks of runs taken from a hardware front end ([`Station::poll_runs`]).
+    pub run_blocks: u32,
     /// Records the producer made that did not fit the encode buffer (also counted as link drops).
     pub encode_failures: u32,
 }
@@ -170,38 +175,7 @@ impl<P: RecordProducer, const W: usize, const N: usize, const M: usize> Station<
                     _ => Activity::Event,
                 }
             }
-            Ok(LineEvent::FrameStart { frame }) => {
-                let mut act = Activity::Event;
-                if let State::InFrame { frame: open } = self.state {
-                    self.checker.flag(LineFault::MissingFrameEnd);
-                    act = self.finish_frame(open, &mut b.feeder);
-                }
-                let was = b.panel.acquiring();
-                if b.panel.sample() {
-                    if !was {
-                        log::info!("acquisition started at frame {}", frame);
-                    }
-                    self.checker.begin(frame);
-                    self.frame_rows = 0;
-                    self.producer.begin_frame(frame);
-                    self.state = State::InFrame { frame };
-                } else {
-                    if was {
-                        log::info!("acquisition stopped at frame {}", frame);
-                        b.feeder.stop();
-                        let Self {
-                            producer,
-                            link,
-                            scratch,
-                            stats,
-                            ..
-                        } = self;
-                        producer.finish(&mut |r: &P::Record| enqueue(link, scratch, stats, r));
-                    }
-                    self.stats.frames_idle = self.stats.frames_idle.saturating_add(1);
-                }
-                act
-            }
+            Ok(LineEvent::FrameStart { frame }) => self.start_frame(frame, b),
             Ok(LineEvent::Row { frame, row, pixels }) => {
                 let State::InFrame { frame: open } = self.state else {
                     self.stats.rows_discarded = self.stats.rows_discarded.saturating_add(1);
@@ -231,6 +205,51 @@ impl<P: RecordProducer, const W: usize, const N: usize, const M: usize> Station<
             },
         };
         self.pumped(&mut b.serial, activity)
+    }
+
+    /// A frame starts: ends an open one (missing frame end), then opens it if the trigger is
+    /// active (acquisition starts or stops on its edges).
+    fn start_frame<S, Wr, O, R, T, L>(
+        &mut self,
+        frame: u32,
+        b: &mut Board<S, Wr, O, R, T, L>,
+    ) -> Activity
+    where
+        O: FrequencyOutput,
+        R: FeedRate,
+        T: InputPin,
+        L: OutputPin,
+    {
+        let mut act = Activity::Event;
+        if let State::InFrame { frame: open } = self.state {
+            self.checker.flag(LineFault::MissingFrameEnd);
+            act = self.finish_frame(open, &mut b.feeder);
+        }
+        let was = b.panel.acquiring();
+        if b.panel.sample() {
+            if !was {
+                log::info!("acquisition started at frame {}", frame);
+            }
+            self.checker.begin(frame);
+            self.frame_rows = 0;
+            self.producer.begin_frame(frame);
+            self.state = State::InFrame { frame };
+        } else {
+            if was {
+                log::info!("acquisition stopped at frame {}", frame);
+                b.feeder.stop();
+                let Self {
+                    producer,
+                    link,
+                    scratch,
+                    stats,
+                    ..
+                } = self;
+                producer.finish(&mut |r: &P::Record| enqueue(link, scratch, stats, r));
+            }
+            self.stats.frames_idle = self.stats.frames_idle.saturating_add(1);
+        }
+        act
     }
 
     fn pumped<Wr: Write<u8>>(&mut self, serial: &mut Wr, activity: Activity) -> Activity {
@@ -332,6 +351,22 @@ impl<P: RecordProducer, const W: usize, const N: usize, const M: usize> Station<
         frame: u32,
         feeder: &mut Feeder<O, R>,
     ) -> Activity {
+        let report = self.frame_report(frame);
+        let Self {
+            producer,
+            link,
+            scratch,
+            stats,
+            ..
+        } = self;
+        let seen = producer.end_frame(&report, &mut |r: &P::Record| {
+            enqueue(link, scratch, stats, r)
+        });
+        self.frame_done(&report, &seen, feeder)
+    }
+
+    /// The frame's report: its first line fault, rows, and the link's drops since the last one.
+    fn frame_report(&mut self, frame: u32) -> FrameReport {
         let rows = self.frame_rows;
         let fault = self.checker.end();
         let report = FrameReport {
@@ -352,25 +387,141 @@ impl<P: RecordProducer, const W: usize, const N: usize, const M: usize> Station<
                 d[2]
             );
         }
-        let Self {
-            producer,
-            link,
-            scratch,
-            stats,
-            ..
-        } = self;
-        let seen = producer.end_frame(&report, &mut |r: &P::Record| {
-            enqueue(link, scratch, stats, r)
-        });
-        feeder.after_frame(&seen);
+        report
+    }
+
+    /// After the producer ended the frame: the feeder's step, the counters, back to waiting.
+    fn frame_done<O: FrequencyOutput, R: FeedRate>(
+        &mut self,
+        report: &FrameReport,
+        seen: &FrameObservation,
+        feeder: &mut Feeder<O, R>,
+    ) -> Activity {
+        feeder.after_frame(seen);
         self.stats.frames_analysed = self.stats.frames_analysed.saturating_add(1);
-        if fault.is_some() {
+        if report.fault.is_some() {
             self.stats.frames_faulty = self.stats.frames_faulty.saturating_add(1);
-            log::warn!("frame {} flagged", frame);
+            log::warn!("frame {} flagged", report.frame);
         }
         self.last_row.clear();
         self.state = State::Waiting;
-        Activity::FrameDone { frame, fault }
+        Activity::FrameDone {
+            frame: report.frame,
+            fault: report.fault,
+        }
+    }
+}
+
+impl<P: RunProducer, const W: usize, const N: usize, const M: usize> Station<P, W, N, M> {
+    /// One step behind a hardware front end ([`crate::runs`]): drain the link, handle at most one
+    /// event of the run stream, drain the link again. Frames, trigger and faults as in
+    /// [`Station::poll`]; a block of runs the analyser refuses (out of order, overlapping, beyond
+    /// the row) is a line fault ([`LineFault::Runs`]): under [`FaultPolicy::Truncate`] the frame
+    /// ends there, under [`FaultPolicy::Fill`] the block is discarded. At each frame end the
+    /// analyser's next threshold is written to the source.
+    pub fn poll_runs<S, Wr, O, R, T, L>(&mut self, b: &mut Board<S, Wr, O, R, T, L>) -> Activity
+    where
+        S: RunSource,
+        Wr: Write<u8>,
+        O: FrequencyOutput,
+        R: FeedRate,
+        T: InputPin,
+        L: OutputPin,
+    {
+        self.pump(&mut b.serial);
+        let activity = match b.lines.poll_event() {
+            Err(nb::Error::WouldBlock) => Activity::Idle,
+            Err(nb::Error::Other(_)) => {
+                self.stats.source_errors = self.stats.source_errors.saturating_add(1);
+                match self.state {
+                    State::InFrame { frame } => {
+                        self.checker.flag(LineFault::Source);
+                        self.after_fault(frame, &mut b.feeder)
+                    }
+                    _ => Activity::Event,
+                }
+            }
+            Ok(RunEvent::FrameStart { frame }) => self.start_frame(frame, b),
+            Ok(RunEvent::Runs { frame, runs }) => {
+                let State::InFrame { frame: open } = self.state else {
+                    self.stats.rows_discarded = self.stats.rows_discarded.saturating_add(1);
+                    return self.pumped(&mut b.serial, Activity::Event);
+                };
+                let fault = if frame != open {
+                    Some(LineFault::WrongFrame {
+                        expected: open,
+                        got: frame,
+                    })
+                } else {
+                    let Self {
+                        producer,
+                        link,
+                        scratch,
+                        stats,
+                        ..
+                    } = self;
+                    producer
+                        .push_runs(runs, &mut |r: &P::Record| enqueue(link, scratch, stats, r))
+                        .err()
+                        .map(LineFault::Runs)
+                };
+                match fault {
+                    None => {
+                        self.stats.run_blocks = self.stats.run_blocks.saturating_add(1);
+                        Activity::Event
+                    }
+                    Some(f) => {
+                        log::warn!("frame {}: run block refused", open);
+                        self.checker.flag(f);
+                        self.stats.rows_discarded = self.stats.rows_discarded.saturating_add(1);
+                        self.after_fault(open, &mut b.feeder)
+                    }
+                }
+            }
+            Ok(RunEvent::FrameEnd {
+                frame,
+                rows,
+                histogram,
+                bad_pixels,
+            }) => match self.state {
+                State::InFrame { frame: open } => {
+                    if frame != open {
+                        self.checker.flag(LineFault::WrongFrame {
+                            expected: open,
+                            got: frame,
+                        });
+                    }
+                    self.checker.saw_rows(rows);
+                    self.frame_rows = rows.min(self.checker.height());
+                    let report = self.frame_report(open);
+                    let Self {
+                        producer,
+                        link,
+                        scratch,
+                        stats,
+                        ..
+                    } = self;
+                    let seen = producer.end_frame_with_histogram(
+                        &report,
+                        histogram,
+                        bad_pixels,
+                        &mut |r: &P::Record| enqueue(link, scratch, stats, r),
+                    );
+                    self.stats.rows_analysed = self
+                        .stats
+                        .rows_analysed
+                        .saturating_add(u32::from(self.frame_rows));
+                    b.lines.set_threshold(self.producer.next_threshold());
+                    self.frame_done(&report, &seen, &mut b.feeder)
+                }
+                State::Waiting => Activity::Event,
+                State::Skipping => {
+                    self.state = State::Waiting;
+                    Activity::Event
+                }
+            },
+        };
+        self.pumped(&mut b.serial, activity)
     }
 }
 
