@@ -59,7 +59,11 @@ impl Blob {
         }
         let c = self.central_moments();
         let centre_q8 = |sum: u64| {
-            let q = (u128::from(sum) * 512 + u128::from(m.m00)) / (2 * u128::from(m.m00));
+            // In u64 when it fits (any real blob; the same quotient), else in u128.
+            let q = match (sum.checked_mul(512), m.m00.checked_mul(2)) {
+                (Some(a), Some(d)) if a.checked_add(m.m00).is_some() => u128::from((a + m.m00) / d),
+                _ => (u128::from(sum) * 512 + u128::from(m.m00)) / (2 * u128::from(m.m00)),
+            };
             i32::try_from(q).unwrap_or(i32::MAX)
         };
         // Scale so that the determinant below fits i128 (k = 0 for any blob below ~2^30 px).
@@ -72,11 +76,11 @@ impl Blob {
         let (c20, c11, c02) = (c.c20 >> k, c.c11 >> k, c.c02 >> k);
         // |c| < 2^62 now, so these cannot overflow.
         let det = c20 * c02 - c11 * c11;
-        let s = (c20 + c02) as f32;
-        let d = libm::hypotf((c20 - c02) as f32, (2 * c11) as f32);
+        let s = to_f32(c20 + c02);
+        let d = libm::hypotf(to_f32(c20 - c02), to_f32(2 * c11));
         let lam_max = (s + d) / 2.0;
         let lam_min = if lam_max > 0.0 {
-            (det as f32 / lam_max).max(0.0)
+            (to_f32(det) / lam_max).max(0.0)
         } else {
             0.0
         };
@@ -84,7 +88,7 @@ impl Blob {
         let scale = libm::sqrtf(libm::ldexpf(1.0, k as i32)) / m.m00 as f32;
         let major = 2.0 * libm::sqrtf(lam_max) * scale;
         let minor = 2.0 * libm::sqrtf(lam_min) * scale;
-        let theta = 0.5 * libm::atan2f((2 * c11) as f32, (c20 - c02) as f32);
+        let theta = 0.5 * libm::atan2f(to_f32(2 * c11), to_f32(c20 - c02));
         let mut mdeg = libm::roundf(theta.to_degrees() * 1000.0) as i32;
         if mdeg <= -90_000 {
             mdeg += 180_000;
@@ -105,6 +109,15 @@ impl Blob {
             orientation_mdeg: mdeg,
             aspect_q16,
         }
+    }
+}
+
+/// `v as f32`, through i64 when it fits: the same rounded value, without the software i128
+/// conversion (per blob on the MCU).
+fn to_f32(v: i128) -> f32 {
+    match i64::try_from(v) {
+        Ok(v) => v as f32,
+        Err(_) => v as f32,
     }
 }
 

@@ -576,13 +576,13 @@ impl<const W: usize, const B: usize> FrontEnd<W, B> {
         let next = if min_contrast > self.max_value {
             None
         } else {
-            self.hist.threshold(self.cfg.initial, self.cfg.polarity)
+            let (initial, mode) = (self.cfg.initial, self.cfg.polarity);
+            self.hist
+                .separated_threshold(initial, mode, min_contrast, min_minority)
         };
         match next {
-            Some(next) if self.hist.separates(next.0, min_contrast, min_minority) => {
-                self.threshold = Some(next)
-            }
-            _ => s.flags |= FrameSummary::NO_NEW_THRESHOLD,
+            Some(next) => self.threshold = Some(next),
+            None => s.flags |= FrameSummary::NO_NEW_THRESHOLD,
         }
         s.next_threshold = self.threshold;
         *s

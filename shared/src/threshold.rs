@@ -102,8 +102,38 @@ pub enum InitialThreshold {
 /// holds fewer than two distinct grey levels. Bins beyond 65535 are ignored.
 pub fn iterative_threshold(hist: &[u32], initial: InitialThreshold) -> Option<u16> {
     let hist = hist.get(..hist.len().min(1 << 16)).unwrap_or(hist);
-    let imin = hist.iter().position(|&c| c > 0)?;
-    let imax = hist.iter().rposition(|&c| c > 0)?;
+    iterate(hist, &Totals::of(hist)?, initial)
+}
+
+/// One pass over a histogram: the lowest and highest occupied bins, the pixel count and the sum
+/// of the bin indices (u64: see [`class_sums`]).
+#[derive(Clone, Copy, Debug)]
+struct Totals {
+    imin: usize,
+    imax: usize,
+    n: u64,
+    s: u64,
+}
+
+impl Totals {
+    /// `None` for an empty histogram.
+    fn of(hist: &[u32]) -> Option<Self> {
+        let (mut imin, mut imax, mut n, mut s) = (usize::MAX, 0, 0u64, 0u64);
+        for (i, &c) in hist.iter().enumerate() {
+            if c > 0 {
+                imin = imin.min(i);
+                imax = i;
+                n += u64::from(c);
+                s += u64::from(c) * i as u64;
+            }
+        }
+        (imin != usize::MAX).then_some(Self { imin, imax, n, s })
+    }
+}
+
+/// The iteration of [`iterative_threshold`] from the histogram's totals.
+fn iterate(hist: &[u32], totals: &Totals, initial: InitialThreshold) -> Option<u16> {
+    let Totals { imin, imax, .. } = *totals;
     if imin == imax {
         return None;
     }
@@ -117,7 +147,7 @@ pub fn iterative_threshold(hist: &[u32], initial: InitialThreshold) -> Option<u1
         den: 1,
     };
     // Class sums are kept incrementally: totals once, then only the bins the split moves over.
-    let (n_all, s_all) = class_sums(hist, imin, imax);
+    let (n_all, s_all) = (u128::from(totals.n), u128::from(totals.s));
     let mut split = t.floor();
     let (mut n_low, mut s_low) = class_sums(hist, imin, split);
     for _ in 0..MAX_ITERATIONS {
@@ -320,6 +350,37 @@ impl Histogram {
         Some((u16::try_from(t).unwrap_or(u16::MAX), polarity))
     }
 
+    /// [`Histogram::threshold`] if [`Histogram::separates`] holds at it, else `None`, in one pass
+    /// over the bins and part of a second (what the front end runs at the end of every frame).
+    pub fn separated_threshold(
+        &self,
+        initial: InitialThreshold,
+        mode: PolarityMode,
+        min_contrast: u16,
+        min_minority: u32,
+    ) -> Option<(u16, Polarity)> {
+        let totals = Totals::of(&self.bins)?;
+        let t_bin = usize::from(iterate(&self.bins, &totals, initial)?);
+        let (n_low, s_low) = class_sums(&self.bins, totals.imin, t_bin);
+        let (n_all, s_all) = (u128::from(totals.n), u128::from(totals.s));
+        let (n_high, s_high) = (n_all - n_low, s_all - s_low);
+        let polarity = match mode {
+            PolarityMode::Fixed(p) => p,
+            PolarityMode::Auto if n_low <= n_high => Polarity::DarkOnBright,
+            PolarityMode::Auto => Polarity::BrightOnDark,
+        };
+        if n_low == 0 || n_high == 0 {
+            return None;
+        }
+        // As in `split`: the difference of the class means, in grey levels.
+        let diff = (s_high * n_low).saturating_sub(s_low * n_high) / (n_low * n_high);
+        let contrast = u32::try_from(diff << self.shift).unwrap_or(u32::MAX);
+        let separated =
+            contrast >= u32::from(min_contrast) && n_low.min(n_high) >= u128::from(min_minority);
+        let t = ((t_bin as u32 + 1) << self.shift) - 1;
+        separated.then(|| (u16::try_from(t).unwrap_or(u16::MAX), polarity))
+    }
+
     /// The split of these pixels at `t` (grey levels, low class `I <= t`): pixels in the low and
     /// the high class, and the difference of the class means in grey levels (rounded down; in bins
     /// of `2^shift` levels for deep pixels). `None` if a class is empty.
@@ -427,6 +488,39 @@ mod tests {
         let mut d = Histogram::new(12);
         d.add_row(&[4 * 150, 4 * 150, 4 * 800 + 3]);
         assert_eq!(d.split(4 * 400).unwrap().contrast, 4 * 650);
+    }
+
+    proptest::proptest! {
+        /// The one-pass rule of the front end is the iterative threshold and the separation test
+        /// together, for any histogram, depth, polarity mode and limits.
+        #[test]
+        fn separated_threshold_is_threshold_then_separates(
+            bins in proptest::collection::vec(
+                proptest::prop_oneof![3 => proptest::strategy::Just(0u32), 1 => 0u32..50, 1 => 0u32..u32::MAX],
+                HIST_BINS,
+            ),
+            depth in 8u8..=16,
+            auto in proptest::bool::ANY,
+            half in proptest::bool::ANY,
+            min_contrast in 0u16..300,
+            min_minority in 0u32..100,
+        ) {
+            let mut h = Histogram::new(depth);
+            h.set_bins(&core::array::from_fn(|i| bins[i]));
+            let mode = if auto {
+                PolarityMode::Auto
+            } else {
+                PolarityMode::Fixed(Polarity::BrightOnDark)
+            };
+            let initial = if half { InitialThreshold::HalfRange } else { InitialThreshold::MidRange };
+            let want = h
+                .threshold(initial, mode)
+                .filter(|&(t, _)| h.separates(t, min_contrast, min_minority));
+            proptest::prop_assert_eq!(
+                h.separated_threshold(initial, mode, min_contrast, min_minority),
+                want
+            );
+        }
     }
 
     #[test]

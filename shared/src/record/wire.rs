@@ -45,10 +45,41 @@ pub fn encode(record: &Record, out: &mut [u8]) -> Result<usize, EncodeError> {
     let src = payload.get(..total).unwrap_or(&[]);
     let (first, rest) = out.split_first_mut().ok_or(EncodeError::BufferTooSmall)?;
     *first = 0;
-    let len = cobs::try_encode(src, rest).map_err(|_| EncodeError::BufferTooSmall)?;
+    let len = cobs_encode(src, rest).ok_or(EncodeError::BufferTooSmall)?;
     let last = rest.get_mut(len).ok_or(EncodeError::BufferTooSmall)?;
     *last = 0;
     Ok(len + 2)
+}
+
+/// COBS encoding of `src` into `dst`, without delimiters: the bytes `cobs::try_encode` writes (a
+/// test holds it), in one tight pass. Encoding runs for every record the firmware sends, and the
+/// crate's byte-wise state machine was a fifth of the firmware's work per frame; the crate still
+/// decodes. `None` if `dst` is shorter than the longest encoding.
+fn cobs_encode(src: &[u8], dst: &mut [u8]) -> Option<usize> {
+    if dst.len() < cobs::max_encoding_length(src.len()) {
+        return None;
+    }
+    let (mut code_at, mut out, mut code) = (0usize, 1usize, 1u8);
+    for (i, &b) in src.iter().enumerate() {
+        if b == 0 {
+            *dst.get_mut(code_at)? = code;
+            (code_at, out, code) = (out, out + 1, 1);
+        } else {
+            *dst.get_mut(out)? = b;
+            out += 1;
+            code += 1;
+            if code == 0xFF {
+                *dst.get_mut(code_at)? = code;
+                if i + 1 == src.len() {
+                    // A full block at the very end needs no further code byte.
+                    return Some(out);
+                }
+                (code_at, out, code) = (out, out + 1, 1);
+            }
+        }
+    }
+    *dst.get_mut(code_at)? = code;
+    Some(out)
 }
 
 /// What a [`Decoder`] saw. A "frame" is the bytes between two 0x00 delimiters; every non-empty
@@ -210,4 +241,37 @@ enum FrameError {
 #[cfg(test)]
 pub(crate) fn crc32_for_tests(data: &[u8]) -> u32 {
     CRC32.checksum(data)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The same bytes as the crate's encoder, for payloads with zeros, long runs without, and
+        /// blocks ending at the very end.
+        #[test]
+        fn cobs_encode_is_the_crates(
+            src in proptest::collection::vec(prop_oneof![1 => Just(0u8), 6 => 1u8..=255], 0..700),
+        ) {
+            let (mut a, mut b) = (std::vec![0u8; 800], std::vec![0u8; 800]);
+            let n = cobs_encode(&src, &mut a).unwrap();
+            let m = cobs::try_encode(&src, &mut b).unwrap();
+            prop_assert_eq!(&a[..n], &b[..m]);
+            let short = cobs::max_encoding_length(src.len()) - 1;
+            prop_assert_eq!(cobs_encode(&src, &mut a[..short]), None);
+        }
+    }
+
+    #[test]
+    fn full_blocks_at_the_end() {
+        for len in [253usize, 254, 255, 508, 509] {
+            let src = std::vec![7u8; len];
+            let (mut a, mut b) = ([0u8; 600], [0u8; 600]);
+            let n = cobs_encode(&src, &mut a).unwrap();
+            let m = cobs::try_encode(&src, &mut b).unwrap();
+            assert_eq!(&a[..n], &b[..m], "{len}");
+        }
+    }
 }

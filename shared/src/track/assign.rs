@@ -282,6 +282,17 @@ impl<const T: usize> Assigner<T> {
     }
 
     fn solve_exact(&mut self, gt: &[u16], gb: &[u16], out: &mut [Option<u16>]) {
+        // One track with one candidate (the common group): it takes the blob, as the programme
+        // below would (one match beats none).
+        if let ([t], [b]) = (gt, gb) {
+            if let Some(o) = out.get_mut(usize::from(*t)) {
+                *o = Some(*b);
+            }
+            self.blob_track[usize::from(*b)] = *t;
+            return;
+        }
+        // Only the subsets of the group's own blobs are reachable.
+        let masks = 1usize << gb.len();
         #[derive(Clone, Copy)]
         struct Best {
             matches: u8,
@@ -305,7 +316,7 @@ impl<const T: usize> Assigner<T> {
         let mut choice = [[NO_CHOICE; MASKS]; GROUP_MAX];
         for (i, &t) in gt.iter().enumerate() {
             let mut next = [invalid; MASKS];
-            for mask in 0..MASKS {
+            for mask in 0..masks {
                 let here = cur[mask];
                 if !here.valid {
                     continue;
@@ -336,7 +347,7 @@ impl<const T: usize> Assigner<T> {
             cur = next;
         }
         let mut mask = 0;
-        for m in 1..MASKS {
+        for m in 1..masks {
             if better(cur[m], cur[mask]) {
                 mask = m;
             }
