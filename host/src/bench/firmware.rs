@@ -18,6 +18,7 @@ use rebound_firmware::panel::{Panel, PanelConfig};
 use rebound_firmware::pattern::{PatternConfig, TestPattern};
 use rebound_firmware::placeholder::{CountingSerial, HeldHigh, MemoryDrive, MemoryLed};
 use rebound_firmware::records::SLOT_LEN;
+use rebound_firmware::runs::FpgaModel;
 use rebound_firmware::station::Board;
 use rebound_shared::{ConfigError, FrontEnd};
 
@@ -165,6 +166,80 @@ fn warm(st: &mut BoardStation, b: &mut NullBoard<'_>) {
     black_box((st.poll(b), 3));
 }
 
+/// Runs per block the FPGA writes into the MCU's memory (by DMA; 1024 runs of 6 bytes, 6 KiB):
+/// a typical frame's runs in one block, and always at least the runs of a whole row.
+pub const FIFO_RUNS: usize = 1024;
+
+type RunBoard<'a> = Board<
+    FpgaModel<'a, FIFO_RUNS>,
+    CountingSerial,
+    MemoryDrive,
+    FixedSetpoint,
+    HeldHigh,
+    MemoryLed,
+>;
+
+/// The symbol of [`step_runs`] and of the FPGA model's segmentation (the FPGA's work, inside
+/// the measured polls and taken out of the MCU's count).
+pub const STEP_RUNS: &str = "rebound_host::bench::firmware::step_runs";
+pub const FPGA_WORK: &str = "fill_fifo";
+
+/// One station poll behind the FPGA front end (`Station::poll_runs`): every event of a measured
+/// frame, its frame start and end included.
+#[inline(never)]
+pub fn step_runs(st: &mut BoardStation, b: &mut RunBoard<'_>) {
+    black_box((st.poll_runs(b), 4));
+}
+#[inline(never)]
+fn warm_runs(st: &mut BoardStation, b: &mut RunBoard<'_>) {
+    black_box((st.poll_runs(b), 5));
+}
+
+/// Plays the frames through a fresh station behind the software FPGA ([`FpgaModel`]): what the
+/// MCU does with the run stream. Returns the bytes sent.
+pub fn play_runs(pixels: &[u16]) -> Result<u64, FirmwareBenchError> {
+    let cfg = deploy::board_config(W, H).frontend;
+    let lines =
+        FpgaModel::<'_, FIFO_RUNS>::new(pixels, &cfg, 0).ok_or(FirmwareBenchError::Frames)?;
+    let mut b: RunBoard<'_> = Board {
+        lines,
+        serial: CountingSerial::default(),
+        feeder: Feeder::new(
+            MemoryDrive::default(),
+            FixedSetpoint::new(60_000).expect("in range"),
+        ),
+        panel: Panel::new(
+            HeldHigh,
+            MemoryLed::default(),
+            PanelConfig {
+                active_high: true,
+                debounce: 1,
+            },
+        ),
+    };
+    let mut st = Box::new(deploy::board_station(W, H)?);
+    // Every event is a poll; a frame has at most H blocks plus its start and end.
+    let limit = u64::from(WARM + MEASURED) * (u64::from(H) + 4);
+    for _ in 0..limit {
+        if b.lines.is_done() {
+            break;
+        }
+        if st.stats().frames_analysed < WARM {
+            warm_runs(&mut st, &mut b);
+        } else {
+            step_runs(&mut st, &mut b);
+        }
+    }
+    let s = st.stats();
+    if s.frames_analysed != WARM + MEASURED {
+        return Err(FirmwareBenchError::Incomplete {
+            frames: s.frames_analysed,
+            rows: s.rows_analysed,
+        });
+    }
+    Ok(b.serial.bytes)
+}
+
 /// The board's front end alone, as the station's analyser holds it.
 type BoardFrontEnd = FrontEnd<{ deploy::WIDTH }, { deploy::BLOBS }>;
 
@@ -246,12 +321,13 @@ pub fn play(pixels: &[u16]) -> Result<u64, FirmwareBenchError> {
     Ok(b.serial.bytes)
 }
 
-/// Plays workload `w` once through the station, then through the front end alone: what runs
-/// under callgrind.
+/// Plays workload `w` once through the station, through the front end alone, and through the
+/// station behind the FPGA model: what runs under callgrind.
 pub fn play_workload(w: Workload) -> Result<u64, FirmwareBenchError> {
     let px = frames(w);
     let bytes = play(&px)?;
     play_front_end(&px)?;
+    play_runs(&px)?;
     Ok(bytes)
 }
 
@@ -276,24 +352,35 @@ pub struct Counts {
     pub frame: u64,
     /// The same rows through the front end alone (per-pixel work plus runs to blobs).
     pub frontend_row: u64,
+    /// Every poll of the measured frames behind the FPGA model, the model's own work included.
+    pub runs: u64,
+    /// Of which the FPGA model's segmentation (the FPGA's work, not the MCU's).
+    pub fpga_model: u64,
 }
 
 /// The counts in a `callgrind_annotate --inclusive=yes` listing of one workload; an error names
 /// the measured steps the listing lacks.
 pub fn counts_from(listing: &str) -> Result<Counts, CallgrindError> {
-    let [row, frame, frontend_row] = [STEP_ROW, STEP_FRAME, STEP_FRONTEND_ROW]
+    let [row, frame, frontend_row, runs] = [STEP_ROW, STEP_FRAME, STEP_FRONTEND_ROW, STEP_RUNS]
         .map(|name| callgrind::inclusive(listing, |r| r.contains(name)).filter(|&c| c > 0));
-    match (row, frame, frontend_row) {
-        (Some(row), Some(frame), Some(frontend_row)) => Ok(Counts {
+    let fpga_model = callgrind::inclusive(listing, |r| {
+        r.contains("FpgaModel") && r.contains(FPGA_WORK)
+    })
+    .unwrap_or(0);
+    match (row, frame, frontend_row, runs) {
+        (Some(row), Some(frame), Some(frontend_row), Some(runs)) => Ok(Counts {
             row,
             frame,
             frontend_row,
+            runs,
+            fpga_model,
         }),
         _ => Err(CallgrindError::Missing {
             missing: [
                 (row, STEP_ROW),
                 (frame, STEP_FRAME),
                 (frontend_row, STEP_FRONTEND_ROW),
+                (runs, STEP_RUNS),
             ]
             .into_iter()
             .filter(|(c, _)| c.is_none())
@@ -307,7 +394,7 @@ pub fn counts_from(listing: &str) -> Result<Counts, CallgrindError> {
 /// Counts workload `w` by running `program args` (which must play it once, see [`play_workload`])
 /// under callgrind.
 pub fn count(program: &Path, args: &[&str], w: Workload) -> Result<Counts, FirmwareBenchError> {
-    let toggles = [STEP_ROW, STEP_FRAME, STEP_FRONTEND_ROW].map(callgrind::toggle);
+    let toggles = [STEP_ROW, STEP_FRAME, STEP_FRONTEND_ROW, STEP_RUNS].map(callgrind::toggle);
     let listing = callgrind::annotate_run(program, args, &toggles, w.name())?;
     Ok(counts_from(&listing)?)
 }
@@ -320,12 +407,23 @@ pub struct Projection {
     /// The per-pixel part of a row (histogram, threshold compare, run scan): the front end's row
     /// cost on the empty workload, where it has hardly any runs to label.
     pub per_pixel_instr_per_row: f64,
+    /// The MCU alone, every row through it.
     pub cm7_lines_per_s: f64,
-    /// Behind an FPGA front end that does the per-pixel part.
-    pub cm7_fpga_lines_per_s: f64,
+    /// Behind the FPGA front end, measured: the MCU's instructions per frame on the run stream
+    /// (run blocks, frame start and end: threshold, tracking, impacts, records, link), the FPGA
+    /// model's own work taken out.
+    pub fpga_instr_per_frame: f64,
+    pub cm7_fpga_fps: f64,
+    /// The same, estimated the old way from the line path (the row cost less the per-pixel part,
+    /// every row still polled): what a run interface saves against a pixel FIFO.
+    pub cm7_fpga_rows_lines_per_s: f64,
     /// The frame's own work alone (tracking, impacts, records) caps the frame rate at any region
     /// of interest.
     pub cm7_max_fps_frame_work: f64,
+    /// Behind the FPGA on two cores of the M7's speed, frame k's tracking, impacts and records
+    /// (the line path's frame work) on the second while the first takes frame k + 1's runs: the
+    /// slower of the two sets the rate.
+    pub dual_fpga_fps: f64,
 }
 
 impl Projection {
@@ -336,17 +434,19 @@ impl Projection {
         let (row, frame) = (c.row as f64 / rows, c.frame as f64 / frames);
         // Cycles of one 384-row frame on the MCU: every row plus the frame's own work.
         let cycles = (row * f64::from(H) + frame) / CM7_IPC;
-        // Behind an FPGA front end the MCU keeps the labeller, the station and the frame work:
-        // the row cost less the per-pixel part.
         let per_pixel = empty.frontend_row as f64 / rows;
-        let fpga_cycles = ((row - per_pixel) * f64::from(H) + frame) / CM7_IPC;
+        let fpga_rows_cycles = ((row - per_pixel) * f64::from(H) + frame) / CM7_IPC;
+        let fpga = c.runs.saturating_sub(c.fpga_model) as f64 / frames;
         Projection {
             instr_per_row: row,
             instr_per_frame: frame,
             per_pixel_instr_per_row: per_pixel,
             cm7_lines_per_s: CM7_HZ * f64::from(H) / cycles,
-            cm7_fpga_lines_per_s: CM7_HZ * f64::from(H) / fpga_cycles,
+            fpga_instr_per_frame: fpga,
+            cm7_fpga_fps: CM7_HZ * CM7_IPC / fpga,
+            cm7_fpga_rows_lines_per_s: CM7_HZ * f64::from(H) / fpga_rows_cycles,
             cm7_max_fps_frame_work: CM7_HZ * CM7_IPC / frame,
+            dual_fpga_fps: CM7_HZ * CM7_IPC / (fpga - frame).max(frame),
         }
     }
 }
@@ -376,7 +476,8 @@ mod tests {
     use super::*;
 
     /// A real `callgrind_annotate --inclusive=yes --threshold=100` listing of the `empty`
-    /// workload (valgrind 3.19; paths made relative to the workspace).
+    /// workload with the four measured steps toggled (valgrind 3.19; paths made relative to the
+    /// workspace).
     const LISTING: &str = include_str!("../../tests/data/callgrind_annotate.txt");
 
     #[test]
@@ -387,6 +488,7 @@ mod tests {
             std::any::type_name_of_val(&step_frontend_row),
             STEP_FRONTEND_ROW
         );
+        assert_eq!(std::any::type_name_of_val(&step_runs), STEP_RUNS);
     }
 
     #[test]
@@ -395,15 +497,22 @@ mod tests {
         assert_eq!(
             c,
             Counts {
-                row: 18_616_920,
-                frame: 965_791,
+                row: 18_303_144,
+                frame: 607_064,
                 frontend_row: 17_318_016,
+                runs: 107_292_140,
+                fpga_model: 106_520_616,
             }
         );
         // The per-pixel part is most of an empty row.
         let p = Projection::of(&c, &c);
         assert!(p.per_pixel_instr_per_row < p.instr_per_row);
         assert!(p.per_pixel_instr_per_row > 0.8 * p.instr_per_row);
+        // Behind the FPGA the MCU has only the frame's work and the mark's runs left.
+        let mcu = (c.runs - c.fpga_model) as f64 / f64::from(MEASURED);
+        assert_eq!(p.fpga_instr_per_frame, mcu);
+        assert!(p.cm7_fpga_fps > 10.0 * p.cm7_lines_per_s / f64::from(H));
+        assert!(p.dual_fpga_fps >= p.cm7_fpga_fps);
     }
 
     #[test]

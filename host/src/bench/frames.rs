@@ -6,11 +6,13 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::BenchError;
-use crate::analysis::frames::{FramesOptions, FramesRun, analyse_frames};
+use crate::analysis::detections::Detections;
+use crate::analysis::frames::{FramesOptions, FramesRun, analyse_frames, analyse_frames_with};
 use crate::analysis::output::{ReportOptions, Written, write_outputs};
 use crate::analysis::rows::RecordRows;
 use crate::file_error::FileError;
 use crate::image::{FrameSequence, GrayImage, write_pgm};
+use crate::synthetic::blobs::{SyntheticScene, render_frame};
 use crate::synthetic::bounces::Scene;
 
 pub const TARGET_S: f64 = 2.0;
@@ -110,4 +112,98 @@ fn thread_cpu_s() -> Option<f64> {
     let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
     let ns: u64 = s.split_whitespace().next()?.parse().ok()?;
     Some(ns as f64 * 1e-9)
+}
+/// The dense recording of `analyse bench frames --dense`: PTV-like frames of 1280 x 1024 px with
+/// about 1200 particles of 3-7 px each (10 bit, the synthetic front-end scene).
+pub fn dense_scene(seed: u64) -> SyntheticScene {
+    SyntheticScene {
+        width: 1280,
+        height: 1024,
+        blobs: 1200,
+        seed,
+        ..SyntheticScene::default()
+    }
+}
+
+/// Writes frames `0..n` of `scene` into `dir` as 16-bit PGM files; returns the seconds it took.
+pub fn write_dense_frames(scene: &SyntheticScene, n: u32, dir: &Path) -> Result<f64, BenchError> {
+    std::fs::create_dir_all(dir).map_err(FileError::io(dir))?;
+    let t = Instant::now();
+    let mut img = GrayImage::new(0, 0, 0);
+    for k in 0..n {
+        let f = render_frame(scene, k).map_err(|e| BenchError::Dense(e.to_string()))?;
+        img.reset(u32::from(f.width), u32::from(f.height), scene.bit_depth, 0);
+        img.pixels.copy_from_slice(&f.pixels);
+        write_pgm(&img, &dir.join(format!("frame_{k:06}.pgm")))?;
+    }
+    Ok(t.elapsed().as_secs_f64())
+}
+
+/// The figures of `analyse bench frames --dense`.
+#[derive(Debug)]
+pub struct DenseBench {
+    pub frames: u64,
+    pub pixels_per_frame: u64,
+    /// Median over the repeats: reading, analysing and listing every detection (no outputs).
+    pub analyse_s: f64,
+    /// The same pass on-CPU (this thread and the analysis thread), if the system reports it.
+    pub cpu_s: Option<f64>,
+    pub repeats: usize,
+    pub detections: usize,
+    pub blobs: u64,
+    pub blobs_unprocessed: u64,
+    pub run: FramesRun,
+}
+
+/// Analyses the frames in `dir` with every detection listed, `repeats` times.
+pub fn run_dense(dir: &Path, repeats: usize) -> Result<DenseBench, BenchError> {
+    let paths = [dir.to_path_buf()];
+    let opts = FramesOptions::default();
+    let mut passes = Vec::new();
+    let mut last = None;
+    for _ in 0..repeats.max(1) {
+        let mut rows = RecordRows::default();
+        let mut det = Detections::default();
+        let (t, cpu) = (Instant::now(), process_cpu_s());
+        let run = analyse_frames_with(
+            &paths,
+            &opts,
+            &mut |r| rows.push(r),
+            &mut |f, b| det.push_frame(f, b),
+            &mut |_, _| {},
+        )?;
+        let wall = t.elapsed().as_secs_f64();
+        let cpu = cpu.zip(process_cpu_s()).map(|(a, b)| b - a);
+        passes.push((wall, cpu));
+        last = Some((run, rows, det));
+    }
+    passes.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (analyse_s, cpu_s) = passes[passes.len() / 2];
+    let Some((run, rows, det)) = last else {
+        return Err(BenchError::Dense("no pass ran".into()));
+    };
+    let px = run
+        .format
+        .map_or(0, |f| u64::from(f.width) * u64::from(f.height));
+    Ok(DenseBench {
+        frames: run.frames,
+        pixels_per_frame: px,
+        analyse_s,
+        cpu_s,
+        repeats: passes.len(),
+        detections: det.len(),
+        blobs: rows.totals.blobs,
+        blobs_unprocessed: rows.totals.blobs_unprocessed,
+        run,
+    })
+}
+
+/// On-CPU seconds of this process (user + system, all threads), from /proc/self/stat.
+fn process_cpu_s() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let rest = s.rsplit_once(')')?.1;
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    // Fields 14 and 15 (utime, stime) are 12 and 13 after the command; clock ticks of 1/100 s.
+    let (u, k): (f64, f64) = (f.get(11)?.parse().ok()?, f.get(12)?.parse().ok()?);
+    Some((u + k) / 100.0)
 }

@@ -45,4 +45,6 @@ pub enum BenchError {
     ThreadPool(#[from] rayon::ThreadPoolBuildError),
     #[error(transparent)]
     File(#[from] FileError),
+    #[error("dense frames: {0}")]
+    Dense(String),
 }

@@ -8,6 +8,7 @@ mod dem_verification;
 mod diagnose_selfcheck;
 mod effect_signatures;
 mod feeder;
+mod frames_capacity;
 mod frames_cli;
 mod layers;
 mod records_cli;

@@ -89,7 +89,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut out = serde_json::Map::new();
     let mut empty: Option<Counts> = None;
     println!(
-        "{:<9} {:>10} {:>10} {:>11} {:>12} {:>10} {:>13} {:>12}",
+        "{:<9} {:>10} {:>10} {:>11} {:>12} {:>10} {:>13} {:>8} {:>13} {:>9} {:>9}",
         "workload",
         "host ns/row",
         "host us/fr",
@@ -97,7 +97,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "instr/frame",
         "pixel/row",
         "CM7 lines/s",
-        "FPGA lines/s"
+        "CM7 fps",
+        "FPGA instr/fr",
+        "FPGA fps",
+        "2-core fps"
     );
     for w in Workload::ALL {
         let px = firmware::frames(w);
@@ -129,12 +132,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             let p = Projection::of(&c, &c_empty);
             let h = f64::from(H);
             line += &format!(
-                " {:>11.0} {:>12.0} {:>10.0} {:>13.3e} {:>12.3e}",
+                " {:>11.0} {:>12.0} {:>10.0} {:>13.3e} {:>8.0} {:>13.0} {:>9.0} {:>9.0}",
                 p.instr_per_row,
                 p.instr_per_frame,
                 p.per_pixel_instr_per_row,
                 p.cm7_lines_per_s,
-                p.cm7_fpga_lines_per_s
+                p.cm7_lines_per_s / h,
+                p.fpga_instr_per_frame,
+                p.cm7_fpga_fps,
+                p.dual_fpga_fps
             );
             fig["instr_per_row"] = json!(p.instr_per_row);
             fig["instr_per_frame"] = json!(p.instr_per_frame);
@@ -142,10 +148,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             fig["cm7_lines_per_s"] = json!(p.cm7_lines_per_s);
             fig["cm7_fps_384"] = json!(p.cm7_lines_per_s / h);
             fig["cm7_max_fps_frame_work"] = json!(p.cm7_max_fps_frame_work);
-            fig["cm7_fpga_fps_384"] = json!(p.cm7_fpga_lines_per_s / h);
-            fig["cm7_fpga_lines_per_s"] = json!(p.cm7_fpga_lines_per_s);
+            fig["fpga_instr_per_frame"] = json!(p.fpga_instr_per_frame);
+            fig["cm7_fpga_fps_384"] = json!(p.cm7_fpga_fps);
+            fig["cm7_fpga_lines_per_s"] = json!(p.cm7_fpga_fps * h);
+            fig["cm7_fpga_rows_lines_per_s"] = json!(p.cm7_fpga_rows_lines_per_s);
+            fig["dual_cm7_fpga_fps_384"] = json!(p.dual_fpga_fps);
             fig["vs_camera"] = json!(p.cm7_lines_per_s / CAMERA_LINES_PER_S);
-            fig["fpga_vs_camera"] = json!(p.cm7_fpga_lines_per_s / CAMERA_LINES_PER_S);
+            fig["fpga_vs_camera"] = json!(p.cm7_fpga_fps * h / CAMERA_LINES_PER_S);
         }
         println!("{line}");
         out.insert(name.to_string(), fig);
@@ -154,6 +163,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "projection: {CM7_HZ:.0} Hz Cortex-M7 at {CM7_IPC} instruction/cycle, one Thumb-2 instruction per \
          host instruction; camera: {CAMERA_LINES_PER_S:.3e} lines/s ({} x {} at {} fps)",
         JIANG2019.width_px, JIANG2019.height_px, JIANG2019.frame_rate_hz
+    );
+    println!(
+        "FPGA: the FPGA thresholds, histograms and run-codes the pixels and sends blocks of runs of \
+         whole rows (no MCU work for rows without particles) and the histogram at the frame end; \
+         the MCU does everything else (labelling, threshold, tracking, impacts, records, link); \
+         FPGA fps = {CM7_HZ:.0} x {CM7_IPC} / FPGA instr/fr; 2-core: the frame work (instr/frame) \
+         on a second core of the same speed, pipelined (docs/validation/firmware.md)"
     );
     println!(
         "{}",

@@ -23,9 +23,74 @@ pub struct Args {
     /// Keep the frames here instead of a temporary folder (reused if it already holds them).
     #[arg(long)]
     dir: Option<PathBuf>,
+    /// Instead: this many dense PTV-like frames (1280 x 1024, about 1200 particles each), read,
+    /// analysed and every detection listed (`analyse frames --detections`), in Gpixel/s.
+    #[arg(long, value_name = "FRAMES")]
+    dense: Option<u32>,
+}
+
+/// `--dense N`: the crowd capacities on large frames.
+fn run_dense(a: &Args, n: u32) -> Result<()> {
+    let dir = a.dir.clone().unwrap_or_else(|| {
+        std::env::temp_dir().join(format!("rebound-bench-dense-{}", std::process::id()))
+    });
+    let scene = frames::dense_scene(a.seed);
+    let render_s = frames::write_dense_frames(&scene, n.max(1), &dir)?;
+    println!(
+        "{} dense frames of {}x{} ({} particles drawn each) in {} (written in {render_s:.2} s, not timed)",
+        n.max(1),
+        scene.width,
+        scene.height,
+        scene.blobs,
+        dir.display()
+    );
+    let result = frames::run_dense(&dir, a.repeats);
+    if a.dir.is_none() {
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    let r = result?;
+    let px = (r.frames * r.pixels_per_frame) as f64;
+    let gpx = px / r.analyse_s / 1e9;
+    let gpx_cpu = r.cpu_s.filter(|&c| c > 0.0).map(|c| px / c / 1e9);
+    let capacity = r
+        .run
+        .capacity
+        .map_or_else(|| "none".to_string(), |c| c.to_string());
+    println!(
+        "read + analyse + detections: {:.3} s, {gpx:.2} Gpixel/s wall (target 0.5){}, median of {}",
+        r.analyse_s,
+        gpx_cpu.map_or_else(String::new, |g| format!(", {g:.2} per on-CPU second")),
+        r.repeats
+    );
+    println!(
+        "{:.1} blobs/frame, {} detections listed, {} blobs unprocessed; analyser capacities: {capacity}",
+        r.blobs as f64 / r.frames.max(1) as f64,
+        r.detections,
+        r.blobs_unprocessed
+    );
+    println!(
+        "{}",
+        serde_json::json!({
+            "bench": "frames_dense",
+            "frames": r.frames,
+            "width": scene.width,
+            "height": scene.height,
+            "blobs": r.blobs,
+            "detections": r.detections,
+            "blobs_unprocessed": r.blobs_unprocessed,
+            "analyse_s": r.analyse_s,
+            "gpixel_per_s": gpx,
+            "gpixel_per_cpu_s": gpx_cpu,
+            "capacity": r.run.capacity,
+        })
+    );
+    Ok(())
 }
 
 pub fn run(a: Args) -> Result<()> {
+    if let Some(n) = a.dense {
+        return run_dense(&a, n);
+    }
     let n = a.frames.max(1);
     let tmp = a.dir.is_none();
     let dir = a.dir.clone().unwrap_or_else(|| {
