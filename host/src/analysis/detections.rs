@@ -31,7 +31,7 @@ pub const COLUMNS: [&str; 9] = [
 /// The comment lines at the top of `detections.csv`.
 pub const HEADER_COMMENT: &str = "\
 # detections: every blob of every frame (tracked or not), in the order the front end emitted them\n\
-# x_px, y_px: centroid; the first pixel's centre is at (0, 0), y points down\n\
+# x_px, y_px: centroid; the first pixel's centre is at (0, 0), y points down; values are exact (1/256 px)\n\
 # major_px, minor_px: semi-axes of the equivalent ellipse; orientation_deg: major axis from +x, (-90, 90]\n\
 # flags: bits 1 left, 2 right, 4 top, 8 bottom border touched, 16 incomplete (a capacity overflow)\n";
 
@@ -62,18 +62,71 @@ impl Detections {
             let f = &b.features;
             writeln!(
                 w,
-                "{frame},{:.4},{:.4},{},{:.4},{:.4},{:.3},{:.5},{}",
-                f64::from(f.cx_q8) / 256.0,
-                f64::from(f.cy_q8) / 256.0,
+                "{frame},{},{},{},{},{},{},{},{}",
+                Fixed::q(i64::from(f.cx_q8), 8),
+                Fixed::q(i64::from(f.cy_q8), 8),
                 f.area,
-                f64::from(f.major_q8) / 256.0,
-                f64::from(f.minor_q8) / 256.0,
-                f64::from(f.orientation_mdeg) / 1000.0,
-                f64::from(f.aspect_q16) / 65536.0,
+                Fixed::q(i64::from(f.major_q8), 8),
+                Fixed::q(i64::from(f.minor_q8), 8),
+                Fixed::milli(i64::from(f.orientation_mdeg)),
+                Fixed::q(i64::from(f.aspect_q16), 16),
                 b.flags.0
             )?;
         }
         w.flush()
+    }
+}
+
+/// A fixed-point value written exactly in decimal, trailing zeros dropped: the analyser's own
+/// numbers (1/256 px, 1/65536, millidegrees) with no rounding, and without the float formatting
+/// that was most of the time of writing a million rows.
+struct Fixed {
+    negative: bool,
+    int: u64,
+    /// Fraction digits, `digits` of them.
+    frac: u64,
+    digits: usize,
+}
+
+impl Fixed {
+    /// `v / 2^bits` (bits <= 16): `2^-bits` has exactly `bits` decimal digits.
+    fn q(v: i64, bits: u32) -> Self {
+        let a = v.unsigned_abs();
+        let mask = (1u64 << bits) - 1;
+        Self {
+            negative: v < 0,
+            int: a >> bits,
+            frac: (a & mask) * 5u64.pow(bits),
+            digits: bits as usize,
+        }
+    }
+
+    fn milli(v: i64) -> Self {
+        let a = v.unsigned_abs();
+        Self {
+            negative: v < 0,
+            int: a / 1000,
+            frac: a % 1000,
+            digits: 3,
+        }
+    }
+}
+
+impl std::fmt::Display for Fixed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.negative && (self.int > 0 || self.frac > 0) {
+            f.write_str("-")?;
+        }
+        write!(f, "{}", self.int)?;
+        if self.frac == 0 {
+            return Ok(());
+        }
+        let (mut frac, mut digits) = (self.frac, self.digits);
+        while frac % 10 == 0 {
+            frac /= 10;
+            digits -= 1;
+        }
+        write!(f, ".{frac:0digits$}")
     }
 }
 
@@ -105,9 +158,15 @@ mod tests {
         let lines: Vec<&str> = text.lines().filter(|l| !l.starts_with('#')).collect();
         assert_eq!(lines[0], COLUMNS.join(","));
         assert_eq!(lines.len(), 3);
+        assert_eq!(lines[1], "3,1.5,0,9,2,1.5,-45,1.3333282470703125,4");
+        let f = |v: Fixed| v.to_string();
+        assert_eq!(f(Fixed::q(-1, 8)), "-0.00390625");
+        assert_eq!(f(Fixed::q(-256 * 3 - 64, 8)), "-3.25");
+        assert_eq!(f(Fixed::milli(-90)), "-0.09");
+        assert_eq!(f(Fixed::milli(89_999)), "89.999");
         assert_eq!(
-            lines[1],
-            "3,1.5000,0.0000,9,2.0000,1.5000,-45.000,1.33333,4"
+            f(Fixed::q(i64::from(u32::MAX), 16)),
+            "65535.9999847412109375"
         );
         assert!(text.contains("first pixel's centre is at (0, 0)"));
     }
