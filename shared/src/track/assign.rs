@@ -517,12 +517,10 @@ mod tests {
     fn arb_crowd() -> impl Strategy<Value = (Vec<Option<Prediction>>, Vec<(i32, i32)>)> {
         let track = proptest::option::weighted(
             0.9,
-            (0i32..64 * 256, 0i32..64 * 256, 1u32 * 256..40 * 256).prop_map(|(x, y, r)| {
-                Prediction {
-                    x_q8: x,
-                    y_q8: y,
-                    radius_q8: r,
-                }
+            (0i32..64 * 256, 0i32..64 * 256, 256u32..40 * 256).prop_map(|(x, y, r)| Prediction {
+                x_q8: x,
+                y_q8: y,
+                radius_q8: r,
             }),
         );
         let coord = prop_oneof![0i32..64 * 256, 0i32..4 * 256];
