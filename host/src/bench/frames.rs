@@ -7,12 +7,15 @@ use std::time::Instant;
 
 use super::BenchError;
 use crate::analysis::detections::Detections;
-use crate::analysis::frames::{FramesOptions, FramesRun, analyse_frames, analyse_frames_with};
+use crate::analysis::frames::{
+    CrowdAnalyser, FramesOptions, FramesRun, analyse_frames, analyse_frames_with,
+};
 use crate::analysis::output::{ReportOptions, Written, write_outputs};
 use crate::analysis::rows::RecordRows;
 use crate::file_error::FileError;
+use crate::image::FrameFormat;
 use crate::image::{FrameSequence, GrayImage, write_pgm};
-use crate::synthetic::blobs::{SyntheticScene, render_frame};
+use crate::synthetic::blobs::{SyntheticFrame, SyntheticScene, render_frame};
 use crate::synthetic::bounces::Scene;
 
 pub const TARGET_S: f64 = 2.0;
@@ -125,18 +128,76 @@ pub fn dense_scene(seed: u64) -> SyntheticScene {
     }
 }
 
-/// Writes frames `0..n` of `scene` into `dir` as 16-bit PGM files; returns the seconds it took.
-pub fn write_dense_frames(scene: &SyntheticScene, n: u32, dir: &Path) -> Result<f64, BenchError> {
+/// Writes frames `0..n` of `scene` into `dir` as 16-bit PGM files; returns the seconds it took
+/// and the frames.
+pub fn write_dense_frames(
+    scene: &SyntheticScene,
+    n: u32,
+    dir: &Path,
+) -> Result<(f64, Vec<SyntheticFrame>), BenchError> {
     std::fs::create_dir_all(dir).map_err(FileError::io(dir))?;
     let t = Instant::now();
     let mut img = GrayImage::new(0, 0, 0);
+    let mut frames = Vec::new();
     for k in 0..n {
         let f = render_frame(scene, k).map_err(|e| BenchError::Dense(e.to_string()))?;
         img.reset(u32::from(f.width), u32::from(f.height), scene.bit_depth, 0);
         img.pixels.copy_from_slice(&f.pixels);
         write_pgm(&img, &dir.join(format!("frame_{k:06}.pgm")))?;
+        frames.push(f);
     }
-    Ok(t.elapsed().as_secs_f64())
+    Ok((t.elapsed().as_secs_f64(), frames))
+}
+
+/// The analyser alone on frames in memory (no reading): the crowd capacities `analyse frames`
+/// picks for them, with `analyse frames`' configuration and every frame's blobs copied out as
+/// `--detections` does. Median over `repeats` of (wall, on-CPU) Gpixel/s, and the blobs
+/// unprocessed in the last pass.
+pub fn dense_analyser_only(
+    frames: &[SyntheticFrame],
+    repeats: usize,
+) -> Result<(f64, Option<f64>, u64), BenchError> {
+    let Some(first) = frames.first() else {
+        return Err(BenchError::Dense("no frames".into()));
+    };
+    let format = FrameFormat {
+        width: u32::from(first.width),
+        height: u32::from(first.height),
+        bit_depth: 10,
+    };
+    let cfg = FramesOptions::default().analyser_config(format)?;
+    let mut passes = Vec::new();
+    let mut unprocessed = 0;
+    for _ in 0..repeats.max(1) {
+        let mut a =
+            Box::new(CrowdAnalyser::new(cfg).map_err(|e| BenchError::Dense(e.to_string()))?);
+        let mut det = Detections::default();
+        unprocessed = 0;
+        let (t, cpu) = (Instant::now(), thread_cpu_s());
+        for (k, f) in frames.iter().enumerate() {
+            a.begin_frame(k as u32);
+            for row in f.rows() {
+                let _ = a.push_row(row, &mut |_| {});
+            }
+            let rec = a.end_frame(&mut |r| {
+                std::hint::black_box(r);
+            });
+            unprocessed += u64::from(rec.blobs_unprocessed);
+            det.push_frame(k as u32, a.observations());
+        }
+        let wall = t.elapsed().as_secs_f64();
+        let cpu = cpu.zip(thread_cpu_s()).map(|(a, b)| b - a);
+        std::hint::black_box(&det);
+        passes.push((wall, cpu));
+    }
+    passes.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (wall, cpu) = passes[passes.len() / 2];
+    let px = frames.iter().map(|f| f.pixels.len()).sum::<usize>() as f64;
+    Ok((
+        px / wall / 1e9,
+        cpu.filter(|&c| c > 0.0).map(|c| px / c / 1e9),
+        unprocessed,
+    ))
 }
 
 /// The figures of `analyse bench frames --dense`.

@@ -35,7 +35,7 @@ fn run_dense(a: &Args, n: u32) -> Result<()> {
         std::env::temp_dir().join(format!("rebound-bench-dense-{}", std::process::id()))
     });
     let scene = frames::dense_scene(a.seed);
-    let render_s = frames::write_dense_frames(&scene, n.max(1), &dir)?;
+    let (render_s, in_memory) = frames::write_dense_frames(&scene, n.max(1), &dir)?;
     println!(
         "{} dense frames of {}x{} ({} particles drawn each) in {} (written in {render_s:.2} s, not timed)",
         n.max(1),
@@ -49,6 +49,12 @@ fn run_dense(a: &Args, n: u32) -> Result<()> {
         let _ = std::fs::remove_dir_all(&dir);
     }
     let r = result?;
+    let (only, only_cpu, only_unprocessed) = frames::dense_analyser_only(&in_memory, a.repeats)?;
+    drop(in_memory);
+    println!(
+        "the analyser alone (frames in memory, one thread): {only:.2} Gpixel/s wall{} (target 0.5), {only_unprocessed} blobs unprocessed",
+        only_cpu.map_or_else(String::new, |g| format!(", {g:.2} per on-CPU second"))
+    );
     let px = (r.frames * r.pixels_per_frame) as f64;
     let gpx = px / r.analyse_s / 1e9;
     let gpx_cpu = r.cpu_s.filter(|&c| c > 0.0).map(|c| px / c / 1e9);
@@ -57,7 +63,7 @@ fn run_dense(a: &Args, n: u32) -> Result<()> {
         .capacity
         .map_or_else(|| "none".to_string(), |c| c.to_string());
     println!(
-        "read + analyse + detections: {:.3} s, {gpx:.2} Gpixel/s wall (target 0.5){}, median of {}",
+        "read + analyse + detections: {:.3} s, {gpx:.2} Gpixel/s wall{}, median of {}",
         r.analyse_s,
         gpx_cpu.map_or_else(String::new, |g| format!(", {g:.2} per on-CPU second")),
         r.repeats
@@ -81,6 +87,8 @@ fn run_dense(a: &Args, n: u32) -> Result<()> {
             "analyse_s": r.analyse_s,
             "gpixel_per_s": gpx,
             "gpixel_per_cpu_s": gpx_cpu,
+            "analyser_gpixel_per_s": only,
+            "analyser_gpixel_per_cpu_s": only_cpu,
             "capacity": r.run.capacity,
         })
     );
