@@ -250,20 +250,35 @@ impl<const N: usize, const M: usize> RecordLink<N, M> {
         let mut written = 0;
         while let Some(&idx) = self.order.first() {
             let slot = &self.slots[usize::from(idx)];
-            let Some(&byte) = slot.bytes.get(self.sent) else {
+            let rest = slot.bytes.get(self.sent..).unwrap_or(&[]);
+            if rest.is_empty() {
                 // Fully sent (or empty): retire it.
                 self.order.remove(0);
                 let _ = self.free.push(idx);
                 self.sent = 0;
                 self.stats.records_sent = self.stats.records_sent.saturating_add(1);
                 continue;
-            };
-            match writer.write(byte) {
-                Ok(()) => {
-                    self.sent += 1;
-                    written += 1;
-                    self.stats.bytes_sent = self.stats.bytes_sent.saturating_add(1);
+            }
+            // The record's bytes in one loop (the counters once per record, not per byte).
+            let mut n = 0;
+            let mut outcome = Ok(());
+            for &byte in rest {
+                match writer.write(byte) {
+                    Ok(()) => n += 1,
+                    Err(e) => {
+                        outcome = Err(e);
+                        break;
+                    }
                 }
+            }
+            self.sent += n;
+            written += n;
+            self.stats.bytes_sent = self
+                .stats
+                .bytes_sent
+                .saturating_add(u32::try_from(n).unwrap_or(u32::MAX));
+            match outcome {
+                Ok(()) => {}
                 Err(nb::Error::WouldBlock) => break,
                 Err(nb::Error::Other(e)) => {
                     self.stats.writer_errors = self.stats.writer_errors.saturating_add(1);

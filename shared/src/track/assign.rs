@@ -101,6 +101,26 @@ impl<const T: usize> Default for Assigner<T> {
     }
 }
 
+/// Sorts `v` by `key` (distinct keys): by insertion while it is nearly sorted, as the blobs are
+/// (the front end emits them row by row) and the tracks by group are (most groups are one track),
+/// else by `sort_unstable_by_key` once the insertions have moved more than 8 places per element.
+fn sort_nearly_sorted<K: Ord>(v: &mut [u16], key: impl Fn(&u16) -> K) {
+    let budget = 8 * v.len();
+    let mut moves = 0;
+    for i in 1..v.len() {
+        let mut j = i;
+        while j > 0 && key(&v[j - 1]) > key(&v[j]) {
+            v.swap(j - 1, j);
+            j -= 1;
+            moves += 1;
+            if moves > budget {
+                v.sort_unstable_by_key(key);
+                return;
+            }
+        }
+    }
+}
+
 /// Pushes candidate `b` at distance `d`, keeping the nearest [`CANDIDATES`].
 fn push_cand(c: &mut Vec<Cand, CANDIDATES>, b: u16, d: u32, stats: &mut AssignStats) {
     if c.push(Cand::new(b, d)).is_err() {
@@ -209,7 +229,9 @@ impl<const T: usize> Assigner<T> {
             *o = i as u16;
         }
         if let Some(order) = self.order.get_mut(..nb) {
-            order.sort_unstable_by_key(|&b| (blobs.get(usize::from(b)).map_or(0, |q| q.1), b));
+            sort_nearly_sorted(order, |&b| {
+                (blobs.get(usize::from(b)).map_or(0, |q| q.1), b)
+            });
         }
         for t in 0..nt {
             if let Some(Some(p)) = tracks.get(t) {
@@ -246,7 +268,7 @@ impl<const T: usize> Assigner<T> {
         }
         let parent = &self.parent;
         if let Some(order) = self.order.get_mut(..n) {
-            order.sort_unstable_by_key(|&t| (parent.get(usize::from(t)).copied(), t));
+            sort_nearly_sorted(order, |&t| (parent.get(usize::from(t)).copied(), t));
         }
         let mut start = 0;
         while start < n {
