@@ -1,11 +1,9 @@
 //! COBS framing with CRC-32 and the streaming decoder (layout in the parent module's docs).
 
 use super::{MAX_BODY_LEN, PayloadError, Record};
-use crc::{CRC_32_ISO_HDLC, Crc, Table};
+use crc::{CRC_32_ISO_HDLC, Crc};
 
-/// Slicing by 16 (a 16 KiB table in flash): about half the instructions of the byte-wise table on
-/// a record's 20-70 bytes, for every record the firmware sends; the same checksums.
-static CRC32: Crc<u32, Table<16>> = Crc::<u32, Table<16>>::new(&CRC_32_ISO_HDLC);
+static CRC32: Crc<u32> = Crc::<u32>::new(&CRC_32_ISO_HDLC);
 
 /// Longest payload: tag, version, body, CRC.
 const MAX_PAYLOAD_LEN: usize = 2 + MAX_BODY_LEN + 4;
