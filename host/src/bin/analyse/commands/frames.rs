@@ -6,7 +6,8 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::ValueEnum;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rebound_host::analysis::frames::{FramesOptions, analyse_frames};
+use rebound_host::analysis::detections::Detections;
+use rebound_host::analysis::frames::{Capacity, FramesOptions, analyse_frames_with};
 use rebound_host::analysis::output::write_outputs_with_truth;
 use rebound_host::analysis::record_stream::{StreamError, StreamWriter};
 use rebound_host::analysis::rows::RecordRows;
@@ -26,6 +27,14 @@ pub enum PolarityArg {
     Dark,
     /// Bright particles on a dark background.
     Bright,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum CapacityArg {
+    /// Rows up to 2048 px, 256 open blobs, 64 tracks (sensor-sized frames, the paper's density).
+    Sensor,
+    /// Rows up to 4096 px, 4096 open blobs, 2048 tracks (large, crowded frames).
+    Crowd,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -78,6 +87,18 @@ pub struct Args {
     /// rounded up to an even count: 10- and 12-bit cameras write 16-bit files].
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=16))]
     pub bit_depth: Option<u8>,
+    /// Also write detections.csv: every blob of every frame, tracked or not (centroid, area,
+    /// ellipse, flags; the first pixel's centre is at x = 0, y = 0).
+    #[arg(long)]
+    pub detections: bool,
+    /// Expected particles per frame, for sizing the analyser [default: one per 48 x 48 px of the
+    /// frame].
+    #[arg(long)]
+    pub particles: Option<u32>,
+    /// The analyser's capacities [default: the smallest that holds the frames and the expected
+    /// particles].
+    #[arg(long, value_enum)]
+    pub capacity: Option<CapacityArg>,
     /// Also write the record stream (what the firmware would send) to this file.
     #[arg(long)]
     pub records: Option<PathBuf>,
@@ -113,6 +134,11 @@ impl Args {
             min_area_px: self.min_area.unwrap_or(d.min_area_px),
             track_points: d.track_points,
             bit_depth: self.bit_depth,
+            particles: self.particles,
+            capacity: self.capacity.map(|c| match c {
+                CapacityArg::Sensor => Capacity::Sensor,
+                CapacityArg::Crowd => Capacity::Crowd,
+            }),
         })
     }
 }
@@ -159,7 +185,8 @@ pub fn run(args: Args) -> Result<()> {
         .map(|p| StreamWriter::new(Vec::new(), &p.display().to_string()));
     let mut stream_error: Option<StreamError> = None;
     let bar = progress_bar();
-    let run = analyse_frames(
+    let mut detections = args.detections.then(Detections::default);
+    let run = analyse_frames_with(
         &args.paths,
         &opts,
         &mut |r| {
@@ -168,6 +195,11 @@ pub fn run(args: Args) -> Result<()> {
                 && let Err(e) = w.write(r)
             {
                 stream_error = Some(e);
+            }
+        },
+        &mut |frame, blobs| {
+            if let Some(d) = &mut detections {
+                d.push_frame(frame, blobs);
             }
         },
         &mut |done, total| {
@@ -192,6 +224,10 @@ pub fn run(args: Args) -> Result<()> {
                 .map_or_else(|| "(none found)".to_string(), |y| format!("{y} px"))
         );
     }
+    if let Some(c) = run.capacity {
+        eprintln!("analyser capacities: {c}");
+    }
+    rows.detections = detections;
     if let (Some(w), Some(p)) = (stream, &args.records) {
         let bytes = w.finish()?;
         let tmp = out.file(p)?;
