@@ -626,3 +626,33 @@ fn messages_name_the_file_and_what_is_valid() {
         "not a record stream",
     );
 }
+
+/// A reader that stops early (`analyse ... | head`) ends the run quietly: no panic text, and the
+/// output folder is either absent or complete.
+#[test]
+fn a_closed_stdout_ends_the_run_quietly() {
+    use std::process::{Command, Stdio};
+    let dir = scratch("closed-stdout");
+    let out = dir.join("R");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_analyse"))
+        .args(["render", "--frames", "20", "--out"])
+        .arg(&out)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Close the read end before the render has printed anything.
+    drop(child.stdout.take());
+    let done = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&done.stderr);
+    assert!(
+        !stderr.contains("panicked") && !stderr.contains("Broken pipe"),
+        "{stderr}"
+    );
+    if out.exists() {
+        assert!(
+            out.join("frame_000019.pgm").exists(),
+            "an incomplete render"
+        );
+    }
+}

@@ -58,6 +58,10 @@ enum Command {
 /// Errors are printed as one line of text (each cause once: the library's messages already hold
 /// the text of their source), never as Rust Debug text or a backtrace.
 fn main() -> std::process::ExitCode {
+    // A closed stdout (`analyse ... | head`) ends the process quietly, as it does other Unix
+    // tools, instead of panicking in `println!`; `--out` is then either as it was or complete
+    // (the run's folder is renamed into place whole).
+    sigpipe::reset();
     let cli = Cli::parse();
     match run(cli.command) {
         Ok(()) => std::process::ExitCode::SUCCESS,
