@@ -525,6 +525,12 @@ fn statistics_refuse_what_cannot_answer_and_count_what_they_drop() {
         a.extend(quick);
         refused(&a, &out, "--perms");
     }
+    // A count of zero is refused, never quietly raised to one.
+    refused(
+        &["diagnose", "--self-check", "--trials", "0", "--out", o],
+        &out,
+        "--trials",
+    );
     // Non-finite values: counted per column with the file's name; one stated minimum.
     let nan = measured(&d, "nan.csv", &|i, c, h| {
         if i % 2 == 0 {

@@ -117,6 +117,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     limits::check("--perms", a.perms as u64, limits::MAX_RESAMPLES)?;
     limits::check("--boot", a.boot as u64, limits::MAX_RESAMPLES)?;
     limits::check("--trials", a.trials as u64, limits::MAX_TRIALS)?;
+    if a.self_check && a.trials == 0 {
+        bail!("--trials 0: the self-check needs at least 1 trial");
+    }
     if a.self_check {
         let need = min_measured(a.holdout);
         if a.n_meas < need as u64 {
@@ -220,7 +223,7 @@ fn run_self_check(
     } else {
         setup
     };
-    let s = self_check(&setup, opt, a.trials.max(1), a.n_meas, a.identifiable_only)?;
+    let s = self_check(&setup, opt, a.trials, a.n_meas, a.identifiable_only)?;
     if let (Some(mut out), Some(dir)) = (out, &a.out) {
         let path = out.path()?.join("selfcheck.json");
         std::fs::write(&path, serde_json::to_string_pretty(&s)?)
