@@ -269,4 +269,77 @@ mod tests {
         let w = none.warning().unwrap();
         assert!(w.contains("dominant reason is area_cv (2 impacts"), "{w}");
     }
+
+    /// cv(area) and cv(aspect) of a sharp, still ellipse of `area_px` and `aspect` at 75 random
+    /// sub-pixel positions: pixels more than half covered (8 x 8 samples each), the analyser's
+    /// own binary moments (Eq. 4-10). Medians over 12 orientations.
+    fn quantisation_cvs(area_px: f64, aspect: f64) -> (f64, f64) {
+        use rand::RngExt;
+        use rebound_shared::{Blob, RawMoments};
+        let b = (area_px / (std::f64::consts::PI * aspect)).sqrt();
+        let a = aspect * b;
+        let n = a.ceil() as i64 + 2;
+        let mut rng = rand_pcg::Pcg64::new(17, 0);
+        let cv = |v: &[f64]| {
+            let m = v.iter().sum::<f64>() / v.len() as f64;
+            (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / v.len() as f64).sqrt() / m
+        };
+        let (mut cv_area, mut cv_aspect) = (Vec::new(), Vec::new());
+        for k in 0..12 {
+            let (s, c) = (f64::from(k) * std::f64::consts::PI / 12.0).sin_cos();
+            let (mut areas, mut aspects) = (Vec::new(), Vec::new());
+            for _ in 0..75 {
+                let (cx, cy) = (rng.random::<f64>(), rng.random::<f64>());
+                let mut m = RawMoments::default();
+                for py in -n..n {
+                    for px in -n..n {
+                        let mut inside = 0;
+                        for j in 0..8 {
+                            let y = py as f64 + (f64::from(j) + 0.5) / 8.0 - cy;
+                            for i in 0..8 {
+                                let x = px as f64 + (f64::from(i) + 0.5) / 8.0 - cx;
+                                let (u, v) = (x * c + y * s, -x * s + y * c);
+                                inside += u32::from((u / a).powi(2) + (v / b).powi(2) <= 1.0);
+                            }
+                        }
+                        if inside > 32 {
+                            m.add_pixel((px + n) as u64, (py + n) as u64);
+                        }
+                    }
+                }
+                let f = Blob {
+                    moments: m,
+                    ..Blob::default()
+                }
+                .features();
+                areas.push(f64::from(f.area));
+                aspects.push(f64::from(f.aspect()));
+            }
+            cv_area.push(cv(&areas));
+            cv_aspect.push(cv(&aspects));
+        }
+        let median = |v: &mut Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v[v.len() / 2]
+        };
+        (median(&mut cv_area), median(&mut cv_aspect))
+    }
+
+    /// Why P2 rarely qualifies: at 28.4 px/mm its silhouette (Figure 3's 150 x 98 um) is a 9 px
+    /// blob whose pixels alone, sharp, still and without noise, give cv(aspect) above the 10 %
+    /// limit; the seed's qualified sample particle (53 px) gets about the paper's 3 %.
+    #[test]
+    fn a_p2_sized_blob_fails_cv_aspect_on_its_pixels_alone() {
+        let t = crate::particle::builtin::target("P2").unwrap();
+        let px_per_um = JIANG2019.scale_px_per_mm * 1e-3;
+        let area = std::f64::consts::PI / 4.0 * t.major_um * t.minor_um * px_per_um * px_per_um;
+        assert!((area - 9.3).abs() < 0.1, "{area}");
+        let (_, cv_aspect) = quantisation_cvs(area, t.aspect);
+        assert!(cv_aspect > 0.10, "P2: cv(aspect) {cv_aspect}");
+        let (cv_area, cv_aspect) = quantisation_cvs(53.07, 1.38);
+        assert!(
+            cv_area < 0.05 && cv_aspect < 0.05,
+            "53 px: {cv_area} {cv_aspect}"
+        );
+    }
 }
