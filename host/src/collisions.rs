@@ -155,11 +155,9 @@ impl CollisionRow {
 
 /// Shortest text that reads back to the same f64; NaN (undefined, e.g. et with v1t = 0) as `NaN`.
 pub fn format_value(x: f64) -> String {
-    if x.is_nan() {
-        "NaN".to_string()
-    } else {
-        format!("{x}")
-    }
+    let mut out = Vec::with_capacity(24);
+    crate::report::number::push_f64(&mut out, x);
+    String::from_utf8(out).unwrap_or_default()
 }
 
 /// A whole `collisions.csv`: the rows and any columns after the base ones.

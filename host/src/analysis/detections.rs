@@ -56,77 +56,34 @@ impl Detections {
 
     /// Writes the header comment, the column names and one line per detection.
     pub fn write(&self, mut w: impl Write) -> std::io::Result<()> {
+        use crate::report::number::{push_int, push_milli, push_q};
         w.write_all(HEADER_COMMENT.as_bytes())?;
         writeln!(w, "{}", COLUMNS.join(","))?;
+        let mut line = Vec::with_capacity(128);
         for (frame, b) in &self.rows {
             let f = &b.features;
-            writeln!(
-                w,
-                "{frame},{},{},{},{},{},{},{},{}",
-                Fixed::q(i64::from(f.cx_q8), 8),
-                Fixed::q(i64::from(f.cy_q8), 8),
-                f.area,
-                Fixed::q(i64::from(f.major_q8), 8),
-                Fixed::q(i64::from(f.minor_q8), 8),
-                Fixed::milli(i64::from(f.orientation_mdeg)),
-                Fixed::q(i64::from(f.aspect_q16), 16),
-                b.flags.0
-            )?;
+            line.clear();
+            push_int(&mut line, *frame);
+            line.push(b',');
+            push_q(&mut line, i64::from(f.cx_q8), 8);
+            line.push(b',');
+            push_q(&mut line, i64::from(f.cy_q8), 8);
+            line.push(b',');
+            push_int(&mut line, f.area);
+            line.push(b',');
+            push_q(&mut line, i64::from(f.major_q8), 8);
+            line.push(b',');
+            push_q(&mut line, i64::from(f.minor_q8), 8);
+            line.push(b',');
+            push_milli(&mut line, i64::from(f.orientation_mdeg));
+            line.push(b',');
+            push_q(&mut line, i64::from(f.aspect_q16), 16);
+            line.push(b',');
+            push_int(&mut line, b.flags.0);
+            line.push(b'\n');
+            w.write_all(&line)?;
         }
         w.flush()
-    }
-}
-
-/// A fixed-point value written exactly in decimal, trailing zeros dropped: the analyser's own
-/// numbers (1/256 px, 1/65536, millidegrees) with no rounding, and without the float formatting
-/// that was most of the time of writing a million rows.
-struct Fixed {
-    negative: bool,
-    int: u64,
-    /// Fraction digits, `digits` of them.
-    frac: u64,
-    digits: usize,
-}
-
-impl Fixed {
-    /// `v / 2^bits` (bits <= 16): `2^-bits` has exactly `bits` decimal digits.
-    fn q(v: i64, bits: u32) -> Self {
-        let a = v.unsigned_abs();
-        let mask = (1u64 << bits) - 1;
-        Self {
-            negative: v < 0,
-            int: a >> bits,
-            frac: (a & mask) * 5u64.pow(bits),
-            digits: bits as usize,
-        }
-    }
-
-    fn milli(v: i64) -> Self {
-        let a = v.unsigned_abs();
-        Self {
-            negative: v < 0,
-            int: a / 1000,
-            frac: a % 1000,
-            digits: 3,
-        }
-    }
-}
-
-impl std::fmt::Display for Fixed {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        if self.negative && (self.int > 0 || self.frac > 0) {
-            f.write_str("-")?;
-        }
-        write!(f, "{}", self.int)?;
-        if self.frac == 0 {
-            return Ok(());
-        }
-        let (mut frac, mut digits) = (self.frac, self.digits);
-        while frac % 10 == 0 {
-            frac /= 10;
-            digits -= 1;
-        }
-        write!(f, ".{frac:0digits$}")
     }
 }
 
@@ -159,13 +116,18 @@ mod tests {
         assert_eq!(lines[0], COLUMNS.join(","));
         assert_eq!(lines.len(), 3);
         assert_eq!(lines[1], "3,1.5,0,9,2,1.5,-45,1.3333282470703125,4");
-        let f = |v: Fixed| v.to_string();
-        assert_eq!(f(Fixed::q(-1, 8)), "-0.00390625");
-        assert_eq!(f(Fixed::q(-256 * 3 - 64, 8)), "-3.25");
-        assert_eq!(f(Fixed::milli(-90)), "-0.09");
-        assert_eq!(f(Fixed::milli(89_999)), "89.999");
+        use crate::report::number::{push_milli, push_q};
+        let f = |push: &dyn Fn(&mut Vec<u8>)| {
+            let mut v = Vec::new();
+            push(&mut v);
+            String::from_utf8(v).unwrap()
+        };
+        assert_eq!(f(&|v| push_q(v, -1, 8)), "-0.00390625");
+        assert_eq!(f(&|v| push_q(v, -256 * 3 - 64, 8)), "-3.25");
+        assert_eq!(f(&|v| push_milli(v, -90)), "-0.09");
+        assert_eq!(f(&|v| push_milli(v, 89_999)), "89.999");
         assert_eq!(
-            f(Fixed::q(i64::from(u32::MAX), 16)),
+            f(&|v| push_q(v, i64::from(u32::MAX), 16)),
             "65535.9999847412109375"
         );
         assert!(text.contains("first pixel's centre is at (0, 0)"));

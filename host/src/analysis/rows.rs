@@ -229,23 +229,28 @@ impl From<&TrackPoint> for TrackRow {
     }
 }
 
-/// Write `tracks.csv` (header [`TRACK_COLUMNS`]).
-pub fn write_tracks(rows: &[TrackRow], w: impl Write) -> Result<(), csv::Error> {
-    let mut out = csv::Writer::from_writer(w);
-    out.write_record(TRACK_COLUMNS)?;
-    let f = crate::collisions::format_value;
+/// Write `tracks.csv` (header [`TRACK_COLUMNS`]). The text of every value is `format!("{x}")`'s
+/// (as the other CSV files), written through [`crate::report::number`]: a dense recording has
+/// tens of thousands of points per second of film, and `core::fmt` was most of the command's time.
+pub fn write_tracks(rows: &[TrackRow], mut w: impl Write) -> Result<(), csv::Error> {
+    use crate::report::number::{push_f64, push_int};
+    let mut line = Vec::with_capacity(128);
+    line.extend_from_slice(TRACK_COLUMNS.join(",").as_bytes());
+    line.push(b'\n');
+    w.write_all(&line)?;
     for r in rows {
-        out.write_record([
-            r.track.to_string(),
-            r.frame.to_string(),
-            f(r.x_px),
-            f(r.y_px),
-            f(r.area_px),
-            f(r.aspect),
-            f(r.orientation_deg),
-        ])?;
+        line.clear();
+        push_int(&mut line, r.track);
+        line.push(b',');
+        push_int(&mut line, r.frame);
+        for x in [r.x_px, r.y_px, r.area_px, r.aspect, r.orientation_deg] {
+            line.push(b',');
+            push_f64(&mut line, x);
+        }
+        line.push(b'\n');
+        w.write_all(&line)?;
     }
-    out.flush()?;
+    w.flush()?;
     Ok(())
 }
 

@@ -205,10 +205,16 @@ pub fn dense_analyser_only(
 pub struct DenseBench {
     pub frames: u64,
     pub pixels_per_frame: u64,
-    /// Median over the repeats: reading, analysing and listing every detection (no outputs).
+    /// Median over the repeats (by whole-pass wall time): reading, analysing and listing every
+    /// detection (no outputs).
     pub analyse_s: f64,
     /// The same pass on-CPU (this thread and the analysis thread), if the system reports it.
     pub cpu_s: Option<f64>,
+    /// The whole of `analyse frames --detections --no-plots` in the same pass: the above and every
+    /// output file written (detections.csv, tracks.csv, frames.csv, collisions.csv, summary),
+    /// wall and on-CPU.
+    pub whole_s: f64,
+    pub whole_cpu_s: Option<f64>,
     pub repeats: usize,
     pub detections: usize,
     pub blobs: u64,
@@ -216,10 +222,16 @@ pub struct DenseBench {
     pub run: FramesRun,
 }
 
-/// Analyses the frames in `dir` with every detection listed, `repeats` times.
+/// Analyses the frames in `dir` with every detection listed and writes the analysis folder
+/// (`dir/analysis`, no plots) as `analyse frames --detections --no-plots` does, `repeats` times.
 pub fn run_dense(dir: &Path, repeats: usize) -> Result<DenseBench, BenchError> {
     let paths = [dir.to_path_buf()];
     let opts = FramesOptions::default();
+    let report = ReportOptions {
+        no_plots: true,
+        ..ReportOptions::default()
+    };
+    let out = dir.join("analysis");
     let mut passes = Vec::new();
     let mut last = None;
     for _ in 0..repeats.max(1) {
@@ -233,14 +245,18 @@ pub fn run_dense(dir: &Path, repeats: usize) -> Result<DenseBench, BenchError> {
             &mut |f, b| det.push_frame(f, b),
             &mut |_, _| {},
         )?;
-        let wall = t.elapsed().as_secs_f64();
-        let cpu = cpu.zip(process_cpu_s()).map(|(a, b)| b - a);
-        passes.push((wall, cpu));
-        last = Some((run, rows, det));
+        let (wall, cpu_a) = (t.elapsed().as_secs_f64(), process_cpu_s());
+        let listed = det.len();
+        rows.detections = Some(det);
+        write_outputs(&rows, &opts.units, &Default::default(), &out, &report)?;
+        let (whole, cpu_w) = (t.elapsed().as_secs_f64(), process_cpu_s());
+        let d = |a: Option<f64>, b: Option<f64>| a.zip(b).map(|(a, b)| b - a);
+        passes.push((whole, wall, d(cpu, cpu_a), d(cpu, cpu_w)));
+        last = Some((run, rows, listed));
     }
     passes.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let (analyse_s, cpu_s) = passes[passes.len() / 2];
-    let Some((run, rows, det)) = last else {
+    let (whole_s, analyse_s, cpu_s, whole_cpu_s) = passes[passes.len() / 2];
+    let Some((run, rows, detections)) = last else {
         return Err(BenchError::Dense("no pass ran".into()));
     };
     let px = run
@@ -251,8 +267,10 @@ pub fn run_dense(dir: &Path, repeats: usize) -> Result<DenseBench, BenchError> {
         pixels_per_frame: px,
         analyse_s,
         cpu_s,
+        whole_s,
+        whole_cpu_s,
         repeats: passes.len(),
-        detections: det.len(),
+        detections,
         blobs: rows.totals.blobs,
         blobs_unprocessed: rows.totals.blobs_unprocessed,
         run,
@@ -264,7 +282,8 @@ fn process_cpu_s() -> Option<f64> {
     let s = std::fs::read_to_string("/proc/self/stat").ok()?;
     let rest = s.rsplit_once(')')?.1;
     let f: Vec<&str> = rest.split_whitespace().collect();
-    // Fields 14 and 15 (utime, stime) are 12 and 13 after the command; clock ticks of 1/100 s.
+    // Fields 14 and 15 (utime, stime) are 12 and 13 after the command; clock ticks of 1/100 s
+    // (so a pass should last a good part of a second for this figure to mean much).
     let (u, k): (f64, f64) = (f.get(11)?.parse().ok()?, f.get(12)?.parse().ok()?);
     Some((u + k) / 100.0)
 }

@@ -209,55 +209,58 @@ fn check_row(row: &[u16], maxval: u16, y: u32, name: &str) -> Result<(), ImageEr
     })
 }
 
-/// Read a whole PGM file into `img`, through `scratch` (both reused from frame to frame: no
-/// allocation per frame once they have grown). This is the fast path of a frame sequence.
+/// Read a whole PGM file into `img`, through `scratch` for 8-bit samples (both reused from frame
+/// to frame: no allocation per frame once they have grown). This is the fast path of a frame
+/// sequence: 16-bit samples are read straight into the frame's pixels and byte-swapped there,
+/// one pass over the frame (a copy through a file-sized buffer was most of the reading's time).
 pub fn read_pgm_file_into(
     path: &Path,
     img: &mut GrayImage,
     scratch: &mut Vec<u8>,
 ) -> Result<(), ImageError> {
-    scratch.clear();
-    let mut file = File::open(path).map_err(io_err(path))?;
-    let len = file.metadata().map_err(io_err(path))?.len();
-    if len > crate::limits::MAX_IMAGE_PIXELS * 2 + (1 << 16) {
-        // Larger than any binary PGM within the limits: streamed, so the header is checked
-        // before anything of the file's size is held (an ASCII P2 file may be this large).
-        let mut r = PgmReader::open(path)?;
-        return r.read_into(img);
-    }
-    file.read_to_end(scratch).map_err(io_err(path))?;
+    let file = File::open(path).map_err(io_err(path))?;
     let name = path.display().to_string();
-    let mut r = PgmReader::new(std::io::Cursor::new(&scratch[..]), &name)?;
+    // A small buffer for the header; the pixels bypass it (reads larger than it go straight
+    // into the destination).
+    let mut r = PgmReader::new(BufReader::with_capacity(4096, file), &name)?;
     if r.ascii {
         return r.read_into(img);
     }
     let (w, h) = (r.width as usize, r.height as usize);
     let wide = r.maxval > 255;
     let row_bytes = w * if wide { 2 } else { 1 };
-    let start = r.input.position() as usize;
-    let data = scratch.get(start..).unwrap_or(&[]);
-    if data.len() < row_bytes * h {
-        let rows = data.len() / row_bytes;
-        return Err(ImageError::Truncated {
-            path: name,
-            what: format!(
-                "pixel data ends in row {rows} of {h} ({} of {} bytes of that row)",
-                data.len() - rows * row_bytes,
-                row_bytes
-            ),
-        });
-    }
     img.width = r.width;
     img.height = r.height;
     img.bit_depth = depth_for_max(r.maxval);
     img.pixels.resize(w * h, 0);
-    for (y, (row, bytes)) in img
-        .pixels
-        .chunks_exact_mut(w)
-        .zip(data.chunks_exact(row_bytes))
-        .enumerate()
-    {
-        convert_row(bytes, wide, row);
+    let io = |source| ImageError::Io {
+        path: name.clone(),
+        source,
+    };
+    let got = if wide {
+        read_full(&mut r.input, bytemuck::cast_slice_mut(&mut img.pixels[..])).map_err(io)?
+    } else {
+        scratch.resize(w * h, 0);
+        read_full(&mut r.input, scratch).map_err(io)?
+    };
+    if got < row_bytes * h {
+        let rows = got / row_bytes;
+        return Err(ImageError::Truncated {
+            path: name,
+            what: format!(
+                "pixel data ends in row {rows} of {h} ({} of {row_bytes} bytes of that row)",
+                got - rows * row_bytes,
+            ),
+        });
+    }
+    for (y, row) in img.pixels.chunks_exact_mut(w).enumerate() {
+        if wide {
+            for p in row.iter_mut() {
+                *p = u16::from_be(*p);
+            }
+        } else {
+            convert_row(&scratch[y * w..(y + 1) * w], false, row);
+        }
         check_row(row, r.maxval, y as u32, &name)?;
     }
     Ok(())

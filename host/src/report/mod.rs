@@ -5,6 +5,7 @@
 //! Conventions (docs/architecture.md, "Statistics"): statistics are [`crate::report::stats::describe`] over the *qualified* rows,
 //! non-finite values skipped and their number reported; cv in percent; span = (x90 - x10)/x50.
 
+pub mod number;
 mod plots;
 pub mod stats;
 pub(crate) use plots::register_font;

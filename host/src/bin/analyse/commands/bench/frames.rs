@@ -68,6 +68,13 @@ fn run_dense(a: &Args, n: u32) -> Result<()> {
         gpx_cpu.map_or_else(String::new, |g| format!(", {g:.2} per on-CPU second")),
         r.repeats
     );
+    let whole = px / r.whole_s / 1e9;
+    let whole_cpu = r.whole_cpu_s.filter(|&c| c > 0.0).map(|c| px / c / 1e9);
+    println!(
+        "whole command (read + analyse + every output, as `analyse frames --detections --no-plots`): {:.3} s, {whole:.2} Gpixel/s wall{} (target 0.5)",
+        r.whole_s,
+        whole_cpu.map_or_else(String::new, |g| format!(", {g:.2} per on-CPU second")),
+    );
     println!(
         "{:.1} blobs/frame, {} detections listed, {} blobs unprocessed; analyser capacities: {capacity}",
         r.blobs as f64 / r.frames.max(1) as f64,
@@ -87,6 +94,9 @@ fn run_dense(a: &Args, n: u32) -> Result<()> {
             "analyse_s": r.analyse_s,
             "gpixel_per_s": gpx,
             "gpixel_per_cpu_s": gpx_cpu,
+            "whole_s": r.whole_s,
+            "whole_gpixel_per_s": whole,
+            "whole_gpixel_per_cpu_s": whole_cpu,
             "analyser_gpixel_per_s": only,
             "analyser_gpixel_per_cpu_s": only_cpu,
             "capacity": r.run.capacity,
