@@ -323,7 +323,7 @@ pub fn analyse_frames_with(
         first: Some((first.index, first.path)),
     };
     // The crowd analyser is megabytes: it is built and run on a thread of its own with room for
-    // it on the stack (it is moved into a box once built).
+    // it on the stack (it stays there: a copy into a box cost page faults worth a frame).
     let substrate = std::thread::scope(|scope| {
         std::thread::Builder::new()
             .name("analyse frames".into())
@@ -378,7 +378,7 @@ fn run<const W: usize, const B: usize, const T: usize>(
     progress: &mut impl FnMut(u64, Option<u64>),
 ) -> Result<Option<i64>, FramesError> {
     let total = frames.seq.len_hint();
-    let mut a = Box::new(Analyser::<W, B, T>::new(cfg).map_err(analyser_error)?);
+    let mut a = Analyser::<W, B, T>::new(cfg).map_err(analyser_error)?;
     while let Some((index, path)) = frames.next()? {
         let frame = u32::try_from(index).map_err(|_| FramesError::TooManyFrames)?;
         a.begin_frame(frame);

@@ -33,7 +33,24 @@ pub fn push_f64(out: &mut Vec<u8>, x: f64) {
     let mut buf = ryu::Buffer::new();
     let s = buf.format_finite(x);
     // ryu writes integers as "3.0", Display as "3".
-    out.extend_from_slice(s.strip_suffix(".0").unwrap_or(s).as_bytes());
+    let s = s.strip_suffix(".0").unwrap_or(s).as_bytes();
+    // Where the exact value lies halfway between the two shortest candidates, ryu rounds to even
+    // and `Display` does not. That needs an exact decimal one digit longer than the shortest,
+    // so few fraction bits (more than 20 give more than 20 digits, beyond any tie).
+    if (x * 1_048_576.0).fract() == 0.0 {
+        let q16 = x * 65536.0;
+        if a < 1e7 && q16.fract() == 0.0 {
+            let mut exact = Vec::with_capacity(24);
+            push_q(&mut exact, q16 as i64, 16);
+            if exact.len() != s.len() + 1 || exact.last() != Some(&b'5') {
+                out.extend_from_slice(s);
+                return;
+            }
+        }
+        out.extend_from_slice(format!("{x}").as_bytes());
+        return;
+    }
+    out.extend_from_slice(s);
 }
 
 /// Append an integer.
@@ -169,6 +186,8 @@ mod tests {
             f64::INFINITY,
             f64::NEG_INFINITY,
             123456.789,
+            -1441462568.0 / 65536.0,
+            1.0 / 1_048_576.0 + 3.0,
         ] {
             assert_eq!(f(x), format!("{x}"), "{x:e}");
         }
