@@ -190,6 +190,26 @@ fn convert_row(bytes: &[u8], wide: bool, row: &mut [u16]) {
     }
 }
 
+/// Big-endian samples read in place to native ones; the row's largest. One pass, in fixed-size
+/// chunks so that it compiles to vector shifts (the reading's whole per-pixel cost).
+fn swap_row(row: &mut [u16]) -> u16 {
+    let mut hi = [0u16; 16];
+    let mut chunks = row.chunks_exact_mut(16);
+    for c in &mut chunks {
+        for (p, h) in c.iter_mut().zip(hi.iter_mut()) {
+            let v = u16::from_be(*p);
+            *p = v;
+            *h = (*h).max(v);
+        }
+    }
+    let mut top = hi.iter().copied().max().unwrap_or(0);
+    for p in chunks.into_remainder() {
+        *p = u16::from_be(*p);
+        top = top.max(*p);
+    }
+    top
+}
+
 /// The first sample above maxval is an error (the format forbids it).
 fn check_row(row: &[u16], maxval: u16, y: u32, name: &str) -> Result<(), ImageError> {
     if row.iter().copied().max().unwrap_or(0) <= maxval {
@@ -254,14 +274,15 @@ pub fn read_pgm_file_into(
         });
     }
     for (y, row) in img.pixels.chunks_exact_mut(w).enumerate() {
-        if wide {
-            for p in row.iter_mut() {
-                *p = u16::from_be(*p);
-            }
+        let hi = if wide {
+            swap_row(row)
         } else {
             convert_row(&scratch[y * w..(y + 1) * w], false, row);
+            row.iter().copied().max().unwrap_or(0)
+        };
+        if hi > r.maxval {
+            check_row(row, r.maxval, y as u32, &name)?;
         }
-        check_row(row, r.maxval, y as u32, &name)?;
     }
     Ok(())
 }

@@ -68,19 +68,20 @@ pub fn push_fixed(out: &mut Vec<u8>, negative: bool, int: u64, frac: u64, digits
     if frac == 0 {
         return;
     }
-    let (mut frac, mut digits) = (frac, digits);
-    while frac % 10 == 0 {
-        frac /= 10;
-        digits -= 1;
-    }
-    out.push(b'.');
+    // All the digits, then the trailing zeros cut off the text (cheaper than dividing them off).
     let mut text = [b'0'; 20];
-    let start = text.len() - digits;
-    for d in text[start..].iter_mut().rev() {
-        *d = b'0' + (frac % 10) as u8;
-        frac /= 10;
+    let digits = digits.min(text.len());
+    let mut f = frac;
+    for d in text[..digits].iter_mut().rev() {
+        *d = b'0' + (f % 10) as u8;
+        f /= 10;
     }
-    out.extend_from_slice(&text[start..]);
+    let len = text[..digits]
+        .iter()
+        .rposition(|&d| d != b'0')
+        .map_or(0, |i| i + 1);
+    out.push(b'.');
+    out.extend_from_slice(&text[..len]);
 }
 
 /// The fraction texts (after the point, trailing zeros dropped) of `k / 10^D`, `k < N`: a table
@@ -153,7 +154,7 @@ pub fn push_milli(out: &mut Vec<u8>, v: i64) {
         out.push(b'-');
     }
     push_int(out, a / 1000);
-    if a % 1000 != 0 {
+    if !a.is_multiple_of(1000) {
         MILLIS.push(out, (a % 1000) as usize);
     }
 }
