@@ -351,7 +351,7 @@ pub fn analyse_frames_with(
 }
 
 /// Stack of the analysis thread: a few copies of the crowd analyser while it is built.
-const ANALYSER_STACK: usize = 64 << 20;
+pub const ANALYSER_STACK: usize = 64 << 20;
 
 /// The frames of a sequence, the first one already read (its format chose the capacities).
 struct Frames<'a> {

@@ -8,7 +8,7 @@ use std::time::Instant;
 use super::BenchError;
 use crate::analysis::detections::Detections;
 use crate::analysis::frames::{
-    CrowdAnalyser, FramesOptions, FramesRun, analyse_frames, analyse_frames_with,
+    ANALYSER_STACK, CrowdAnalyser, FramesOptions, FramesRun, analyse_frames, analyse_frames_with,
 };
 use crate::analysis::output::{ReportOptions, Written, write_outputs};
 use crate::analysis::rows::RecordRows;
@@ -166,6 +166,24 @@ pub fn dense_analyser_only(
         bit_depth: 10,
     };
     let cfg = FramesOptions::default().analyser_config(format)?;
+    // The crowd analyser is built on the stack first: on a thread with room for it, as
+    // `analyse frames` does (the main thread's stack overflows in unoptimised builds).
+    std::thread::scope(|scope| {
+        std::thread::Builder::new()
+            .name("bench analyser".into())
+            .stack_size(ANALYSER_STACK)
+            .spawn_scoped(scope, || analyser_passes(frames, cfg, repeats))
+            .map_err(|e| BenchError::Dense(format!("cannot start the analysis thread: {e}")))?
+            .join()
+            .unwrap_or_else(|p| std::panic::resume_unwind(p))
+    })
+}
+
+fn analyser_passes(
+    frames: &[SyntheticFrame],
+    cfg: rebound_shared::analyser::AnalyserConfig,
+    repeats: usize,
+) -> Result<(f64, Option<f64>, u64), BenchError> {
     let mut passes = Vec::new();
     let mut unprocessed = 0;
     for _ in 0..repeats.max(1) {

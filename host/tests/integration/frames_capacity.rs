@@ -203,3 +203,36 @@ fn frames_wider_than_the_widest_analysed_are_refused_with_the_limit() {
     assert!(!run.ok);
     assert!(run.stderr.contains("2048"), "{}", run.stderr);
 }
+
+#[test]
+fn bench_frames_dense_times_the_whole_command_and_writes_its_outputs() {
+    let d = scratch("bench-dense");
+    let frames = d.join("frames");
+    let run = analyse_ok(&[
+        "bench",
+        "frames",
+        "--dense",
+        "2",
+        "--repeats",
+        "1",
+        "--dir",
+        frames.to_str().unwrap(),
+    ]);
+    assert!(run.stdout.contains("whole command"), "{}", run.stdout);
+    let json: serde_json::Value = run
+        .stdout
+        .lines()
+        .find_map(|l| serde_json::from_str(l).ok())
+        .unwrap();
+    let whole_s = json["whole_s"].as_f64().unwrap();
+    assert!(whole_s >= json["analyse_s"].as_f64().unwrap(), "{json}");
+    assert!(json["whole_gpixel_per_s"].as_f64().unwrap() > 0.0, "{json}");
+    assert_eq!(json["blobs_unprocessed"], 0);
+    assert_eq!(json["detections"], json["blobs"]);
+    // The timed pass wrote what `analyse frames --detections --no-plots` writes.
+    let out = frames.join("analysis");
+    let listed = csv_rows(&out.join("detections.csv")).len() - 1;
+    assert_eq!(listed as u64, json["detections"].as_u64().unwrap());
+    assert!(out.join("tracks.csv").exists() && out.join("frames.csv").exists());
+    std::fs::remove_dir_all(&d).ok();
+}
