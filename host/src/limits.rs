@@ -44,6 +44,16 @@ pub const MAX_RELEASE_RATE_PER_S: f64 = 10_000.0;
 pub const MAX_STEP_RUNS: u64 = 10_000;
 /// Fixed frequencies of the feeder's sweep (`(max_hz - min_hz) / --sweep-step + 1`).
 pub const MAX_SWEEP_POINTS: u64 = 1_000;
+/// Frames of a benchmark's synthetic sequence (`bench frontend --frames`, `bench frames --frames`
+/// and `--dense`): `bench frames` writes them to disk, `bench frontend` holds them in memory.
+pub const MAX_BENCH_FRAMES: u64 = 10_000;
+/// Pixels a benchmark holds in memory at once (`bench frontend`: frames x width x height; 512 MB
+/// as 16-bit samples).
+pub const MAX_BENCH_PIXELS: u64 = 1 << 28;
+/// Blobs drawn per synthetic frame (`bench frontend --blobs`).
+pub const MAX_BENCH_BLOBS: u64 = 100_000;
+/// Timed repeats of a benchmark (`--repeats`).
+pub const MAX_BENCH_REPEATS: u64 = 1_000;
 
 /// A size or count above its limit (or one that is not a number).
 #[derive(Clone, Debug, PartialEq, Error)]

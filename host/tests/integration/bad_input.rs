@@ -191,6 +191,22 @@ fn sizes_and_counts_above_the_limits_are_refused_before_any_work() {
         a.extend(["--out", o]);
         refused_capped(&a, &out, "limit");
     }
+    // The benchmarks draw their synthetic frames from counts too (they take no --out).
+    for args in [
+        vec!["bench", "frontend", "--blobs", huge],
+        vec!["bench", "frontend", "--width", "60000", "--frames", "100"],
+        vec!["bench", "frontend", "--width", "4096", "--frames", "10000"],
+        vec!["bench", "frames", "--frames", huge],
+        vec!["bench", "frames", "--dense", "100000"],
+    ] {
+        refused_capped(&args, &out, "limit");
+    }
+    for args in [
+        ["bench", "frontend", "--repeats", "0"],
+        ["bench", "frames", "--every", "0"],
+    ] {
+        refused(&args, &out, "at least 1");
+    }
     // Counts and rates of the scenario files.
     let m = d.join("m.toml");
     std::fs::write(

@@ -3,8 +3,9 @@
 
 use std::path::PathBuf;
 
-use anyhow::Result;
+use anyhow::{Result, bail};
 use rebound_host::bench::frames::{self, TARGET_S};
+use rebound_host::limits;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -35,10 +36,10 @@ fn run_dense(a: &Args, n: u32) -> Result<()> {
         std::env::temp_dir().join(format!("rebound-bench-dense-{}", std::process::id()))
     });
     let scene = frames::dense_scene(a.seed);
-    let (render_s, in_memory) = frames::write_dense_frames(&scene, n.max(1), &dir)?;
+    let (render_s, in_memory) = frames::write_dense_frames(&scene, n, &dir)?;
     println!(
         "{} dense frames of {}x{} ({} particles drawn each) in {} (written in {render_s:.2} s, not timed)",
-        n.max(1),
+        n,
         scene.width,
         scene.height,
         scene.blobs,
@@ -106,10 +107,31 @@ fn run_dense(a: &Args, n: u32) -> Result<()> {
 }
 
 pub fn run(a: Args) -> Result<()> {
+    if a.repeats == 0 || a.every == 0 {
+        bail!("--repeats and --every must be at least 1");
+    }
+    limits::check("--repeats", a.repeats as u64, limits::MAX_BENCH_REPEATS)?;
     if let Some(n) = a.dense {
+        if n == 0 {
+            bail!("--dense must be at least 1 frame");
+        }
+        // The dense frames are also held in memory for the analyser-alone pass.
+        let scene = frames::dense_scene(a.seed);
+        limits::check(
+            &format!(
+                "pixels held (--dense {n} frames of {}x{})",
+                scene.width, scene.height
+            ),
+            u64::from(n) * u64::from(scene.width) * u64::from(scene.height),
+            limits::MAX_BENCH_PIXELS,
+        )?;
         return run_dense(&a, n);
     }
-    let n = a.frames.max(1);
+    if a.frames == 0 {
+        bail!("--frames must be at least 1");
+    }
+    limits::check("--frames", a.frames, limits::MAX_BENCH_FRAMES)?;
+    let n = a.frames;
     let tmp = a.dir.is_none();
     let dir = a.dir.clone().unwrap_or_else(|| {
         std::env::temp_dir().join(format!("rebound-bench-frames-{}", std::process::id()))

@@ -1,7 +1,9 @@
 //! `analyse bench frontend`: the shared front end on synthetic frames, one thread.
 
+use anyhow::bail;
 use rebound_host::bench::frontend::{BenchResult, bench_scene};
 use rebound_host::experiment::JIANG2019;
+use rebound_host::limits;
 use rebound_host::synthetic::blobs::SyntheticScene;
 use rebound_shared::FrontEnd;
 
@@ -34,6 +36,21 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         (Some(w), h) => vec![(w, h.unwrap_or(w))],
         (None, Some(h)) => vec![(h, h)],
     };
+    // The frames are held in memory: every size is checked before any is drawn.
+    if a.frames == 0 || a.repeats == 0 {
+        bail!("--frames and --repeats must be at least 1");
+    }
+    limits::check("--frames", u64::from(a.frames), limits::MAX_BENCH_FRAMES)?;
+    limits::check("--blobs", a.blobs as u64, limits::MAX_BENCH_BLOBS)?;
+    limits::check("--repeats", a.repeats as u64, limits::MAX_BENCH_REPEATS)?;
+    for &(w, h) in &sizes {
+        limits::check_image(u64::from(w), u64::from(h))?;
+        limits::check(
+            &format!("pixels held ({} frames of {w}x{h})", a.frames),
+            u64::from(a.frames) * u64::from(w) * u64::from(h),
+            limits::MAX_BENCH_PIXELS,
+        )?;
+    }
     let sensor_state = core::mem::size_of::<FrontEnd<{ JIANG2019.width_px as usize }, 64>>();
     println!(
         "front end state, FrontEnd<384, 64> (384-px sensor, 64 open blobs): {sensor_state} bytes (budget 16384)"
