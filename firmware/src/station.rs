@@ -165,16 +165,7 @@ impl<P: RecordProducer, const W: usize, const N: usize, const M: usize> Station<
         self.pump(&mut b.serial);
         let activity = match b.lines.poll_event() {
             Err(nb::Error::WouldBlock) => Activity::Idle,
-            Err(nb::Error::Other(_)) => {
-                self.stats.source_errors = self.stats.source_errors.saturating_add(1);
-                match self.state {
-                    State::InFrame { frame } => {
-                        self.checker.flag(LineFault::Source);
-                        self.after_fault(frame, &mut b.feeder)
-                    }
-                    _ => Activity::Event,
-                }
-            }
+            Err(nb::Error::Other(_)) => self.source_error(&mut b.feeder),
             Ok(LineEvent::FrameStart { frame }) => self.start_frame(frame, b),
             Ok(LineEvent::Row { frame, row, pixels }) => {
                 let State::InFrame { frame: open } = self.state else {
@@ -189,19 +180,10 @@ impl<P: RecordProducer, const W: usize, const N: usize, const M: usize> Station<
             }
             Ok(LineEvent::FrameEnd { frame }) => match self.state {
                 State::InFrame { frame: open } => {
-                    if frame != open {
-                        self.checker.flag(LineFault::WrongFrame {
-                            expected: open,
-                            got: frame,
-                        });
-                    }
+                    self.check_frame_end(open, frame);
                     self.finish_frame(open, &mut b.feeder)
                 }
-                State::Waiting => Activity::Event,
-                State::Skipping => {
-                    self.state = State::Waiting;
-                    Activity::Event
-                }
+                State::Waiting | State::Skipping => self.end_outside_frame(),
             },
         };
         self.pumped(&mut b.serial, activity)
@@ -255,6 +237,39 @@ impl<P: RecordProducer, const W: usize, const N: usize, const M: usize> Station<
     fn pumped<Wr: Write<u8>>(&mut self, serial: &mut Wr, activity: Activity) -> Activity {
         self.pump(serial);
         activity
+    }
+
+    /// The source failed: counted, and an open frame ends as after a fault.
+    fn source_error<O: FrequencyOutput, R: FeedRate>(
+        &mut self,
+        feeder: &mut Feeder<O, R>,
+    ) -> Activity {
+        self.stats.source_errors = self.stats.source_errors.saturating_add(1);
+        match self.state {
+            State::InFrame { frame } => {
+                self.checker.flag(LineFault::Source);
+                self.after_fault(frame, feeder)
+            }
+            _ => Activity::Event,
+        }
+    }
+
+    /// A frame end for `frame` while `open` is open: a different number is a line fault.
+    fn check_frame_end(&mut self, open: u32, frame: u32) {
+        if frame != open {
+            self.checker.flag(LineFault::WrongFrame {
+                expected: open,
+                got: frame,
+            });
+        }
+    }
+
+    /// A frame end with no frame open: a skipped frame is over, otherwise nothing to do.
+    fn end_outside_frame(&mut self) -> Activity {
+        if self.state == State::Skipping {
+            self.state = State::Waiting;
+        }
+        Activity::Event
     }
 
     /// A fault was flagged in the open frame: under `Truncate` the frame ends here.
@@ -431,16 +446,7 @@ impl<P: RunProducer, const W: usize, const N: usize, const M: usize> Station<P, 
         self.pump(&mut b.serial);
         let activity = match b.lines.poll_event() {
             Err(nb::Error::WouldBlock) => Activity::Idle,
-            Err(nb::Error::Other(_)) => {
-                self.stats.source_errors = self.stats.source_errors.saturating_add(1);
-                match self.state {
-                    State::InFrame { frame } => {
-                        self.checker.flag(LineFault::Source);
-                        self.after_fault(frame, &mut b.feeder)
-                    }
-                    _ => Activity::Event,
-                }
-            }
+            Err(nb::Error::Other(_)) => self.source_error(&mut b.feeder),
             Ok(RunEvent::FrameStart { frame }) => self.start_frame(frame, b),
             Ok(RunEvent::Runs { frame, runs }) => {
                 let State::InFrame { frame: open } = self.state else {
@@ -485,12 +491,7 @@ impl<P: RunProducer, const W: usize, const N: usize, const M: usize> Station<P, 
                 bad_pixels,
             }) => match self.state {
                 State::InFrame { frame: open } => {
-                    if frame != open {
-                        self.checker.flag(LineFault::WrongFrame {
-                            expected: open,
-                            got: frame,
-                        });
-                    }
+                    self.check_frame_end(open, frame);
                     self.checker.saw_rows(rows);
                     self.frame_rows = rows.min(self.checker.height());
                     let report = self.frame_report(open);
@@ -514,11 +515,7 @@ impl<P: RunProducer, const W: usize, const N: usize, const M: usize> Station<P, 
                     b.lines.set_threshold(self.producer.next_threshold());
                     self.frame_done(&report, &seen, &mut b.feeder)
                 }
-                State::Waiting => Activity::Event,
-                State::Skipping => {
-                    self.state = State::Waiting;
-                    Activity::Event
-                }
+                State::Waiting | State::Skipping => self.end_outside_frame(),
             },
         };
         self.pumped(&mut b.serial, activity)

@@ -109,6 +109,29 @@ pub enum FirmwareBenchError {
     Callgrind(#[from] CallgrindError),
 }
 
+/// The board every workload runs on, around its line or run source: a serial link that only
+/// counts, a feeder at a fixed set-point, the trigger held active.
+fn bench_board<S>(
+    lines: S,
+) -> Board<S, CountingSerial, MemoryDrive, FixedSetpoint, HeldHigh, MemoryLed> {
+    Board {
+        lines,
+        serial: CountingSerial::default(),
+        feeder: Feeder::new(
+            MemoryDrive::default(),
+            FixedSetpoint::new(60_000).expect("in range"),
+        ),
+        panel: Panel::new(
+            HeldHigh,
+            MemoryLed::default(),
+            PanelConfig {
+                active_high: true,
+                debounce: 1,
+            },
+        ),
+    }
+}
+
 type NullBoard<'a> =
     Board<Recorded<'a>, CountingSerial, MemoryDrive, FixedSetpoint, HeldHigh, MemoryLed>;
 
@@ -201,22 +224,7 @@ pub fn play_runs(pixels: &[u16]) -> Result<u64, FirmwareBenchError> {
     let cfg = deploy::board_config(W, H).frontend;
     let lines =
         FpgaModel::<'_, FIFO_RUNS>::new(pixels, &cfg, 0).ok_or(FirmwareBenchError::Frames)?;
-    let mut b: RunBoard<'_> = Board {
-        lines,
-        serial: CountingSerial::default(),
-        feeder: Feeder::new(
-            MemoryDrive::default(),
-            FixedSetpoint::new(60_000).expect("in range"),
-        ),
-        panel: Panel::new(
-            HeldHigh,
-            MemoryLed::default(),
-            PanelConfig {
-                active_high: true,
-                debounce: 1,
-            },
-        ),
-    };
+    let mut b: RunBoard<'_> = bench_board(lines);
     let mut st = Box::new(deploy::board_station(W, H)?);
     // Every event is a poll; a frame has at most H blocks plus its start and end.
     let limit = u64::from(WARM + MEASURED) * (u64::from(H) + 4);
@@ -285,22 +293,7 @@ pub fn play_front_end(pixels: &[u16]) -> Result<(), FirmwareBenchError> {
 /// poll (the start and end polls are the frame's share). Returns the bytes sent.
 pub fn play(pixels: &[u16]) -> Result<u64, FirmwareBenchError> {
     let lines = Recorded::new(pixels, W, H, 0).ok_or(FirmwareBenchError::Frames)?;
-    let mut b: NullBoard<'_> = Board {
-        lines,
-        serial: CountingSerial::default(),
-        feeder: Feeder::new(
-            MemoryDrive::default(),
-            FixedSetpoint::new(60_000).expect("in range"),
-        ),
-        panel: Panel::new(
-            HeldHigh,
-            MemoryLed::default(),
-            PanelConfig {
-                active_high: true,
-                debounce: 1,
-            },
-        ),
-    };
+    let mut b: NullBoard<'_> = bench_board(lines);
     let mut st = Box::new(deploy::board_station(W, H)?);
     for f in 0..WARM + MEASURED {
         if f < WARM {

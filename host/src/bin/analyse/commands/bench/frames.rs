@@ -36,6 +36,15 @@ fn run_dense(a: &Args, n: u32) -> Result<()> {
         std::env::temp_dir().join(format!("rebound-bench-dense-{}", std::process::id()))
     });
     let scene = frames::dense_scene(a.seed);
+    // The dense frames are also held in memory for the analyser-alone pass.
+    limits::check(
+        &format!(
+            "pixels held (--dense {n} frames of {}x{})",
+            scene.width, scene.height
+        ),
+        u64::from(n) * u64::from(scene.width) * u64::from(scene.height),
+        limits::MAX_BENCH_PIXELS,
+    )?;
     let (render_s, in_memory) = frames::write_dense_frames(&scene, n, &dir)?;
     println!(
         "{} dense frames of {}x{} ({} particles drawn each) in {} (written in {render_s:.2} s, not timed)",
@@ -115,16 +124,6 @@ pub fn run(a: Args) -> Result<()> {
         if n == 0 {
             bail!("--dense must be at least 1 frame");
         }
-        // The dense frames are also held in memory for the analyser-alone pass.
-        let scene = frames::dense_scene(a.seed);
-        limits::check(
-            &format!(
-                "pixels held (--dense {n} frames of {}x{})",
-                scene.width, scene.height
-            ),
-            u64::from(n) * u64::from(scene.width) * u64::from(scene.height),
-            limits::MAX_BENCH_PIXELS,
-        )?;
         return run_dense(&a, n);
     }
     if a.frames == 0 {
