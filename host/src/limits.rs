@@ -1,7 +1,7 @@
 //! The size limits of every input, in one place: image headers, counts of the command line and of
 //! the scenario files. Each is checked before anything of that size is allocated, so a hostile or
 //! mistyped size is a clear error naming the limit, never an allocation abort or an endless run.
-//! The README's "Limits" section lists the same figures; change both together.
+//! docs/limits.md lists the same figures (the README points there); change both together.
 
 use thiserror::Error;
 
