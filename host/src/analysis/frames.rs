@@ -23,12 +23,16 @@ pub const MAX_WIDTH: usize = 4096;
 /// 384 x 384 sensor, the firmware's track capacity).
 pub const PX_PER_EXPECTED_PARTICLE: u64 = 48 * 48;
 
-/// The analyser for sensor-sized frames: rows up to 2048 px, 256 open blobs, 64 tracks (the
-/// paper's experiment has at most 50 particles in view). What the camera model runs too.
-pub type HostAnalyser = Analyser<2048, 256, 64>;
-/// The analyser for large, crowded frames (PTV recordings): rows up to [`MAX_WIDTH`], 4096 open
-/// blobs, 2048 tracks and blobs per frame.
-pub type CrowdAnalyser = Analyser<MAX_WIDTH, 4096, 2048>;
+/// Sensor capacities: longest row, open blobs, tracks (the paper's experiment has at most 50
+/// particles in view).
+const SENSOR: (usize, usize, usize) = (2048, 256, 64);
+/// Crowd capacities (PTV recordings): longest row, open blobs, tracks and blobs per frame.
+const CROWD: (usize, usize, usize) = (MAX_WIDTH, 4096, 2048);
+
+/// The analyser for sensor-sized frames ([`Capacity::Sensor`]). What the camera model runs too.
+pub type HostAnalyser = Analyser<{ SENSOR.0 }, { SENSOR.1 }, { SENSOR.2 }>;
+/// The analyser for large, crowded frames ([`Capacity::Crowd`]).
+pub type CrowdAnalyser = Analyser<{ CROWD.0 }, { CROWD.1 }, { CROWD.2 }>;
 
 /// The capacities `analyse frames` runs the analyser with, picked per recording.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
@@ -44,8 +48,8 @@ impl Capacity {
     /// Longest row, open blobs, tracks (= blobs handed to the tracker per frame).
     pub const fn limits(self) -> (usize, usize, usize) {
         match self {
-            Self::Sensor => (2048, 256, 64),
-            Self::Crowd => (MAX_WIDTH, 4096, 2048),
+            Self::Sensor => SENSOR,
+            Self::Crowd => CROWD,
         }
     }
 
@@ -329,12 +333,20 @@ pub fn analyse_frames_with(
             .name("analyse frames".into())
             .stack_size(ANALYSER_STACK)
             .spawn_scoped(scope, || match capacity {
-                Capacity::Sensor => {
-                    run::<2048, 256, 64>(&mut frames, cfg, sink, detections, progress)
-                }
-                Capacity::Crowd => {
-                    run::<MAX_WIDTH, 4096, 2048>(&mut frames, cfg, sink, detections, progress)
-                }
+                Capacity::Sensor => run::<{ SENSOR.0 }, { SENSOR.1 }, { SENSOR.2 }>(
+                    &mut frames,
+                    cfg,
+                    sink,
+                    detections,
+                    progress,
+                ),
+                Capacity::Crowd => run::<{ CROWD.0 }, { CROWD.1 }, { CROWD.2 }>(
+                    &mut frames,
+                    cfg,
+                    sink,
+                    detections,
+                    progress,
+                ),
             })
             .map_err(|e| FramesError::Option(format!("cannot start the analysis thread: {e}")))?
             .join()
