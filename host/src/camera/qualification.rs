@@ -231,7 +231,7 @@ impl SceneFocus {
             )
         };
         Some(format!(
-            "warning: no impact of {} can qualify: {n} are {why} ({depth_of_field_mm:.2} mm;              see camera.depth_of_field_mm, feeder.spread_along_mm)",
+            "warning: no impact of {} can qualify: {n} are {why} ({depth_of_field_mm:.2} mm; see camera.depth_of_field_mm, feeder.spread_along_mm)",
             self.impacts
         ))
     }

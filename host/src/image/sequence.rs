@@ -76,7 +76,8 @@ pub struct FrameSequence {
     bit_depth: Option<u8>,
     /// Read every file at its sample depth (no detection from the data).
     sample_depth: bool,
-    /// How the significant bits were found (set with the first frame).
+    /// How the significant bits were found (set with the first frame), and its text.
+    first_source: Option<DepthSource>,
     depth_source: String,
 }
 
@@ -133,6 +134,7 @@ impl FrameSequence {
             scratch: Vec::new(),
             bit_depth: None,
             sample_depth: false,
+            first_source: None,
             depth_source: String::new(),
         })
     }
@@ -226,16 +228,10 @@ impl FrameSequence {
         if let Some(b) = self.bit_depth {
             return (b, DepthSource::Given);
         }
-        if let Some(f) = self.format {
+        if let (Some(f), Some(source)) = (self.format, self.first_source) {
             // Every frame is read at the first frame's depth (a later frame that needs more is
-            // an error, not a silent change of the threshold's resolution).
-            let source = if self.depth_source.starts_with("from the data") {
-                DepthSource::Data
-            } else {
-                DepthSource::File
-            };
-            // A deeper file later on is held to the first frame's bits; a shallower one is a
-            // format change (below).
+            // an error, not a silent change of the threshold's resolution). A deeper file later
+            // on is held to the first frame's bits; a shallower one is a format change (below).
             return (f.bit_depth, source);
         }
         if img.bit_depth == 16 && !self.sample_depth {
@@ -257,11 +253,12 @@ impl FrameSequence {
             }
         };
         if self.format.is_none() {
+            self.first_source = Some(source);
             self.depth_source = match source {
                 DepthSource::Given => "given (--bit-depth)".to_string(),
                 DepthSource::File => format!("from the file ({sample_bits}-bit samples)"),
                 DepthSource::Data => format!(
-                    "from the data (16-bit samples, largest pixel of the first frame {};                      --bit-depth sets them)",
+                    "from the data (16-bit samples, largest pixel of the first frame {}; --bit-depth sets them)",
                     img.pixels.iter().copied().max().unwrap_or(0)
                 ),
             };

@@ -435,6 +435,8 @@ fn sixteen_bit_files_are_read_at_their_significant_bits() {
         s(&b.join("r.bin")),
     ]);
     assert!(rb.stderr.contains("from the data"), "{}", rb.stderr);
+    // One sentence, not a source line's indentation carried into the message.
+    assert!(!rb.stderr.contains("  "), "{}", rb.stderr);
     for f in ["r.bin", "collisions.csv", "frames.csv", "tracks.csv"] {
         let (x, y) = (
             std::fs::read(a.join(f)).unwrap(),

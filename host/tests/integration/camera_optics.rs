@@ -68,6 +68,7 @@ fn a_scene_in_which_nothing_can_qualify_warns_with_the_reason() {
     ]);
     assert!(
         run.stderr.contains("can qualify")
+            && !run.stderr.contains("  ")
             && run
                 .stderr
                 .contains("out of the depth of field at the touch"),
