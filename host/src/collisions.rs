@@ -5,8 +5,10 @@
 //! (e.g. the DEM's 3-D values or a rejection reason). Readers take the base columns by name and keep
 //! the rest as text.
 //!
-//! Units: velocities m/s, angles degrees, omega2 in 1/s as omega/(2 pi), cv as fractions,
-//! qualified 0/1. Normal components (`v1n`, `v2n`) are magnitudes; tangential ones (`v1t`, `v2t`)
+//! Units are in the column names ([`crate::columns`], docs/columns.md): velocities m/s, angles
+//! degrees, omega2 in rev/s (omega/(2 pi)), cv as fractions, qualified 0/1. Files of earlier
+//! versions (`track`, `omega2`, `v1`, ...) are read too, their names mapped to the current ones
+//! ([`CollisionTable::legacy_names`] lists them, for a note). Normal components (`v1n`, `v2n`) are magnitudes; tangential ones (`v1t`, `v2t`)
 //! are signed along the camera's x axis (to the right), so their mean and CV read as Table 4's.
 
 use std::io::{Read, Write};
@@ -18,21 +20,21 @@ use crate::file_error::FileError;
 
 /// The columns every `collisions.csv` begins with, in this order.
 pub const BASE_COLUMNS: [&str; 18] = [
-    "track",
+    "particle",
     "impact_frame",
     "e",
     "en",
     "et",
-    "omega2",
-    "theta1",
-    "theta2",
-    "dtheta",
-    "v1",
-    "v1n",
-    "v1t",
-    "v2",
-    "v2n",
-    "v2t",
+    "omega2_rev_s",
+    "theta1_deg",
+    "theta2_deg",
+    "dtheta_deg",
+    "v1_m_s",
+    "v1n_m_s",
+    "v1t_m_s",
+    "v2_m_s",
+    "v2n_m_s",
+    "v2t_m_s",
     "area_cv",
     "aspect_cv",
     "qualified",
@@ -60,8 +62,8 @@ pub struct CollisionRow {
     pub aspect_cv: f64,
     pub qualified: bool,
     /// |Net spin about the optical axis before impact| (rev/s; NaN when unknown). Not a base
-    /// column: read from an `omega1_net` (signed, as `analyse frames` writes it) or `omega1`
-    /// column when the file has one.
+    /// column: read from an `omega1_rev_s` column (earlier `omega1_net` or `omega1`) when the
+    /// file has one.
     pub omega1: f64,
     /// Mean silhouette aspect ratio Lmajor/Lminor over the track (NaN when unknown); read from an
     /// `aspect` column when the file has one.
@@ -70,8 +72,114 @@ pub struct CollisionRow {
 
 /// Extra columns a reader takes into [`CollisionRow::omega1`] (absolute value) and
 /// [`CollisionRow::aspect`].
-pub const OMEGA1_COLUMNS: [&str; 2] = ["omega1_net", "omega1"];
+pub const OMEGA1_COLUMN: &str = "omega1_rev_s";
 pub const ASPECT_COLUMN: &str = "aspect";
+
+/// A column that holds a list per impact: in memory as `a;b;c` under `packed`, on disk in a file
+/// of its own with one row per item (`particle`, `impact_frame`, `item`, `value`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ListColumn {
+    pub packed: &'static str,
+    pub item: &'static str,
+    pub value: &'static str,
+}
+
+/// The list columns: the radii of the clump parts that touched the wall (`contacts.csv`).
+pub const LIST_COLUMNS: [ListColumn; 1] = [ListColumn {
+    packed: "contact_radii_um",
+    item: "contact",
+    value: "contact_radius_um",
+}];
+
+fn list_column(name: &str) -> Option<&'static ListColumn> {
+    LIST_COLUMNS.iter().find(|l| l.packed == name)
+}
+
+/// The file beside `table` that holds `list`: `collisions.csv` -> `contacts.csv`,
+/// `gt_particles.csv` -> `gt_contacts.csv`, `collisions_ideal.csv` -> `contacts_ideal.csv`.
+pub fn list_path(table: &Path, list: &ListColumn) -> std::path::PathBuf {
+    let name = table
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let what = list.item.to_string() + "s";
+    let new = if name.contains("collisions") {
+        name.replace("collisions", &what)
+    } else if name.contains("particles") {
+        name.replace("particles", &what)
+    } else {
+        format!("{}_{what}.csv", name.trim_end_matches(".csv"))
+    };
+    table.with_file_name(new)
+}
+
+/// The packed values of `list` per row of `table`, from its own file.
+fn read_list(
+    r: impl Read,
+    list: &ListColumn,
+    table: &CollisionTable,
+    path: &Path,
+) -> Result<Vec<String>, CollisionsError> {
+    let name = path.display().to_string();
+    let mut rdr = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_reader(r);
+    let header = rdr.headers().map_err(FileError::csv(path))?.clone();
+    let want = ["particle", "impact_frame", list.value];
+    let mut idx = [0usize; 3];
+    for (slot, col) in idx.iter_mut().zip(want) {
+        *slot = header
+            .iter()
+            .position(|h| h == col)
+            .ok_or_else(|| CollisionsError::MissingColumn {
+                path: name.clone(),
+                column: col,
+                expected: format!("particle,impact_frame,{},{}", list.item, list.value),
+            })?;
+    }
+    let mut items: std::collections::HashMap<(u64, u64), Vec<String>> = Default::default();
+    for rec in rdr.records() {
+        let rec = rec.map_err(FileError::csv(path))?;
+        let line = rec.position().map_or(0, |p| p.line());
+        let int = |k: usize| {
+            let text = rec.get(idx[k]).unwrap_or("");
+            text.parse::<u64>().map_err(|_| CollisionsError::BadValue {
+                path: name.clone(),
+                line,
+                column: want[k].to_string(),
+                text: text.to_string(),
+            })
+        };
+        let key = (int(0)?, int(1)?);
+        let value = rec.get(idx[2]).unwrap_or("");
+        if value.parse::<f64>().is_err() {
+            return Err(CollisionsError::BadValue {
+                path: name.clone(),
+                line,
+                column: list.value.to_string(),
+                text: value.to_string(),
+            });
+        }
+        items.entry(key).or_default().push(value.to_string());
+    }
+    let values: Vec<String> = table
+        .rows
+        .iter()
+        .map(|r| {
+            items
+                .remove(&(r.track, r.impact_frame))
+                .map(|v| v.join(";"))
+                .unwrap_or_default()
+        })
+        .collect();
+    if let Some(((p, f), v)) = items.iter().next() {
+        return Err(CollisionsError::Shape(format!(
+            "{name}: {} rows (e.g. particle {p}, impact_frame {f}) match no impact of the table",
+            v.len()
+        )));
+    }
+    Ok(values)
+}
 
 impl CollisionRow {
     /// A row of `track` with every value unknown (NaN) and not qualified.
@@ -101,10 +209,16 @@ impl CollisionRow {
         }
     }
 
-    /// The value of a numeric observable by its column name (`None` for an unknown name).
+    /// The value of a numeric observable by its name (`omega2`) or its column's (`omega2_rev_s`);
+    /// `None` for an unknown name.
     pub fn get(&self, name: &str) -> Option<f64> {
+        let name = crate::columns::renamed(name).unwrap_or(name);
+        let name = match crate::columns::column(name) {
+            Some(c) => c.old.first().filter(|_| c.unit != "-").copied().unwrap_or(name),
+            None => name,
+        };
         Some(match name {
-            "track" => self.track as f64,
+            "track" | "particle" => self.track as f64,
             "impact_frame" => self.impact_frame as f64,
             "e" => self.e,
             "en" => self.en,
@@ -121,7 +235,7 @@ impl CollisionRow {
             "v2t" => self.v2t,
             "area_cv" => self.area_cv,
             "aspect_cv" => self.aspect_cv,
-            "omega1" => self.omega1,
+            "omega1" | "omega1_net" => self.omega1,
             "aspect" => self.aspect,
             "qualified" => f64::from(u8::from(self.qualified)),
             _ => return None,
@@ -168,6 +282,8 @@ pub struct CollisionTable {
     pub extra_columns: Vec<String>,
     /// Per row, the text of each extra column (same length as `extra_columns`).
     pub extra: Vec<Vec<String>>,
+    /// Column names of an earlier version the file was read with, as `old -> new` (for a note).
+    pub legacy_names: Vec<String>,
 }
 
 #[derive(Debug, Error)]
@@ -196,8 +312,8 @@ impl CollisionTable {
         let extra = vec![Vec::new(); rows.len()];
         Self {
             rows,
-            extra_columns: Vec::new(),
             extra,
+            ..Default::default()
         }
     }
 
@@ -233,12 +349,22 @@ impl CollisionTable {
         )
     }
 
+    /// Indices of the extra columns written to this file (the list columns go to their own).
+    fn flat_columns(&self) -> Vec<usize> {
+        (0..self.extra_columns.len())
+            .filter(|&i| list_column(&self.extra_columns[i]).is_none())
+            .collect()
+    }
+
+    /// The CSV text of the table, without its list columns ([`LIST_COLUMNS`]; see
+    /// [`Self::write_lists_to`]).
     pub fn write_to(&self, w: impl Write) -> Result<(), csv::Error> {
         let mut out = csv::Writer::from_writer(w);
+        let flat = self.flat_columns();
         let header: Vec<&str> = BASE_COLUMNS
             .iter()
             .copied()
-            .chain(self.extra_columns.iter().map(String::as_str))
+            .chain(flat.iter().map(|&i| self.extra_columns[i].as_str()))
             .collect();
         out.write_record(&header)?;
         for (row, extra) in self.rows.iter().zip(&self.extra) {
@@ -246,18 +372,46 @@ impl CollisionTable {
             out.write_record(
                 base.iter()
                     .map(String::as_str)
-                    .chain(extra.iter().map(String::as_str)),
+                    .chain(flat.iter().map(|&i| extra[i].as_str())),
             )?;
         }
         out.flush()?;
         Ok(())
     }
 
+    /// The list column `list` as its own CSV, one row per item: `particle`, `impact_frame`, the
+    /// item's number and its value ([`LIST_COLUMNS`]). `false` when the table has no such column.
+    pub fn write_lists_to(&self, list: &ListColumn, w: impl Write) -> Result<bool, csv::Error> {
+        let Some(i) = self.extra_columns.iter().position(|c| c == list.packed) else {
+            return Ok(false);
+        };
+        let mut out = csv::Writer::from_writer(w);
+        out.write_record(["particle", "impact_frame", list.item, list.value])?;
+        for (row, extra) in self.rows.iter().zip(&self.extra) {
+            let (p, f) = (row.track.to_string(), row.impact_frame.to_string());
+            for (k, v) in extra[i].split(';').filter(|v| !v.is_empty()).enumerate() {
+                out.write_record([p.as_str(), f.as_str(), &k.to_string(), v])?;
+            }
+        }
+        out.flush()?;
+        Ok(true)
+    }
+
+    /// Write the table to `path` and each list column to its own file beside it ([`list_path`]).
     pub fn write(&self, path: &Path) -> Result<(), CollisionsError> {
         let file = std::fs::File::create(path).map_err(FileError::io(path))?;
-        Ok(self
-            .write_to(std::io::BufWriter::new(file))
-            .map_err(FileError::csv(path))?)
+        self.write_to(std::io::BufWriter::new(file))
+            .map_err(FileError::csv(path))?;
+        for list in &LIST_COLUMNS {
+            if !self.extra_columns.iter().any(|c| c == list.packed) {
+                continue;
+            }
+            let lp = list_path(path, list);
+            let file = std::fs::File::create(&lp).map_err(FileError::io(&lp))?;
+            self.write_lists_to(list, std::io::BufWriter::new(file))
+                .map_err(FileError::csv(&lp))?;
+        }
+        Ok(())
     }
 
     /// Read a table; `name` is used in error messages.
@@ -271,10 +425,21 @@ impl CollisionTable {
         let mut rdr = csv::ReaderBuilder::new()
             .trim(csv::Trim::All)
             .from_reader(r);
-        let header = rdr.headers().map_err(csv_err)?.clone();
+        let read_header = rdr.headers().map_err(csv_err)?.clone();
+        let mut legacy_names = Vec::new();
+        let header: Vec<&str> = read_header
+            .iter()
+            .map(|h| match crate::columns::renamed(h) {
+                Some(new) if !read_header.iter().any(|o| o == new) => {
+                    legacy_names.push(format!("{h} -> {new}"));
+                    new
+                }
+                _ => h,
+            })
+            .collect();
         let mut index = [0usize; 18];
         for (slot, col) in index.iter_mut().zip(BASE_COLUMNS) {
-            *slot = header.iter().position(|h| h == col).ok_or_else(|| {
+            *slot = header.iter().position(|h| *h == col).ok_or_else(|| {
                 CollisionsError::MissingColumn {
                     path: name.to_string(),
                     column: col,
@@ -283,12 +448,11 @@ impl CollisionTable {
             })?;
         }
         let extra_idx: Vec<usize> = (0..header.len()).filter(|i| !index.contains(i)).collect();
-        let omega1_idx = OMEGA1_COLUMNS
-            .iter()
-            .find_map(|c| header.iter().position(|h| h == *c));
-        let aspect_idx = header.iter().position(|h| h == ASPECT_COLUMN);
+        let omega1_idx = header.iter().position(|h| *h == OMEGA1_COLUMN);
+        let aspect_idx = header.iter().position(|h| *h == ASPECT_COLUMN);
         let mut table = CollisionTable {
             extra_columns: extra_idx.iter().map(|&i| header[i].to_string()).collect(),
+            legacy_names,
             ..Default::default()
         };
         for rec in rdr.records() {
@@ -359,7 +523,7 @@ impl CollisionTable {
                 area_cv: num(15)?,
                 aspect_cv: num(16)?,
                 qualified,
-                omega1: optional(omega1_idx, OMEGA1_COLUMNS[0])?.abs(),
+                omega1: optional(omega1_idx, OMEGA1_COLUMN)?.abs(),
                 aspect: optional(aspect_idx, ASPECT_COLUMN)?,
             });
             table.extra.push(
@@ -372,9 +536,22 @@ impl CollisionTable {
         Ok(table)
     }
 
+    /// Read `path` and the list files beside it (an older file's packed `;` list column is read
+    /// as it is).
     pub fn read(path: &Path) -> Result<Self, CollisionsError> {
         let file = std::fs::File::open(path).map_err(FileError::io(path))?;
-        Self::read_from(std::io::BufReader::new(file), &path.display().to_string())
+        let mut table =
+            Self::read_from(std::io::BufReader::new(file), &path.display().to_string())?;
+        for list in &LIST_COLUMNS {
+            let lp = list_path(path, list);
+            if table.extra_columns.iter().any(|c| c == list.packed) || !lp.exists() {
+                continue;
+            }
+            let file = std::fs::File::open(&lp).map_err(FileError::io(&lp))?;
+            let values = read_list(std::io::BufReader::new(file), list, &table, &lp)?;
+            table.push_column(list.packed, values)?;
+        }
+        Ok(table)
     }
 
     /// The qualified rows only (the paper's statistics are over qualified impacts).
@@ -430,8 +607,8 @@ mod tests {
         assert_eq!(back.extra_columns, vec!["reject_reason".to_string()]);
         // Without the optional columns omega1 and aspect are unknown.
         assert!(back.rows[0].omega1.is_nan() && back.rows[0].aspect.is_nan());
-        // With them: |omega1_net| and the aspect; an empty cell is unknown, a bad one an error.
-        t.push_column("omega1_net", vec!["-4.5".into(), "".into()])
+        // With them: |omega1_rev_s| and the aspect; an empty cell is unknown, a bad one an error.
+        t.push_column("omega1_rev_s", vec!["-4.5".into(), "".into()])
             .unwrap();
         t.push_column("aspect", vec!["1.25".into(), "1.5".into()])
             .unwrap();
@@ -447,7 +624,7 @@ mod tests {
 
     #[test]
     fn missing_column_and_bad_value_are_named() {
-        let err = CollisionTable::read_from("track,e\n1,0.5\n".as_bytes(), "x.csv").unwrap_err();
+        let err = CollisionTable::read_from("particle,e\n1,0.5\n".as_bytes(), "x.csv").unwrap_err();
         assert!(
             err.to_string().contains("missing column `impact_frame`"),
             "{err}"

@@ -24,6 +24,7 @@ pub mod analysis;
 pub mod bench;
 pub mod camera;
 pub mod collisions;
+pub mod columns;
 pub mod dem;
 pub mod diagnose;
 pub mod effects;

@@ -28,13 +28,6 @@ pub const COLUMNS: [&str; 9] = [
     "flags",
 ];
 
-/// The comment lines at the top of `detections.csv`.
-pub const HEADER_COMMENT: &str = "\
-# detections: every blob of every frame (tracked or not), in the order the front end emitted them\n\
-# x_px, y_px: centroid; the first pixel's centre is at (0, 0), y points down; values are exact (1/256 px)\n\
-# major_px, minor_px: semi-axes of the equivalent ellipse; orientation_deg: major axis from +x, (-90, 90]\n\
-# flags: bits 1 left, 2 right, 4 top, 8 bottom border touched, 16 incomplete (a capacity overflow)\n";
-
 /// The blobs of a run, frame by frame, compactly (written out at the end with the analysis folder).
 #[derive(Clone, Debug, Default)]
 pub struct Detections {
@@ -54,10 +47,10 @@ impl Detections {
         self.rows.is_empty()
     }
 
-    /// Writes the header comment, the column names and one line per detection.
+    /// Writes the column names and one line per detection (no comment lines, so a plain CSV reader
+    /// takes it; the columns' meanings are in docs/columns.md).
     pub fn write(&self, mut w: impl Write) -> std::io::Result<()> {
         use crate::report::number::{push_int, push_milli, push_q};
-        w.write_all(HEADER_COMMENT.as_bytes())?;
         writeln!(w, "{}", COLUMNS.join(","))?;
         let mut line = Vec::with_capacity(128);
         for (frame, b) in &self.rows {

@@ -89,8 +89,12 @@ pub fn velocities_si(v: &Velocities, u: &Units) -> [f64; 6] {
     ]
 }
 
-/// e and en of one estimator's velocities (NaN when v1 is zero).
+/// e and en of one estimator's velocities (NaN when v1 is zero, or when the window after the
+/// impact gave no velocity: the shared analyser leaves those at 0, which means unknown here).
 pub fn e_en(v: &Velocities, u: &Units) -> (f64, f64) {
+    if v.v2x_q16 == 0 && v.v2y_q16 == 0 {
+        return (f64::NAN, f64::NAN);
+    }
     let [v1, v1n, _, v2, v2n, _] = velocities_si(v, u);
     let div = |a: f64, b: f64| if b > 0.0 { a / b } else { f64::NAN };
     (div(v2, v1), div(v2n, v1n))
@@ -120,13 +124,18 @@ pub fn collision_row(r: &ImpactRecord, u: &Units) -> CollisionRow {
         Estimator::WindowMean => &r.mean,
         Estimator::Fit => &r.fit,
     };
-    let [v1, v1n, v1t, mut v2, mut v2n, mut v2t] = velocities_si(chosen, u);
+    let [mut v1, mut v1n, mut v1t, mut v2, mut v2n, mut v2t] = velocities_si(chosen, u);
     let deg = |m: i32| f64::from(m) / 1000.0;
-    let (mut theta2, mut dtheta) = (deg(r.theta2_mdeg), deg(r.dtheta_mdeg));
-    // The window after impact gave no velocity (the shared analyser leaves e undefined and the
-    // velocities at 0): everything after the impact is unknown, not zero.
+    let (mut theta1, mut theta2, mut dtheta) =
+        (deg(r.theta1_mdeg), deg(r.theta2_mdeg), deg(r.dtheta_mdeg));
+    let nan = f64::NAN;
+    // A window that gave no velocity (the shared analyser leaves e undefined and the velocities
+    // at 0): what it would have measured is unknown, not zero.
     if r.e_q16 == RATIO_UNDEFINED && chosen.v2x_q16 == 0 && chosen.v2y_q16 == 0 {
-        (v2, v2n, v2t, theta2, dtheta) = (f64::NAN, f64::NAN, f64::NAN, f64::NAN, f64::NAN);
+        (v2, v2n, v2t, theta2, dtheta) = (nan, nan, nan, nan, nan);
+    }
+    if r.e_q16 == RATIO_UNDEFINED && chosen.v1x_q16 == 0 && chosen.v1y_q16 == 0 {
+        (v1, v1n, v1t, theta1, dtheta) = (nan, nan, nan, nan, nan);
     }
     CollisionRow {
         track: u64::from(r.track),
@@ -135,7 +144,7 @@ pub fn collision_row(r: &ImpactRecord, u: &Units) -> CollisionRow {
         en: ratio(r.en_q16),
         et: ratio(r.et_q16),
         omega2: u.rev_per_s(f64::from(r.omega2_q8)),
-        theta1: deg(r.theta1_mdeg),
+        theta1,
         theta2,
         dtheta,
         v1,
@@ -160,14 +169,13 @@ pub const COLLISION_EXTRA_COLUMNS: [&str; 9] = [
     "en_mean",
     "e_fit",
     "en_fit",
-    "omega1_net",
+    "omega1_rev_s",
     "area_px",
     "aspect",
 ];
 
 /// A `collisions.csv` table of impact records, with [`COLLISION_EXTRA_COLUMNS`]: the reasons of a
-/// rejection, the estimator used, both estimators' e and en, the net spin before impact (rev/s,
-/// signed), the mean area (px) and mean aspect ratio over the track.
+/// rejection, the estimator used, both estimators' e and en, |net spin before impact| (rev/s), the mean area (px) and mean aspect ratio over the track.
 pub fn collision_table(
     impacts: &[ImpactRecord],
     u: &Units,
@@ -182,7 +190,7 @@ pub fn collision_table(
         col(&|r| fmt(e_en(&r.mean, u).1)),
         col(&|r| fmt(e_en(&r.fit, u).0)),
         col(&|r| fmt(e_en(&r.fit, u).1)),
-        col(&|r| fmt(u.rev_per_s(f64::from(r.spin_pre_net_q8)))),
+        col(&|r| fmt(u.rev_per_s(f64::from(r.spin_pre_net_q8)).abs())),
         col(&|r| fmt(f64::from(r.area_mean_q8) / 256.0)),
         col(&|r| fmt(f64::from(r.aspect_mean_q16) / 65536.0)),
     ];
@@ -195,6 +203,7 @@ pub fn collision_table(
 /// One row of `tracks.csv`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct TrackRow {
+    #[serde(rename = "particle")]
     pub track: u64,
     pub frame: u64,
     pub x_px: f64,
@@ -206,7 +215,7 @@ pub struct TrackRow {
 
 /// Header of `tracks.csv` (docs/architecture.md, "tracks.csv, frames.csv").
 pub const TRACK_COLUMNS: [&str; 7] = [
-    "track",
+    "particle",
     "frame",
     "x_px",
     "y_px",

@@ -10,12 +10,12 @@ use crate::dem::drop::{ImpactOutcome, ImpactStart};
 /// Extra columns `analyse simulate` appends after the base ones, in this order.
 pub const EXTRA_COLUMNS: [&str; 14] = [
     "e_3d",
-    "spin_3d",
-    "omega2_x",
-    "omega2_y",
-    "omega2_z",
-    "v1z",
-    "v2z",
+    "spin_3d_rev_s",
+    "omega2_x_rev_s",
+    "omega2_y_rev_s",
+    "omega2_z_rev_s",
+    "v1z_m_s",
+    "v2z_m_s",
     "contact_spheres",
     "contact_radii_um",
     "max_simultaneous",

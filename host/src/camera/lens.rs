@@ -322,7 +322,7 @@ impl Lens {
                     match HostAnalyser::new(cfg) {
                         Ok(a) => analyser.insert(Box::new(a)),
                         Err(e) => {
-                            result.reason = format!("analyser: {e:?}");
+                            result.reason = format!("analyser: {e}");
                             return result;
                         }
                     }

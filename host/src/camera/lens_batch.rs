@@ -11,16 +11,17 @@ use crate::collisions::{CollisionRow, CollisionTable, format_value};
 use crate::dem::drop::{Impactor, Spread, draw_start};
 
 /// Extra columns of the measured table, in order.
-pub const LENS_COLUMNS: [&str; 13] = [
-    "reason",
-    "omega1",
+pub const LENS_COLUMNS: [&str; 14] = [
+    "reject_reason",
+    "omega1_rev_s",
     "aspect",
     "e_ideal",
     "en_ideal",
-    "omega2_ideal",
-    "dtheta_ideal",
-    "v1_ideal",
-    "window_px",
+    "omega2_ideal_rev_s",
+    "dtheta_ideal_deg",
+    "v1_ideal_m_s",
+    "window_w_px",
+    "window_h_px",
     "dz_touch_mm",
     "dz_max_mm",
     "shape_area_cv",
@@ -70,7 +71,8 @@ pub fn table(results: &[LensResult]) -> CollisionTable {
                 format_value(r.ideal.omega2),
                 format_value(r.ideal.dtheta),
                 format_value(r.ideal.v1),
-                format!("{}x{}", r.window.w, r.window.h),
+                r.window.w.to_string(),
+                r.window.h.to_string(),
                 format_value(r.dz_touch_mm),
                 format_value(r.dz_max_mm),
                 format_value(r.shape_area_cv),
@@ -83,6 +85,7 @@ pub fn table(results: &[LensResult]) -> CollisionTable {
         rows,
         extra_columns: LENS_COLUMNS.iter().map(|s| s.to_string()).collect(),
         extra,
+        ..Default::default()
     }
 }
 

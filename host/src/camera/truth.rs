@@ -101,6 +101,7 @@ pub fn particles_table(pop: &Population) -> CollisionTable {
         rows,
         extra_columns: cols,
         extra,
+        ..Default::default()
     }
 }
 

@@ -289,15 +289,17 @@ pub fn confusion_text(s: &SelfCheck) -> String {
         .collect();
     cols.sort();
     cols.dedup();
+    // Every column as wide as its name (a verdict is never cut).
+    let w = cols.iter().map(String::len).max().unwrap_or(0).max(10);
     let mut out = format!("{:>20} |", "hidden \\ verdict");
     for c in &cols {
-        out += &format!(" {:>10.10}", c);
+        out += &format!(" {c:>w$}");
     }
     out.push('\n');
     for (h, m) in &s.confusion {
         out += &format!("{h:>20} |");
         for c in &cols {
-            out += &format!(" {:>10}", m.get(c).copied().unwrap_or(0));
+            out += &format!(" {:>w$}", m.get(c).copied().unwrap_or(0));
         }
         out.push('\n');
     }

@@ -54,6 +54,16 @@ pub enum StopReason {
     MinRadius,
 }
 
+impl std::fmt::Display for StopReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::FillReached => "the fill (solid share) was reached",
+            Self::MaxSpheres => "the sphere limit (--max-spheres) was reached",
+            Self::MinRadius => "the next sphere was below the grid's resolution",
+        })
+    }
+}
+
 #[derive(Clone, Debug)]
 pub struct Clump {
     /// S1, S2, ... in the order chosen (non-increasing radius), voxel units of the body grid.

@@ -1,4 +1,4 @@
-//! The files `analyse shape` writes: clump CSV (`x,y,z,r`, metres, about the centre of mass),
+//! The files `analyse shape` writes: clump CSV (`x_m,y_m,z_m,r_m`, metres, about the centre of mass),
 //! superquadric TOML/JSON, report JSON/Markdown, overlay SVG/PNG (silhouette with the circles of the
 //! spheres seen along z).
 
@@ -18,9 +18,9 @@ fn write(path: &Path, text: &str) -> Result<(), ParticleError> {
     std::fs::write(path, text).map_err(|e| file_err(path, e))
 }
 
-/// The clump CSV the DEM reads: header `x,y,z,r`, one sphere a line, metres.
+/// The clump CSV the DEM reads: header `x_m,y_m,z_m,r_m`, one sphere a line, metres.
 pub fn clump_csv(model: &ShapeModel) -> String {
-    let mut s = String::from("x,y,z,r\n");
+    let mut s = String::from("x_m,y_m,z_m,r_m\n");
     for p in &model.spheres {
         s.push_str(&format!(
             "{:e},{:e},{:e},{:e}\n",
@@ -88,7 +88,7 @@ pub fn report_md(model: &ShapeModel, reference: Option<&super::builtin::Target>)
             format!("{:.3}", r.centroid_offset_rel),
             paper(&|_| "< 0.05".to_string()),
         ),
-        ("stop", format!("{:?}", r.stop), None),
+        ("stop", r.stop.to_string(), None),
     ];
     // "How close": (this - paper) / paper per figure, in the order of `compare::compare`.
     let rel: Vec<String> = reference.map_or_else(Vec::new, |t| {

@@ -47,9 +47,9 @@ pub fn resolve_shape(
             return Err(ParticleError::File {
                 path: name.to_string(),
                 message: if Path::new(name).exists() {
-                    "not a file (a clump CSV `x,y,z,r` in metres is expected)".into()
+                    "not a file (a clump CSV `x_m,y_m,z_m,r_m` in metres is expected)".into()
                 } else {
-                    "no such file (a clump CSV `x,y,z,r` in metres, or P1, P2, P3)".into()
+                    "no such file (a clump CSV `x_m,y_m,z_m,r_m` in metres, or P1, P2, P3)".into()
                 },
             });
         }

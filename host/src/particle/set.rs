@@ -1,4 +1,4 @@
-//! Clump files (`x,y,z,r`, metres) and shape populations: a folder of clump files, one particle
+//! Clump files (`x_m,y_m,z_m,r_m`, metres) and shape populations: a folder of clump files, one particle
 //! shape each, so the DEM can draw every particle's shape from a set.
 
 use super::{ParticleError, SphereSpec};
@@ -13,7 +13,7 @@ pub struct NamedClump {
     pub spheres: Vec<SphereSpec>,
 }
 
-/// Read one clump CSV: `x,y,z,r` rows in metres (a header line `x,y,z,r` is optional, `#` starts a
+/// Read one clump CSV: `x_m,y_m,z_m,r_m` rows in metres (a header line `x_m,y_m,z_m,r_m`, or an earlier version's `x,y,z,r`, is optional, `#` starts a
 /// comment); radii must be positive, every value finite. The format `analyse shape` writes.
 pub fn read_clump(path: &Path) -> Result<Vec<SphereSpec>, ParticleError> {
     let file = std::fs::File::open(path).map_err(|e| ParticleError::File {
@@ -46,12 +46,13 @@ pub fn parse_clump(r: impl Read, name: &str) -> Result<Vec<SphereSpec>, Particle
         )
         .map_err(|e| err(format!("line {line}: {e}")))?;
         let fields: Vec<&str> = rec.iter().collect();
-        if k == 0 && fields == ["x", "y", "z", "r"] {
+        // The header (an earlier version's `x,y,z,r` too).
+        if k == 0 && (fields == ["x_m", "y_m", "z_m", "r_m"] || fields == ["x", "y", "z", "r"]) {
             continue;
         }
         if fields.len() != 4 {
             return Err(err(format!(
-                "line {line}: expected 4 fields x,y,z,r, found {}",
+                "line {line}: expected 4 fields x_m,y_m,z_m,r_m, found {}",
                 fields.len()
             )));
         }

@@ -232,7 +232,7 @@ pub fn qualified_rows(sims: &[Simulated]) -> Vec<CollisionRow> {
 /// lens's rejection reason.
 pub fn to_table(sims: &[Simulated]) -> CollisionTable {
     let mut extra_columns: Vec<String> = EXTRA_COLUMNS.iter().map(|s| s.to_string()).collect();
-    extra_columns.extend(["rejected", "omega1", "aspect"].map(String::from));
+    extra_columns.extend(["reject_reason", "omega1_rev_s", "aspect"].map(String::from));
     let (rows, extra) = sims
         .iter()
         .map(|s| {
@@ -247,5 +247,6 @@ pub fn to_table(sims: &[Simulated]) -> CollisionTable {
         rows,
         extra_columns,
         extra,
+        ..Default::default()
     }
 }

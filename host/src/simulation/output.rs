@@ -104,6 +104,7 @@ pub fn table(results: &[(u64, ImpactStart, ImpactOutcome)]) -> CollisionTable {
             .map(|s| s.to_string())
             .collect(),
         extra,
+        ..Default::default()
     }
 }
 
@@ -135,8 +136,9 @@ pub fn summarise(
             )
         })
     };
-    for name in ["e_3d", "spin_3d"] {
-        observables.insert(name.to_string(), extra_stat(name));
+    for name in ["e_3d", "spin_3d_rev_s"] {
+        let key = crate::columns::column(name).and_then(|c| c.old.first()).unwrap_or(&name);
+        observables.insert(key.to_string(), extra_stat(name));
     }
     let mut contacts = BTreeMap::new();
     contacts.insert("ns_c".to_string(), extra_stat("contact_spheres"));
@@ -272,6 +274,7 @@ pub fn merge(dirs: &[&Path]) -> Result<(CollisionTable, Summary), OutputError> {
         rows,
         extra_columns: first.0.extra_columns.clone(),
         extra,
+        ..Default::default()
     };
     let wall: f64 = parts.iter().map(|(_, s)| s.wall_time_s).sum();
     let summary = summarise(&table, &run, None, wall);

@@ -60,7 +60,7 @@ pub enum SyntheticError {
     EmptyFrame(u16, u16),
     #[error("bit depth {0} outside 1..=16")]
     BitDepth(u8),
-    #[error("blob diameters {0:?} must be positive and increasing")]
+    #[error("blob diameters {} and {} must be positive and increasing", .0.0, .0.1)]
     Diameter((f64, f64)),
     #[error("noise standard deviation {0} is not a finite non-negative number")]
     Noise(f64),

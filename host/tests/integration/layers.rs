@@ -12,6 +12,7 @@ const LAYERS: [(&str, u8); 17] = [
     ("image", 1),
     ("experiment", 2),
     ("collisions", 2),
+    ("columns", 2),
     ("file_error", 2),
     ("report", 2),
     ("synthetic", 2),

@@ -20,6 +20,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let mut out = OutDir::prepare(&a.out, "merge", &a.dirs)?;
     let dirs: Vec<&std::path::Path> = a.dirs.iter().map(PathBuf::as_path).collect();
     let (table, summary) = merge(&dirs)?;
+    for d in &dirs {
+        if let Some(note) = rebound_host::columns::legacy_note(&d.join("collisions.csv")) {
+            eprintln!("{note}");
+        }
+    }
     write(out.path()?, &table, &summary).with_context(|| format!("writing {}", a.out.display()))?;
     out.commit()?;
     println!(

@@ -32,7 +32,10 @@ pub fn run() -> anyhow::Result<()> {
             "{:>5}  {:>9}  {:<12}  {:>5}  {:>5}/{:<5}  {:>7}  {:#04x} {note}",
             s.frame,
             s.threshold,
-            format!("{:?}", s.polarity),
+            match s.polarity {
+                rebound_shared::threshold::Polarity::DarkOnBright => "dark",
+                rebound_shared::threshold::Polarity::BrightOnDark => "bright",
+            },
             s.blobs,
             m.exact,
             f.truth.len(),

@@ -189,6 +189,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         bail!("give --measured FILE and --out DIR");
     };
     let (m, dropped) = load_counted(path, a.table.as_deref(), a.holdout)?;
+    if let Some(note) = rebound_host::columns::legacy_note(path) {
+        eprintln!("{note}");
+    }
     if let Some(d) = dropped.filter(|d| d.dropped > 0) {
         eprintln!("{}: warning: {d}", path.display());
     }

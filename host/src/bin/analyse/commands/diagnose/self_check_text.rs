@@ -7,6 +7,15 @@ fn opt(v: Option<f64>, digits: usize) -> String {
     v.map_or_else(|| "-".to_string(), |x| format!("{x:.digits$}"))
 }
 
+/// A share as a percentage, `-` when no trial counted (0 of 0 is no share, not NaN %).
+fn pct(x: f64) -> String {
+    if x.is_finite() {
+        format!("{:.0} %", 100.0 * x)
+    } else {
+        "- (no such trials)".to_string()
+    }
+}
+
 pub fn print(s: &SelfCheck) {
     let id = &s.identifiability;
     println!(
@@ -44,28 +53,28 @@ pub fn print(s: &SelfCheck) {
     println!("(* not identifiable at these sizes)");
     print!("{}", confusion_text(s));
     println!(
-        "ranked first (upper half) {:.0} % (or a rival the verdict names: {:.0} %), identified {:.0} %, none on no-effect trials {:.0} %, median held-out shrink of the gap above the noise floor {:.0} % (the true effect at its true strength: {:.0} %); of the raw gap {:.0} % (true effect: {:.0} %), {:.1} s",
-        100.0 * s.ranked_first_upper,
-        100.0 * s.first_or_rival_upper,
-        100.0 * s.identified,
-        100.0 * s.none_correct,
-        100.0 * s.median_excess_shrink,
-        100.0 * s.median_truth_excess_shrink,
-        100.0 * s.median_shrink,
-        100.0 * s.median_truth_shrink,
+        "ranked first (upper half) {} (or a rival the verdict names: {}), identified {}, none on no-effect trials {}, median held-out shrink of the gap above the noise floor {} (the true effect at its true strength: {}); of the raw gap {} (true effect: {}), {:.1} s",
+        pct(s.ranked_first_upper),
+        pct(s.first_or_rival_upper),
+        pct(s.identified),
+        pct(s.none_correct),
+        pct(s.median_excess_shrink),
+        pct(s.median_truth_excess_shrink),
+        pct(s.median_shrink),
+        pct(s.median_truth_shrink),
         s.seconds
     );
     let i = &s.identifiable;
     println!(
-        "over the {} identifiable effects ({}; the others are listed above as not identifiable from these observables): ranked first in {:.0} % of {} upper-half trials ({:.0} % counting a confusable partner as its class), identified {:.0} %, median held-out shrink above the noise floor {:.0} %, of the raw gap {:.0} % (true effect: {:.0} %)",
+        "over the {} identifiable effects ({}; the others are listed above as not identifiable from these observables): ranked first in {} of {} upper-half trials ({} counting a confusable partner as its class), identified {}, median held-out shrink above the noise floor {}, of the raw gap {} (true effect: {})",
         i.effects.len(),
         i.effects.join(", "),
-        100.0 * i.ranked_first_upper,
+        pct(i.ranked_first_upper),
         i.upper_trials,
-        100.0 * i.class_first_upper,
-        100.0 * i.identified,
-        100.0 * i.median_excess_shrink,
-        100.0 * i.median_shrink,
-        100.0 * i.median_truth_shrink
+        pct(i.class_first_upper),
+        pct(i.identified),
+        pct(i.median_excess_shrink),
+        pct(i.median_shrink),
+        pct(i.median_truth_shrink)
     );
 }
