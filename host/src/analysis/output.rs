@@ -13,19 +13,22 @@ use crate::analysis::rows::{FrameRow, FrameTotals, RecordRows, Units, write_trac
 use crate::collisions::{CollisionTable, CollisionsError};
 use crate::file_error::FileError;
 use crate::report::truth::{compare, format_truth};
+use crate::report::html;
 use crate::report::{
-    Counts, Reference, ReportError, Summary, TrendConfig, format_table, summarise, write_plots,
-    write_summary,
+    Counts, Drawn, FigureOptions, Reference, ReportError, Summary, TrendConfig, format_table,
+    plot_svgs, summarise, write_plots, write_summary,
 };
 
 /// How the report is made.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct ReportOptions {
     pub trend: TrendConfig,
     /// Published figures printed beside ours.
     pub reference: Option<&'static Reference>,
-    /// Skip the plots (faster; the numbers are the same).
+    /// Skip the plot files (faster; the numbers are the same; report.html still has its figures).
     pub no_plots: bool,
+    /// PNG resolution and the run's label for the titles.
+    pub figures: FigureOptions,
 }
 
 #[derive(Debug, Error)]
@@ -45,6 +48,8 @@ pub struct Written {
     /// The printed report (also in `report.txt`).
     pub table: String,
     pub files: Vec<PathBuf>,
+    /// Why plots that could not be drawn were not (also in report.txt and report.html).
+    pub not_drawn: Vec<String>,
 }
 
 /// The counts of `summary.json` from the frame totals, plus `extra_dropped` (e.g. a stream's
@@ -151,18 +156,45 @@ pub fn write_outputs_with_truth(
     if let Some(c) = &summary.truth {
         text.push_str(&format_truth(c));
     }
+    let label = opts.figures.label.as_deref();
+    let drawn = if opts.no_plots {
+        plot_svgs(&table, &summary, label).map_err(ReportError::from)?
+    } else {
+        write_plots(&table, &summary, dir, &opts.figures).map_err(ReportError::from)?
+    };
+    text.push_str(&not_drawn_text(&drawn));
     let path = dir.join("report.txt");
     std::fs::write(&path, &text).map_err(io(&path))?;
     files.push(path);
+    files.extend(drawn.files.iter().cloned());
 
-    if !opts.no_plots {
-        files.extend(write_plots(&table, &summary, dir).map_err(ReportError::from)?);
-    }
+    let path = dir.join("report.html");
+    let value = serde_json::to_value(&summary).map_err(FileError::json(&path))?;
+    let page = html::render(
+        &crate::report::style::title("Coefficient of restitution", label),
+        &value,
+        &html::statistics_sections(&value, &text, &drawn),
+    );
+    std::fs::write(&path, page).map_err(io(&path))?;
+    files.push(path);
     Ok(Written {
         summary,
         table: text,
         files,
+        not_drawn: drawn.not_drawn,
     })
+}
+
+/// The lines of report.txt saying which plots could not be drawn and why (empty when all were).
+pub fn not_drawn_text(drawn: &Drawn) -> String {
+    if drawn.not_drawn.is_empty() {
+        return String::new();
+    }
+    let mut s = String::from("\nplots not drawn:\n");
+    for w in &drawn.not_drawn {
+        s.push_str(&format!("  {w}\n"));
+    }
+    s
 }
 
 /// Header of `frames.csv`: the field names of [`FrameRow`], as serde writes them.

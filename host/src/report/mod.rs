@@ -7,13 +7,15 @@
 
 pub mod number;
 mod plots;
+pub mod html;
+pub mod style;
 pub mod stats;
 pub(crate) use plots::register_font;
-mod table;
+pub(crate) mod table;
 mod trend;
 pub mod truth;
 
-pub use plots::{PlotError, write_plots};
+pub use plots::{Drawn, FigureOptions, PlotError, plot_svgs, trend_label, write_plots};
 pub use table::{REFERENCES, Reference, ReferenceStat, format_table};
 pub use trend::{Bin, TrendConfig, bin_trend, cumulative};
 
@@ -32,7 +34,7 @@ use crate::report::stats::{Describe, LineFit, describe, fit_line};
 pub const OBSERVABLES: [(&str, &str); 10] = [
     ("e", "-"),
     ("en", "-"),
-    ("omega2", "1/s"),
+    ("omega2", "rev/s"),
     ("dtheta", "deg"),
     ("v1", "m/s"),
     ("v1n", "m/s"),
@@ -160,7 +162,10 @@ pub fn summarise(table: &CollisionTable, mut counts: Counts, trend: &TrendConfig
             .filter_map(|r| Some((r.get(x)?, r.get(y)?)))
             .collect();
         let bins = bin_trend(&points, trend);
-        let fit = fit_line(bins.iter().map(|b| (b.x_mean, b.y_mean)));
+        // Two points always lie on a line (R² = 1): a fit needs MIN_FIT_BINS bins to mean anything.
+        let fit = (bins.len() >= style::MIN_FIT_BINS)
+            .then(|| fit_line(bins.iter().map(|b| (b.x_mean, b.y_mean))))
+            .flatten();
         fits.insert(name.to_string(), fit);
         trends.insert(
             name.to_string(),

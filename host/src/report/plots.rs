@@ -8,24 +8,47 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use thiserror::Error;
 
+use super::style::{self, Mark};
 use super::{Summary, Trend, cumulative};
 use crate::collisions::CollisionTable;
 
 static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
-const SIZE: (u32, u32) = (800, 600);
-const COLOURS: [RGBColor; 3] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-];
+/// Figure size in layout pixels (100 dpi): the plot, then the legend strip beside it.
+const SIZE: (u32, u32) = (900, 560);
+const LEGEND_W: f64 = 250.0;
 
 #[derive(Debug, Error)]
 #[error("{path}: cannot draw plot: {message}")]
 pub struct PlotError {
     pub path: String,
     pub message: String,
+}
+
+/// How figures are written: PNG resolution and the run's label (in every title).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FigureOptions {
+    pub dpi: u32,
+    pub label: Option<String>,
+}
+
+impl Default for FigureOptions {
+    fn default() -> Self {
+        Self {
+            dpi: style::DEFAULT_DPI,
+            label: None,
+        }
+    }
+}
+
+/// What [`write_plots`] drew: the files, each figure's SVG text (for report.html), and why each
+/// figure that was not drawn could not be.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Drawn {
+    pub files: Vec<PathBuf>,
+    pub svgs: Vec<(String, String)>,
+    pub not_drawn: Vec<String>,
 }
 
 /// Registers the shipped font for PNG text (idempotent; also used by the feeder plots).
@@ -38,16 +61,16 @@ pub(crate) fn register_font() {
 }
 
 /// A plot that can be drawn on any backend.
-enum Plot<'a> {
+enum Plot {
     Cdf {
-        title: &'a str,
-        x_label: &'a str,
-        series: Vec<(&'a str, Vec<(f64, f64)>)>,
+        title: String,
+        x_label: String,
+        series: Vec<(&'static str, Vec<(f64, f64)>)>,
     },
     Trend {
-        title: &'a str,
-        x_label: &'a str,
-        trends: Vec<(&'a str, &'a Trend)>,
+        title: String,
+        x_label: String,
+        trends: Vec<(&'static str, Trend)>,
     },
 }
 
@@ -70,37 +93,68 @@ fn range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
 
 type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
-impl Plot<'_> {
-    fn has_data(&self) -> bool {
+/// The legend text of a trend: its fit, or why it has none.
+pub fn trend_label(name: &str, t: &Trend) -> String {
+    match t.fit {
+        Some(f) if t.bins.len() >= style::MIN_FIT_BINS => format!(
+            "{name}: k1 = {:.3e}, k2 = {:.3}, R² = {:.3} ({} bins)",
+            f.k1,
+            f.k2,
+            f.r2,
+            t.bins.len()
+        ),
+        _ => format!(
+            "{name}: {} bin(s), too few for a fit (needs {})",
+            t.bins.len(),
+            style::MIN_FIT_BINS
+        ),
+    }
+}
+
+impl Plot {
+    /// Why this plot has nothing to draw (`None` when it has data).
+    fn why_empty(&self) -> Option<String> {
         match self {
-            Plot::Cdf { series, .. } => series.iter().any(|s| !s.1.is_empty()),
-            Plot::Trend { trends, .. } => trends.iter().any(|t| !t.1.bins.is_empty()),
+            Plot::Cdf { series, .. } if series.iter().all(|s| s.1.is_empty()) => Some(format!(
+                "no qualified impact with a finite {}",
+                series.iter().map(|s| s.0).collect::<Vec<_>>().join(" or ")
+            )),
+            Plot::Trend { trends, .. } if trends.iter().all(|t| t.1.bins.is_empty()) => Some(
+                "no trend bin holds enough qualified impacts (--min-bin-count)".to_string(),
+            ),
+            _ => None,
         }
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, k: f64) -> DrawResult<DB> {
         root.fill(&WHITE)?;
+        let title = match self {
+            Plot::Cdf { title, .. } | Plot::Trend { title, .. } => title,
+        };
+        let area = root.titled(title, style::font(20.0, k))?;
+        let (w, _) = area.dim_in_pixel();
+        let (plot, side) = area.split_horizontally(w.saturating_sub(style::px(LEGEND_W, k)));
+        let mut entries: Vec<(String, Mark)> = Vec::new();
         match self {
             Plot::Cdf {
-                title,
-                x_label,
-                series,
+                x_label, series, ..
             } => {
                 let (x0, x1) = range(series.iter().flat_map(|s| s.1.iter().map(|p| p.0)))
                     .unwrap_or((0.0, 1.0));
-                let mut chart = ChartBuilder::on(root)
-                    .caption(*title, ("sans-serif", 22))
-                    .margin(15)
-                    .x_label_area_size(45)
-                    .y_label_area_size(60)
+                let mut chart = ChartBuilder::on(&plot)
+                    .margin(style::px(12.0, k))
+                    .x_label_area_size(style::px(48.0, k))
+                    .y_label_area_size(style::px(62.0, k))
                     .build_cartesian_2d(x0..x1, 0.0..1.0)?;
                 chart
                     .configure_mesh()
-                    .x_desc(*x_label)
-                    .y_desc("cumulative fraction Q")
+                    .x_desc(x_label.as_str())
+                    .y_desc("cumulative fraction Q (-)")
+                    .label_style(style::font(13.0, k))
+                    .axis_desc_style(style::font(15.0, k))
                     .draw()?;
-                for (i, (name, pts)) in series.iter().enumerate() {
-                    let colour = COLOURS[i % COLOURS.len()];
+                for (name, pts) in series {
+                    let look = style::observable(name);
                     // A step function: the fraction jumps at each sorted value.
                     let mut steps = Vec::with_capacity(pts.len() * 2);
                     let mut last = 0.0;
@@ -109,175 +163,221 @@ impl Plot<'_> {
                         steps.push((x, q));
                         last = q;
                     }
-                    chart
-                        .draw_series(LineSeries::new(steps, colour.stroke_width(2)))?
-                        .label(format!("{name} (n = {})", pts.len()))
-                        .legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-                        });
+                    style::draw_line(&mut chart, steps, look, k)?;
+                    entries.push((format!("{name} (n = {})", pts.len()), Mark::Line(look)));
                 }
-                chart
-                    .configure_series_labels()
-                    .position(SeriesLabelPosition::LowerRight)
-                    .background_style(WHITE.mix(0.8))
-                    .border_style(BLACK)
-                    .draw()?;
             }
             Plot::Trend {
-                title,
-                x_label,
-                trends,
+                x_label, trends, ..
             } => {
                 let bins = || trends.iter().flat_map(|t| t.1.bins.iter());
                 let (x0, x1) = range(bins().flat_map(|b| [b.x_lo, b.x_hi])).unwrap_or((0.0, 1.0));
                 let (y0, y1) = range(bins().flat_map(|b| [b.y_mean - b.y_sd, b.y_mean + b.y_sd]))
                     .unwrap_or((0.0, 1.0));
-                let mut chart = ChartBuilder::on(root)
-                    .caption(*title, ("sans-serif", 22))
-                    .margin(15)
-                    .x_label_area_size(45)
-                    .y_label_area_size(60)
+                let mut chart = ChartBuilder::on(&plot)
+                    .margin(style::px(12.0, k))
+                    .x_label_area_size(style::px(48.0, k))
+                    .y_label_area_size(style::px(62.0, k))
                     .build_cartesian_2d(x0..x1, y0..y1)?;
                 chart
                     .configure_mesh()
-                    .x_desc(*x_label)
-                    .y_desc("COR (bin mean ± sd)")
+                    .x_desc(x_label.as_str())
+                    .y_desc("COR, bin mean ± 1 sd (-)")
+                    .label_style(style::font(13.0, k))
+                    .axis_desc_style(style::font(15.0, k))
                     .draw()?;
-                for (i, (name, t)) in trends.iter().enumerate() {
-                    let colour = COLOURS[i % COLOURS.len()];
+                for (name, t) in trends {
+                    let look = style::observable(name);
+                    let c = look.colour;
                     chart.draw_series(t.bins.iter().map(|b| {
                         PathElement::new(
                             vec![(b.x_mean, b.y_mean - b.y_sd), (b.x_mean, b.y_mean + b.y_sd)],
-                            colour.stroke_width(1),
+                            c.stroke_width(style::px(1.0, k)),
                         )
                     }))?;
-                    let label = match t.fit {
-                        Some(f) => format!(
-                            "{name}: k1 = {:.3e}, k2 = {:.3}, R² = {:.3}",
-                            f.k1, f.k2, f.r2
-                        ),
-                        None => format!("{name}: no fit"),
-                    };
-                    chart
-                        .draw_series(
-                            t.bins
-                                .iter()
-                                .map(|b| Circle::new((b.x_mean, b.y_mean), 5, colour.filled())),
-                        )?
-                        .label(label)
-                        .legend(move |(x, y)| Circle::new((x + 10, y), 5, colour.filled()));
-                    if let Some(f) = t.fit {
-                        chart.draw_series(LineSeries::new(
-                            [x0, x1].map(|x| (x, f.k1 * x + f.k2)),
-                            colour.stroke_width(2),
-                        ))?;
+                    chart.draw_series(
+                        t.bins
+                            .iter()
+                            .map(|b| Circle::new((b.x_mean, b.y_mean), style::px(5.0, k), c.filled())),
+                    )?;
+                    entries.push((format!("{name}: bin means"), Mark::Dot(c)));
+                    match t.fit {
+                        Some(f) if t.bins.len() >= style::MIN_FIT_BINS => {
+                            style::draw_line(
+                                &mut chart,
+                                vec![(x0, f.k1 * x0 + f.k2), (x1, f.k1 * x1 + f.k2)],
+                                look,
+                                k,
+                            )?;
+                            entries.push((trend_label(name, t), Mark::Line(look)));
+                        }
+                        _ => entries.push((trend_label(name, t), Mark::Dot(c))),
                     }
                 }
-                chart
-                    .configure_series_labels()
-                    .position(SeriesLabelPosition::UpperRight)
-                    .background_style(WHITE.mix(0.8))
-                    .border_style(BLACK)
-                    .draw()?;
+                entries.push(("bars: ± 1 sd of the bin".into(), Mark::Bar(BLACK)));
             }
         }
+        style::legend(&side, &entries, k)?;
         root.present()
     }
 
-    /// Write `<stem>.svg` and `<stem>.png` into `dir`.
-    fn save(&self, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, PlotError> {
+    fn svg(&self) -> Result<String, String> {
+        let mut text = String::new();
+        {
+            let root = SVGBackend::with_string(&mut text, SIZE).into_drawing_area();
+            self.draw(&root, 1.0).map_err(|e| e.to_string())?;
+        }
+        Ok(text)
+    }
+
+    /// Write `<stem>.svg` and `<stem>.png` into `dir`; the SVG's text.
+    fn save(
+        &self,
+        dir: &Path,
+        stem: &str,
+        dpi: u32,
+        files: &mut Vec<PathBuf>,
+    ) -> Result<String, PlotError> {
         let svg = dir.join(format!("{stem}.svg"));
         let png = dir.join(format!("{stem}.png"));
         let err = |p: &Path| {
             let path = p.display().to_string();
             move |e: String| PlotError { path, message: e }
         };
+        let text = self.svg().map_err(err(&svg))?;
+        std::fs::write(&svg, &text).map_err(|e| err(&svg)(e.to_string()))?;
         {
-            let root = SVGBackend::new(&svg, SIZE).into_drawing_area();
-            self.draw(&root).map_err(|e| err(&svg)(e.to_string()))?;
+            let k = style::scale(dpi);
+            let size = (style::px(f64::from(SIZE.0), k), style::px(f64::from(SIZE.1), k));
+            let root = BitMapBackend::new(&png, size).into_drawing_area();
+            self.draw(&root, k).map_err(|e| err(&png)(e.to_string()))?;
         }
-        {
-            let root = BitMapBackend::new(&png, SIZE).into_drawing_area();
-            self.draw(&root).map_err(|e| err(&png)(e.to_string()))?;
-        }
-        Ok(vec![svg, png])
+        files.extend([svg, png]);
+        Ok(text)
     }
 }
 
-/// Draw every plot that has data into `dir` (SVG and PNG each); the files written.
-///
-/// - `cdf_cor`: e and en (Figure 5); `cdf_omega2` (Figure 6); `cdf_dtheta` (Figure 8);
-/// - `trend_omega2`: en and e against omega2 (Figure 7); `trend_dtheta` (Figure 9).
-pub fn write_plots(
-    table: &CollisionTable,
-    summary: &Summary,
-    dir: &Path,
-) -> Result<Vec<PathBuf>, PlotError> {
-    register_font();
+fn plots_of(table: &CollisionTable, summary: &Summary, label: Option<&str>) -> Vec<(&'static str, Plot)> {
     let q = |name: &str| cumulative(table.qualified().filter_map(|r| r.get(name)));
-    let trend = |name: &str| summary.trends.get(name);
+    let trend = |name: &str| summary.trends.get(name).cloned();
+    let t = |what: &str| style::title(what, label);
     let mut plots = vec![
         (
             "cdf_cor",
             Plot::Cdf {
-                title: "Coefficients of restitution",
-                x_label: "e, en",
+                title: t("Coefficients of restitution e and en"),
+                x_label: "e = |v2|/|v1|, en = v2n/v1n (-)".into(),
                 series: vec![("e", q("e")), ("en", q("en"))],
             },
         ),
         (
             "cdf_omega2",
             Plot::Cdf {
-                title: "Rotational speed after impact",
-                x_label: "ω2 = ω/2π [1/s]",
+                title: t("Rotational speed after impact"),
+                x_label: style::axis_label("omega2"),
                 series: vec![("omega2", q("omega2"))],
             },
         ),
         (
             "cdf_dtheta",
             Plot::Cdf {
-                title: "Change of angle",
-                x_label: "Δθ = |θ2 - θ1| [deg]",
+                title: t("Change of angle"),
+                x_label: style::axis_label("dtheta"),
                 series: vec![("dtheta", q("dtheta"))],
             },
         ),
     ];
-    for (stem, title, x_label, en, e) in [
+    for (stem, title, x, en, e) in [
         (
             "trend_omega2",
             "COR against rotational speed after impact",
-            "ω2 [1/s]",
+            "omega2",
             "en_vs_omega2",
             "e_vs_omega2",
         ),
         (
             "trend_dtheta",
             "COR against change of angle",
-            "Δθ [deg]",
+            "dtheta",
             "en_vs_dtheta",
             "e_vs_dtheta",
         ),
     ] {
-        let trends: Vec<(&str, &Trend)> = [("en", trend(en)), ("e", trend(e))]
+        let trends: Vec<(&'static str, Trend)> = [("e", trend(e)), ("en", trend(en))]
             .into_iter()
             .filter_map(|(n, t)| Some((n, t?)))
             .collect();
         plots.push((
             stem,
             Plot::Trend {
-                title,
-                x_label,
+                title: t(title),
+                x_label: style::axis_label(x),
                 trends,
             },
         ));
     }
-    let mut written = Vec::new();
-    for (stem, plot) in &plots {
-        if plot.has_data() {
-            written.extend(plot.save(dir, stem)?);
+    plots
+}
+
+/// `why`, or that no impact qualified at all when none did.
+fn qualified_note(table: &CollisionTable, why: String) -> String {
+    if table.qualified().next().is_none() {
+        format!(
+            "no impact qualified (0 of {}; the rejection reasons are in report.txt)",
+            table.rows.len()
+        )
+    } else {
+        why
+    }
+}
+
+/// Every plot that has data as SVG text (for report.html, nothing written), and why the others
+/// could not be drawn.
+pub fn plot_svgs(
+    table: &CollisionTable,
+    summary: &Summary,
+    label: Option<&str>,
+) -> Result<Drawn, PlotError> {
+    register_font();
+    let mut drawn = Drawn::default();
+    for (stem, plot) in plots_of(table, summary, label) {
+        match plot.why_empty() {
+            Some(why) => drawn.not_drawn.push(format!("{stem}: {}", qualified_note(table, why))),
+            None => {
+                let svg = plot.svg().map_err(|message| PlotError {
+                    path: format!("{stem}.svg"),
+                    message,
+                })?;
+                drawn.svgs.push((stem.to_string(), svg));
+            }
         }
     }
-    Ok(written)
+    Ok(drawn)
+}
+
+/// Draw every plot that has data into `dir` (SVG and PNG each at `opts.dpi`); what was drawn and
+/// why any plot was not.
+///
+/// - `cdf_cor`: e and en (Figure 5); `cdf_omega2` (Figure 6); `cdf_dtheta` (Figure 8);
+/// - `trend_omega2`: e and en against omega2 (Figure 7); `trend_dtheta` (Figure 9).
+pub fn write_plots(
+    table: &CollisionTable,
+    summary: &Summary,
+    dir: &Path,
+    opts: &FigureOptions,
+) -> Result<Drawn, PlotError> {
+    register_font();
+    let mut drawn = Drawn::default();
+    for (stem, plot) in plots_of(table, summary, opts.label.as_deref()) {
+        match plot.why_empty() {
+            Some(why) => drawn.not_drawn.push(format!("{stem}: {}", qualified_note(table, why))),
+            None => {
+                let svg = plot.save(dir, stem, opts.dpi, &mut drawn.files)?;
+                drawn.svgs.push((stem.to_string(), svg));
+            }
+        }
+    }
+    Ok(drawn)
 }
 
 #[cfg(test)]

@@ -89,7 +89,7 @@ impl Reference {
 }
 
 /// `x` with about `sig` significant digits, fixed notation for ordinary magnitudes.
-fn sig(x: f64, digits: i32) -> String {
+pub(crate) fn sig(x: f64, digits: i32) -> String {
     if !x.is_finite() {
         return format!("{x}");
     }
@@ -120,7 +120,7 @@ pub fn format_table(s: &Summary, reference: Option<&Reference>) -> String {
     );
     let _ = write!(
         out,
-        "{:<10} {:<4} {:>6} {:>10} {:>8} {:>10} {:>7}",
+        "{:<10} {:<5} {:>6} {:>10} {:>8} {:>10} {:>7}",
         "observable", "unit", "n", "mean", "cv%", "x50", "span"
     );
     if let Some(r) = reference {
@@ -135,7 +135,7 @@ pub fn format_table(s: &Summary, reference: Option<&Reference>) -> String {
         let d = s.observables.get(name).copied().flatten();
         let _ = write!(
             out,
-            "{:<10} {:<4} {:>6} {:>10} {:>8} {:>10} {:>7}",
+            "{:<10} {:<5} {:>6} {:>10} {:>8} {:>10} {:>7}",
             name,
             unit,
             d.map_or(0, |d| d.n),
@@ -174,12 +174,27 @@ pub fn format_table(s: &Summary, reference: Option<&Reference>) -> String {
             opt(fit.map(|f| f.k1)),
             opt(fit.map(|f| f.k2)),
             fit.map_or_else(|| "-".into(), |f| format!("{:.3}", f.r2)),
-            fit.map_or(0, |f| f.n),
+            s.trends.get(name).map_or(0, |t| t.bins.len()),
         );
         if let Some((_, k1, k2, r2)) = reference.and_then(|r| r.fits.iter().find(|f| f.0 == name)) {
             let _ = write!(out, " | {:>11} {:>9} {:>7.3}", sig(*k1, 4), sig(*k2, 4), r2);
         }
         out.push('\n');
+    }
+    let few: Vec<String> = TRENDS
+        .iter()
+        .filter_map(|(name, _, _)| {
+            let n = s.trends.get(*name)?.bins.len();
+            (n > 0 && n < crate::report::style::MIN_FIT_BINS).then(|| format!("{name} ({n})"))
+        })
+        .collect();
+    if !few.is_empty() {
+        let _ = writeln!(
+            out,
+            "warning: trends from fewer than {} bins are not fitted (drawn as points only): {}",
+            crate::report::style::MIN_FIT_BINS,
+            few.join(", ")
+        );
     }
     let _ = writeln!(
         out,

@@ -11,7 +11,7 @@ use rebound_host::analysis::output::{ReportOptions, Written};
 use rebound_host::analysis::rows::Units;
 use rebound_host::experiment::JIANG2019;
 use rebound_host::limits;
-use rebound_host::report::{REFERENCES, Reference, TrendConfig};
+use rebound_host::report::{FigureOptions, REFERENCES, Reference, TrendConfig};
 
 #[derive(Debug, Args)]
 pub struct UnitArgs {
@@ -60,9 +60,40 @@ pub struct ReportArgs {
     /// Published figures to print beside ours: tablet, glass or none.
     #[arg(long, value_enum, default_value = "tablet")]
     pub reference: ReferenceArg,
-    /// Do not draw the plots.
+    /// Do not write the plot files (report.html still has its figures).
     #[arg(long)]
     pub no_plots: bool,
+    #[command(flatten)]
+    pub figures: FigureArgs,
+}
+
+/// How figures are drawn (every command that writes PNGs).
+#[derive(Debug, Args)]
+pub struct FigureArgs {
+    /// Resolution of the PNG figures, dots per inch (the SVGs are resolution-free).
+    #[arg(long, default_value_t = rebound_host::report::style::DEFAULT_DPI)]
+    pub dpi: u32,
+    /// The run's name in every figure title and in report.html [default: the --out folder's name].
+    #[arg(long)]
+    pub label: Option<String>,
+}
+
+impl FigureArgs {
+    /// The figure options for a run writing into `out`.
+    pub fn options(&self, out: &std::path::Path) -> Result<FigureOptions> {
+        let (lo, hi) = rebound_host::report::style::DPI_RANGE;
+        if !(lo..=hi).contains(&self.dpi) {
+            bail!("--dpi {}: give {lo} to {hi} dots per inch", self.dpi);
+        }
+        let label = self.label.clone().or_else(|| {
+            let p = crate::args::out::resolved(out);
+            p.file_name().map(|n| n.to_string_lossy().into_owned())
+        });
+        Ok(FigureOptions {
+            dpi: self.dpi,
+            label,
+        })
+    }
 }
 
 /// `--reference`: a published set of figures by the library's key (`report::REFERENCES`), or
@@ -92,6 +123,9 @@ impl ReportArgs {
     /// What an analysis wrote into `--out`: the table on stdout, the count of files on stderr.
     pub fn print(&self, written: &Written) {
         print!("{}", written.table);
+        for why in &written.not_drawn {
+            eprintln!("plot not drawn: {why}");
+        }
         eprintln!(
             "wrote {} files into {}",
             written.files.len(),
@@ -116,6 +150,7 @@ impl ReportArgs {
             },
             reference: self.reference.0,
             no_plots: self.no_plots,
+            figures: self.figures.options(&self.out)?,
         })
     }
 }
