@@ -1,10 +1,11 @@
-//! Plots of a diagnosis as SVG: per observable the CDFs of the measured, the baseline and the
-//! baseline-plus-best-effect impacts, and the shift function of the observable with the largest
-//! gap, as SVG and PNG. Text needs a font for its layout: DejaVu Sans from host/assets (or the
-//! system's copy) is registered once; without one the plots are drawn without text.
+//! Plots of a diagnosis as SVG and PNG: per observable the CDFs of the measured, the baseline and
+//! the baseline-plus-best-effect impacts, and the shift function of the observable with the
+//! largest gap. The look (colours, line styles, units, legend beside the plot, PNG resolution) is
+//! the one of every figure (`report::style`); text is drawn in the font compiled into the tool.
 
 use std::path::Path;
 
+use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::DiagnoseError;
@@ -12,28 +13,15 @@ use super::distance::Decile;
 use super::measured::value;
 use super::{Diagnosis, Samples};
 use crate::collisions::CollisionRow;
+use crate::report::FigureOptions;
 use crate::report::stats::sorted_finite;
+use crate::report::style::{self, Look, Mark};
 
 type PlotResult = Result<(), Box<dyn std::error::Error>>;
-type Series<'a> = (&'a str, Vec<(f64, f64)>, RGBColor);
 
-/// Register DejaVu Sans as "sans-serif" once; false when no font file is found.
-pub fn font_available() -> bool {
-    static FONT: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    *FONT.get_or_init(|| {
-        let candidates = [
-            concat!(env!("CARGO_MANIFEST_DIR"), "/assets/DejaVuSans.ttf"),
-            "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
-        ];
-        candidates.iter().any(|p| match std::fs::read(p) {
-            Ok(bytes) => {
-                let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-                plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).is_ok()
-            }
-            Err(_) => false,
-        })
-    })
-}
+/// Figure size in layout pixels (100 dpi): plot, then the legend strip.
+const SIZE: (u32, u32) = (860, 440);
+const LEGEND_W: f64 = 230.0;
 
 fn cdf(rows: &[CollisionRow], name: &str) -> Vec<(f64, f64)> {
     let v = sorted_finite(rows.iter().map(|r| value(r, name)));
@@ -44,43 +32,67 @@ fn cdf(rows: &[CollisionRow], name: &str) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// CDF plot of observable `name` into `path`.
-pub fn cdf_plot(path: &Path, name: &str, s: &Samples, measured_x50: Option<f64>) -> PlotResult {
+/// Draw `draw` into `path` (SVG, or PNG at `dpi`); the SVG's text when `path` is an SVG.
+fn save(
+    path: &Path,
+    dpi: u32,
+    draw: &dyn Fn(&DrawingArea<SVGBackend<'_>, Shift>, f64) -> PlotResult,
+    draw_png: &dyn Fn(&DrawingArea<BitMapBackend<'_>, Shift>, f64) -> PlotResult,
+) -> PlotResult {
     if path.extension().is_some_and(|e| e == "png") {
-        cdf_on(
-            BitMapBackend::new(path, (640, 420)).into_drawing_area(),
-            name,
-            s,
-            measured_x50,
-        )
+        let k = style::scale(dpi);
+        let size = (
+            style::px(f64::from(SIZE.0), k),
+            style::px(f64::from(SIZE.1), k),
+        );
+        draw_png(&BitMapBackend::new(path, size).into_drawing_area(), k)
     } else {
-        cdf_on(
-            SVGBackend::new(path, (640, 420)).into_drawing_area(),
-            name,
-            s,
-            measured_x50,
-        )
+        draw(&SVGBackend::new(path, SIZE).into_drawing_area(), 1.0)
     }
 }
 
-fn cdf_on<DB: DrawingBackend>(
-    root: DrawingArea<DB, plotters::coord::Shift>,
+/// CDF plot of observable `name` into `path` (`.svg` or `.png`).
+pub fn cdf_plot(
+    path: &Path,
     name: &str,
     s: &Samples,
     measured_x50: Option<f64>,
+    fig: &FigureOptions,
+) -> PlotResult {
+    let label = fig.label.as_deref();
+    save(
+        path,
+        fig.dpi,
+        &|root, k| cdf_on(root, name, s, measured_x50, label, k),
+        &|root, k| cdf_on(root, name, s, measured_x50, label, k),
+    )
+}
+
+fn cdf_on<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    name: &str,
+    s: &Samples,
+    measured_x50: Option<f64>,
+    label: Option<&str>,
+    k: f64,
 ) -> PlotResult
 where
     DB::ErrorType: 'static,
 {
-    let text = font_available();
-    let series: Vec<Series<'_>> = [
-        ("measured", cdf(&s.measured, name), BLACK),
-        ("baseline", cdf(&s.baseline, name), RGBColor(200, 60, 40)),
-        (
-            s.best_label.as_str(),
-            cdf(&s.best, name),
-            RGBColor(40, 90, 200),
-        ),
+    crate::report::register_font();
+    let obs = style::observable(name);
+    let baseline = Look {
+        dashed: true,
+        ..obs
+    };
+    let best = Look {
+        dashed: false,
+        ..obs
+    };
+    let series: Vec<(String, Vec<(f64, f64)>, Look)> = [
+        ("measured".to_string(), cdf(&s.measured, name), style::MEASURED),
+        ("baseline (simulated)".to_string(), cdf(&s.baseline, name), baseline),
+        (format!("baseline + {}", s.best_label), cdf(&s.best, name), best),
     ]
     .into_iter()
     .filter(|x| !x.1.is_empty())
@@ -95,66 +107,66 @@ where
         return Ok(());
     }
     root.fill(&WHITE)?;
-    let mut builder = ChartBuilder::on(&root);
-    builder.margin(10);
-    if text {
-        builder
-            .caption(format!("CDF of {name}"), ("sans-serif", 20))
-            .x_label_area_size(35)
-            .y_label_area_size(45);
-    }
-    let mut chart = builder.build_cartesian_2d(lo..hi, 0.0..1.0)?;
-    if text {
-        chart.configure_mesh().x_desc(name).y_desc("F").draw()?;
-    } else {
-        chart.configure_mesh().x_labels(0).y_labels(0).draw()?;
-    }
-    for (label, pts, color) in series {
-        chart
-            .draw_series(LineSeries::new(pts, color.stroke_width(2)))?
-            .label(label.to_string())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-            });
+    let area = root.margin((8.0 * k) as i32, 0, 0, 0).titled(
+        &style::title(&format!("CDF of {name}"), label),
+        style::font(19.0, k),
+    )?;
+    let (w, _) = area.dim_in_pixel();
+    let (plot, side) = area.split_horizontally(w.saturating_sub(style::px(LEGEND_W, k)));
+    let mut chart = ChartBuilder::on(&plot)
+        .margin(style::px(10.0, k))
+        .x_label_area_size(style::px(44.0, k))
+        .y_label_area_size(style::px(58.0, k))
+        .build_cartesian_2d(lo..hi, 0.0..1.0)?;
+    chart
+        .configure_mesh()
+        .x_desc(style::axis_label(name))
+        .y_desc("cumulative fraction F (-)")
+        .label_style(style::font(12.0, k))
+        .axis_desc_style(style::font(14.0, k))
+        .draw()?;
+    let mut entries = Vec::new();
+    for (text, pts, look) in series {
+        entries.push((format!("{text}\n(n = {})", pts.len()), Mark::Line(look)));
+        style::draw_line(&mut chart, pts, look, k)?;
     }
     if let Some(x) = measured_x50 {
-        chart
-            .draw_series(std::iter::once(Circle::new((x, 0.5), 5, BLACK.filled())))?
-            .label("measured x50")
-            .legend(|(x, y)| Circle::new((x + 10, y), 4, BLACK.filled()));
+        chart.draw_series(std::iter::once(Circle::new(
+            (x, 0.5),
+            style::px(5.0, k),
+            BLACK.filled(),
+        )))?;
+        entries.push(("measured x50 (summary)".into(), Mark::Dot(BLACK)));
     }
-    if text {
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()?;
-    }
+    style::legend(&side, &entries, k)?;
     root.present()?;
     Ok(())
 }
 
-/// Shift function (simulated minus measured deciles with intervals) into `path`.
-pub fn shift_plot(path: &Path, name: &str, d: &[Decile]) -> PlotResult {
-    if path.extension().is_some_and(|e| e == "png") {
-        shift_on(
-            BitMapBackend::new(path, (640, 420)).into_drawing_area(),
-            name,
-            d,
-        )
-    } else {
-        shift_on(
-            SVGBackend::new(path, (640, 420)).into_drawing_area(),
-            name,
-            d,
-        )
-    }
+/// Shift function (simulated minus measured deciles with their 90 % bootstrap intervals).
+pub fn shift_plot(path: &Path, name: &str, d: &[Decile], fig: &FigureOptions) -> PlotResult {
+    let label = fig.label.as_deref();
+    save(
+        path,
+        fig.dpi,
+        &|root, k| shift_on(root, name, d, label, k),
+        &|root, k| shift_on(root, name, d, label, k),
+    )
+}
+
+/// The unit of an observable's axis label ("rev/s" of "... (rev/s)").
+fn unit_of(name: &str) -> String {
+    let l = style::axis_label(name);
+    l.rfind('(')
+        .map_or("-".into(), |i| l[i + 1..].trim_end_matches(')').to_string())
 }
 
 fn shift_on<DB: DrawingBackend>(
-    root: DrawingArea<DB, plotters::coord::Shift>,
+    root: &DrawingArea<DB, Shift>,
     name: &str,
     d: &[Decile],
+    label: Option<&str>,
+    k: f64,
 ) -> PlotResult
 where
     DB::ErrorType: 'static,
@@ -162,65 +174,70 @@ where
     if d.is_empty() {
         return Ok(());
     }
-    let text = font_available();
+    crate::report::register_font();
+    let colour = style::observable(name).colour;
     let lo = d.iter().map(|x| x.lo).fold(0.0f64, f64::min);
     let hi = d.iter().map(|x| x.hi).fold(0.0f64, f64::max);
     let pad = 0.1 * (hi - lo).max(1e-9);
     root.fill(&WHITE)?;
-    let mut builder = ChartBuilder::on(&root);
-    builder.margin(10);
-    if text {
-        builder
-            .caption(
-                format!("shift function of {name} (baseline - measured)"),
-                ("sans-serif", 18),
-            )
-            .x_label_area_size(35)
-            .y_label_area_size(55);
-    }
-    let mut chart = builder.build_cartesian_2d(0.0..1.0, (lo - pad)..(hi + pad))?;
-    if text {
-        chart
-            .configure_mesh()
-            .x_desc("decile")
-            .y_desc("difference")
-            .draw()?;
-    } else {
-        chart.configure_mesh().x_labels(0).y_labels(0).draw()?;
-    }
-    chart.draw_series(LineSeries::new([(0.0, 0.0), (1.0, 0.0)], BLACK.mix(0.5)))?;
+    let area = root.margin((8.0 * k) as i32, 0, 0, 0).titled(
+        &style::title(&format!("Shift function of {name}"), label),
+        style::font(19.0, k),
+    )?;
+    let (w, _) = area.dim_in_pixel();
+    let (plot, side) = area.split_horizontally(w.saturating_sub(style::px(LEGEND_W, k)));
+    let mut chart = ChartBuilder::on(&plot)
+        .margin(style::px(10.0, k))
+        .x_label_area_size(style::px(44.0, k))
+        .y_label_area_size(style::px(66.0, k))
+        .build_cartesian_2d(0.0..1.0, (lo - pad)..(hi + pad))?;
+    chart
+        .configure_mesh()
+        .x_desc("quantile of the measured distribution (-)")
+        .y_desc(format!("baseline - measured ({})", unit_of(name)))
+        .label_style(style::font(12.0, k))
+        .axis_desc_style(style::font(14.0, k))
+        .draw()?;
+    chart.draw_series(LineSeries::new(
+        [(0.0, 0.0), (1.0, 0.0)],
+        BLACK.mix(0.5).stroke_width(style::px(1.0, k)),
+    ))?;
     chart.draw_series(d.iter().map(|x| {
         PathElement::new(
             vec![(x.q, x.lo), (x.q, x.hi)],
-            RGBColor(200, 60, 40).stroke_width(2),
+            colour.stroke_width(style::px(2.0, k)),
         )
     }))?;
     chart.draw_series(
         d.iter()
-            .map(|x| Circle::new((x.q, x.diff), 4, RGBColor(200, 60, 40).filled())),
+            .map(|x| Circle::new((x.q, x.diff), style::px(4.0, k), colour.filled())),
+    )?;
+    style::legend(
+        &side,
+        &[
+            ("decile difference".into(), Mark::Dot(colour)),
+            ("90 % bootstrap interval".into(), Mark::Bar(colour)),
+        ],
+        k,
     )?;
     root.present()?;
     Ok(())
 }
 
-/// All plots of a diagnosis into `dir`; returns the file names written.
+/// All plots of a diagnosis into `dir` (SVG and PNG); returns the file names written.
 pub fn plots(
     dir: &Path,
     d: &Diagnosis,
     s: &Samples,
     summary_x50: &[(String, f64)],
+    fig: &FigureOptions,
 ) -> Result<Vec<String>, DiagnoseError> {
     let mut names = Vec::new();
-    let exts: &[&str] = if font_available() {
-        &["svg", "png"]
-    } else {
-        &["svg"]
-    };
-    for ext in exts {
+    for ext in ["svg", "png"] {
         for o in &d.observables {
             let f = format!("cdf_{o}.{ext}");
             let x50 = summary_x50.iter().find(|x| &x.0 == o).map(|x| x.1);
-            cdf_plot(&dir.join(&f), o, s, x50).map_err(|e| DiagnoseError::Plot {
+            cdf_plot(&dir.join(&f), o, s, x50, fig).map_err(|e| DiagnoseError::Plot {
                 file: f.clone(),
                 message: e.to_string(),
             })?;
@@ -228,7 +245,7 @@ pub fn plots(
         }
         if let Some(w) = d.where_.iter().find(|w| !w.shift.is_empty()) {
             let f = format!("shift_{}.{ext}", w.observable);
-            shift_plot(&dir.join(&f), &w.observable, &w.shift).map_err(|e| {
+            shift_plot(&dir.join(&f), &w.observable, &w.shift, fig).map_err(|e| {
                 DiagnoseError::Plot {
                     file: f.clone(),
                     message: e.to_string(),

@@ -7,9 +7,23 @@ use super::DiagnoseError;
 use super::plot::plots;
 use super::{Diagnosis, Samples};
 use crate::file_error::FileError;
+use crate::report::FigureOptions;
+use crate::report::html::{self, Block, Section};
+use crate::report::style;
 
-/// Write `diagnosis.json`, `report.md` and the SVG plots into `dir` (created if missing).
+/// Write `diagnosis.json`, `report.md`, `report.html` and the plots into `dir` (created if
+/// missing), with the default figure options.
 pub fn write_outputs(dir: &Path, d: &Diagnosis, s: &Samples) -> Result<(), DiagnoseError> {
+    write_outputs_with(dir, d, s, &FigureOptions::default())
+}
+
+/// [`write_outputs`] with the figures' resolution and label.
+pub fn write_outputs_with(
+    dir: &Path,
+    d: &Diagnosis,
+    s: &Samples,
+    fig: &FigureOptions,
+) -> Result<(), DiagnoseError> {
     let io = FileError::io;
     std::fs::create_dir_all(dir).map_err(io(dir))?;
     let path = dir.join("diagnosis.json");
@@ -21,10 +35,56 @@ pub fn write_outputs(dir: &Path, d: &Diagnosis, s: &Samples) -> Result<(), Diagn
         .filter(|w| w.condition == "statistic x50")
         .filter_map(|w| w.measured.map(|m| (w.observable.clone(), m)))
         .collect();
-    let figures = plots(dir, d, s, &x50)?;
+    let figures = plots(dir, d, s, &x50, fig)?;
     let path = dir.join("report.md");
-    std::fs::write(&path, markdown(d, &figures)).map_err(io(&path))?;
+    let md = markdown(d, &figures);
+    std::fs::write(&path, &md).map_err(io(&path))?;
+    let path = dir.join("report.html");
+    let value = serde_json::to_value(d).map_err(FileError::json(&path))?;
+    let page = html_page(dir, d, &value, &md, &figures, fig.label.as_deref())?;
+    std::fs::write(&path, page).map_err(io(&path))?;
     Ok(())
+}
+
+/// report.html of a diagnosis: the verdict, the gap per observable, the figures inline, the
+/// readable report and the provenance of `value` (the diagnosis.json value) when it has one.
+fn html_page(
+    dir: &Path,
+    d: &Diagnosis,
+    value: &serde_json::Value,
+    md: &str,
+    figures: &[String],
+    label: Option<&str>,
+) -> Result<String, DiagnoseError> {
+    let mut result = vec![Block::Pre(short(d))];
+    if let Some(t) = value
+        .pointer("/gap/per_observable")
+        .and_then(|v| html::object_table(v, "observable"))
+    {
+        result.push(Block::Text("Gap per observable:".into()));
+        result.push(t);
+    }
+    let mut figs = Vec::new();
+    for f in figures.iter().filter(|f| f.ends_with(".svg")) {
+        let path = dir.join(f);
+        let svg = std::fs::read_to_string(&path).map_err(FileError::io(&path))?;
+        figs.push(Block::Figure {
+            caption: f.clone(),
+            svg,
+        });
+    }
+    if figs.is_empty() {
+        figs.push(Block::Text("No figure could be drawn (no finite values).".into()));
+    }
+    Ok(html::render(
+        &style::title("Sim-to-real diagnosis", label),
+        value,
+        &[
+            Section::new("Result", result),
+            Section::new("Figures", figs),
+            Section::new("Report", vec![Block::Pre(md.to_string())]),
+        ],
+    ))
 }
 
 fn pct(x: f64) -> String {

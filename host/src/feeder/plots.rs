@@ -7,6 +7,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::sim::Sample;
+use crate::report::FigureOptions;
+use crate::report::style::{self, Look, Mark};
 
 #[derive(Debug, thiserror::Error)]
 #[error("{path}: cannot draw plot: {message}")]
@@ -15,14 +17,32 @@ pub struct PlotError {
     pub message: String,
 }
 
-type Series<'a> = (&'a str, RGBColor, Box<dyn Fn(&Sample) -> f64 + 'a>);
+type Series<'a> = (&'a str, Look, Box<dyn Fn(&Sample) -> f64 + 'a>);
 
+/// Figure size in layout pixels (100 dpi): four panels, each with its legend beside it.
+const SIZE: (u32, u32) = (1000, 1240);
+const LEGEND_W: f64 = 230.0;
+
+/// The controller's own series: blue, solid; what it aims at: red, dashed (as e and en elsewhere,
+/// one look per quantity in every panel).
+const CONTROLLER: Look = Look {
+    colour: RGBColor(31, 119, 180),
+    dashed: false,
+};
+const TARGET: Look = Look {
+    colour: RGBColor(214, 39, 40),
+    dashed: true,
+};
+
+#[allow(clippy::too_many_arguments)]
 fn panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     samples: &[Sample],
+    title: &str,
     y_label: &str,
     series: &[Series<'_>],
     fixed: &[(&str, f64)],
+    k: f64,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let t1 = samples.last().map_or(1.0, |s| s.t_s).max(1e-3);
     let mut hi = fixed.iter().map(|f| f.1).fold(0.0f64, f64::max);
@@ -42,35 +62,38 @@ fn panel<DB: DrawingBackend>(
         0.0
     };
     let hi = if hi > lo { hi * 1.05 } else { lo + 1.0 };
-    let mut chart = ChartBuilder::on(area)
-        .margin(8)
-        .x_label_area_size(32)
-        .y_label_area_size(56)
+    let area = area
+        .margin((6.0 * k) as i32, 0, 0, 0)
+        .titled(title, style::font(16.0, k))?;
+    let (w, _) = area.dim_in_pixel();
+    let (plot, side) = area.split_horizontally(w.saturating_sub(style::px(LEGEND_W, k)));
+    let mut chart = ChartBuilder::on(&plot)
+        .margin(style::px(8.0, k))
+        .x_label_area_size(style::px(36.0, k))
+        .y_label_area_size(style::px(60.0, k))
         .build_cartesian_2d(0.0..t1, lo..hi)?;
     chart
         .configure_mesh()
         .x_desc("time (s)")
         .y_desc(y_label)
+        .label_style(style::font(12.0, k))
+        .axis_desc_style(style::font(13.0, k))
         .draw()?;
-    for (name, colour, f) in series {
-        let c = *colour;
-        chart
-            .draw_series(LineSeries::new(samples.iter().map(|s| (s.t_s, f(s))), c))?
-            .label(*name)
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], c));
+    let mut entries = Vec::new();
+    for (name, look, f) in series {
+        style::draw_line(
+            &mut chart,
+            samples.iter().map(|s| (s.t_s, f(s))).collect(),
+            *look,
+            k,
+        )?;
+        entries.push((name.to_string(), Mark::Line(*look)));
     }
     for (name, v) in fixed {
-        chart
-            .draw_series(LineSeries::new([(0.0, *v), (t1, *v)], BLACK.mix(0.5)))?
-            .label(*name)
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 16, y)], BLACK.mix(0.5)));
+        style::draw_line(&mut chart, vec![(0.0, *v), (t1, *v)], style::REFERENCE, k)?;
+        entries.push((name.to_string(), Mark::Line(style::REFERENCE)));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()?;
-    Ok(())
+    style::legend(&side, &entries, k)
 }
 
 fn draw<DB: DrawingBackend>(
@@ -78,79 +101,102 @@ fn draw<DB: DrawingBackend>(
     ctrl: &[Sample],
     best: Option<(f64, f64)>,
     ceiling: f64,
+    title: &str,
+    k: f64,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     root.fill(&WHITE)?;
+    let root = root
+        .margin((8.0 * k) as i32, 0, 0, 0)
+        .titled(title, style::font(20.0, k))?;
     let areas = root.split_evenly((4, 1));
-    let blue = RGBColor(31, 119, 180);
-    let red = RGBColor(214, 39, 40);
     if let [a, b, c, d] = areas.as_slice() {
         panel(
             a,
             ctrl,
+            "Feeder setpoint",
             "setpoint (Hz)",
-            &[("controller", blue, Box::new(|s| s.setpoint_hz))],
-            &best.map(|b| [("best fixed", b.0)]).unwrap_or_default()[..],
+            &[("controller", CONTROLLER, Box::new(|s| s.setpoint_hz))],
+            &best.map(|b| [("best fixed frequency", b.0)]).unwrap_or_default()[..],
+            k,
         )?;
         panel(
             b,
             ctrl,
-            "in view",
+            "Particles in view (10 ms mean)",
+            "particles in view (-)",
             &[
-                ("particles in view (10 ms)", blue, Box::new(|s| s.in_view)),
-                ("target", red, Box::new(|s| s.target_in_view)),
+                ("in view", CONTROLLER, Box::new(|s| s.in_view)),
+                ("controller's target", TARGET, Box::new(|s| s.target_in_view)),
             ],
             &[],
+            k,
         )?;
         let qf = |s: &Sample| s.qualified_per_s;
         panel(
             c,
             ctrl,
-            "qualified / s (1 s)",
-            &[("controller", blue, Box::new(qf))],
+            "Qualified impacts (1 s mean)",
+            "qualified impacts (1/s)",
+            &[("controller", CONTROLLER, Box::new(qf))],
             &best
                 .map(|b| [("best fixed (run mean)", b.1)])
                 .unwrap_or_default()[..],
+            k,
         )?;
         panel(
             d,
             ctrl,
-            "ambiguity / track (1 s)",
-            &[("controller", blue, Box::new(|s| s.ambiguity))],
+            "Ambiguous matches per track (1 s mean)",
+            "ambiguity (per track, -)",
+            &[("controller", CONTROLLER, Box::new(|s| s.ambiguity))],
             &[("ceiling", ceiling)],
+            k,
         )?;
     }
     root.present()
 }
 
-/// Writes `NAME.svg` and `NAME.png` into `dir`; `best` = (frequency, qualified/s) of the best
-/// fixed frequency, drawn as reference lines.
+/// Writes `NAME.svg` and `NAME.png` (at `fig.dpi`) into `dir`; `best` = (frequency,
+/// qualified/s) of the best fixed frequency, drawn as reference lines; `what` names the run in
+/// the title (with `fig.label`).
 pub fn write(
     dir: &Path,
     name: &str,
+    what: &str,
     ctrl: &[Sample],
     best: Option<(f64, f64)>,
     ceiling: f64,
+    fig: &FigureOptions,
 ) -> Result<(), PlotError> {
     crate::report::register_font();
     let err = |p: &Path, e: String| PlotError {
         path: p.display().to_string(),
         message: e,
     };
-    let size = (1000, 1200);
+    let title = style::title(&format!("Closed-loop feeder: {what}"), fig.label.as_deref());
     let svg = dir.join(format!("{name}.svg"));
     draw(
-        SVGBackend::new(&svg, size).into_drawing_area(),
+        SVGBackend::new(&svg, SIZE).into_drawing_area(),
         ctrl,
         best,
         ceiling,
+        &title,
+        1.0,
     )
     .map_err(|e| err(&svg, e.to_string()))?;
     let png = dir.join(format!("{name}.png"));
+    let k = style::scale(fig.dpi);
+    let size = (
+        style::px(f64::from(SIZE.0), k),
+        style::px(f64::from(SIZE.1), k),
+    );
     draw(
         BitMapBackend::new(&png, size).into_drawing_area(),
         ctrl,
         best,
         ceiling,
+        &title,
+        k,
     )
     .map_err(|e| err(&png, e.to_string()))?;
     Ok(())

@@ -111,16 +111,27 @@ impl Report {
     /// Writes `feeder_<variant>.svg/png` and `feeder.json` into `dir` (created if missing);
     /// returns the path of `feeder.json`.
     pub fn write(&self, dir: &Path) -> Result<std::path::PathBuf, ReportError> {
+        self.write_with(dir, &crate::report::FigureOptions::default())
+    }
+
+    /// [`Self::write`] with the figures' resolution and label.
+    pub fn write_with(
+        &self,
+        dir: &Path,
+        fig: &crate::report::FigureOptions,
+    ) -> Result<std::path::PathBuf, ReportError> {
         std::fs::create_dir_all(dir).map_err(FileError::io(dir))?;
         for v in &self.variants {
             plots::write(
                 dir,
                 &format!("feeder_{}", v.name.replace('+', "_")),
+                &v.name,
                 &v.samples,
                 v.best_fixed
                     .as_ref()
                     .map(|b| (b.frequency_hz, b.qualified_per_min / 60.0)),
                 self.scenario.ambiguity_ceiling,
+                fig,
             )?;
         }
         let path = dir.join("feeder.json");

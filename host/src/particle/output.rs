@@ -126,16 +126,65 @@ pub fn report_md(model: &ShapeModel, reference: Option<&super::builtin::Target>)
     s
 }
 
-/// Overlay as SVG: silhouette outline (boundary pixel centres) and the spheres' circles.
+/// A scale bar of about a quarter of `width_um`, as a round length (1, 2 or 5 times a power of
+/// ten) in micrometres.
+pub fn scale_bar_um(width_um: f64) -> f64 {
+    let target = (width_um / 4.0).max(1e-9);
+    let p = 10f64.powf(target.log10().floor());
+    [5.0, 2.0, 1.0]
+        .into_iter()
+        .map(|m| m * p)
+        .find(|l| *l <= target)
+        .unwrap_or(p)
+}
+
+fn scale_text(um: f64) -> String {
+    if um >= 1000.0 {
+        format!("{} mm", um / 1000.0)
+    } else {
+        format!("{um} µm")
+    }
+}
+
+/// Layout of the overlay figure: the silhouette scaled so its long side is about 400 px, a
+/// margin for the title and the scale bar below.
+struct OverlayLayout {
+    /// Layout pixels per source pixel.
+    zoom: f64,
+    w: f64,
+    h: f64,
+    top: f64,
+    bottom: f64,
+}
+
+fn overlay_layout(model: &ShapeModel) -> OverlayLayout {
+    let m = &model.silhouette;
+    let zoom = 400.0 / m.width.max(m.height).max(1) as f64;
+    OverlayLayout {
+        zoom,
+        w: (m.width as f64 * zoom).max(400.0),
+        h: m.height as f64 * zoom,
+        top: 34.0,
+        bottom: 44.0,
+    }
+}
+
+/// Overlay as SVG: silhouette outline (boundary pixel centres), the spheres' circles (the first,
+/// largest, red), a scale bar and a title.
 pub fn overlay_svg(model: &ShapeModel) -> String {
     let m = &model.silhouette;
+    let l = overlay_layout(model);
+    let (tw, th) = (l.w, l.top + l.h + l.bottom);
     let mut s = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 {w} {h}\" width=\"{w2}\" height=\"{h2}\">\n\
-         <rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>\n",
-        w = m.width,
-        h = m.height,
-        w2 = m.width.max(400),
-        h2 = m.height * m.width.max(400) / m.width
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 {tw:.0} {th:.0}\" width=\"{tw:.0}\" height=\"{th:.0}\" font-family=\"sans-serif\">\n\
+         <rect width=\"{tw:.0}\" height=\"{th:.0}\" fill=\"white\"/>\n\
+         <text x=\"{:.1}\" y=\"22\" font-size=\"16\" text-anchor=\"middle\">{}: silhouette and {} spheres</text>\n\
+         <g transform=\"translate(0 {:.1}) scale({:.6})\">\n",
+        tw / 2.0,
+        crate::report::html::escape(&model.report.source),
+        model.spheres_px.len(),
+        l.top,
+        l.zoom
     );
     if let Some(c) = Contour::trace(m) {
         let pts: Vec<String> = c
@@ -144,57 +193,113 @@ pub fn overlay_svg(model: &ShapeModel) -> String {
             .map(|p| format!("{:.1},{:.1}", p[0], p[1]))
             .collect();
         s.push_str(&format!(
-            "<polygon points=\"{}\" fill=\"#d8d8d8\" stroke=\"black\" stroke-width=\"0.5\"/>\n",
-            pts.join(" ")
+            "<polygon points=\"{}\" fill=\"#d8d8d8\" stroke=\"black\" stroke-width=\"{:.3}\"/>\n",
+            pts.join(" "),
+            0.5 / l.zoom * 2.0
         ));
     }
     for (i, p) in model.spheres_px.iter().enumerate() {
         let colour = if i == 0 { "#c00000" } else { "#0040c0" };
         s.push_str(&format!(
-            "<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"{:.2}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"0.6\"/>\n",
-            p.centre[0], p.centre[1], p.radius
+            "<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"{:.2}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"{:.3}\"/>\n",
+            p.centre[0], p.centre[1], p.radius, 1.2 / l.zoom
         ));
     }
-    s.push_str("</svg>\n");
+    s.push_str("</g>\n");
+    let um = scale_bar_um(m.width as f64 * model.report.um_per_px);
+    let bar = um / model.report.um_per_px * l.zoom;
+    let y = l.top + l.h + 18.0;
+    s.push_str(&format!(
+        "<rect x=\"12\" y=\"{y:.1}\" width=\"{bar:.2}\" height=\"5\" fill=\"black\"/>\n\
+         <text x=\"{:.1}\" y=\"{:.1}\" font-size=\"14\">{}</text>\n</svg>\n",
+        18.0 + bar,
+        y + 6.0,
+        scale_text(um)
+    ));
     s
 }
 
-/// Overlay as an RGB raster (scaled up so the long side has at least 400 px), PNG encoded.
-pub fn overlay_png(model: &ShapeModel, path: &Path) -> Result<(), ParticleError> {
+/// Overlay as a PNG at `dpi` (the SVG's layout at dpi/100): silhouette, spheres, scale bar, title.
+pub fn overlay_png(model: &ShapeModel, path: &Path, dpi: u32) -> Result<(), ParticleError> {
+    use crate::report::style;
+    use plotters::prelude::*;
+    crate::report::register_font();
     let m = &model.silhouette;
-    let k = 400usize.div_ceil(m.width.max(m.height)).max(1);
-    let (w, h) = (m.width * k, m.height * k);
-    let mut rgb = vec![255u8; w * h * 3];
-    for y in 0..h {
-        for x in 0..w {
-            if m.data[(y / k) * m.width + x / k] {
-                rgb[(y * w + x) * 3..(y * w + x) * 3 + 3].copy_from_slice(&[200, 200, 200]);
+    let l = overlay_layout(model);
+    let k = style::scale(dpi);
+    let size = (
+        style::px(l.w, k),
+        style::px(l.top + l.h + l.bottom, k),
+    );
+    let draw = || -> Result<(), Box<dyn std::error::Error>> {
+        let root = BitMapBackend::new(path, size).into_drawing_area();
+        root.fill(&WHITE)?;
+        let z = l.zoom * k;
+        let top = l.top * k;
+        let grey = RGBColor(200, 200, 200);
+        // The silhouette, one filled square per source pixel.
+        for y in 0..m.height {
+            for x in 0..m.width {
+                if m.data[y * m.width + x] {
+                    let (x0, y0) = ((x as f64 * z) as i32, (top + y as f64 * z) as i32);
+                    let (x1, y1) = (
+                        ((x + 1) as f64 * z).ceil() as i32,
+                        (top + (y + 1) as f64 * z).ceil() as i32,
+                    );
+                    root.draw(&Rectangle::new([(x0, y0), (x1, y1)], grey.filled()))?;
+                }
             }
         }
-    }
-    for (i, p) in model.spheres_px.iter().enumerate() {
-        let colour = if i == 0 { [192, 0, 0] } else { [0, 64, 192] };
-        let r = p.radius * k as f64;
-        let steps = (r * 8.0).ceil().max(16.0) as usize;
-        for t in 0..steps {
-            let a = t as f64 / steps as f64 * std::f64::consts::TAU;
-            let x = (p.centre[0] * k as f64 + r * a.cos()).floor();
-            let y = (p.centre[1] * k as f64 + r * a.sin()).floor();
-            if x >= 0.0 && y >= 0.0 && (x as usize) < w && (y as usize) < h {
-                let i = (y as usize * w + x as usize) * 3;
-                rgb[i..i + 3].copy_from_slice(&colour);
-            }
+        for (i, p) in model.spheres_px.iter().enumerate() {
+            let colour = if i == 0 {
+                RGBColor(192, 0, 0)
+            } else {
+                RGBColor(0, 64, 192)
+            };
+            root.draw(&Circle::new(
+                (
+                    (p.centre[0] * z) as i32,
+                    (top + p.centre[1] * z) as i32,
+                ),
+                (p.radius * z).round() as i32,
+                colour.stroke_width(style::px(1.2, k)),
+            ))?;
         }
-    }
-    let file = std::fs::File::create(path).map_err(|e| file_err(path, e))?;
-    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), w as u32, h as u32);
-    enc.set_color(png::ColorType::Rgb);
-    enc.set_depth(png::BitDepth::Eight);
-    let mut writer = enc.write_header().map_err(|e| file_err(path, e))?;
-    writer
-        .write_image_data(&rgb)
-        .map_err(|e| file_err(path, e))?;
-    writer.finish().map_err(|e| file_err(path, e))
+        let um = scale_bar_um(m.width as f64 * model.report.um_per_px);
+        let bar = um / model.report.um_per_px * z;
+        let y = top + l.h * k + 18.0 * k;
+        root.draw(&Rectangle::new(
+            [
+                ((12.0 * k) as i32, y as i32),
+                ((12.0 * k + bar) as i32, (y + 5.0 * k) as i32),
+            ],
+            BLACK.filled(),
+        ))?;
+        root.draw(&Text::new(
+            scale_text(um),
+            ((18.0 * k + bar) as i32, (y - 6.0 * k) as i32),
+            style::font(14.0, k),
+        ))?;
+        let title = format!(
+            "{}: silhouette and {} spheres",
+            model.report.source,
+            model.spheres_px.len()
+        );
+        root.draw(&Text::new(
+            title,
+            ((l.w * k / 2.0) as i32, (8.0 * k) as i32),
+            TextStyle::from(style::font(16.0, k)).pos(plotters::style::text_anchor::Pos::new(
+                plotters::style::text_anchor::HPos::Center,
+                plotters::style::text_anchor::VPos::Top,
+            )),
+        ))?;
+        root.present()?;
+        Ok(())
+    };
+    draw().map_err(|e| ParticleError::File {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })
 }
 
 /// Write every output into `dir` (created if missing).
@@ -202,6 +307,16 @@ pub fn write_all(
     model: &ShapeModel,
     dir: &Path,
     reference: Option<&super::builtin::Target>,
+) -> Result<(), ParticleError> {
+    write_all_with(model, dir, reference, crate::report::style::DEFAULT_DPI)
+}
+
+/// [`write_all`] with the overlay PNG at `dpi`.
+pub fn write_all_with(
+    model: &ShapeModel,
+    dir: &Path,
+    reference: Option<&super::builtin::Target>,
+    dpi: u32,
 ) -> Result<(), ParticleError> {
     // What `simulate --shape` will read back must be a body the DEM takes: finite numbers within
     // its size limits, checked before anything is written.
@@ -234,7 +349,7 @@ pub fn write_all(
     write(&dir.join("report.json"), &json)?;
     write(&dir.join("report.md"), &report_md(model, reference))?;
     write(&dir.join("overlay.svg"), &overlay_svg(model))?;
-    overlay_png(model, &dir.join("overlay.png"))
+    overlay_png(model, &dir.join("overlay.png"), dpi)
 }
 
 fn to_json(v: &impl serde::Serialize, dir: &Path) -> Result<String, ParticleError> {

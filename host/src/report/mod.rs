@@ -10,12 +10,13 @@ mod plots;
 pub mod html;
 pub mod style;
 pub mod stats;
-pub(crate) use plots::register_font;
 pub(crate) mod table;
 mod trend;
 pub mod truth;
 
-pub use plots::{Drawn, FigureOptions, PlotError, plot_svgs, trend_label, write_plots};
+pub use plots::{
+    Drawn, FigureOptions, PlotError, plot_svgs, register_font, trend_label, write_plots,
+};
 pub use table::{REFERENCES, Reference, ReferenceStat, format_table};
 pub use trend::{Bin, TrendConfig, bin_trend, cumulative};
 

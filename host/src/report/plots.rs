@@ -52,7 +52,7 @@ pub struct Drawn {
 }
 
 /// Registers the shipped font for PNG text (idempotent; also used by the feeder plots).
-pub(crate) fn register_font() {
+pub fn register_font() {
     REGISTER.call_once(|| {
         // The font is compiled in, so this cannot fail at run time unless the asset is replaced
         // by something that is not a font; text then falls back to nothing rather than panicking.
@@ -97,14 +97,14 @@ type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::Er
 pub fn trend_label(name: &str, t: &Trend) -> String {
     match t.fit {
         Some(f) if t.bins.len() >= style::MIN_FIT_BINS => format!(
-            "{name}: k1 = {:.3e}, k2 = {:.3}, R² = {:.3} ({} bins)",
+            "{name}: fit y = k1 x + k2, {} bins\nk1 = {:.3e}, k2 = {:.3}, R² = {:.3}",
+            t.bins.len(),
             f.k1,
             f.k2,
-            f.r2,
-            t.bins.len()
+            f.r2
         ),
         _ => format!(
-            "{name}: {} bin(s), too few for a fit (needs {})",
+            "{name}: {} bin(s), too few\nfor a fit (needs {}): no line",
             t.bins.len(),
             style::MIN_FIT_BINS
         ),
@@ -131,7 +131,9 @@ impl Plot {
         let title = match self {
             Plot::Cdf { title, .. } | Plot::Trend { title, .. } => title,
         };
-        let area = root.titled(title, style::font(20.0, k))?;
+        let area = root
+            .margin((8.0 * k) as i32, 0, 0, 0)
+            .titled(title, style::font(20.0, k))?;
         let (w, _) = area.dim_in_pixel();
         let (plot, side) = area.split_horizontally(w.saturating_sub(style::px(LEGEND_W, k)));
         let mut entries: Vec<(String, Mark)> = Vec::new();
@@ -395,13 +397,20 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let t = sample_table();
         let s = summarise(&t, Counts::default(), &TrendConfig::default());
-        let files = write_plots(&t, &s, &dir).unwrap();
-        assert_eq!(files.len(), 10, "{files:?}");
+        let opts = FigureOptions {
+            dpi: 100,
+            label: Some("sample run".into()),
+        };
+        let drawn = write_plots(&t, &s, &dir, &opts).unwrap();
+        assert_eq!(drawn.files.len(), 10, "{:?}", drawn.files);
+        assert!(drawn.not_drawn.is_empty());
         let svg = std::fs::read_to_string(dir.join("trend_omega2.svg")).unwrap();
         assert!(
             svg.contains("k1 = ") && svg.contains("<circle"),
             "svg lacks fit label or points"
         );
+        // Titles carry the label, axes their units.
+        assert!(svg.contains("(sample run)") && svg.contains("(rev/s)"), "{svg}");
         // The PNG decodes, is the right size and has dark (text, axes) and coloured pixels.
         let png = crate::image::read_png(&dir.join("cdf_cor.png"));
         // read_png refuses colour images, which a plot is: decode it directly instead.
@@ -412,7 +421,7 @@ mod tests {
             .unwrap();
         let mut buf = vec![0; reader.output_buffer_size().unwrap()];
         let info = reader.next_frame(&mut buf).unwrap();
-        assert_eq!((info.width, info.height), SIZE);
+        assert_eq!((info.width, info.height), SIZE, "at 100 dpi");
         let px = buf.chunks_exact(3);
         let dark = px.clone().filter(|p| p.iter().all(|&c| c < 60)).count();
         let blue = px.filter(|p| p[2] > 150 && p[0] < 60).count();
@@ -422,13 +431,75 @@ mod tests {
         }
     }
 
+    fn png_size(path: &Path) -> (u32, u32) {
+        let file = std::fs::File::open(path).unwrap();
+        let reader = png::Decoder::new(std::io::BufReader::new(file))
+            .read_info()
+            .unwrap();
+        let info = reader.info();
+        (info.width, info.height)
+    }
+
+    #[test]
+    fn trends_from_fewer_than_three_bins_are_points_without_a_fit() {
+        let dir = std::env::temp_dir().join(format!("rebound-fewbins-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let t = sample_table();
+        let cfg = TrendConfig {
+            bins: 2,
+            min_count: 1,
+        };
+        let s = summarise(&t, Counts::default(), &cfg);
+        for (name, trend) in &s.trends {
+            assert_eq!(trend.bins.len(), 2, "{name}");
+            assert!(trend.fit.is_none() && s.fits[name].is_none(), "{name}: fitted from 2 bins");
+        }
+        write_plots(&t, &s, &dir, &FigureOptions::default()).unwrap();
+        let svg = std::fs::read_to_string(dir.join("trend_omega2.svg")).unwrap();
+        assert!(svg.contains("too few") && !svg.contains("R²"), "{svg}");
+        // Three bins are fitted and drawn as a line with its R².
+        let cfg = TrendConfig {
+            bins: 3,
+            min_count: 1,
+        };
+        let s = summarise(&t, Counts::default(), &cfg);
+        assert!(s.fits.values().all(Option::is_some));
+        write_plots(&t, &s, &dir, &FigureOptions::default()).unwrap();
+        let svg = std::fs::read_to_string(dir.join("trend_omega2.svg")).unwrap();
+        assert!(svg.contains("R²") && !svg.contains("too few"));
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn dpi_scales_the_png_not_the_svg() {
+        let dir = std::env::temp_dir().join(format!("rebound-dpi-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let t = sample_table();
+        let s = summarise(&t, Counts::default(), &TrendConfig::default());
+        let mut sizes = Vec::new();
+        let mut svgs = Vec::new();
+        for dpi in [100, 200] {
+            let opts = FigureOptions { dpi, label: None };
+            write_plots(&t, &s, &dir, &opts).unwrap();
+            sizes.push(png_size(&dir.join("cdf_cor.png")));
+            svgs.push(std::fs::read_to_string(dir.join("cdf_cor.svg")).unwrap());
+        }
+        assert_eq!(sizes[0], SIZE);
+        assert_eq!(sizes[1], (2 * SIZE.0, 2 * SIZE.1));
+        assert_eq!(svgs[0], svgs[1]);
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
     #[test]
     fn no_data_no_plots() {
         let dir = std::env::temp_dir().join(format!("rebound-noplots-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let t = CollisionTable::default();
         let s = summarise(&t, Counts::default(), &TrendConfig::default());
-        assert!(write_plots(&t, &s, &dir).unwrap().is_empty());
+        let drawn = write_plots(&t, &s, &dir, &FigureOptions::default()).unwrap();
+        assert!(drawn.files.is_empty());
+        assert_eq!(drawn.not_drawn.len(), 5);
+        assert!(drawn.not_drawn[0].contains("no impact qualified"), "{:?}", drawn.not_drawn);
         std::fs::remove_dir_all(&dir).ok();
     }
 }

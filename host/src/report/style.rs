@@ -107,8 +107,9 @@ pub fn legend<DB: DrawingBackend>(
     let len = (26.0 * k) as i32;
     let style = TextStyle::from(font(13.0, k)).color(&BLACK);
     let top = (40.0 * k) as i32;
-    for (i, (text, mark)) in entries.iter().enumerate() {
-        let y = top + (i as f64 * row) as i32;
+    let line_h = 16.0 * k;
+    let mut y = top;
+    for (text, mark) in entries {
         match *mark {
             Mark::Line(l) => {
                 let w = px(2.0, k);
@@ -138,11 +139,20 @@ pub fn legend<DB: DrawingBackend>(
                 ))?;
             }
         }
-        area.draw(&Text::new(
-            text.clone(),
-            (x0 + len + (8.0 * k) as i32, y - (7.0 * k) as i32),
-            style.clone(),
-        ))?;
+        // An entry may have several lines (`\n`); the mark sits beside the first.
+        let mut lines = 0;
+        for (j, part) in text.split('\n').enumerate() {
+            area.draw(&Text::new(
+                part.to_string(),
+                (
+                    x0 + len + (8.0 * k) as i32,
+                    y - (7.0 * k) as i32 + (j as f64 * line_h) as i32,
+                ),
+                style.clone(),
+            ))?;
+            lines = j;
+        }
+        y += (row + lines as f64 * line_h) as i32;
     }
     Ok(())
 }

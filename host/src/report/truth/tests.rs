@@ -53,6 +53,7 @@ fn truth_table(rows: Vec<CollisionRow>, in_view: &[&str]) -> CollisionTable {
         rows,
         extra_columns: vec!["in_view".to_string()],
         extra,
+        ..Default::default()
     }
 }
 

@@ -44,6 +44,8 @@ pub struct Args {
     seed: Option<u64>,
     #[arg(long)]
     out: PathBuf,
+    #[command(flatten)]
+    figures: crate::args::report::FigureArgs,
 }
 
 fn opt(v: Option<f64>, digits: usize) -> String {
@@ -86,13 +88,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         );
     }
     let inputs: Vec<PathBuf> = a.scenario.iter().cloned().collect();
+    let fig = a.figures.options(&a.out)?;
     let mut out = OutDir::prepare(&a.out, "feeder", &inputs)?;
     let driver = match a.controller {
         OnOff::On => Driver::Controller,
         OnOff::Off => Driver::Fixed(a.fixed),
     };
     let report = compare(&scenario, driver, a.duration, a.sweep_step, a.step_runs);
-    let written = report.write(out.path()?)?;
+    let written = report.write_with(out.path()?, &fig)?;
     out.commit()?;
     let path = a.out.join(written.file_name().unwrap_or_default());
 

@@ -8,7 +8,7 @@ use rebound_host::image::read_image;
 use rebound_host::limits;
 use rebound_host::particle::builtin;
 use rebound_host::particle::mask::silhouette_from_image;
-use rebound_host::particle::output::{report_md, write_all};
+use rebound_host::particle::output::{report_md, write_all_with};
 use rebound_host::particle::pipeline::{ShapeModel, ShapeParams, from_silhouette, from_voxels};
 use rebound_host::particle::stack::read_stack;
 
@@ -27,6 +27,9 @@ pub struct Args {
     /// Output folder.
     #[arg(long)]
     pub out: PathBuf,
+    /// Resolution of overlay.png, dots per inch.
+    #[arg(long, default_value_t = rebound_host::report::style::DEFAULT_DPI)]
+    pub dpi: u32,
     /// Pixel size of IMAGE, micrometres (required for images).
     #[arg(long)]
     pub um_per_px: Option<f64>,
@@ -107,6 +110,10 @@ pub fn run(args: Args) -> Result<()> {
         blockiness: args.blockiness,
     };
     let inputs: Vec<PathBuf> = args.image.iter().chain(&args.ct).cloned().collect();
+    let (lo, hi) = rebound_host::report::style::DPI_RANGE;
+    if !(lo..=hi).contains(&args.dpi) {
+        anyhow::bail!("--dpi {}: give {lo} to {hi} dots per inch", args.dpi);
+    }
     let mut out = OutDir::prepare(&args.out, "shape", &inputs)?;
     let mut reference = None;
     let model: ShapeModel = match source {
@@ -136,7 +143,7 @@ pub fn run(args: Args) -> Result<()> {
             )?
         }
     };
-    write_all(&model, out.path()?, reference)?;
+    write_all_with(&model, out.path()?, reference, args.dpi)?;
     out.commit()?;
     print!("{}", report_md(&model, reference));
     println!("{}", serde_json::to_string(&model.report)?);

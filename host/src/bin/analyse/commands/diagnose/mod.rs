@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use anyhow::{Context, bail};
 use rebound_host::camera::Observation;
 use rebound_host::diagnose::measured::load_counted;
-use rebound_host::diagnose::report::{short, write_outputs};
+use rebound_host::diagnose::report::{short, write_outputs_with};
 use rebound_host::diagnose::run::diagnose;
 use rebound_host::diagnose::selfcheck::self_check;
 use rebound_host::diagnose::{Options, min_measured};
@@ -21,6 +21,7 @@ use rebound_host::simulation::effects::Setup;
 
 use crate::args::model::{ContactArgs, EffectArgs, ParticleArgs, VelocityArgs};
 use crate::args::out::OutDir;
+use crate::args::report::FigureArgs;
 use candidates::{Candidate, TrimmedCandidate, candidates};
 
 /// The defaults that differ from `analyse simulate`'s: a diagnosis compares a measurement with the
@@ -96,6 +97,8 @@ pub struct Args {
     /// Measured impacts per self-check trial.
     #[arg(long, default_value_t = 1000)]
     n_meas: u64,
+    #[command(flatten)]
+    figures: FigureArgs,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
@@ -195,8 +198,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if let Some(d) = dropped.filter(|d| d.dropped > 0) {
         eprintln!("{}: warning: {d}", path.display());
     }
+    let fig = a.figures.options(dir)?;
     let (d, samples) = diagnose(&setup, &m, &opt)?;
-    write_outputs(out.path()?, &d, &samples)
+    write_outputs_with(out.path()?, &d, &samples, &fig)
         .with_context(|| format!("writing {}", dir.display()))?;
     out.commit()?;
     for n in d.notes.iter().filter(|n| n.starts_with("zero spread")) {
