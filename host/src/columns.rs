@@ -66,7 +66,7 @@ pub const VOCABULARY: &[Column] = &[
     c("en_mean", "-", "en of the window-mean estimator", "collisions (frames)", &[]),
     c("e_fit", "-", "e of the gravity-and-drag fit", "collisions (frames)", &[]),
     c("en_fit", "-", "en of the gravity-and-drag fit", "collisions (frames)", &[]),
-    c("omega1_rev_s", "rev/s", "net spin about the optical axis before impact, omega/(2 pi), signed (counter-clockwise in the image positive); readers take its magnitude", "collisions", &["omega1_net", "omega1"]),
+    c("omega1_rev_s", "rev/s", "|net spin about the optical axis before impact|, omega/(2 pi) (the pre-rotation qualification tests it)", "collisions", &["omega1_net", "omega1"]),
     c("area_px", "px", "mean silhouette area over the track (collisions), the blob's area (tracks, detections, gt_frames)", "collisions (frames), tracks, detections, gt_frames", &[]),
     c("aspect", "-", "silhouette aspect ratio Lmajor/Lminor (mean over the track in collisions)", "collisions, tracks, detections, gt_frames", &[]),
     // DEM values (simulate, render's truth).
@@ -85,17 +85,17 @@ pub const VOCABULARY: &[Column] = &[
     c("dt_us", "us", "DEM time step used", IMPACTS, &[]),
     c("energy_gain", "-", "1 when the impact gained kinetic energy even at the finest time step (not qualified)", "collisions (simulate --observe none)", &[]),
     // The measurement lens's ideal values beside the measured ones.
-    c("e_ideal", "-", "e of the ideal camera (the DEM's camera-plane value)", "collisions (simulate --observe lens)", &[]),
-    c("en_ideal", "-", "en of the ideal camera", "collisions (simulate --observe lens)", &[]),
-    c("omega2_ideal_rev_s", "rev/s", "omega2 of the ideal camera", "collisions (simulate --observe lens)", &["omega2_ideal"]),
-    c("dtheta_ideal_deg", "deg", "dtheta of the ideal camera", "collisions (simulate --observe lens)", &["dtheta_ideal"]),
-    c("v1_ideal_m_s", "m/s", "v1 of the ideal camera", "collisions (simulate --observe lens)", &["v1_ideal"]),
-    c("window_w_px", "px", "width of the lens's render window", "collisions (simulate --observe lens)", &[]),
-    c("window_h_px", "px", "height of the lens's render window", "collisions (simulate --observe lens)", &[]),
-    c("dz_touch_mm", "mm", "distance from the focal plane at the contact", "collisions (simulate --observe lens)", &[]),
-    c("dz_max_mm", "mm", "largest distance from the focal plane over the measured frames", "collisions (simulate --observe lens)", &[]),
-    c("shape_area_cv", "-", "cv of the shape's projected area over the frames (the shape's share of area_cv)", "collisions (simulate --observe lens)", &[]),
-    c("shape_aspect_cv", "-", "cv of the shape's projected aspect ratio over the frames", "collisions (simulate --observe lens)", &[]),
+    c("e_ideal", "-", "e of the ideal camera (the DEM's camera-plane value)", "collisions (simulate --observe camera)", &[]),
+    c("en_ideal", "-", "en of the ideal camera", "collisions (simulate --observe camera)", &[]),
+    c("omega2_ideal_rev_s", "rev/s", "omega2 of the ideal camera", "collisions (simulate --observe camera)", &["omega2_ideal"]),
+    c("dtheta_ideal_deg", "deg", "dtheta of the ideal camera", "collisions (simulate --observe camera)", &["dtheta_ideal"]),
+    c("v1_ideal_m_s", "m/s", "v1 of the ideal camera", "collisions (simulate --observe camera)", &["v1_ideal"]),
+    c("window_w_px", "px", "width of the lens's render window", "collisions (simulate --observe camera)", &[]),
+    c("window_h_px", "px", "height of the lens's render window", "collisions (simulate --observe camera)", &[]),
+    c("dz_touch_mm", "mm", "distance from the focal plane at the contact", "collisions (simulate --observe camera)", &[]),
+    c("dz_max_mm", "mm", "largest distance from the focal plane over the measured frames", "collisions (simulate --observe camera)", &[]),
+    c("shape_area_cv", "-", "cv of the shape's projected area over the frames (the shape's share of area_cv)", "collisions (simulate --observe camera)", &[]),
+    c("shape_aspect_cv", "-", "cv of the shape's projected aspect ratio over the frames", "collisions (simulate --observe camera)", &[]),
     // render's truth.
     c("impact", "-", "impact number of the particle (0 = first bounce)", "gt_particles", &[]),
     c("z_mm", "mm", "distance from the focal plane (at the contact in gt_particles)", "gt_particles, gt_frames", &[]),
@@ -193,9 +193,14 @@ pub fn markdown_table() -> String {
     let mut out = String::from("| column | unit | meaning | files | earlier name |\n|---|---|---|---|---|\n");
     for c in VOCABULARY {
         let old = c.old.iter().map(|o| format!("`{o}`")).collect::<Vec<_>>().join(", ");
+        // A `|` inside a cell (|v2|/|v1|) would end it.
         out.push_str(&format!(
             "| `{}` | {} | {} | {} | {} |\n",
-            c.name, c.unit, c.meaning, c.files, old
+            c.name,
+            c.unit,
+            c.meaning.replace('|', "\\|"),
+            c.files,
+            old
         ));
     }
     out
@@ -225,17 +230,23 @@ mod tests {
 
     #[test]
     fn docs_columns_md_is_this_table() {
-        let doc = include_str!("../../docs/columns.md");
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/columns.md");
+        let mut doc = std::fs::read_to_string(path).expect("docs/columns.md");
         let begin = "<!-- columns:begin -->\n";
         let end = "<!-- columns:end -->";
         let (Some(a), Some(b)) = (doc.find(begin), doc.find(end)) else {
             panic!("docs/columns.md lacks its marker lines");
         };
+        if std::env::var_os("REBOUND_UPDATE_GOLDEN").is_some() {
+            doc.replace_range(a + begin.len()..b, &markdown_table());
+            std::fs::write(path, &doc).unwrap();
+        }
+        let (a, b) = (doc.find(begin).unwrap(), doc.find(end).unwrap());
         let table = &doc[a + begin.len()..b];
         if table != markdown_table() {
             panic!(
-                "docs/columns.md differs from host/src/columns.rs; its table should read:\n{}",
-                markdown_table()
+                "docs/columns.md differs from host/src/columns.rs; rewrite it with \
+                 REBOUND_UPDATE_GOLDEN=1 cargo test -p rebound-host columns:: and review the diff"
             );
         }
     }

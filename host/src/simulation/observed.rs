@@ -162,7 +162,7 @@ impl Outcome {
     }
 
     /// Writes the outcome into `dir` (created if missing).
-    pub fn write(&self, dir: &Path) -> Result<(), OutputError> {
+    pub fn write(&self, dir: &Path, label: Option<&str>) -> Result<(), OutputError> {
         let effects_file = |effects: &Effects, observe: &str| {
             let path = dir.join("effects.json");
             let json = FileError::json(&path);
@@ -172,7 +172,7 @@ impl Outcome {
             Ok::<(), OutputError>(())
         };
         match self {
-            Outcome::Ideal { table, summary } => write(dir, table, summary),
+            Outcome::Ideal { table, summary } => write(dir, table, summary, label),
             Outcome::Effects {
                 table,
                 summary,
@@ -180,7 +180,7 @@ impl Outcome {
                 observe,
                 ..
             } => {
-                write(dir, table, summary)?;
+                write(dir, table, summary, label)?;
                 effects_file(effects, observe)
             }
             Outcome::Rendered {
@@ -189,7 +189,7 @@ impl Outcome {
                 summary,
                 ..
             } => {
-                write(dir, measured, summary)?;
+                write(dir, measured, summary, label)?;
                 Ok(ideal.write(&dir.join("collisions_ideal.csv"))?)
             }
             Outcome::RenderedEffects {
@@ -198,7 +198,7 @@ impl Outcome {
                 effects,
                 ..
             } => {
-                write(dir, table, summary)?;
+                write(dir, table, summary, label)?;
                 effects_file(effects, "camera")
             }
         }

@@ -188,14 +188,79 @@ pub fn summarise(
     }
 }
 
-/// Write `collisions.csv` and `summary.json` into `dir` (created if missing).
-pub fn write(dir: &Path, table: &CollisionTable, summary: &Summary) -> Result<(), OutputError> {
+/// Write `collisions.csv` (and `contacts.csv`), `summary.json` and `report.html` into `dir`
+/// (created if missing); `label` names the run in report.html.
+pub fn write(
+    dir: &Path,
+    table: &CollisionTable,
+    summary: &Summary,
+    label: Option<&str>,
+) -> Result<(), OutputError> {
     std::fs::create_dir_all(dir).map_err(FileError::io(dir))?;
     table.write(&dir.join("collisions.csv"))?;
     let path = dir.join("summary.json");
     let text = serde_json::to_string_pretty(summary).map_err(FileError::json(&path))?;
     std::fs::write(&path, text + "\n").map_err(FileError::io(&path))?;
+    let path = dir.join("report.html");
+    let value = serde_json::to_value(summary).map_err(FileError::json(&path))?;
+    let page = report_html(table, summary, &value, label).map_err(|e| {
+        FileError::Io {
+            path: path.display().to_string(),
+            source: std::io::Error::other(e.to_string()),
+        }
+    })?;
+    std::fs::write(&path, page).map_err(FileError::io(&path))?;
     Ok(())
+}
+
+/// report.html of a batch: the statistics of `value` (the summary.json value), the contact
+/// statistics, the batch, the figures of the qualified impacts (CDFs and trends, as `frames`
+/// draws them) and the provenance when the summary has one.
+fn report_html(
+    table: &CollisionTable,
+    summary: &Summary,
+    value: &serde_json::Value,
+    label: Option<&str>,
+) -> Result<String, crate::report::PlotError> {
+    use crate::report::html::{self, Block, Section};
+    let stats = crate::report::summarise(
+        table,
+        crate::report::Counts::default(),
+        &crate::report::TrendConfig::default(),
+    );
+    let drawn = crate::report::plot_svgs(table, &stats, label)?;
+    let mut result = vec![Block::Text(format!(
+        "{} impacts, {} finished and qualified, {} unfinished, {} gained energy; statistics over the qualified impacts.",
+        summary.impacts, summary.finished, summary.unfinished, summary.energy_gain
+    ))];
+    result.extend(value.get("observables").and_then(|v| html::object_table(v, "observable")));
+    let mut contacts = Vec::new();
+    contacts.extend(value.get("contacts").and_then(|v| html::object_table(v, "contact")));
+    let run = value.get("run").and_then(html::key_value_table);
+    let mut sections = vec![
+        Section::new("Result", result),
+        Section::new("Contacts (Table 6)", contacts),
+    ];
+    sections.extend(run.map(|t| Section::new("Batch", vec![t])));
+    let mut figs: Vec<Block> = drawn
+        .svgs
+        .iter()
+        .map(|(stem, svg)| Block::Figure {
+            caption: stem.clone(),
+            svg: svg.clone(),
+        })
+        .collect();
+    if !drawn.not_drawn.is_empty() {
+        figs.push(Block::Text("Not drawn:".into()));
+        figs.push(Block::List(drawn.not_drawn.clone()));
+    }
+    sections.push(Section::new("Figures", figs));
+    let what = format!("DEM batch: {} {}", summary.run.model, summary.run.shape);
+    Ok(html::render(
+        &crate::report::style::title(&what, label),
+        value,
+        &sections,
+    ))
 }
 
 /// Read the output of one run or shard.

@@ -16,6 +16,8 @@ mod fuzz;
 mod layers;
 mod records_cli;
 mod records_pipeline;
+mod report_html;
 mod shape;
 mod shape_cli;
 mod support;
+mod vocabulary;

@@ -55,6 +55,14 @@ pub fn resolved(p: &Path) -> PathBuf {
     base
 }
 
+/// The name a run writing into `out` goes by (its folder's name), for titles.
+pub fn label_of(out: &Path) -> String {
+    resolved(out)
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
 /// Fails when output `out` (a folder or file) is one of `inputs` or would hold one of them.
 pub fn check_not_input(out: &Path, inputs: &[PathBuf]) -> Result<()> {
     let o = resolved(out);

@@ -25,7 +25,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             eprintln!("{note}");
         }
     }
-    write(out.path()?, &table, &summary).with_context(|| format!("writing {}", a.out.display()))?;
+    write(
+        out.path()?,
+        &table,
+        &summary,
+        Some(&crate::args::out::label_of(&a.out)),
+    ).with_context(|| format!("writing {}", a.out.display()))?;
     out.commit()?;
     println!(
         "merged {} shard(s): {} impacts -> {}",

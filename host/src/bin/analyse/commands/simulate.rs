@@ -168,7 +168,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let outcome = outcome?;
     outcome
-        .write(out.path()?)
+        .write(out.path()?, Some(&crate::args::out::label_of(&a.out)))
         .with_context(|| format!("writing {}", a.out.display()))?;
     out.commit()?;
 
