@@ -128,14 +128,15 @@ fn read_list(
     let want = ["particle", "impact_frame", list.value];
     let mut idx = [0usize; 3];
     for (slot, col) in idx.iter_mut().zip(want) {
-        *slot = header
-            .iter()
-            .position(|h| h == col)
-            .ok_or_else(|| CollisionsError::MissingColumn {
-                path: name.clone(),
-                column: col,
-                expected: format!("particle,impact_frame,{},{}", list.item, list.value),
-            })?;
+        *slot =
+            header
+                .iter()
+                .position(|h| h == col)
+                .ok_or_else(|| CollisionsError::MissingColumn {
+                    path: name.clone(),
+                    column: col,
+                    expected: format!("particle,impact_frame,{},{}", list.item, list.value),
+                })?;
     }
     let mut items: std::collections::HashMap<(u64, u64), Vec<String>> = Default::default();
     for rec in rdr.records() {
@@ -214,7 +215,12 @@ impl CollisionRow {
     pub fn get(&self, name: &str) -> Option<f64> {
         let name = crate::columns::renamed(name).unwrap_or(name);
         let name = match crate::columns::column(name) {
-            Some(c) => c.old.first().filter(|_| c.unit != "-").copied().unwrap_or(name),
+            Some(c) => c
+                .old
+                .first()
+                .filter(|_| c.unit != "-")
+                .copied()
+                .unwrap_or(name),
             None => name,
         };
         Some(match name {

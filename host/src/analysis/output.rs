@@ -12,8 +12,8 @@ use thiserror::Error;
 use crate::analysis::rows::{FrameRow, FrameTotals, RecordRows, Units, write_tracks};
 use crate::collisions::{CollisionTable, CollisionsError};
 use crate::file_error::FileError;
-use crate::report::truth::{compare, format_truth};
 use crate::report::html;
+use crate::report::truth::{compare, format_truth};
 use crate::report::{
     Counts, Drawn, FigureOptions, Reference, ReportError, Summary, TrendConfig, format_table,
     plot_svgs, summarise, write_plots, write_summary,

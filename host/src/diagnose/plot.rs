@@ -90,9 +90,21 @@ where
         ..obs
     };
     let series: Vec<(String, Vec<(f64, f64)>, Look)> = [
-        ("measured".to_string(), cdf(&s.measured, name), style::MEASURED),
-        ("baseline (simulated)".to_string(), cdf(&s.baseline, name), baseline),
-        (format!("baseline + {}", s.best_label), cdf(&s.best, name), best),
+        (
+            "measured".to_string(),
+            cdf(&s.measured, name),
+            style::MEASURED,
+        ),
+        (
+            "baseline (simulated)".to_string(),
+            cdf(&s.baseline, name),
+            baseline,
+        ),
+        (
+            format!("baseline + {}", s.best_label),
+            cdf(&s.best, name),
+            best,
+        ),
     ]
     .into_iter()
     .filter(|x| !x.1.is_empty())

@@ -74,7 +74,9 @@ fn html_page(
         });
     }
     if figs.is_empty() {
-        figs.push(Block::Text("No figure could be drawn (no finite values).".into()));
+        figs.push(Block::Text(
+            "No figure could be drawn (no finite values).".into(),
+        ));
     }
     Ok(html::render(
         &style::title("Sim-to-real diagnosis", label),

@@ -116,7 +116,9 @@ fn draw<DB: DrawingBackend>(
             "Feeder setpoint",
             "setpoint (Hz)",
             &[("controller", CONTROLLER, Box::new(|s| s.setpoint_hz))],
-            &best.map(|b| [("best fixed frequency", b.0)]).unwrap_or_default()[..],
+            &best
+                .map(|b| [("best fixed frequency", b.0)])
+                .unwrap_or_default()[..],
             k,
         )?;
         panel(
@@ -126,7 +128,11 @@ fn draw<DB: DrawingBackend>(
             "particles in view (-)",
             &[
                 ("in view", CONTROLLER, Box::new(|s| s.in_view)),
-                ("controller's target", TARGET, Box::new(|s| s.target_in_view)),
+                (
+                    "controller's target",
+                    TARGET,
+                    Box::new(|s| s.target_in_view),
+                ),
             ],
             &[],
             k,

@@ -28,7 +28,9 @@ pub enum ParticleError {
     File { path: String, message: String },
     #[error("unknown built-in shape {0:?} (P1, P2 or P3)")]
     UnknownBuiltin(String),
-    #[error("unknown built-in shape `{0}` (P1, P2 or P3, or a clump CSV file x_m,y_m,z_m,r_m in metres)")]
+    #[error(
+        "unknown built-in shape `{0}` (P1, P2 or P3, or a clump CSV file x_m,y_m,z_m,r_m in metres)"
+    )]
     UnknownShape(String),
     #[error(transparent)]
     Body(#[from] crate::dem::shape::ShapeError),

@@ -227,10 +227,7 @@ pub fn overlay_png(model: &ShapeModel, path: &Path, dpi: u32) -> Result<(), Part
     let m = &model.silhouette;
     let l = overlay_layout(model);
     let k = style::scale(dpi);
-    let size = (
-        style::px(l.w, k),
-        style::px(l.top + l.h + l.bottom, k),
-    );
+    let size = (style::px(l.w, k), style::px(l.top + l.h + l.bottom, k));
     let draw = || -> Result<(), Box<dyn std::error::Error>> {
         let root = BitMapBackend::new(path, size).into_drawing_area();
         root.fill(&WHITE)?;
@@ -257,10 +254,7 @@ pub fn overlay_png(model: &ShapeModel, path: &Path, dpi: u32) -> Result<(), Part
                 RGBColor(0, 64, 192)
             };
             root.draw(&Circle::new(
-                (
-                    (p.centre[0] * z) as i32,
-                    (top + p.centre[1] * z) as i32,
-                ),
+                ((p.centre[0] * z) as i32, (top + p.centre[1] * z) as i32),
                 (p.radius * z).round() as i32,
                 colour.stroke_width(style::px(1.2, k)),
             ))?;

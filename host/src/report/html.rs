@@ -217,7 +217,10 @@ pub fn statistics_sections(
 ) -> Vec<Section> {
     let mut out = Vec::new();
     let mut stats = Vec::new();
-    if let Some(t) = result.get("observables").and_then(|v| object_table(v, "observable")) {
+    if let Some(t) = result
+        .get("observables")
+        .and_then(|v| object_table(v, "observable"))
+    {
         stats.push(t);
     }
     if let Some(t) = result.get("counts").and_then(key_value_table) {
@@ -226,13 +229,18 @@ pub fn statistics_sections(
     }
     out.push(Section::new("Result", stats));
     if !printed.is_empty() {
-        out.push(Section::new("Report", vec![Block::Pre(printed.to_string())]));
+        out.push(Section::new(
+            "Report",
+            vec![Block::Pre(printed.to_string())],
+        ));
     }
     let mut figs: Vec<Block> = figures
         .svgs
         .iter()
         .map(|(stem, svg)| Block::Figure {
-            caption: format!("{stem} (also {stem}.svg / {stem}.png beside this file when drawn to files)"),
+            caption: format!(
+                "{stem} (also {stem}.svg / {stem}.png beside this file when drawn to files)"
+            ),
             svg: svg.clone(),
         })
         .collect();
@@ -276,6 +284,10 @@ mod tests {
         };
         assert_eq!(header, ["observable", "mean", "n"]);
         assert_eq!(rows[1], ["en", "-", "-"]);
-        assert!(render("x", &serde_json::json!({}), &[]).find("Provenance").is_none());
+        assert!(
+            render("x", &serde_json::json!({}), &[])
+                .find("Provenance")
+                .is_none()
+        );
     }
 }

@@ -5,11 +5,11 @@
 //! Conventions (docs/architecture.md, "Statistics"): statistics are [`crate::report::stats::describe`] over the *qualified* rows,
 //! non-finite values skipped and their number reported; cv in percent; span = (x90 - x10)/x50.
 
+pub mod html;
 pub mod number;
 mod plots;
-pub mod html;
-pub mod style;
 pub mod stats;
+pub mod style;
 pub(crate) mod table;
 mod trend;
 pub mod truth;

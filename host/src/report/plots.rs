@@ -104,7 +104,7 @@ pub fn trend_label(name: &str, t: &Trend) -> String {
             f.r2
         ),
         _ => format!(
-            "{name}: {} bin(s), too few\nfor a fit (needs {}): no line",
+            "{name}: bin means; {} bin(s), too\nfew for a fit (needs {}): no line",
             t.bins.len(),
             style::MIN_FIT_BINS
         ),
@@ -119,9 +119,9 @@ impl Plot {
                 "no qualified impact with a finite {}",
                 series.iter().map(|s| s.0).collect::<Vec<_>>().join(" or ")
             )),
-            Plot::Trend { trends, .. } if trends.iter().all(|t| t.1.bins.is_empty()) => Some(
-                "no trend bin holds enough qualified impacts (--min-bin-count)".to_string(),
-            ),
+            Plot::Trend { trends, .. } if trends.iter().all(|t| t.1.bins.is_empty()) => {
+                Some("no trend bin holds enough qualified impacts (--min-bin-count)".to_string())
+            }
             _ => None,
         }
     }
@@ -197,14 +197,12 @@ impl Plot {
                             c.stroke_width(style::px(1.0, k)),
                         )
                     }))?;
-                    chart.draw_series(
-                        t.bins
-                            .iter()
-                            .map(|b| Circle::new((b.x_mean, b.y_mean), style::px(5.0, k), c.filled())),
-                    )?;
-                    entries.push((format!("{name}: bin means"), Mark::Dot(c)));
+                    chart.draw_series(t.bins.iter().map(|b| {
+                        Circle::new((b.x_mean, b.y_mean), style::px(5.0, k), c.filled())
+                    }))?;
                     match t.fit {
                         Some(f) if t.bins.len() >= style::MIN_FIT_BINS => {
+                            entries.push((format!("{name}: bin means"), Mark::Dot(c)));
                             style::draw_line(
                                 &mut chart,
                                 vec![(x0, f.k1 * x0 + f.k2), (x1, f.k1 * x1 + f.k2)],
@@ -250,7 +248,10 @@ impl Plot {
         std::fs::write(&svg, &text).map_err(|e| err(&svg)(e.to_string()))?;
         {
             let k = style::scale(dpi);
-            let size = (style::px(f64::from(SIZE.0), k), style::px(f64::from(SIZE.1), k));
+            let size = (
+                style::px(f64::from(SIZE.0), k),
+                style::px(f64::from(SIZE.1), k),
+            );
             let root = BitMapBackend::new(&png, size).into_drawing_area();
             self.draw(&root, k).map_err(|e| err(&png)(e.to_string()))?;
         }
@@ -259,7 +260,11 @@ impl Plot {
     }
 }
 
-fn plots_of(table: &CollisionTable, summary: &Summary, label: Option<&str>) -> Vec<(&'static str, Plot)> {
+fn plots_of(
+    table: &CollisionTable,
+    summary: &Summary,
+    label: Option<&str>,
+) -> Vec<(&'static str, Plot)> {
     let q = |name: &str| cumulative(table.qualified().filter_map(|r| r.get(name)));
     let trend = |name: &str| summary.trends.get(name).cloned();
     let t = |what: &str| style::title(what, label);
@@ -344,7 +349,9 @@ pub fn plot_svgs(
     let mut drawn = Drawn::default();
     for (stem, plot) in plots_of(table, summary, label) {
         match plot.why_empty() {
-            Some(why) => drawn.not_drawn.push(format!("{stem}: {}", qualified_note(table, why))),
+            Some(why) => drawn
+                .not_drawn
+                .push(format!("{stem}: {}", qualified_note(table, why))),
             None => {
                 let svg = plot.svg().map_err(|message| PlotError {
                     path: format!("{stem}.svg"),
@@ -372,7 +379,9 @@ pub fn write_plots(
     let mut drawn = Drawn::default();
     for (stem, plot) in plots_of(table, summary, opts.label.as_deref()) {
         match plot.why_empty() {
-            Some(why) => drawn.not_drawn.push(format!("{stem}: {}", qualified_note(table, why))),
+            Some(why) => drawn
+                .not_drawn
+                .push(format!("{stem}: {}", qualified_note(table, why))),
             None => {
                 let svg = plot.save(dir, stem, opts.dpi, &mut drawn.files)?;
                 drawn.svgs.push((stem.to_string(), svg));
@@ -410,7 +419,10 @@ mod tests {
             "svg lacks fit label or points"
         );
         // Titles carry the label, axes their units.
-        assert!(svg.contains("(sample run)") && svg.contains("(rev/s)"), "{svg}");
+        assert!(
+            svg.contains("(sample run)") && svg.contains("(rev/s)"),
+            "{svg}"
+        );
         // The PNG decodes, is the right size and has dark (text, axes) and coloured pixels.
         let png = crate::image::read_png(&dir.join("cdf_cor.png"));
         // read_png refuses colour images, which a plot is: decode it directly instead.
@@ -452,7 +464,10 @@ mod tests {
         let s = summarise(&t, Counts::default(), &cfg);
         for (name, trend) in &s.trends {
             assert_eq!(trend.bins.len(), 2, "{name}");
-            assert!(trend.fit.is_none() && s.fits[name].is_none(), "{name}: fitted from 2 bins");
+            assert!(
+                trend.fit.is_none() && s.fits[name].is_none(),
+                "{name}: fitted from 2 bins"
+            );
         }
         write_plots(&t, &s, &dir, &FigureOptions::default()).unwrap();
         let svg = std::fs::read_to_string(dir.join("trend_omega2.svg")).unwrap();
@@ -499,7 +514,11 @@ mod tests {
         let drawn = write_plots(&t, &s, &dir, &FigureOptions::default()).unwrap();
         assert!(drawn.files.is_empty());
         assert_eq!(drawn.not_drawn.len(), 5);
-        assert!(drawn.not_drawn[0].contains("no impact qualified"), "{:?}", drawn.not_drawn);
+        assert!(
+            drawn.not_drawn[0].contains("no impact qualified"),
+            "{:?}",
+            drawn.not_drawn
+        );
         std::fs::remove_dir_all(&dir).ok();
     }
 }

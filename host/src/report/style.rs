@@ -175,10 +175,7 @@ where
         return Ok(());
     }
     // Dashes in pixel space: walk the polyline in backend coordinates.
-    let pix: Vec<(i32, i32)> = points
-        .iter()
-        .map(|p| chart.backend_coord(p))
-        .collect();
+    let pix: Vec<(i32, i32)> = points.iter().map(|p| chart.backend_coord(p)).collect();
     let (on, off) = (8.0 * k, 5.0 * k);
     let mut segs: Vec<Vec<(i32, i32)>> = Vec::new();
     let mut cur: Vec<(i32, i32)> = Vec::new();
@@ -190,7 +187,11 @@ where
         let mut t = 0.0;
         while t < len {
             let drawing = phase < on;
-            let left = if drawing { on - phase } else { on + off - phase };
+            let left = if drawing {
+                on - phase
+            } else {
+                on + off - phase
+            };
             let step = left.min(len - t);
             let p = |s: f64| {
                 (

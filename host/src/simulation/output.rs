@@ -137,7 +137,9 @@ pub fn summarise(
         })
     };
     for name in ["e_3d", "spin_3d_rev_s"] {
-        let key = crate::columns::column(name).and_then(|c| c.old.first()).unwrap_or(&name);
+        let key = crate::columns::column(name)
+            .and_then(|c| c.old.first())
+            .unwrap_or(&name);
         observables.insert(key.to_string(), extra_stat(name));
     }
     let mut contacts = BTreeMap::new();
@@ -203,11 +205,9 @@ pub fn write(
     std::fs::write(&path, text + "\n").map_err(FileError::io(&path))?;
     let path = dir.join("report.html");
     let value = serde_json::to_value(summary).map_err(FileError::json(&path))?;
-    let page = report_html(table, summary, &value, label).map_err(|e| {
-        FileError::Io {
-            path: path.display().to_string(),
-            source: std::io::Error::other(e.to_string()),
-        }
+    let page = report_html(table, summary, &value, label).map_err(|e| FileError::Io {
+        path: path.display().to_string(),
+        source: std::io::Error::other(e.to_string()),
     })?;
     std::fs::write(&path, page).map_err(FileError::io(&path))?;
     Ok(())
@@ -233,9 +233,17 @@ fn report_html(
         "{} impacts, {} finished and qualified, {} unfinished, {} gained energy; statistics over the qualified impacts.",
         summary.impacts, summary.finished, summary.unfinished, summary.energy_gain
     ))];
-    result.extend(value.get("observables").and_then(|v| html::object_table(v, "observable")));
+    result.extend(
+        value
+            .get("observables")
+            .and_then(|v| html::object_table(v, "observable")),
+    );
     let mut contacts = Vec::new();
-    contacts.extend(value.get("contacts").and_then(|v| html::object_table(v, "contact")));
+    contacts.extend(
+        value
+            .get("contacts")
+            .and_then(|v| html::object_table(v, "contact")),
+    );
     let run = value.get("run").and_then(html::key_value_table);
     let mut sections = vec![
         Section::new("Result", result),

@@ -555,7 +555,7 @@ fn statistics_refuse_what_cannot_answer_and_count_what_they_drop() {
             c[col(h, "en")] = "inf".into();
         }
         if i % 3 == 0 {
-            c[col(h, "dtheta")] = "NaN".into();
+            c[col(h, "dtheta_deg")] = "NaN".into();
         }
     });
     let e = refused(

@@ -145,7 +145,11 @@ fn dense_large_frames_lose_no_blob_and_every_blob_is_listed() {
     assert_eq!(blobs[1..], [drawn[1] as f64, drawn[2] as f64]);
     let det = out.join("detections.csv");
     let text = std::fs::read_to_string(&det).unwrap();
-    assert!(text.starts_with('#') && text.contains("first pixel's centre is at (0, 0)"));
+    assert!(
+        text.starts_with(
+            "frame,x_px,y_px,area_px,major_px,minor_px,orientation_deg,aspect,flags\n"
+        )
+    );
     let per_frame = column(&det, "frame");
     for (k, n) in blobs.iter().enumerate() {
         let listed = per_frame.iter().filter(|&&f| f == k as f64).count();

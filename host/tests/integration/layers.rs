@@ -6,7 +6,7 @@ use std::path::Path;
 
 /// Each top-level module and its layer (lib.rs); the modules beside the stack take the layer of
 /// what they may use: `image` and `limits` are leaves, `synthetic` sits on the vocabulary, `bench` on top.
-const LAYERS: [(&str, u8); 17] = [
+const LAYERS: [(&str, u8); 18] = [
     ("dem", 1),
     ("limits", 1),
     ("image", 1),

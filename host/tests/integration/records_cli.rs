@@ -117,7 +117,7 @@ fn clean_stream_from_file_writes_every_output() {
     assert_eq!(s["counts"]["rejected"]["aspect_cv"], 10);
     assert!(s["counts"].get("dropped").is_none(), "{}", s["counts"]);
     let tracks = std::fs::read_to_string(out.join("tracks.csv")).unwrap();
-    assert!(tracks.starts_with("track,frame,x_px,y_px,area_px,aspect,orientation_deg\n"));
+    assert!(tracks.starts_with("particle,frame,x_px,y_px,area_px,aspect,orientation_deg\n"));
     assert_eq!(tracks.lines().count(), 31);
     assert!(out.join("frames.csv").exists() && out.join("report.txt").exists());
     let _ = std::fs::remove_dir_all(&d);

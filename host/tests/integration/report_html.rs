@@ -21,17 +21,47 @@ fn pages(tag: &str) -> (PathBuf, Vec<(String, String)>) {
         d.join("fr"),
         d.join("diag"),
     );
-    analyse_ok(&["simulate", "--model", "ms", "--shape", "P1", "--n", "60", "--out", s(&sim)]);
     analyse_ok(&[
-        "simulate", "--model", "ms", "--shape", "P1", "--n", "400", "--observe", "lens", "--out",
+        "simulate",
+        "--model",
+        "ms",
+        "--shape",
+        "P1",
+        "--n",
+        "60",
+        "--out",
+        s(&sim),
+    ]);
+    analyse_ok(&[
+        "simulate",
+        "--model",
+        "ms",
+        "--shape",
+        "P1",
+        "--n",
+        "400",
+        "--observe",
+        "lens",
+        "--out",
         s(&lens),
     ]);
     analyse_ok(&["render", "--frames", "120", "--out", s(&ren)]);
     analyse_ok(&["frames", s(&ren), "--out", s(&fr)]);
     let measured = lens.join("collisions.csv");
     analyse_ok(&[
-        "diagnose", "--measured", s(&measured), "--n-sim", "100", "--boot", "20", "--candidates",
-        "drag", "--dpi", "60", "--out", s(&diag),
+        "diagnose",
+        "--measured",
+        s(&measured),
+        "--n-sim",
+        "100",
+        "--boot",
+        "20",
+        "--candidates",
+        "drag",
+        "--dpi",
+        "60",
+        "--out",
+        s(&diag),
     ]);
     let pages = [("sim", &sim), ("fr", &fr), ("diag", &diag)]
         .iter()
@@ -50,25 +80,41 @@ fn count(text: &str, what: &str) -> usize {
 /// The structural checks: a whole document, nothing fetched, figures inline, tags balanced.
 fn self_contained(name: &str, page: &str) {
     assert!(page.starts_with("<!DOCTYPE html>"), "{name}");
-    for tag in ["<html", "<head>", "<title>", "<style>", "<body>", "</body>", "</html>"] {
+    for tag in [
+        "<html", "<head>", "<title>", "<style>", "<body>", "</body>", "</html>",
+    ] {
         assert_eq!(count(page, tag), 1, "{name}: {tag}");
     }
     let lower = page.to_ascii_lowercase();
-    for external in ["http://", "https://", "<script", "<link", "<img", "<iframe", "@import", "url(", " src=", " href="] {
-        assert!(!lower.contains(external), "{name}: `{external}` refers outside the file");
+    for external in [
+        "http://", "https://", "<script", "<link", "<img", "<iframe", "@import", "url(", " src=",
+        " href=",
+    ] {
+        assert!(
+            !lower.contains(external),
+            "{name}: `{external}` refers outside the file"
+        );
     }
-    for tag in ["table", "tr", "section", "figure", "ul", "pre", "svg", "thead", "tbody"] {
+    for tag in [
+        "table", "tr", "section", "figure", "ul", "pre", "svg", "thead", "tbody",
+    ] {
         assert_eq!(
             count(page, &format!("<{tag}>")) + count(page, &format!("<{tag} ")),
             count(page, &format!("</{tag}>")),
             "{name}: <{tag}> not balanced"
         );
     }
-    assert!(count(page, "<table>") >= 1 && count(page, "<td>") > 4, "{name}: no table");
+    assert!(
+        count(page, "<table>") >= 1 && count(page, "<td>") > 4,
+        "{name}: no table"
+    );
     // Every figure is an inline SVG.
     for fig in page.split("<figure>").skip(1) {
         let body = &fig[..fig.find("</figure>").unwrap()];
-        assert!(body.trim_start().starts_with("<svg"), "{name}: a figure without its SVG");
+        assert!(
+            body.trim_start().starts_with("<svg"),
+            "{name}: a figure without its SVG"
+        );
     }
 }
 
@@ -80,8 +126,14 @@ fn report_html_is_self_contained_and_renders_headless() {
     }
     let page = |n: &str| &pages.iter().find(|p| p.0 == n).unwrap().1;
     // simulate and diagnose have figures; frames with nothing qualified says why it has none.
-    assert!(count(page("sim"), "<figure>") >= 3, "simulate's page has no figures");
-    assert!(count(page("diag"), "<figure>") >= 4, "diagnose's page has no figures");
+    assert!(
+        count(page("sim"), "<figure>") >= 3,
+        "simulate's page has no figures"
+    );
+    assert!(
+        count(page("diag"), "<figure>") >= 4,
+        "diagnose's page has no figures"
+    );
     assert!(page("fr").contains("no impact qualified"), "{}", page("fr"));
     assert!(page("sim").contains("Contacts") && page("diag").contains("verdict"));
     // Provenance: rendered from the result's `provenance` object whenever the result has one.
@@ -137,13 +189,22 @@ fn report_html_is_self_contained_and_renders_headless() {
         let info = reader.next_frame(&mut buf).unwrap();
         let bpp = info.color_type.samples();
         let px = buf[..info.buffer_size()].chunks_exact(bpp);
-        let dark = px.clone().filter(|p| p[..3].iter().all(|&c| c < 80)).count();
+        let dark = px
+            .clone()
+            .filter(|p| p[..3].iter().all(|&c| c < 80))
+            .count();
         let colour = px
             .filter(|p| p[..3].iter().max().unwrap() - p[..3].iter().min().unwrap() > 80)
             .count();
-        assert!(dark > 500, "{name}: the screenshot shows no text ({dark} dark pixels)");
+        assert!(
+            dark > 500,
+            "{name}: the screenshot shows no text ({dark} dark pixels)"
+        );
         if *name != "fr" {
-            assert!(colour > 500, "{name}: the screenshot shows no figure ({colour} coloured pixels)");
+            assert!(
+                colour > 500,
+                "{name}: the screenshot shows no figure ({colour} coloured pixels)"
+            );
         }
     }
 }

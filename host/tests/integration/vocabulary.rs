@@ -35,21 +35,71 @@ fn outputs(tag: &str) -> Outputs {
         d.join("fd"),
     );
     let truth = ren.join("gt_particles.csv");
-    run(vec!["simulate", "--model", "ms", "--shape", "P1", "--n", "24", "--out", s(&sim)]);
     run(vec![
-        "simulate", "--model", "ms", "--shape", "P1", "--n", "24", "--observe", "lens", "--out",
+        "simulate",
+        "--model",
+        "ms",
+        "--shape",
+        "P1",
+        "--n",
+        "24",
+        "--out",
+        s(&sim),
+    ]);
+    run(vec![
+        "simulate",
+        "--model",
+        "ms",
+        "--shape",
+        "P1",
+        "--n",
+        "24",
+        "--observe",
+        "lens",
+        "--out",
         s(&lens),
     ]);
     run(vec![
-        "simulate", "--model", "ms", "--shape", "P1", "--n", "16", "--effect", "adhesion=0.3",
-        "--out", s(&fx),
+        "simulate",
+        "--model",
+        "ms",
+        "--shape",
+        "P1",
+        "--n",
+        "16",
+        "--effect",
+        "adhesion=0.3",
+        "--out",
+        s(&fx),
     ]);
     run(vec!["render", "--frames", "200", "--out", s(&ren)]);
     run(vec![
-        "frames", s(&ren), "--truth", s(&truth), "--detections", "--out", s(&fr),
+        "frames",
+        s(&ren),
+        "--truth",
+        s(&truth),
+        "--detections",
+        "--out",
+        s(&fr),
     ]);
-    run(vec!["shape", "--builtin", "P1", "--dpi", "60", "--out", s(&shp)]);
-    run(vec!["feeder", "--duration", "2", "--dpi", "60", "--out", s(&fd)]);
+    run(vec![
+        "shape",
+        "--builtin",
+        "P1",
+        "--dpi",
+        "60",
+        "--out",
+        s(&shp),
+    ]);
+    run(vec![
+        "feeder",
+        "--duration",
+        "2",
+        "--dpi",
+        "60",
+        "--out",
+        s(&fd),
+    ]);
     Outputs { dir: d, runs }
 }
 
@@ -116,7 +166,10 @@ fn every_csv_column_is_in_the_vocabulary_and_missing_is_nan() {
         "detections.csv",
         "clump.csv",
     ] {
-        assert!(names.iter().any(|n| n == want), "{want} not written: {names:?}");
+        assert!(
+            names.iter().any(|n| n == want),
+            "{want} not written: {names:?}"
+        );
     }
     for f in &files {
         let name = f.file_name().unwrap().to_string_lossy().into_owned();
@@ -149,7 +202,10 @@ fn every_csv_column_is_in_the_vocabulary_and_missing_is_nan() {
     let (header, rows) = read_table(&o.dir.join("fr/collisions.csv"));
     let at = |n: &str| header.iter().position(|h| h == n).unwrap();
     let undefined: Vec<&Vec<String>> = rows.iter().filter(|r| r[at("e")] == "NaN").collect();
-    assert!(!undefined.is_empty(), "the scenario has no impact with an undefined e");
+    assert!(
+        !undefined.is_empty(),
+        "the scenario has no impact with an undefined e"
+    );
     for r in &undefined {
         for c in ["e_mean", "en_mean"] {
             assert_ne!(r[at(c)], "0", "{c} is 0 where e is NaN: {r:?}");
@@ -215,7 +271,10 @@ fn what_people_read_holds_no_debug_text() {
     reports(&o.dir, &mut files);
     assert!(files.len() >= 6, "{files:?}");
     for f in files {
-        no_debug_text(&f.display().to_string(), &std::fs::read_to_string(&f).unwrap());
+        no_debug_text(
+            &f.display().to_string(),
+            &std::fs::read_to_string(&f).unwrap(),
+        );
     }
     // The reject reasons and estimators in the CSVs are names too.
     let text = std::fs::read_to_string(o.dir.join("fr/collisions.csv")).unwrap();
@@ -226,7 +285,19 @@ fn what_people_read_holds_no_debug_text() {
 fn files_of_an_earlier_version_are_read_with_a_note() {
     let d = scratch("vocab-old");
     let sim = d.join("sim");
-    analyse_ok(&["simulate", "--model", "ms", "--shape", "P1", "--n", "80", "--observe", "lens", "--out", s(&sim)]);
+    analyse_ok(&[
+        "simulate",
+        "--model",
+        "ms",
+        "--shape",
+        "P1",
+        "--n",
+        "80",
+        "--observe",
+        "lens",
+        "--out",
+        s(&sim),
+    ]);
     // The same file with an earlier version's names.
     let text = std::fs::read_to_string(sim.join("collisions.csv")).unwrap();
     let (head, body) = text.split_once('\n').unwrap();
@@ -248,7 +319,11 @@ fn files_of_an_earlier_version_are_read_with_a_note() {
         assert!(a.omega2 == b.omega2 && a.v1 == b.v1 && a.dtheta == b.dtheta);
         assert!(a.omega1 == b.omega1 || (a.omega1.is_nan() && b.omega1.is_nan()));
     }
-    assert!(back.legacy_names.iter().any(|n| n == "omega2 -> omega2_rev_s"));
+    assert!(
+        back.legacy_names
+            .iter()
+            .any(|n| n == "omega2 -> omega2_rev_s")
+    );
     let note = rebound_host::columns::legacy_note(&legacy).unwrap();
     assert!(note.contains("track -> particle"), "{note}");
     assert!(rebound_host::columns::legacy_note(&sim.join("collisions.csv")).is_none());
@@ -256,7 +331,39 @@ fn files_of_an_earlier_version_are_read_with_a_note() {
     std::fs::copy(&legacy, sim.join("collisions.csv")).unwrap();
     let merged = d.join("merged");
     let run = analyse_ok(&["merge", s(&sim), "--out", s(&merged)]);
-    assert!(run.stderr.contains("earlier version's column names"), "{}", run.stderr);
+    assert!(
+        run.stderr.contains("earlier version's column names"),
+        "{}",
+        run.stderr
+    );
     let again = std::fs::read_to_string(merged.join("collisions.csv")).unwrap();
     assert_eq!(again, text);
+}
+
+fn png_size(p: &Path) -> (u32, u32) {
+    let file = std::fs::File::open(p).unwrap();
+    let r = png::Decoder::new(std::io::BufReader::new(file))
+        .read_info()
+        .unwrap();
+    (r.info().width, r.info().height)
+}
+
+#[test]
+fn dpi_sets_the_png_size() {
+    let d = scratch("dpi");
+    let mut sizes = Vec::new();
+    for dpi in ["60", "120"] {
+        let out = d.join(format!("shp{dpi}"));
+        analyse_ok(&["shape", "--builtin", "P2", "--dpi", dpi, "--out", s(&out)]);
+        sizes.push(png_size(&out.join("overlay.png")));
+    }
+    let (a, b) = (sizes[0], sizes[1]);
+    assert!(
+        b.0.abs_diff(2 * a.0) <= 1 && b.1.abs_diff(2 * a.1) <= 1,
+        "{sizes:?}"
+    );
+    let out = d.join("bad");
+    let r = crate::support::analyse(&["shape", "--builtin", "P2", "--dpi", "5", "--out", s(&out)]);
+    assert!(!r.ok && r.stderr.contains("--dpi 5"), "{}", r.stderr);
+    assert!(!out.exists());
 }

@@ -178,7 +178,11 @@ pub fn run(args: Args) -> Result<()> {
         .as_deref()
         .map(CollisionTable::read)
         .transpose()?;
-    if let Some(note) = args.truth.as_deref().and_then(rebound_host::columns::legacy_note) {
+    if let Some(note) = args
+        .truth
+        .as_deref()
+        .and_then(rebound_host::columns::legacy_note)
+    {
         eprintln!("{note}");
     }
     let mut rows = RecordRows::default();

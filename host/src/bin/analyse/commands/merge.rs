@@ -30,7 +30,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         &table,
         &summary,
         Some(&crate::args::out::label_of(&a.out)),
-    ).with_context(|| format!("writing {}", a.out.display()))?;
+    )
+    .with_context(|| format!("writing {}", a.out.display()))?;
     out.commit()?;
     println!(
         "merged {} shard(s): {} impacts -> {}",

@@ -78,3 +78,16 @@ pub fn print(s: &SelfCheck) {
         pct(i.median_truth_shrink)
     );
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_share_of_no_trials_is_a_dash_not_nan() {
+        assert_eq!(pct(0.875), "88 %");
+        assert_eq!(pct(f64::NAN), "- (no such trials)");
+        assert_eq!(opt(None, 3), "-");
+        assert_eq!(opt(Some(0.88249), 3), "0.882");
+    }
+}
