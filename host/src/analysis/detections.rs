@@ -86,7 +86,7 @@ mod tests {
     use rebound_shared::{BlobFeatures, BlobFlags};
 
     #[test]
-    fn rows_have_the_columns_and_the_convention_is_stated() {
+    fn rows_have_the_columns_and_no_comment_lines() {
         let mut d = Detections::default();
         let obs = Observation {
             features: BlobFeatures {
@@ -105,7 +105,9 @@ mod tests {
         let mut out = Vec::new();
         d.write(&mut out).unwrap();
         let text = String::from_utf8(out).unwrap();
-        let lines: Vec<&str> = text.lines().filter(|l| !l.starts_with('#')).collect();
+        // No comment lines: a plain CSV reader takes the file (the convention is in the docs).
+        assert!(!text.contains('#'));
+        let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines[0], COLUMNS.join(","));
         assert_eq!(lines.len(), 3);
         assert_eq!(lines[1], "3,1.5,0,9,2,1.5,-45,1.3333282470703125,4");
@@ -123,6 +125,5 @@ mod tests {
             f(&|v| push_q(v, i64::from(u32::MAX), 16)),
             "65535.9999847412109375"
         );
-        assert!(text.contains("first pixel's centre is at (0, 0)"));
     }
 }

@@ -18,6 +18,8 @@ use crate::report::stats::sorted_finite;
 use crate::report::style::{self, Look, Mark};
 
 type PlotResult = Result<(), Box<dyn std::error::Error>>;
+/// A CDF to draw: legend text, points, look.
+type Series = (String, Vec<(f64, f64)>, Look);
 
 /// Figure size in layout pixels (100 dpi): plot, then the legend strip.
 const SIZE: (u32, u32) = (860, 440);
@@ -89,7 +91,7 @@ where
         dashed: false,
         ..obs
     };
-    let series: Vec<(String, Vec<(f64, f64)>, Look)> = [
+    let series: Vec<Series> = [
         (
             "measured".to_string(),
             cdf(&s.measured, name),

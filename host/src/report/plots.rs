@@ -471,7 +471,10 @@ mod tests {
         }
         write_plots(&t, &s, &dir, &FigureOptions::default()).unwrap();
         let svg = std::fs::read_to_string(dir.join("trend_omega2.svg")).unwrap();
-        assert!(svg.contains("too few") && !svg.contains("R²"), "{svg}");
+        assert!(
+            svg.contains("few for a fit") && !svg.contains("R²"),
+            "{svg}"
+        );
         // Three bins are fitted and drawn as a line with its R².
         let cfg = TrendConfig {
             bins: 3,
@@ -481,7 +484,7 @@ mod tests {
         assert!(s.fits.values().all(Option::is_some));
         write_plots(&t, &s, &dir, &FigureOptions::default()).unwrap();
         let svg = std::fs::read_to_string(dir.join("trend_omega2.svg")).unwrap();
-        assert!(svg.contains("R²") && !svg.contains("too few"));
+        assert!(svg.contains("R²") && !svg.contains("few for a fit"));
         std::fs::remove_dir_all(&dir).ok();
     }
 

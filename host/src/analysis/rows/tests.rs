@@ -166,7 +166,7 @@ fn rows_from_records_and_tracks_csv() {
     let mut buf = Vec::new();
     write_tracks(&rows.tracks, &mut buf).unwrap();
     let text = String::from_utf8(buf).unwrap();
-    assert!(text.starts_with("track,frame,x_px,y_px,area_px,aspect,orientation_deg\n"));
+    assert!(text.starts_with("particle,frame,x_px,y_px,area_px,aspect,orientation_deg\n"));
     assert!(text.contains("2,10,100.5,50,53,"), "{text}");
     assert!(text.trim_end().ends_with(",-45.5"), "{text}");
 }
