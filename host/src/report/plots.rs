@@ -17,7 +17,7 @@ static REGISTER: Once = Once::new();
 
 /// Figure size in layout pixels (100 dpi): the plot, then the legend strip beside it.
 const SIZE: (u32, u32) = (900, 560);
-const LEGEND_W: f64 = 250.0;
+const LEGEND_W: f64 = 270.0;
 
 #[derive(Debug, Error)]
 #[error("{path}: cannot draw plot: {message}")]
@@ -97,11 +97,11 @@ type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::Er
 pub fn trend_label(name: &str, t: &Trend) -> String {
     match t.fit {
         Some(f) if t.bins.len() >= style::MIN_FIT_BINS => format!(
-            "{name}: fit y = k1 x + k2, {} bins\nk1 = {:.3e}, k2 = {:.3}, R² = {:.3}",
-            t.bins.len(),
+            "{name}: fit y = k1 x + k2\nk1 = {:.3e}, k2 = {:.3}\nR² = {:.3} ({} bins)",
             f.k1,
             f.k2,
-            f.r2
+            f.r2,
+            t.bins.len()
         ),
         _ => format!(
             "{name}: bin means; {} bin(s), too\nfew for a fit (needs {}): no line",
