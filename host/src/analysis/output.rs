@@ -19,13 +19,15 @@ use crate::report::{
 };
 
 /// How the report is made.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct ReportOptions {
     pub trend: TrendConfig,
     /// Published figures printed beside ours.
     pub reference: Option<&'static Reference>,
     /// Skip the plots (faster; the numbers are the same).
     pub no_plots: bool,
+    /// How the analysis was run, recorded in `summary.json`.
+    pub provenance: Option<crate::report::provenance::Provenance>,
 }
 
 #[derive(Debug, Error)]
@@ -144,6 +146,7 @@ pub fn write_outputs_with_truth(
     let counts = counts_from_totals(&rows.totals, extra_dropped);
     let mut summary = summarise(&table, counts, &opts.trend);
     summary.truth = truth.map(|t| compare(&table, t));
+    summary.provenance.clone_from(&opts.provenance);
     write_summary(&summary, dir)?;
     files.push(dir.join("summary.json"));
 

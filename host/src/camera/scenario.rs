@@ -190,6 +190,11 @@ pub struct Scenario {
     /// Frames to render (0.2 s at 5000 fps by default).
     pub frames: u32,
     pub seed: u64,
+    /// How the frames were rendered: set by `analyse render` in the `scenario.toml` it writes
+    /// (options without a value are left out: TOML has no null); read back with the scenario,
+    /// it is replaced by the next render's and ignored otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub provenance: Option<crate::report::provenance::Provenance>,
 }
 
 impl Default for Scenario {
@@ -209,6 +214,7 @@ impl Scenario {
             air: Air::default(),
             frames: 1000,
             seed: 1,
+            provenance: None,
         }
     }
 

@@ -310,6 +310,13 @@ pub struct Spread {
     pub sd: f64,
 }
 
+/// `MEAN,SD`, as the command line takes it.
+impl std::fmt::Display for Spread {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{},{}", self.mean, self.sd)
+    }
+}
+
 /// Table 4 (tablet): v_n 0.635 m/s with CV 3.33 %.
 pub const VN_DEFAULT: Spread = Spread {
     mean: 0.635,

@@ -15,7 +15,7 @@
 
 use rand::seq::SliceRandom;
 use rand_pcg::Pcg64;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::DiagnoseError;
 use super::Options;
@@ -25,34 +25,50 @@ use super::search::minimise;
 use super::sims::Simulator;
 use crate::collisions::CollisionRow;
 use crate::effects::Effect;
+use crate::report::number::f64_or_nan;
 use crate::report::stats::{quantile_sorted, sorted_finite};
 use crate::simulation::effects::{Setup, simulate};
 
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Identifiability {
     pub effect: String,
     /// The strength tested for detection (half the range's maximum).
     pub strength: f64,
     /// The observable with the largest margin S_k - (q + q90_k), its signal and threshold.
     pub observable: String,
+    #[serde(deserialize_with = "f64_or_nan")]
     pub signal: f64,
+    #[serde(deserialize_with = "f64_or_nan")]
     pub threshold: f64,
     pub detectable: bool,
     /// The same margin without the joint gap (the per-observable test alone, its own critical
     /// value): observable, signal, threshold. Shows what the joint statistic adds.
+    #[serde(deserialize_with = "marginal_or_nan")]
     pub marginal: (String, f64, f64),
     /// Detectable effects whose best fit to this effect's data the observables cannot reject.
     pub confusable_with: Vec<String>,
     pub reason: String,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize)]
+/// [`Identifiability::marginal`] as written (a NaN as `null`).
+fn marginal_or_nan<'de, D: serde::Deserializer<'de>>(d: D) -> Result<(String, f64, f64), D::Error> {
+    let (name, signal, threshold) = <(String, Option<f64>, Option<f64>)>::deserialize(d)?;
+    Ok((
+        name,
+        signal.unwrap_or(f64::NAN),
+        threshold.unwrap_or(f64::NAN),
+    ))
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct IdentifiabilityReport {
     pub n_measured: u64,
     pub n_simulated: u64,
     /// The gap test's critical value q (max statistic, level alpha).
+    #[serde(deserialize_with = "f64_or_nan")]
     pub critical: f64,
     /// The critical value of the per-observable maximum alone (without the joint gap).
+    #[serde(deserialize_with = "f64_or_nan")]
     pub critical_marginal: f64,
     pub effects: Vec<Identifiability>,
 }

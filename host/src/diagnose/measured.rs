@@ -157,8 +157,16 @@ impl std::fmt::Display for Dropped {
     }
 }
 
+/// The seed paper's measured Table 4 (tablet and glass) and trends, built into the binary: what
+/// `paper:tablet` and `paper:glass` name in place of a file.
+pub const PAPER_TABLE4: &str = include_str!("../../assets/jiang2019_table4.toml");
+
+/// The prefix of the built-in tables' names (`paper:tablet`).
+pub const PAPER_PREFIX: &str = "paper:";
+
 /// Read the measurement: `.csv` as impacts (qualified rows), `.json` as a summary, `.toml` as the
-/// `[measured.TABLE]` table (`table` may be left out when the file holds one).
+/// `[measured.TABLE]` table (`table` may be left out when the file holds one); `paper:TABLE` is
+/// table TABLE of the built-in [`PAPER_TABLE4`].
 pub fn load(path: &Path, table: Option<&str>) -> Result<Measured, MeasuredError> {
     load_counted(path, table, super::Options::default().holdout).map(|(m, _)| m)
 }
@@ -172,10 +180,18 @@ pub fn load_counted(
     holdout: f64,
 ) -> Result<(Measured, Option<Dropped>), MeasuredError> {
     let name = path.display().to_string();
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    let builtin = name.strip_prefix(PAPER_PREFIX);
+    let table = builtin.or(table);
+    let ext = match builtin {
+        Some(_) => "toml",
+        None => path.extension().and_then(|e| e.to_str()).unwrap_or(""),
+    };
     match ext {
         "json" | "toml" => {
-            let text = std::fs::read_to_string(path).map_err(FileError::io(path))?;
+            let text = match builtin {
+                Some(_) => PAPER_TABLE4.to_string(),
+                None => std::fs::read_to_string(path).map_err(FileError::io(path))?,
+            };
             let v: serde_json::Value = if ext == "json" {
                 serde_json::from_str(&text)
                     .map_err(|e| MeasuredError::Format(name.clone(), e.to_string()))?
@@ -262,6 +278,12 @@ mod tests {
             panic!("tablet table not read");
         };
         assert_eq!(n, 808);
+        // The same tables built in, by name.
+        let Ok(Measured::Summary { n, .. }) = load(Path::new("paper:glass"), None) else {
+            panic!("built-in glass table not read");
+        };
+        assert_eq!(n, 395);
+        assert!(load(Path::new("paper:steel"), None).is_err());
         let dir = std::env::temp_dir().join(format!("rebound_measured_{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let f = dir.join("s.json");

@@ -277,6 +277,9 @@ pub const RIVAL_SHARE: f64 = 0.1;
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Diagnosis {
+    /// How the diagnosis was run (`report::provenance`); set by `analyse`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub provenance: Option<crate::report::provenance::Provenance>,
     /// `impacts` or `summary` (distances on published statistics).
     pub mode: String,
     pub notes: Vec<String>,

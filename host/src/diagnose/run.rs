@@ -40,6 +40,18 @@ pub fn diagnose(
     m: &Measured,
     opt: &Options,
 ) -> Result<(Diagnosis, Samples), DiagnoseError> {
+    diagnose_counted(setup, m, opt, &|| {})
+}
+
+/// [`diagnose`], calling `fitted` once per candidate whose strength is fitted (in any order):
+/// the long part of a diagnosis.
+pub fn diagnose_counted(
+    setup: &Setup,
+    m: &Measured,
+    opt: &Options,
+    fitted: &(dyn Fn() + Sync),
+) -> Result<(Diagnosis, Samples), DiagnoseError> {
+    let done = fitted;
     let t0 = Instant::now();
     opt.check()?;
     let mut f = frame(m, opt)?;
@@ -136,7 +148,9 @@ pub fn diagnose(
         .par_iter()
         .map(|&e| {
             let (s, cal) = fit1(base_fx, e);
-            Ok((e, s, cal, sims.rows(&base_fx.with(e, s), seed_eval)?))
+            let rows = sims.rows(&base_fx.with(e, s), seed_eval)?;
+            done();
+            Ok((e, s, cal, rows))
         })
         .collect::<Result<_, DiagnoseError>>()?;
     // The known truth of a self-check, evaluated like a candidate (last batch), never ranked.
@@ -364,6 +378,7 @@ pub fn diagnose(
         best: best_rows,
     };
     let d = Diagnosis {
+        provenance: None,
         mode: if matches!(m, Measured::Summary { .. }) {
             "summary"
         } else {

@@ -4,12 +4,19 @@
 //! can identify at all; the target shares are given over all trials and over the trials of
 //! identifiable effects (where a confusable partner ranking first counts as the class found), and
 //! both are printed.
+//!
+//! Trial t depends only on (seed, t) ([`plan_trial`]), so the trials shard like a DEM batch
+//! ([`run_trials`] over a range of trial indices) and [`summarise`] joins any set of them into
+//! the same summary: `analyse merge` of the shards' `selfcheck.json` writes the unsharded file
+//! but for `seconds` (the shards' sum) and the provenance's command and `out`.
 
 use std::collections::BTreeMap;
 
+use std::path::Path;
+
 use rand::RngExt;
 use rand_pcg::Pcg64;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::DiagnoseError;
 use super::Options;
@@ -17,10 +24,19 @@ use super::identify::{IdentifiabilityReport, identifiability};
 use super::measured::Measured;
 use super::run::diagnose;
 use crate::effects::Effect;
+use crate::file_error::FileError;
+use crate::report::number::f64_or_nan;
+use crate::report::provenance::Provenance;
 use crate::simulation::effects::{Setup, qualified_rows, simulate};
+use crate::simulation::output::Shard;
 
-#[derive(Clone, Debug, PartialEq, Serialize)]
+/// The file `analyse diagnose --self-check --out DIR` writes (and `analyse merge` joins).
+pub const SELF_CHECK_FILE: &str = "selfcheck.json";
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Trial {
+    /// The trial's index (0-based) among all trials of the self-check.
+    pub index: usize,
     pub hidden: String,
     pub strength: f64,
     /// Strength in the upper half of the effect's range.
@@ -44,11 +60,22 @@ pub struct Trial {
     /// The same for the hidden effect at its true strength: what any diagnosis could reach.
     pub truth_shrink: Option<f64>,
     pub truth_excess_shrink: Option<f64>,
+    #[serde(deserialize_with = "f64_or_nan")]
     pub p_value: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct SelfCheck {
+    /// How the self-check was run (`report::provenance`); set by `analyse`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub provenance: Option<Provenance>,
+    /// Trials of the whole self-check (all shards).
+    pub planned_trials: usize,
+    /// The slice of the trials this file holds (absent: all of them).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shard: Option<Shard>,
+    /// The significance level of the shrink medians' trials.
+    pub alpha: f64,
     pub identifiability: IdentifiabilityReport,
     pub trials: Vec<Trial>,
     /// hidden -> verdict -> count.
@@ -145,10 +172,143 @@ fn share(v: impl Iterator<Item = bool>) -> f64 {
     }
 }
 
-/// Run `trials` blind diagnoses: trial t hides effect (t + offset) mod (k + 1) of the k hidden
-/// ones, where index k means no effect, at a strength uniform over the effect's range; measured
-/// impacts `n_meas`. The hidden effects are all candidates, or with `identifiable_only` those the
-/// identifiability check finds detectable (every candidate is still offered to the diagnosis).
+/// What every trial shares, from the set-up, the options and the seed alone: the
+/// identifiability report, the hidden effects' pool, the rotation's offset and the impacts drawn
+/// per trial.
+#[derive(Clone, Debug)]
+pub struct Prepared {
+    pub identifiability: IdentifiabilityReport,
+    pool: Vec<Effect>,
+    offset: usize,
+    n_draw: u64,
+}
+
+/// Trial t's hidden effect (None: no effect) at its strength, and the seeds of its measured data
+/// and of its diagnosis: a function of (seed, t) only.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrialPlan {
+    pub index: usize,
+    pub hidden: Option<Effect>,
+    pub strength: f64,
+    pub measured_seed: u64,
+    pub diagnosis_seed: u64,
+}
+
+/// The shared part of a self-check whose hidden effects are all candidates, or with
+/// `identifiable_only` those the identifiability check finds detectable (every candidate is
+/// still offered to the diagnosis); measured impacts `n_meas`.
+pub fn prepare(
+    setup: &Setup,
+    opt: &Options,
+    n_meas: u64,
+    identifiable_only: bool,
+) -> Result<Prepared, DiagnoseError> {
+    opt.check()?;
+    let ident = identifiability(setup, opt, n_meas)?;
+    let pool: Vec<Effect> = opt
+        .candidates
+        .iter()
+        .copied()
+        .filter(|e| !identifiable_only || ident.get(e.name()).is_some_and(|i| i.detectable))
+        .collect();
+    let mut rng = Pcg64::new(u128::from(opt.seed) | (0x5e1f << 64), 0xc4ec);
+    let offset = rng.random_range(0..=pool.len());
+    // n_meas counts qualified impacts, as a measurement reports them.
+    let probe = qualified_rows(&simulate(setup, &opt.baseline, 0x0bad_5eed, 0..500)?);
+    let rate = (probe.len().max(1) as f64 / 500.0).max(0.05);
+    let n_draw = ((n_meas as f64 / rate).ceil() as u64).max(n_meas);
+    Ok(Prepared {
+        identifiability: ident,
+        pool,
+        offset,
+        n_draw,
+    })
+}
+
+/// Trial t hides effect (t + offset) mod (k + 1) of the k in the pool, where index k means no
+/// effect, at a strength uniform over the effect's range, drawn from trial t's own generator.
+pub fn plan_trial(prep: &Prepared, opt: &Options, t: usize) -> TrialPlan {
+    let k = prep.pool.len();
+    let hidden: Option<Effect> = prep.pool.get((t + prep.offset) % (k + 1)).copied();
+    let mut rng = Pcg64::new(
+        u128::from(opt.seed) | (0x5e1f << 64),
+        0xc4ec ^ ((t as u128 + 1) << 64),
+    );
+    let strength = hidden.map_or(0.0, |e| {
+        let [lo, hi] = e.spec().range;
+        lo + (hi - lo) * rng.random::<f64>()
+    });
+    TrialPlan {
+        index: t,
+        hidden,
+        strength,
+        measured_seed: 0x00ff_0000_0000 + opt.seed * 1000 + t as u64,
+        diagnosis_seed: opt.seed.wrapping_add(7919 * (t as u64 + 1)),
+    }
+}
+
+/// One blind diagnosis: the measured data simulated by `plan`, the diagnosis never told.
+pub fn run_trial(
+    setup: &Setup,
+    opt: &Options,
+    prep: &Prepared,
+    plan: &TrialPlan,
+) -> Result<Trial, DiagnoseError> {
+    let ident = &prep.identifiability;
+    let (hidden, strength) = (plan.hidden, plan.strength);
+    let fx = hidden.map_or(opt.baseline, |e| opt.baseline.with(e, strength));
+    let rows = qualified_rows(&simulate(setup, &fx, plan.measured_seed, 0..prep.n_draw)?);
+    let dopt = Options {
+        seed: plan.diagnosis_seed,
+        truth: hidden.map(|_| fx),
+        ..opt.clone()
+    };
+    let (d, _) = diagnose(setup, &Measured::Impacts(rows), &dopt)?;
+    let name = hidden.map_or("none", |e| e.name());
+    let pos = d.candidates.iter().position(|c| c.effect == name);
+    let top = d
+        .candidates
+        .first()
+        .map_or(String::new(), |c| c.effect.clone());
+    let id = ident.get(name);
+    Ok(Trial {
+        index: plan.index,
+        hidden: name.into(),
+        strength,
+        upper_half: hidden.is_some_and(|e| strength >= 0.5 * e.spec().range[1]),
+        verdict: d.verdict.effect.clone(),
+        identifiable: hidden.is_none() || id.is_some_and(|i| i.detectable),
+        class_first: top == name || id.is_some_and(|i| i.confusable_with.contains(&top)),
+        top,
+        rank: pos.map(|p| p + 1),
+        rivals: d.verdict.rivals.iter().map(|r| r.effect.clone()).collect(),
+        fitted: pos.map(|p| d.candidates[p].strength),
+        shrink: pos.map(|p| d.candidates[p].shrink),
+        excess_shrink: pos.map(|p| d.candidates[p].excess_shrink),
+        truth_shrink: d.truth.as_ref().map(|c| c.shrink),
+        truth_excess_shrink: d.truth.as_ref().map(|c| c.excess_shrink),
+        p_value: d.gap.p_value,
+    })
+}
+
+/// The trials of indices `range`, in order; `done(t)` after each.
+pub fn run_trials(
+    setup: &Setup,
+    opt: &Options,
+    prep: &Prepared,
+    range: std::ops::Range<usize>,
+    done: &dyn Fn(&Trial),
+) -> Result<Vec<Trial>, DiagnoseError> {
+    range
+        .map(|t| {
+            let trial = run_trial(setup, opt, prep, &plan_trial(prep, opt, t))?;
+            done(&trial);
+            Ok(trial)
+        })
+        .collect()
+}
+
+/// Run `trials` blind diagnoses (see [`prepare`] and [`plan_trial`]); measured impacts `n_meas`.
 pub fn self_check(
     setup: &Setup,
     opt: &Options,
@@ -157,63 +317,23 @@ pub fn self_check(
     identifiable_only: bool,
 ) -> Result<SelfCheck, DiagnoseError> {
     let t0 = std::time::Instant::now();
-    opt.check()?;
-    let ident = identifiability(setup, opt, n_meas)?;
-    let mut rng = Pcg64::new(u128::from(opt.seed) | (0x5e1f << 64), 0xc4ec);
-    let pool: Vec<Effect> = opt
-        .candidates
-        .iter()
-        .copied()
-        .filter(|e| !identifiable_only || ident.get(e.name()).is_some_and(|i| i.detectable))
-        .collect();
-    let k = pool.len();
-    let offset = rng.random_range(0..=k);
-    // n_meas counts qualified impacts, as a measurement reports them.
-    let probe = qualified_rows(&simulate(setup, &opt.baseline, 0x0bad_5eed, 0..500)?);
-    let rate = (probe.len().max(1) as f64 / 500.0).max(0.05);
-    let n_draw = ((n_meas as f64 / rate).ceil() as u64).max(n_meas);
-    let mut out = Vec::new();
-    for t in 0..trials {
-        let slot = (t + offset) % (k + 1);
-        let hidden: Option<Effect> = pool.get(slot).copied();
-        let strength = hidden.map_or(0.0, |e| {
-            let [lo, hi] = e.spec().range;
-            lo + (hi - lo) * rng.random::<f64>()
-        });
-        let fx = hidden.map_or(opt.baseline, |e| opt.baseline.with(e, strength));
-        let meas_seed = 0x00ff_0000_0000 + opt.seed * 1000 + t as u64;
-        let rows = qualified_rows(&simulate(setup, &fx, meas_seed, 0..n_draw)?);
-        let dopt = Options {
-            seed: opt.seed.wrapping_add(7919 * (t as u64 + 1)),
-            truth: hidden.map(|_| fx),
-            ..opt.clone()
-        };
-        let (d, _) = diagnose(setup, &Measured::Impacts(rows), &dopt)?;
-        let name = hidden.map_or("none", |e| e.name());
-        let pos = d.candidates.iter().position(|c| c.effect == name);
-        let top = d
-            .candidates
-            .first()
-            .map_or(String::new(), |c| c.effect.clone());
-        let id = ident.get(name);
-        out.push(Trial {
-            hidden: name.into(),
-            strength,
-            upper_half: hidden.is_some_and(|e| strength >= 0.5 * e.spec().range[1]),
-            verdict: d.verdict.effect.clone(),
-            identifiable: hidden.is_none() || id.is_some_and(|i| i.detectable),
-            class_first: top == name || id.is_some_and(|i| i.confusable_with.contains(&top)),
-            top,
-            rank: pos.map(|p| p + 1),
-            rivals: d.verdict.rivals.iter().map(|r| r.effect.clone()).collect(),
-            fitted: pos.map(|p| d.candidates[p].strength),
-            shrink: pos.map(|p| d.candidates[p].shrink),
-            excess_shrink: pos.map(|p| d.candidates[p].excess_shrink),
-            truth_shrink: d.truth.as_ref().map(|c| c.shrink),
-            truth_excess_shrink: d.truth.as_ref().map(|c| c.excess_shrink),
-            p_value: d.gap.p_value,
-        });
-    }
+    let prep = prepare(setup, opt, n_meas, identifiable_only)?;
+    let out = run_trials(setup, opt, &prep, 0..trials, &|_| {})?;
+    let mut s = summarise(prep.identifiability, out, trials, None, opt.alpha);
+    s.seconds = t0.elapsed().as_secs_f64();
+    Ok(s)
+}
+
+/// The self-check of `trials` (of `planned` in all, `shard` the slice they are), with the
+/// identifiability report `ident` and the level `alpha` of the shrink medians; `seconds` is 0
+/// (the caller sets it).
+pub fn summarise(
+    ident: IdentifiabilityReport,
+    out: Vec<Trial>,
+    planned: usize,
+    shard: Option<Shard>,
+    alpha: f64,
+) -> SelfCheck {
     let mut confusion: BTreeMap<String, BTreeMap<String, usize>> = BTreeMap::new();
     for t in &out {
         *confusion
@@ -226,14 +346,18 @@ pub fn self_check(
     let id_upper = || out.iter().filter(|t| t.upper_half && t.identifiable);
     let median = |f: fn(&Trial) -> Option<f64>, only_identifiable: bool| {
         let mut v: Vec<f64> = effect_trials()
-            .filter(|t| t.p_value <= opt.alpha && (t.identifiable || !only_identifiable))
+            .filter(|t| t.p_value <= alpha && (t.identifiable || !only_identifiable))
             .filter_map(f)
             .filter(|s| s.is_finite())
             .collect();
         v.sort_by(f64::total_cmp);
         crate::report::stats::quantile_sorted(&v, 0.5).unwrap_or(f64::NAN)
     };
-    Ok(SelfCheck {
+    SelfCheck {
+        provenance: None,
+        planned_trials: planned,
+        shard,
+        alpha,
         ranked_first_upper: share(
             out.iter()
                 .filter(|t| t.upper_half)
@@ -276,8 +400,105 @@ pub fn self_check(
         identifiability: ident,
         confusion,
         trials: out,
-        seconds: t0.elapsed().as_secs_f64(),
-    })
+        seconds: 0.0,
+    }
+}
+
+/// What `merge` reads of a shard's `selfcheck.json` (the shares are recomputed).
+#[derive(Deserialize)]
+struct ShardFile {
+    provenance: Option<Provenance>,
+    planned_trials: usize,
+    shard: Option<Shard>,
+    alpha: f64,
+    identifiability: IdentifiabilityReport,
+    trials: Vec<Trial>,
+    seconds: f64,
+}
+
+impl SelfCheck {
+    /// Write as `path` (pretty JSON).
+    pub fn write(&self, path: &Path) -> Result<(), DiagnoseError> {
+        let text = serde_json::to_string_pretty(self).map_err(FileError::json(path))?;
+        std::fs::write(path, text).map_err(FileError::io(path))?;
+        Ok(())
+    }
+}
+
+/// Join the `selfcheck.json` of shards `dirs` (all N, any order) into the unsharded self-check:
+/// the trials in order, the shares recomputed, `seconds` the shards' sum, the provenance the
+/// shards' with `command` and `out` the merge's (`Provenance::merged`).
+pub fn merge(dirs: &[&Path], command: &[String], out: &str) -> Result<SelfCheck, DiagnoseError> {
+    let bad = |m: String| DiagnoseError::Options(format!("cannot merge: {m}"));
+    let mut parts = Vec::new();
+    for d in dirs {
+        let path = d.join(SELF_CHECK_FILE);
+        let text = std::fs::read_to_string(&path).map_err(FileError::io(&path))?;
+        let f: ShardFile = serde_json::from_str(&text).map_err(FileError::json(&path))?;
+        parts.push((d, f));
+    }
+    let Some((_, first)) = parts.first() else {
+        return Err(bad("no folders given".into()));
+    };
+    let (planned, alpha, of) = (
+        first.planned_trials,
+        first.alpha,
+        first.shard.map_or(1, |s| s.of),
+    );
+    let mut seen = vec![false; of as usize];
+    for (d, f) in &parts {
+        if f.planned_trials != planned
+            || f.alpha != alpha
+            || f.identifiability != first.identifiability
+        {
+            return Err(bad(format!(
+                "{} belongs to a different self-check (trials, set-up or seed differ)",
+                d.display()
+            )));
+        }
+        let shard = f.shard.unwrap_or(Shard { k: 1, of: 1 });
+        if shard.of != of || shard.k == 0 || shard.k > of {
+            return Err(bad(format!(
+                "{}: shard {}/{} does not fit a self-check of {of} shards",
+                d.display(),
+                shard.k,
+                shard.of
+            )));
+        }
+        if std::mem::replace(&mut seen[(shard.k - 1) as usize], true) {
+            return Err(bad(format!("shard {}/{of} given twice", shard.k)));
+        }
+    }
+    if let Some(k) = seen.iter().position(|s| !s) {
+        return Err(bad(format!("shard {}/{of} is missing", k + 1)));
+    }
+    let provenances: Vec<&Provenance> = parts
+        .iter()
+        .filter_map(|(_, f)| f.provenance.as_ref())
+        .collect();
+    let provenance = match provenances.len() {
+        0 => None,
+        n if n == parts.len() => Some(Provenance::merged(&provenances, command, out).map_err(bad)?),
+        _ => {
+            return Err(bad(
+                "some shards record their provenance and some do not".into()
+            ));
+        }
+    };
+    let seconds = parts.iter().map(|(_, f)| f.seconds).sum();
+    let ident = first.identifiability.clone();
+    let mut trials: Vec<Trial> = parts.into_iter().flat_map(|(_, f)| f.trials).collect();
+    trials.sort_by_key(|t| t.index);
+    if trials.len() != planned || trials.iter().enumerate().any(|(i, t)| t.index != i) {
+        return Err(bad(format!(
+            "the shards hold {} trials, not trials 0..{planned} once each",
+            trials.len()
+        )));
+    }
+    let mut s = summarise(ident, trials, planned, None, alpha);
+    s.provenance = provenance;
+    s.seconds = seconds;
+    Ok(s)
 }
 
 /// The confusion matrix as text (rows hidden, columns verdict).
@@ -325,6 +546,10 @@ mod tests {
     #[test]
     fn summary_line_is_the_hand_built_one() {
         let s = SelfCheck {
+            provenance: None,
+            planned_trials: 0,
+            shard: None,
+            alpha: 0.05,
             identifiability: IdentifiabilityReport {
                 n_measured: 300,
                 n_simulated: 300,

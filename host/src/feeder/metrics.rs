@@ -102,11 +102,30 @@ impl SweepResult {
 /// Fixed frequencies from `min_hz` to `max_hz` in steps of `step_hz`, in parallel (each run is
 /// sequential and seeded by the scenario, so results do not depend on the thread count).
 pub fn sweep(s: &FeederScenario, duration_s: f64, step_hz: f64) -> SweepResult {
-    let n = ((s.max_hz - s.min_hz) / step_hz).floor() as usize + 1;
+    sweep_counted(s, duration_s, step_hz, &|| {})
+}
+
+/// Frequencies of the sweep in steps of `step_hz`.
+pub fn sweep_points(s: &FeederScenario, step_hz: f64) -> usize {
+    ((s.max_hz - s.min_hz) / step_hz).floor() as usize + 1
+}
+
+/// [`sweep`], calling `done` after each frequency's run (in any order).
+pub fn sweep_counted(
+    s: &FeederScenario,
+    duration_s: f64,
+    step_hz: f64,
+    done: &(dyn Fn() + Sync),
+) -> SweepResult {
+    let n = sweep_points(s, step_hz);
     let freqs: Vec<f64> = (0..n).map(|i| s.min_hz + i as f64 * step_hz).collect();
     let runs: Vec<RunSummary> = freqs
         .par_iter()
-        .map(|&hz| summarise(s, Drive::Fixed(hz), &run(s, Drive::Fixed(hz), duration_s)))
+        .map(|&hz| {
+            let r = summarise(s, Drive::Fixed(hz), &run(s, Drive::Fixed(hz), duration_s));
+            done();
+            r
+        })
         .collect();
     let best = runs
         .iter()

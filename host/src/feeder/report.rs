@@ -7,10 +7,16 @@ use std::path::Path;
 use serde::Serialize;
 
 use super::metrics::{StepResponse, step_response};
+use super::metrics::{sweep_counted, sweep_points};
 use super::plots::{self, PlotError};
 use super::sim::{Drive, Sample, controller_config, run};
-use super::{FeederScenario, RunSummary, summarise, sweep};
+use super::{FeederScenario, RunSummary, summarise};
 use crate::file_error::FileError;
+use crate::report::provenance::Provenance;
+
+/// Runs shorter than this (s) cannot rank the controller against the sweep: the yield ratio of
+/// 60 s runs scatters by +-10 % (docs/validation/feeder.md), 600 s runs keep it near 1 %.
+pub const RANKING_DURATION_S: f64 = 600.0;
 
 /// What drives the feeder in the compared runs.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -38,6 +44,11 @@ pub struct Variant {
 /// `feeder.json`.
 #[derive(Clone, Debug, Serialize)]
 pub struct Report {
+    /// How the comparison was run (`report::provenance`); set by `analyse`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub provenance: Option<Provenance>,
+    /// What the figures below do not say by themselves (also printed on stderr).
+    pub warnings: Vec<String>,
     pub scenario: FeederScenario,
     pub duration_s: f64,
     pub variants: Vec<Variant>,
@@ -64,11 +75,45 @@ pub fn compare(
     sweep_step_hz: f64,
     step_runs: u32,
 ) -> Report {
-    let drifting = scenario.step.at_s >= 0.0
+    compare_counted(
+        scenario,
+        driver,
+        duration_s,
+        sweep_step_hz,
+        step_runs,
+        &|| {},
+    )
+}
+
+/// Whether the comparison has the drifting variant beside the stationary one.
+fn drifting(scenario: &FeederScenario) -> bool {
+    scenario.step.at_s >= 0.0
         || scenario.release.fill_drift_per_s != 0.0
-        || scenario.release.moisture_amplitude != 0.0;
+        || scenario.release.moisture_amplitude != 0.0
+}
+
+/// The runs [`compare_counted`] counts: per variant, the driven run and the sweep's.
+pub fn planned_runs(scenario: &FeederScenario, sweep_step_hz: f64) -> u64 {
+    let variants = if drifting(scenario) { 2 } else { 1 };
+    let sweep = if sweep_step_hz > 0.0 {
+        sweep_points(scenario, sweep_step_hz)
+    } else {
+        0
+    };
+    variants * (1 + sweep as u64)
+}
+
+/// [`compare`], calling `done` after each run of [`planned_runs`] (in any order).
+pub fn compare_counted(
+    scenario: &FeederScenario,
+    driver: Driver,
+    duration_s: f64,
+    sweep_step_hz: f64,
+    step_runs: u32,
+    done: &(dyn Fn() + Sync),
+) -> Report {
     let mut variants = vec![("stationary", scenario.stationary())];
-    if drifting {
+    if drifting(scenario) {
         variants.push(("drift+step", scenario.clone()));
     }
     let variants = variants
@@ -79,8 +124,12 @@ pub fn compare(
                 Driver::Fixed(hz) => Drive::Fixed(hz),
             };
             let (output, sw) = rayon::join(
-                || run(s, drive, duration_s),
-                || (sweep_step_hz > 0.0).then(|| sweep(s, duration_s, sweep_step_hz)),
+                || {
+                    let r = run(s, drive, duration_s);
+                    done();
+                    r
+                },
+                || (sweep_step_hz > 0.0).then(|| sweep_counted(s, duration_s, sweep_step_hz, done)),
             );
             let summary = summarise(s, drive, &output);
             let best = sw.as_ref().and_then(|w| w.best_run().cloned());
@@ -96,15 +145,50 @@ pub fn compare(
                 samples: output.samples,
             }
         })
-        .collect();
+        .collect::<Vec<Variant>>();
     let step = (driver == Driver::Controller && scenario.step.at_s >= 0.0 && step_runs > 0)
         .then(|| step_response(scenario, step_runs, 20.0, 5.0));
     Report {
+        provenance: None,
+        warnings: warnings(scenario, duration_s, &variants),
         scenario: scenario.clone(),
         duration_s,
         variants,
         step_response: step,
     }
+}
+
+/// What the README and the validation already know about such runs: a run too short to rank
+/// controller and sweep, and a run whose ambiguity lies above the ceiling.
+fn warnings(scenario: &FeederScenario, duration_s: f64, variants: &[Variant]) -> Vec<String> {
+    let mut out = Vec::new();
+    if duration_s < RANKING_DURATION_S && variants.iter().any(|v| v.yield_ratio.is_some()) {
+        out.push(format!(
+            "runs of {duration_s} s are too short to rank the controller against the sweep: the \
+             yield ratio of 60 s runs scatters by +-10 % (docs/validation/feeder.md); give \
+             --duration {RANKING_DURATION_S} or more to rank them"
+        ));
+    }
+    let ceiling = scenario.ambiguity_ceiling;
+    for v in variants {
+        if v.run.ambiguity > ceiling {
+            out.push(format!(
+                "{}: the {} run's ambiguity {:.2} % is above the ceiling {:.1} %: {}",
+                v.name,
+                v.run.drive,
+                v.run.ambiguity * 100.0,
+                ceiling * 100.0,
+                if v.run.drive.starts_with("fixed") {
+                    "this fixed frequency feeds faster than the ceiling allows"
+                } else {
+                    "the controller steers the ambiguity to the ceiling from noisy blocks, so a \
+                     run may end a little above it; the sweep's best counts only frequencies \
+                     that keep it"
+                }
+            ));
+        }
+    }
+    out
 }
 
 impl Report {

@@ -36,6 +36,9 @@ impl Default for ShapeParams {
 /// The figures of Figure 3 / Section 3.2.1 for one shape (lengths in micrometres).
 #[derive(Clone, Debug, Serialize)]
 pub struct ShapeReport {
+    /// How the shape was made (`report::provenance`); set by `analyse`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub provenance: Option<crate::report::provenance::Provenance>,
     pub source: String,
     pub um_per_px: f64,
     pub n_spheres: usize,
@@ -190,6 +193,7 @@ fn finish(
             .fold(f64::INFINITY, f64::min)
         * um;
     let report = ShapeReport {
+        provenance: None,
         source: source.to_string(),
         um_per_px: um,
         n_spheres: clump.spheres.len(),

@@ -7,6 +7,7 @@
 
 pub mod number;
 mod plots;
+pub mod provenance;
 pub mod stats;
 pub(crate) use plots::register_font;
 mod table;
@@ -84,9 +85,20 @@ pub struct Trend {
     pub fit: Option<LineFit>,
 }
 
+/// Trends fitted through fewer bins than this are reported with a warning: a line through two
+/// bin means has R² = 1 whatever the data.
+pub const MIN_TREND_BINS: usize = 3;
+
 /// `summary.json`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
+    /// How the analysis was run (`report::provenance`); set by `analyse`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub provenance: Option<provenance::Provenance>,
+    /// What the numbers below cannot carry (also printed on stderr), e.g. a trend from too few
+    /// bins.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
     /// Per observable over the qualified impacts; `null` when there is no finite value.
     pub observables: BTreeMap<String, Option<Describe>>,
     /// Per observable, qualified impacts whose value is not finite (e.g. et when v1t = 0).
@@ -154,6 +166,7 @@ pub fn summarise(table: &CollisionTable, mut counts: Counts, trend: &TrendConfig
     }
     let mut fits = BTreeMap::new();
     let mut trends = BTreeMap::new();
+    let mut warnings = Vec::new();
     for (name, x, y) in TRENDS {
         let points: Vec<(f64, f64)> = rows
             .iter()
@@ -161,6 +174,14 @@ pub fn summarise(table: &CollisionTable, mut counts: Counts, trend: &TrendConfig
             .collect();
         let bins = bin_trend(&points, trend);
         let fit = fit_line(bins.iter().map(|b| (b.x_mean, b.y_mean)));
+        if (1..MIN_TREND_BINS).contains(&bins.len()) {
+            warnings.push(format!(
+                "trend {name}: {} bin(s) with at least {} impacts, fewer than {MIN_TREND_BINS}: \
+                 its line and R² say little (more impacts, or fewer --bins / --min-bin-count)",
+                bins.len(),
+                trend.min_count
+            ));
+        }
         fits.insert(name.to_string(), fit);
         trends.insert(
             name.to_string(),
@@ -173,6 +194,8 @@ pub fn summarise(table: &CollisionTable, mut counts: Counts, trend: &TrendConfig
         );
     }
     Summary {
+        provenance: None,
+        warnings,
         observables,
         non_finite,
         counts,

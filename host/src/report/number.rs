@@ -223,3 +223,10 @@ mod tests {
         }
     }
 }
+
+/// serde_json writes a non-finite number as `null`: read as NaN, so that a result read back
+/// (`analyse merge`) is the one written.
+pub fn f64_or_nan<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    use serde::Deserialize;
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}

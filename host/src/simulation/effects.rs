@@ -139,6 +139,17 @@ pub fn simulate(
     seed: u64,
     range: std::ops::Range<u64>,
 ) -> Result<Vec<Simulated>, SimulationError> {
+    simulate_counted(setup, fx, seed, range, &|| {})
+}
+
+/// [`simulate`], calling `done` once per particle (in any order).
+pub fn simulate_counted(
+    setup: &Setup,
+    fx: &Effects,
+    seed: u64,
+    range: std::ops::Range<u64>,
+    done: &(dyn Fn() + Sync),
+) -> Result<Vec<Simulated>, SimulationError> {
     let imps = impactors(setup, fx)?;
     Ok(range
         .into_par_iter()
@@ -161,6 +172,7 @@ pub fn simulate(
                 &base.shape,
                 setup.observation.stand_in(fx.lens, fx.drag),
             );
+            done();
             Simulated {
                 index: i,
                 start,

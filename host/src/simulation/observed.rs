@@ -10,9 +10,9 @@ use serde::Serialize;
 
 use super::SimulationError;
 use super::batch::Batch;
-use super::effects::{Setup, simulate, to_table};
+use super::effects::{Setup, simulate_counted, to_table};
 use super::output::{OutputError, Summary, summarise, write};
-use super::rendered::camera_results;
+use super::rendered::camera_results_counted;
 use super::shape_set::run_set;
 use crate::camera::Observation;
 use crate::camera::lens::{Lens, LensConfig};
@@ -24,6 +24,7 @@ use crate::dem::drop::Impactor;
 use crate::dem::shape::Shape;
 use crate::effects::{Effect, Effects};
 use crate::file_error::FileError;
+use crate::report::provenance::Provenance;
 
 /// Which of the four runs a batch is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -39,9 +40,10 @@ pub enum Plan {
 }
 
 impl Plan {
-    /// Whether the run calls its `done` once per particle (the DEM batches do, the others not).
-    pub fn counts_particles(self) -> bool {
-        matches!(self, Plan::Ideal | Plan::Rendered)
+    /// Passes over the particles the plan makes, each calling `done` once per particle: the DEM
+    /// batch, and for the rendered camera without effects the camera after it.
+    pub fn passes(self) -> u64 {
+        if self == Plan::Rendered { 2 } else { 1 }
     }
 }
 
@@ -151,6 +153,16 @@ impl Outcome {
         }
     }
 
+    /// Record how the batch was run in the summary (`summary.json`'s `provenance`).
+    pub fn set_provenance(&mut self, p: Provenance) {
+        match self {
+            Outcome::Ideal { summary, .. }
+            | Outcome::Effects { summary, .. }
+            | Outcome::Rendered { summary, .. }
+            | Outcome::RenderedEffects { summary, .. } => summary.provenance = Some(p),
+        }
+    }
+
     /// The table written as `collisions.csv`: one row per particle of the batch.
     pub fn table(&self) -> &CollisionTable {
         match self {
@@ -207,8 +219,8 @@ impl Outcome {
 
 /// Runs `batch` (or its shard) with the effects `list` observed by `observation`; with `set`, each
 /// particle draws its shape from the set (`batch.shape` is then ignored). A rendered observation's
-/// lens is seeded with the batch's seed. `done` is called once per particle of the DEM batches
-/// ([`Plan::counts_particles`]).
+/// lens is seeded with the batch's seed. `done` is called once per particle and pass
+/// ([`Plan::passes`]).
 pub fn run(
     batch: &Batch,
     set: Option<(&str, &[Shape])>,
@@ -246,7 +258,7 @@ pub fn run(
         }
         (Plan::Effects, _) => {
             let t0 = Instant::now();
-            let sims = simulate(&setup, fx, batch.seed, range)?;
+            let sims = simulate_counted(&setup, fx, batch.seed, range, done)?;
             let table = to_table(&sims);
             let summary = summarise(
                 &table,
@@ -277,7 +289,7 @@ pub fn run(
                 range,
                 batch.vn,
                 batch.vt,
-                &|| {},
+                done,
             );
             let measured = table(&results);
             let q: Vec<&CollisionRow> = measured.rows.iter().filter(|r| r.qualified).collect();
@@ -318,7 +330,7 @@ pub fn run(
         }
         (Plan::RenderedEffects, Observation::Rendered(cfg)) => {
             let t0 = Instant::now();
-            let results = camera_results(&setup, fx, batch.seed, range, &lens(cfg))?;
+            let results = camera_results_counted(&setup, fx, batch.seed, range, &lens(cfg), done)?;
             let table = table(&results);
             let summary = summarise(
                 &table,

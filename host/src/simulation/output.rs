@@ -14,6 +14,7 @@ use crate::dem::drop::{ImpactOutcome, ImpactStart, Spread};
 use crate::dem::material::ContactMaterial;
 use crate::dem::shape::ClumpMass;
 use crate::file_error::FileError;
+use crate::report::provenance::Provenance;
 use crate::report::stats::{Describe, describe};
 
 /// Everything that defines a batch (identical in all its shards).
@@ -53,6 +54,9 @@ impl Shard {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
     pub tool: String,
+    /// How the batch was run (`report::provenance`); set by `analyse`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub provenance: Option<Provenance>,
     pub run: RunInfo,
     pub shard: Option<Shard>,
     pub impacts: usize,
@@ -175,6 +179,7 @@ pub fn summarise(
         energy_gain,
         e_above_1,
         tool: "analyse simulate".into(),
+        provenance: None,
         run: run.clone(),
         shard,
         impacts: table.rows.len(),
@@ -206,7 +211,13 @@ pub fn read(dir: &Path) -> Result<(CollisionTable, Summary), OutputError> {
 }
 
 /// Join shard outputs into what one run would have written; the wall time is the shards' sum.
-pub fn merge(dirs: &[&Path]) -> Result<(CollisionTable, Summary), OutputError> {
+/// The shards' provenance must agree but for the shard and its folder; the merged one is theirs
+/// with `shard` unset, `out` = `out` and `command` = `command` (`Provenance::merged`).
+pub fn merge(
+    dirs: &[&Path],
+    command: &[String],
+    out: &str,
+) -> Result<(CollisionTable, Summary), OutputError> {
     let parts: Vec<(CollisionTable, Summary)> =
         dirs.iter().map(|d| read(d)).collect::<Result<_, _>>()?;
     let Some(first) = parts.first() else {
@@ -274,6 +285,21 @@ pub fn merge(dirs: &[&Path]) -> Result<(CollisionTable, Summary), OutputError> {
         extra,
     };
     let wall: f64 = parts.iter().map(|(_, s)| s.wall_time_s).sum();
-    let summary = summarise(&table, &run, None, wall);
+    let mut summary = summarise(&table, &run, None, wall);
+    let provenances: Vec<&Provenance> = parts
+        .iter()
+        .filter_map(|(_, s)| s.provenance.as_ref())
+        .collect();
+    if !provenances.is_empty() {
+        if provenances.len() != parts.len() {
+            return Err(OutputError::Merge(
+                "some shards record their provenance and some do not (made by different \
+                 versions of analyse)"
+                    .into(),
+            ));
+        }
+        summary.provenance =
+            Some(Provenance::merged(&provenances, command, out).map_err(OutputError::Merge)?);
+    }
     Ok((table, summary))
 }

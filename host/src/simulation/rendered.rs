@@ -82,6 +82,18 @@ pub fn camera_results(
     range: std::ops::Range<u64>,
     lens: &Lens,
 ) -> Result<Vec<LensResult>, SimulationError> {
+    camera_results_counted(setup, fx, seed, range, lens, &|| {})
+}
+
+/// [`camera_results`], calling `done` once per particle (in any order).
+pub fn camera_results_counted(
+    setup: &Setup,
+    fx: &Effects,
+    seed: u64,
+    range: std::ops::Range<u64>,
+    lens: &Lens,
+    done: &(dyn Fn() + Sync),
+) -> Result<Vec<LensResult>, SimulationError> {
     let imps: Vec<Impactor> = impactors(setup, fx)?
         .into_iter()
         .map(|(imp, _)| imp)
@@ -98,7 +110,9 @@ pub fn camera_results(
                 UnitQuaternion::identity()
             };
             let imp = plastic(&imps[k], setup, fx, -start.velocity.y);
-            lens.observe_on(&imp, &start, i, tilt)
+            let r = lens.observe_on(&imp, &start, i, tilt);
+            done();
+            r
         })
         .collect())
 }

@@ -59,6 +59,33 @@ fn help_of_every_command_is_the_golden_one() {
     );
 }
 
+/// The commands each `--help` lists (its "Commands:" section, without `help`).
+fn listed_commands(help: &str) -> Vec<String> {
+    help.lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .filter_map(|l| l.split_whitespace().next())
+        .filter(|c| *c != "help")
+        .map(str::to_string)
+        .collect()
+}
+
+/// [`HELP`] holds every command and every benchmark, so each has its golden `--help`.
+#[test]
+fn every_command_has_a_golden_help() {
+    let top = listed_commands(&analyse(&["--help"]).stdout);
+    let bench = listed_commands(&analyse(&["bench", "--help"]).stdout);
+    assert!(top.len() >= 10 && bench.len() >= 10, "{top:?} {bench:?}");
+    for cmd in top
+        .iter()
+        .cloned()
+        .chain(bench.iter().map(|b| format!("bench {b}")))
+    {
+        assert!(HELP.contains(&cmd.as_str()), "no golden --help for `analyse {cmd}`");
+    }
+}
+
 /// `analyse ARGS` fails with an error naming `needle`, and `out` is not created.
 fn refused_without_writing(args: &[&str], out: &Path, needle: &str) {
     let Run { ok, stderr, .. } = analyse(args);

@@ -63,3 +63,30 @@ pub fn builtin(name: &str, model: Model) -> Shape {
         .unwrap()
         .0
 }
+
+/// [`analyse`] with environment variables `env` set for the child only (and the scheduler's
+/// array variables of the test's own environment removed, so a test run inside a job array sees
+/// only what it sets).
+pub fn analyse_env(args: &[&str], env: &[(&str, &str)]) -> Run {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_analyse"));
+    cmd.args(args).stdin(Stdio::null());
+    for (k, _) in std::env::vars() {
+        if k.starts_with("SLURM_ARRAY_") {
+            cmd.env_remove(k);
+        }
+    }
+    cmd.envs(env.iter().copied());
+    let out = cmd.output().unwrap();
+    Run {
+        ok: out.status.success(),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+/// The JSON file `name` of folder `dir`.
+pub fn json(dir: &std::path::Path, name: &str) -> serde_json::Value {
+    let path = dir.join(name);
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap()
+}

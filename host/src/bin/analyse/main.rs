@@ -9,14 +9,23 @@
 mod args;
 mod commands;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
+use rebound_host::report::provenance::Provenance;
 
 use commands::{bench, demo, diagnose, feeder, frames, merge, records, render, shape, simulate};
+
+/// `analyse --version`: the package version and the commit of the build.
+const VERSION_TEXT: &str = concat!(
+    env!("CARGO_PKG_VERSION"),
+    " (git ",
+    env!("REBOUND_GIT"),
+    ")"
+);
 
 #[derive(Debug, Parser)]
 #[command(
     name = "analyse",
-    version,
+    version = VERSION_TEXT,
     about = "Coefficient of restitution of irregular particles: PTV analyser, DEM, simulated camera"
 )]
 struct Cli {
@@ -37,7 +46,8 @@ enum Command {
     Simulate(simulate::Args),
     /// Sim-to-real gap: where it lies, which unmodelled effect explains it, how far it shrinks.
     Diagnose(diagnose::Args),
-    /// Join the outputs of `simulate --shard K/N` runs into what one run would have written.
+    /// Join the outputs of `simulate --shard K/N` (or `diagnose --self-check --shard K/N`) runs
+    /// into what one run would have written.
     Merge(merge::Args),
     /// Run the shared analyser on recorded frames (PGM/TIFF/PNG folders, multi-page TIFF) and
     /// write the analysis folder: collisions.csv, tracks.csv, frames.csv, summary.json, report.txt,
@@ -62,8 +72,11 @@ fn main() -> std::process::ExitCode {
     // tools, instead of panicking in `println!`; `--out` is then either as it was or complete
     // (the run's folder is renamed into place whole).
     sigpipe::reset();
-    let cli = Cli::parse();
-    match run(cli.command) {
+    let definition = Cli::command();
+    let matches = definition.clone().get_matches();
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
+    let provenance = args::provenance::of(&definition, &matches);
+    match run(cli.command, provenance) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("Error: {}", message(&e));
@@ -85,18 +98,20 @@ fn message(e: &anyhow::Error) -> String {
     text
 }
 
-fn run(command: Command) -> anyhow::Result<()> {
+/// Each command with the provenance of its results (the commands that write no result file
+/// ignore it).
+fn run(command: Command, p: Provenance) -> anyhow::Result<()> {
     match command {
         Command::Demo => demo::run(),
         Command::Bench { which } => bench::run(which),
-        Command::Simulate(a) => simulate::run(a),
-        Command::Merge(a) => merge::run(a),
-        Command::Diagnose(a) => diagnose::run(a),
-        Command::Frames(a) => frames::run(a),
-        Command::Records(a) => records::run(a),
-        Command::Feeder(a) => feeder::run(a),
-        Command::Shape(a) => shape::run(a),
-        Command::Render(a) => render::run(a),
+        Command::Simulate(a) => simulate::run(a, p),
+        Command::Merge(a) => merge::run(a, p),
+        Command::Diagnose(a) => diagnose::run(a, p),
+        Command::Frames(a) => frames::run(a, p),
+        Command::Records(a) => records::run(a, p),
+        Command::Feeder(a) => feeder::run(a, p),
+        Command::Shape(a) => shape::run(a, p),
+        Command::Render(a) => render::run(a, p),
     }
 }
 
@@ -118,6 +133,25 @@ mod tests {
         assert_eq!(super::message(&e), format!("a.csv: {text}"));
         let e = anyhow::anyhow!("inner").context("writing out");
         assert_eq!(super::message(&e), "writing out: inner");
+    }
+
+    /// Every option of every command and benchmark says what it is (and so its unit).
+    #[test]
+    fn every_option_has_help_text() {
+        fn walk(c: &clap::Command, path: &str, missing: &mut Vec<String>) {
+            for a in c.get_arguments() {
+                let id = a.get_id().as_str();
+                if !matches!(id, "help" | "version") && !a.is_hide_set() && a.get_help().is_none() {
+                    missing.push(format!("{path} {id}"));
+                }
+            }
+            for sub in c.get_subcommands() {
+                walk(sub, &format!("{path} {}", sub.get_name()), missing);
+            }
+        }
+        let mut missing = Vec::new();
+        walk(&super::Cli::command(), "analyse", &mut missing);
+        assert!(missing.is_empty(), "options without help: {missing:?}");
     }
 
     #[test]

@@ -2,4 +2,7 @@
 
 pub mod model;
 pub mod out;
+pub mod progress;
+pub mod provenance;
 pub mod report;
+pub mod shard;

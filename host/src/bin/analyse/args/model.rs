@@ -44,18 +44,18 @@ impl ModelArg {
 /// The impact velocities.
 #[derive(Debug, Clone, clap::Args)]
 pub struct VelocityArgs {
-    /// Normal impact velocity MEAN,SD in m/s [default: Table 4, 0.635,0.0211]
-    #[arg(long, value_parser = parse_spread)]
-    pub vn: Option<Spread>,
-    /// Tangential impact velocity (along x, signed) MEAN,SD in m/s [default: Table 4, 0.078,0.0975]
-    #[arg(long, value_parser = parse_spread)]
-    pub vt: Option<Spread>,
+    /// Normal impact velocity MEAN,SD in m/s (default: Table 4's)
+    #[arg(long, value_parser = parse_spread, default_value_t = VN_DEFAULT)]
+    pub vn: Spread,
+    /// Tangential impact velocity (along x, signed) MEAN,SD in m/s (default: Table 4's)
+    #[arg(long, value_parser = parse_spread, default_value_t = VT_DEFAULT)]
+    pub vt: Spread,
 }
 
 impl VelocityArgs {
-    /// `--vn` and `--vt`, Table 4's where not given.
+    /// `--vn` and `--vt`.
     pub fn spreads(&self) -> (Spread, Spread) {
-        (self.vn.unwrap_or(VN_DEFAULT), self.vt.unwrap_or(VT_DEFAULT))
+        (self.vn, self.vt)
     }
 
     /// A warning on stderr when the impact speeds (means + 3 SD) pass the contact law's
@@ -100,12 +100,12 @@ pub struct ContactArgs {
     /// clamped (Eq. A.3 as printed), clamped-corrected (clamped, damping remapped to the input e).
     #[arg(long, value_enum, default_value_t = NormalForceArg::Tensile)]
     pub normal_force: NormalForceArg,
-    /// Input coefficient of restitution of the contact law [default: Table 1, 0.536]
-    #[arg(long)]
-    pub cor: Option<f64>,
-    /// Particle-wall friction coefficient [default: Table 1, 0.5]
-    #[arg(long)]
-    pub friction: Option<f64>,
+    /// Input coefficient of restitution of the contact law, dimensionless (default: Table 1's)
+    #[arg(long, default_value_t = ContactMaterial::default().cor)]
+    pub cor: f64,
+    /// Particle-wall friction coefficient, dimensionless (default: Table 1's)
+    #[arg(long, default_value_t = ContactMaterial::default().friction)]
+    pub friction: f64,
     /// Clump mass properties: `spheres` (Eq. 20-22, overlaps counted twice, as the paper writes
     /// them) or `voxel` (the union of the spheres, integrated on a 200-voxel grid).
     #[arg(long, value_enum, default_value_t = ClumpMassArg::Spheres)]
@@ -135,8 +135,8 @@ impl ContactArgs {
                 NormalForceArg::Clamped => NormalForce::Clamped,
                 NormalForceArg::ClampedCorrected => NormalForce::ClampedCorrected,
             },
-            cor: self.cor.unwrap_or(d.cor),
-            friction: self.friction.unwrap_or(d.friction),
+            cor: self.cor,
+            friction: self.friction,
             ..d
         };
         material.validate()?;

@@ -11,6 +11,7 @@ use rebound_host::analysis::output::{ReportOptions, Written};
 use rebound_host::analysis::rows::Units;
 use rebound_host::experiment::JIANG2019;
 use rebound_host::limits;
+use rebound_host::report::provenance::Provenance;
 use rebound_host::report::{REFERENCES, Reference, TrendConfig};
 
 #[derive(Debug, Args)]
@@ -48,13 +49,14 @@ impl UnitArgs {
 
 #[derive(Debug, Args)]
 pub struct ReportArgs {
-    /// Output folder (created if missing).
+    /// Output folder (created if missing; an earlier output of the same command is replaced).
     #[arg(long)]
     pub out: PathBuf,
-    /// Bins of the trends en/e against omega2 and dtheta (equal width over the data's range).
+    /// Bins of the trends en/e against omega2 and dtheta (equal width over the data's range);
+    /// a trend from fewer than 3 bins is reported with a warning.
     #[arg(long, default_value_t = 10)]
     pub bins: usize,
-    /// Bins with fewer impacts are left out of the trends and fits.
+    /// Bins with fewer impacts (a count) are left out of the trends and fits.
     #[arg(long, default_value_t = 5)]
     pub min_bin_count: usize,
     /// Published figures to print beside ours: tablet, glass or none.
@@ -89,9 +91,13 @@ impl clap::ValueEnum for ReferenceArg {
 }
 
 impl ReportArgs {
-    /// What an analysis wrote into `--out`: the table on stdout, the count of files on stderr.
+    /// What an analysis wrote into `--out`: the table on stdout, its warnings and the count of
+    /// files on stderr.
     pub fn print(&self, written: &Written) {
         print!("{}", written.table);
+        for w in &written.summary.warnings {
+            eprintln!("warning: {w}");
+        }
         eprintln!(
             "wrote {} files into {}",
             written.files.len(),
@@ -99,7 +105,8 @@ impl ReportArgs {
         );
     }
 
-    pub fn options(&self) -> Result<ReportOptions> {
+    /// The report's options, the run's provenance recorded in its `summary.json`.
+    pub fn options(&self, provenance: Provenance) -> Result<ReportOptions> {
         if self.bins == 0 {
             bail!("--bins must be at least 1");
         }
@@ -116,6 +123,7 @@ impl ReportArgs {
             },
             reference: self.reference.0,
             no_plots: self.no_plots,
+            provenance: Some(provenance),
         })
     }
 }

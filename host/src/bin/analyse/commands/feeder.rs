@@ -7,10 +7,12 @@ use std::path::PathBuf;
 use anyhow::bail;
 use clap::ValueEnum;
 use rebound_host::feeder::FeederScenario;
-use rebound_host::feeder::report::{Driver, compare};
+use rebound_host::feeder::report::{Driver, compare_counted, planned_runs};
 use rebound_host::limits;
+use rebound_host::report::provenance::Provenance;
 
 use crate::args::out::OutDir;
+use crate::args::progress;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum OnOff {
@@ -26,22 +28,24 @@ pub struct Args {
     /// `on`: the controller drives the feeder; `off`: the fixed frequency of --fixed.
     #[arg(long, value_enum, default_value = "on")]
     controller: OnOff,
-    /// Fixed frequency (Hz) for --controller off.
+    /// Fixed frequency in Hz for --controller off.
     #[arg(long, default_value_t = 65.0)]
     fixed: f64,
-    /// Simulated time per run (s). The yield of one run carries Poisson noise of about
-    /// 1/sqrt(qualified impacts): 600 s keeps it near 1 %.
+    /// Simulated time per run in seconds. The yield of one run carries Poisson noise of about
+    /// 1/sqrt(qualified impacts): 600 s keeps it near 1 %; shorter runs cannot rank controller
+    /// and sweep (a warning says so).
     #[arg(long, default_value_t = 600.0)]
     duration: f64,
-    /// Step of the fixed-frequency sweep (Hz); 0 = no sweep.
+    /// Step of the fixed-frequency sweep in Hz; 0 = no sweep.
     #[arg(long, default_value_t = 1.0)]
     sweep_step: f64,
-    /// Runs averaged for the step response (0 = none).
+    /// Runs averaged for the step response, a count (0 = none).
     #[arg(long, default_value_t = 128)]
     step_runs: u32,
-    /// Override the scenario's seed.
+    /// Seed of the feeder's random release and of the runs [default: the scenario's, 1].
     #[arg(long)]
     seed: Option<u64>,
+    /// Output folder: feeder.json and feeder_*.svg/png (an earlier feeder output is replaced).
     #[arg(long)]
     out: PathBuf,
 }
@@ -50,7 +54,7 @@ fn opt(v: Option<f64>, digits: usize) -> String {
     v.map_or("-".to_string(), |x| format!("{x:.digits$}"))
 }
 
-pub fn run(a: Args) -> anyhow::Result<()> {
+pub fn run(a: Args, mut provenance: Provenance) -> anyhow::Result<()> {
     // Everything is checked before the runs, and nothing is written before they are done.
     if !(a.duration > 1.0 && a.duration <= 3600.0) {
         bail!("--duration must be in (1, 3600] s");
@@ -91,7 +95,18 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         OnOff::On => Driver::Controller,
         OnOff::Off => Driver::Fixed(a.fixed),
     };
-    let report = compare(&scenario, driver, a.duration, a.sweep_step, a.step_runs);
+    let bar = progress::bar(planned_runs(&scenario, a.sweep_step), "runs");
+    let mut report = compare_counted(
+        &scenario,
+        driver,
+        a.duration,
+        a.sweep_step,
+        a.step_runs,
+        &|| bar.inc(1),
+    );
+    bar.finish_and_clear();
+    provenance.seed = Some(scenario.seed);
+    report.provenance = Some(provenance);
     let written = report.write(out.path()?)?;
     out.commit()?;
     let path = a.out.join(written.file_name().unwrap_or_default());
@@ -149,6 +164,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             opt(b.map(|b| b.ambiguity * 100.0), 2),
             opt(v.yield_ratio, 3),
         );
+    }
+    for w in &report.warnings {
+        eprintln!("warning: {w}");
     }
     println!("wrote {} and feeder_*.svg/png", path.display());
     Ok(())

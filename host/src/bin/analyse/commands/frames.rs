@@ -16,6 +16,8 @@ use rebound_host::image::FrameSequence;
 use rebound_shared::record::Estimator;
 use rebound_shared::threshold::{Polarity, PolarityMode};
 
+use rebound_host::report::provenance::Provenance;
+
 use crate::args::out::{OutDir, check_not_input, check_out_file};
 use crate::args::report::{ReportArgs, UnitArgs};
 
@@ -61,12 +63,12 @@ pub struct Args {
     /// turning point of the tracks].
     #[arg(long)]
     pub substrate: Option<f64>,
-    /// Frames averaged or fitted before and after the impact [default: 25, the paper's].
-    #[arg(long)]
-    pub window: Option<u8>,
-    /// Frames next to the impact left out on each side [default: 1].
-    #[arg(long)]
-    pub guard: Option<u8>,
+    /// Frames averaged or fitted before and after the impact (default: the paper's).
+    #[arg(long, default_value_t = FramesOptions::default().window)]
+    pub window: u8,
+    /// Frames next to the impact left out on each side.
+    #[arg(long, default_value_t = FramesOptions::default().guard)]
+    pub guard: u8,
     /// Velocity estimator of e, en, et and the angles [default: mean, the paper's].
     #[arg(long, value_enum)]
     pub estimator: Option<EstimatorArg>,
@@ -121,8 +123,8 @@ impl Args {
                 Some(PolarityArg::Bright) => PolarityMode::Fixed(Polarity::BrightOnDark),
             },
             substrate_y_px: self.substrate.or(d.substrate_y_px),
-            window: self.window.unwrap_or(d.window),
-            guard: self.guard.unwrap_or(d.guard),
+            window: self.window,
+            guard: self.guard,
             estimator: match self.estimator {
                 None => d.estimator,
                 Some(EstimatorArg::Mean) => Estimator::WindowMean,
@@ -156,12 +158,12 @@ fn progress_bar() -> ProgressBar {
     bar
 }
 
-pub fn run(args: Args) -> Result<()> {
+pub fn run(args: Args, provenance: Provenance) -> Result<()> {
     // Everything is checked before the frames are read, and nothing is written before the
     // analysis ran: the record stream is kept in memory (the encoded records, a few hundred
     // bytes per frame) and written with the analysis folder.
     let opts = args.options()?;
-    let report = args.report.options()?;
+    let report = args.report.options(provenance)?;
     if let Some(p) = &args.records {
         check_out_file(p, &args.report.out)?;
     }

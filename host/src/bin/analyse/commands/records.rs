@@ -7,6 +7,8 @@ use anyhow::{Context, Result, bail};
 use rebound_host::analysis::output::write_outputs;
 use rebound_host::analysis::record_stream::{decode_stream, describe_stats, stream_drops};
 
+use rebound_host::report::provenance::Provenance;
+
 use crate::args::out::OutDir;
 use crate::args::report::{ReportArgs, UnitArgs};
 
@@ -20,9 +22,9 @@ pub struct Args {
     pub report: ReportArgs,
 }
 
-pub fn run(args: Args) -> Result<()> {
+pub fn run(args: Args, provenance: Provenance) -> Result<()> {
     let units = args.units.units()?;
-    let opts = args.report.options()?;
+    let opts = args.report.options(provenance)?;
     let name = args.input.display().to_string();
     let inputs = if name == "-" {
         Vec::new()

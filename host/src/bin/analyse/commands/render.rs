@@ -8,28 +8,35 @@ use rebound_host::camera::qualification::SceneFocus;
 use rebound_host::camera::recording::write_render;
 use rebound_host::camera::thin_lens::Optics;
 
+use rebound_host::report::provenance::Provenance;
+
 use crate::args::out::OutDir;
 
 #[derive(Debug, clap::Args)]
+#[command(
+    override_usage = "analyse render --out <DIR> [OPTIONS]\n       analyse render --print-default"
+)]
 pub struct Args {
     /// Scenario TOML (every field optional) [default: the paper's set-up]
     #[arg(long)]
     scenario: Option<PathBuf>,
-    /// Output directory: frame_NNNNNN.pgm, gt_frames.csv, gt_particles.csv, scenario.toml.
+    /// Output folder: frame_NNNNNN.pgm, gt_frames.csv, gt_particles.csv, scenario.toml (with
+    /// the run's provenance).
     #[arg(long, required_unless_present = "print_default")]
     out: Option<PathBuf>,
-    /// Frames to render [default: the scenario's, 1000]
+    /// Frames to render, a count [default: the scenario's, 1000]
     #[arg(long)]
     frames: Option<u32>,
-    /// Seed [default: the scenario's]
+    /// Seed of the particles' release and the sensor noise [default: the scenario's, 1]
     #[arg(long)]
     seed: Option<u64>,
-    /// Print the default scenario as TOML (with the optics derived from it as comments) and exit.
-    #[arg(long)]
+    /// Print the default scenario as TOML (with the optics derived from it as comments) and exit
+    /// (takes no other option).
+    #[arg(long, exclusive = true)]
     print_default: bool,
 }
 
-pub fn run(a: Args) -> anyhow::Result<()> {
+pub fn run(a: Args, mut provenance: Provenance) -> anyhow::Result<()> {
     if a.print_default {
         let sc = Scenario::jiang2019();
         print!("{}{}", Optics::of(&sc.camera)?.describe(), sc.to_toml());
@@ -56,6 +63,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let inputs: Vec<PathBuf> = a.scenario.iter().cloned().collect();
     let mut out = OutDir::prepare(&out_dir, "render", &inputs)?;
     let start = std::time::Instant::now();
+    provenance.seed = Some(sc.seed);
+    sc.provenance = Some(provenance);
     let r = write_render(&sc, out.path()?)?;
     out.commit()?;
     let pop = &r.population;

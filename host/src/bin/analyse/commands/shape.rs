@@ -12,6 +12,8 @@ use rebound_host::particle::output::{report_md, write_all};
 use rebound_host::particle::pipeline::{ShapeModel, ShapeParams, from_silhouette, from_voxels};
 use rebound_host::particle::stack::read_stack;
 
+use rebound_host::report::provenance::Provenance;
+
 use crate::args::out::OutDir;
 
 #[derive(Debug, clap::Args)]
@@ -24,7 +26,8 @@ pub struct Args {
     /// Built-in shape P1, P2 or P3 (Figure 3 of the paper).
     #[arg(long, conflicts_with = "image")]
     pub builtin: Option<String>,
-    /// Output folder.
+    /// Output folder: clump.csv, superquadric.toml/json, report.json, report.md, overlay.svg/png
+    /// (an earlier shape output is replaced).
     #[arg(long)]
     pub out: PathBuf,
     /// Pixel size of IMAGE, micrometres (required for images).
@@ -58,7 +61,7 @@ enum Source<'a> {
     Image(&'a PathBuf, f64),
 }
 
-pub fn run(args: Args) -> Result<()> {
+pub fn run(args: Args, provenance: Provenance) -> Result<()> {
     // Everything is checked before the particle is read, and nothing is written before it is
     // modelled.
     let source = if let Some(name) = &args.builtin {
@@ -109,7 +112,7 @@ pub fn run(args: Args) -> Result<()> {
     let inputs: Vec<PathBuf> = args.image.iter().chain(&args.ct).cloned().collect();
     let mut out = OutDir::prepare(&args.out, "shape", &inputs)?;
     let mut reference = None;
-    let model: ShapeModel = match source {
+    let mut model: ShapeModel = match source {
         Source::Builtin(name) => {
             let t = builtin::target(name)?;
             reference = Some(t);
@@ -136,6 +139,7 @@ pub fn run(args: Args) -> Result<()> {
             )?
         }
     };
+    model.report.provenance = Some(provenance);
     write_all(&model, out.path()?, reference)?;
     out.commit()?;
     print!("{}", report_md(&model, reference));

@@ -4,7 +4,6 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, anyhow, bail};
-use indicatif::{ProgressBar, ProgressStyle};
 use rebound_host::dem::shape::Model;
 use rebound_host::limits;
 use rebound_host::particle::resolve::{clumps_of, resolve_shape};
@@ -15,6 +14,9 @@ use rebound_host::simulation::output::Shard;
 
 use crate::args::model::{ContactArgs, EffectArgs, ParticleArgs, VelocityArgs};
 use crate::args::out::OutDir;
+use crate::args::progress;
+use crate::args::shard::parse_shard;
+use rebound_host::report::provenance::Provenance;
 
 /// The defaults that differ from `analyse diagnose`'s: a DEM batch names its model and shape (the
 /// paper reports both models and three shapes, none is the batch), and its records are the
@@ -23,9 +25,10 @@ use crate::args::out::OutDir;
 /// the camera's stand-in.
 #[derive(Debug, clap::Args)]
 #[command(
-    mut_arg("shape", |a| a
-        .required_unless_present("shape_set")
-        .conflicts_with("shape_set")),
+    // One of the two is required, and the usage line shows it.
+    group(clap::ArgGroup::new("particle_shape")
+        .args(["shape", "shape_set"])
+        .required(true)),
     mut_arg("observe", |a| a.required(false).default_value("none")),
 )]
 pub struct Args {
@@ -35,12 +38,14 @@ pub struct Args {
     /// (multi-sphere only).
     #[arg(long)]
     shape_set: Option<PathBuf>,
-    /// Particles in the batch.
+    /// Particles in the batch, a count (all shards together).
     #[arg(long, default_value_t = 1000)]
     n: u64,
+    /// Seed of the batch: particle i's draws derive from (seed, i) alone, so a shard's rows are
+    /// the one run's.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Output directory (collisions.csv, summary.json).
+    /// Output folder: collisions.csv, summary.json (an earlier simulate output is replaced).
     #[arg(long)]
     out: PathBuf,
     #[command(flatten)]
@@ -48,7 +53,9 @@ pub struct Args {
     #[command(flatten)]
     contact: ContactArgs,
     /// Run only the K-th of N slices of the batch (1-based), for job arrays; join with `merge`.
-    #[arg(long, value_parser = parse_shard)]
+    /// `auto`: K and N from the scheduler's job array (Slurm's SLURM_ARRAY_TASK_ID and
+    /// SLURM_ARRAY_TASK_COUNT; docs/cluster.md).
+    #[arg(long, value_name = "K/N|auto", value_parser = parse_shard)]
     shard: Option<Shard>,
     #[command(flatten)]
     effects: EffectArgs,
@@ -68,19 +75,7 @@ fn effects_text(effects: &rebound_host::effects::Effects) -> String {
     }
 }
 
-fn parse_shard(s: &str) -> Result<Shard, String> {
-    let (k, n) = s
-        .split_once('/')
-        .ok_or_else(|| format!("expected K/N, got `{s}`"))?;
-    let k: u64 = k.trim().parse().map_err(|_| format!("bad K in `{s}`"))?;
-    let of: u64 = n.trim().parse().map_err(|_| format!("bad N in `{s}`"))?;
-    if k == 0 || k > of {
-        return Err(format!("need 1 <= K <= N, got `{s}`"));
-    }
-    Ok(Shard { k, of })
-}
-
-pub fn run(a: Args) -> anyhow::Result<()> {
+pub fn run(a: Args, provenance: Provenance) -> anyhow::Result<()> {
     // Everything is checked before the batch runs, and nothing is written before it ran.
     let model = a.particle.model.model();
     let clump_mass = a.contact.clump_mass();
@@ -151,22 +146,19 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         let r = s.range(a.n);
         r.end - r.start
     });
-    let bar = if plan.counts_particles() {
-        let bar = ProgressBar::new(count);
-        bar.set_style(
-            ProgressStyle::with_template("{bar:40} {pos}/{len} impacts  {elapsed} (eta {eta})")
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
-        bar
+    // One bar over every pass of the plan: the DEM batch (and the camera after it).
+    let bar = if plan.passes() == 2 {
+        progress::labelled(count * 2, "impacts", "DEM, then camera")
     } else {
-        ProgressBar::hidden()
+        progress::bar(count, "impacts")
     };
     let set = set.as_deref().map(|s| (shape_name.as_str(), s));
     let outcome = observed::run(&batch, set, &a.effects.effects, &observation, &|| {
         bar.inc(1)
     });
     bar.finish_and_clear();
-    let outcome = outcome?;
+    let mut outcome = outcome?;
+    outcome.set_provenance(provenance);
     outcome
         .write(out.path()?)
         .with_context(|| format!("writing {}", a.out.display()))?;

@@ -6,7 +6,7 @@ use rebound_host::dem::shape::{ClumpMass, Model};
 use rebound_host::diagnose::Options;
 use rebound_host::diagnose::measured::load;
 use rebound_host::diagnose::report::short;
-use rebound_host::diagnose::run::diagnose;
+use rebound_host::diagnose::run::diagnose_counted;
 use rebound_host::particle::resolve::resolve_shape;
 use rebound_host::simulation::effects::Setup;
 
@@ -14,8 +14,8 @@ pub fn run() -> anyhow::Result<()> {
     println!(
         "\n== sim-to-real diagnosis: the paper's Table 4 (tablet) against ms P1 through the lens =="
     );
-    let table = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/jiang2019_table4.toml");
-    let m = load(std::path::Path::new(table), Some("tablet"))?;
+    // The paper's table is built into the binary (`--measured paper:tablet`).
+    let m = load(std::path::Path::new("paper:tablet"), None)?;
     let shape = resolve_shape("P1", Model::MultiSphere, ClumpMass::SumOfSpheres)?.0;
     let setup = Setup::jiang2019(shape, Observation::StandIn);
     let opt = Options {
@@ -27,10 +27,15 @@ pub fn run() -> anyhow::Result<()> {
         pairs: false,
         ..Options::default()
     };
-    let (d, _) = diagnose(&setup, &m, &opt)?;
-    print!("{}", short(&d));
-    println!(
-        "(full run: analyse diagnose --measured host/assets/jiang2019_table4.toml --table tablet --out DIR)"
+    let bar = crate::args::progress::labelled(
+        opt.candidates.len() as u64,
+        "candidates fitted",
+        "diagnosis",
     );
+    let d = diagnose_counted(&setup, &m, &opt, &|| bar.inc(1));
+    bar.finish_and_clear();
+    let (d, _) = d?;
+    print!("{}", short(&d));
+    println!("(full run: analyse diagnose --measured paper:tablet --out DIR)");
     Ok(())
 }

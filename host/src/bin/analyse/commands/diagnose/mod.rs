@@ -11,16 +11,20 @@ use anyhow::{Context, bail};
 use rebound_host::camera::Observation;
 use rebound_host::diagnose::measured::load_counted;
 use rebound_host::diagnose::report::{short, write_outputs};
-use rebound_host::diagnose::run::diagnose;
-use rebound_host::diagnose::selfcheck::self_check;
+use rebound_host::diagnose::run::diagnose_counted;
+use rebound_host::diagnose::selfcheck::{SELF_CHECK_FILE, prepare, run_trials, summarise};
 use rebound_host::diagnose::{Options, min_measured};
 use rebound_host::effects::ALL;
 use rebound_host::limits;
 use rebound_host::particle::resolve::resolve_shape;
+use rebound_host::report::provenance::Provenance;
 use rebound_host::simulation::effects::Setup;
+use rebound_host::simulation::output::Shard;
 
 use crate::args::model::{ContactArgs, EffectArgs, ParticleArgs, VelocityArgs};
 use crate::args::out::OutDir;
+use crate::args::progress;
+use crate::args::shard::parse_shard;
 use candidates::{Candidate, TrimmedCandidate, candidates};
 
 /// The defaults that differ from `analyse simulate`'s: a diagnosis compares a measurement with the
@@ -29,6 +33,12 @@ use candidates::{Candidate, TrimmedCandidate, candidates};
 /// ideal records. `--effect` and `--observe` mean something else here, and say so.
 #[derive(Debug, clap::Args)]
 #[command(
+    override_usage = "analyse diagnose --measured <FILE> --out <DIR> [OPTIONS]\n       \
+                      analyse diagnose --self-check [--out <DIR>] [--shard <K/N|auto>] [OPTIONS]\n       \
+                      analyse diagnose --list-effects",
+    group(clap::ArgGroup::new("mode")
+        .args(["measured", "self_check", "list_effects"])
+        .required(true)),
     mut_arg("model", |a| a.required(false).default_value("ms")),
     mut_arg("shape", |a| a.default_value("P1")),
     mut_arg("effects", |a| a.help(
@@ -43,8 +53,9 @@ use candidates::{Candidate, TrimmedCandidate, candidates};
     )),
 )]
 pub struct Args {
-    /// The measurement: a collisions.csv, a summary.json, or a TOML with `[measured.X]` tables.
-    #[arg(long)]
+    /// The measurement: a collisions.csv, a summary.json, a TOML with `[measured.X]` tables, or
+    /// the seed paper's Table 4 built into the binary: `paper:tablet`, `paper:glass`.
+    #[arg(long, requires = "out")]
     measured: Option<PathBuf>,
     /// Which `[measured.X]` table of a TOML file [default: the first].
     #[arg(long)]
@@ -63,6 +74,9 @@ pub struct Args {
     /// Share of the measured impacts held out for the before/after check.
     #[arg(long, default_value_t = 0.3)]
     holdout: f64,
+    /// Seed of every random draw of the diagnosis (simulated batches, the held-out split,
+    /// resamples); the self-check derives each trial's hidden data and diagnosis from it and the
+    /// trial's index.
     #[arg(long, default_value_t = 1)]
     seed: u64,
     /// Simulated impacts per evaluation.
@@ -71,13 +85,16 @@ pub struct Args {
     /// Bootstrap resamples (intervals) and permutations (p-values).
     #[arg(long, default_value_t = 200)]
     boot: usize,
+    /// Permutations of the gap test, a count: its smallest p-value is 1 / (perms + 1), so the
+    /// diagnosis's level alpha = 0.01 needs at least 99 (fewer are refused).
     #[arg(long, default_value_t = 199)]
     perms: usize,
     /// `--observe camera`: particles rendered per batch of the held-out check (the rendered lens
     /// qualifies about a third of P1's: the default gives the seed's ~800 qualified).
     #[arg(long, default_value_t = rebound_host::diagnose::camera::CAMERA_PARTICLES)]
     camera_n: u64,
-    /// Output directory (diagnosis.json, report.md, plots).
+    /// Output folder: diagnosis.json, report.md, plots; with --self-check, selfcheck.json
+    /// (required with --measured and with --shard).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Print the candidate effects as JSON and exit.
@@ -96,9 +113,14 @@ pub struct Args {
     /// Measured impacts per self-check trial.
     #[arg(long, default_value_t = 1000)]
     n_meas: u64,
+    /// Self-check: run only the K-th of N slices of the trials (1-based), for job arrays; join
+    /// the outputs with `analyse merge`. `auto`: K and N from the scheduler's job array
+    /// (docs/cluster.md).
+    #[arg(long, value_name = "K/N|auto", value_parser = parse_shard, requires = "self_check")]
+    shard: Option<Shard>,
 }
 
-pub fn run(a: Args) -> anyhow::Result<()> {
+pub fn run(a: Args, provenance: Provenance) -> anyhow::Result<()> {
     if a.list_effects {
         let specs: Vec<_> = ALL.iter().map(|e| e.spec()).collect();
         println!("{}", serde_json::to_string_pretty(&specs)?);
@@ -129,6 +151,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 a.holdout
             );
         }
+    }
+    if a.shard.is_some() && a.out.is_none() {
+        bail!("--shard writes a slice of the self-check for `analyse merge`: give --out DIR");
     }
     if a.camera_n < 100 {
         bail!("--camera-n must be at least 100 (fewer rendered particles qualify too few)");
@@ -183,7 +208,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     };
     opt.check()?;
     if a.self_check {
-        return run_self_check(&a, setup, &opt, out);
+        return run_self_check(&a, setup, &opt, out, provenance);
     }
     let (Some(path), Some(dir), Some(mut out)) = (&a.measured, &a.out, out) else {
         bail!("give --measured FILE and --out DIR");
@@ -192,7 +217,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if let Some(d) = dropped.filter(|d| d.dropped > 0) {
         eprintln!("{}: warning: {d}", path.display());
     }
-    let (d, samples) = diagnose(&setup, &m, &opt)?;
+    let bar = progress::bar(opt.candidates.len() as u64, "candidates fitted");
+    let d = diagnose_counted(&setup, &m, &opt, &|| bar.inc(1));
+    bar.finish_and_clear();
+    let (mut d, samples) = d?;
+    d.provenance = Some(provenance);
     write_outputs(out.path()?, &d, &samples)
         .with_context(|| format!("writing {}", dir.display()))?;
     out.commit()?;
@@ -209,6 +238,7 @@ fn run_self_check(
     setup: Setup,
     opt: &Options,
     out: Option<OutDir>,
+    provenance: Provenance,
 ) -> anyhow::Result<()> {
     // The trials' "measured" impacts are simulated through the stand-in, so a rendered held-out
     // check would compare two different lenses.
@@ -223,11 +253,21 @@ fn run_self_check(
     } else {
         setup
     };
-    let s = self_check(&setup, opt, a.trials, a.n_meas, a.identifiable_only)?;
+    let t0 = std::time::Instant::now();
+    let prep = prepare(&setup, opt, a.n_meas, a.identifiable_only)?;
+    let range = a.shard.map_or(0..a.trials, |s| {
+        let r = s.range(a.trials as u64);
+        r.start as usize..r.end as usize
+    });
+    let bar = progress::bar((range.end - range.start) as u64, "trials");
+    let trials = run_trials(&setup, opt, &prep, range, &|_| bar.inc(1));
+    bar.finish_and_clear();
+    let mut s = summarise(prep.identifiability, trials?, a.trials, a.shard, opt.alpha);
+    s.seconds = t0.elapsed().as_secs_f64();
+    s.provenance = Some(provenance);
     if let (Some(mut out), Some(dir)) = (out, &a.out) {
-        let path = out.path()?.join("selfcheck.json");
-        std::fs::write(&path, serde_json::to_string_pretty(&s)?)
-            .with_context(|| format!("writing {}", dir.join("selfcheck.json").display()))?;
+        s.write(&out.path()?.join(SELF_CHECK_FILE))
+            .with_context(|| format!("writing {}", dir.display()))?;
         out.commit()?;
     }
     self_check_text::print(&s);
@@ -252,7 +292,7 @@ mod tests {
 
     #[test]
     fn defaults_are_the_papers_p1_through_the_stand_in() {
-        let a = diagnose(&[]);
+        let a = diagnose(&["--measured", "m.csv", "--out", "o"]);
         assert_eq!(a.particle.model, ModelArg::Ms);
         assert_eq!(a.particle.shape.as_deref(), Some("P1"));
         assert_eq!(a.effects.observe, ObserveArg::Lens);
@@ -260,6 +300,7 @@ mod tests {
         assert_eq!(a.contact.clump_mass, ClumpMassArg::Spheres);
         assert!(a.candidates.is_none());
         let a = diagnose(&[
+            "--self-check",
             "--normal-force",
             "clamped",
             "--clump-mass",

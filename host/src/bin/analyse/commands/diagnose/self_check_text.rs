@@ -22,7 +22,9 @@ pub fn print(s: &SelfCheck) {
     }
     for t in &s.trials {
         println!(
-            "hidden {:>20} {:>9.4}{} -> verdict {:>20}{}  top {:>20}  rank {}  fitted {}  shrink {} (truth {}; above the floor {})  p {:.3}",
+            "trial {:>3}/{} hidden {:>20} {:>9.4}{} -> verdict {:>20}{}  top {:>20}  rank {}  fitted {}  shrink {} (truth {}; above the floor {})  p {:.3}",
+            t.index + 1,
+            s.planned_trials,
             t.hidden,
             t.strength,
             if t.identifiable { " " } else { "*" },
