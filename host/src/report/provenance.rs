@@ -98,6 +98,8 @@ impl Provenance {
                     .chain(b.keys())
                     .copied()
                     .filter(|k| a.get(k) != b.get(k))
+                    .collect::<std::collections::BTreeSet<_>>()
+                    .into_iter()
                     .collect();
                 return Err(format!(
                     "the shards were run with different options ({})",

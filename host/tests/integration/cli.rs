@@ -82,7 +82,10 @@ fn every_command_has_a_golden_help() {
         .cloned()
         .chain(bench.iter().map(|b| format!("bench {b}")))
     {
-        assert!(HELP.contains(&cmd.as_str()), "no golden --help for `analyse {cmd}`");
+        assert!(
+            HELP.contains(&cmd.as_str()),
+            "no golden --help for `analyse {cmd}`"
+        );
     }
 }
 

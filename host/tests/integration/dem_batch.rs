@@ -88,13 +88,17 @@ fn tilted_dumbbell_rattles_and_is_followed_to_the_second_contact() {
     assert!(o.v2.y > 0.0);
 }
 
+/// summary.json without what differs between a merged and the one-run summary by design
+/// (docs/cluster.md): the wall time and the provenance's command line and output folder.
 fn without_wall_time(dir: &Path) -> String {
-    std::fs::read_to_string(dir.join("summary.json"))
-        .unwrap()
-        .lines()
-        .filter(|l| !l.contains("\"wall_time_s\""))
-        .collect::<Vec<_>>()
-        .join("\n")
+    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let o = v.as_object_mut().unwrap();
+    o.remove("wall_time_s");
+    let p = o["provenance"].as_object_mut().unwrap();
+    p.remove("command");
+    p["settings"].as_object_mut().unwrap().remove("out");
+    serde_json::to_string_pretty(&v).unwrap()
 }
 
 #[test]

@@ -125,7 +125,17 @@ fn report_compares_the_variants_and_writes_feeder_json_without_the_blocks() {
         |v: &serde_json::Value| -> Vec<String> { v.as_object().unwrap().keys().cloned().collect() };
     let mut top = keys(&json);
     top.sort();
-    assert_eq!(top, ["duration_s", "scenario", "step_response", "variants"]);
+    // No provenance from the library (`analyse feeder` sets it).
+    assert_eq!(
+        top,
+        [
+            "duration_s",
+            "scenario",
+            "step_response",
+            "variants",
+            "warnings"
+        ]
+    );
     let mut variant = keys(&json["variants"][0]);
     variant.sort();
     assert_eq!(

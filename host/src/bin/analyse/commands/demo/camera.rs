@@ -57,12 +57,14 @@ fn scene(base: &Scenario, optics: &Optics) -> anyhow::Result<()> {
     }
     let opts = FramesOptions::default();
     let mut rows = RecordRows::default();
+    let bar = crate::args::progress::labelled(u64::from(FRAMES), "frames", "analyser");
     let run = analyse_frames(
         std::slice::from_ref(&dir),
         &opts,
         &mut |rec| rows.push(rec),
-        &mut |_, _| {},
+        &mut |done, _| bar.set_position(done),
     );
+    bar.finish_and_clear();
     std::fs::remove_dir_all(&dir).ok();
     run?;
     let focus = SceneFocus::of(pop, optics.depth_of_field_mm);
@@ -106,6 +108,7 @@ fn lens(table4: &Reference, optics: &Optics) -> anyhow::Result<()> {
     let (shape, _) = resolve_shape("P1", Model::MultiSphere, ClumpMass::SumOfSpheres)?;
     let imp = Impactor::new(shape, ContactMaterial::default())?;
     let lens = Lens::new(LensConfig::default());
+    let bar = crate::args::progress::labelled(LENS_IMPACTS, "impacts", "camera");
     let results = observe_batch(
         &lens,
         &imp,
@@ -113,8 +116,9 @@ fn lens(table4: &Reference, optics: &Optics) -> anyhow::Result<()> {
         0..LENS_IMPACTS,
         VN_DEFAULT,
         VT_DEFAULT,
-        &|| {},
+        &|| bar.inc(1),
     );
+    bar.finish_and_clear();
     print!("{}", tally(&results, optics.depth_of_field_mm).describe());
     let qualified: Vec<(&CollisionRow, &CollisionRow)> = results
         .iter()

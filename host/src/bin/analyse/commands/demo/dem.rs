@@ -52,7 +52,10 @@ pub fn run() -> anyhow::Result<()> {
             vt: VT_DEFAULT,
             shard: None,
         };
-        let (_, s) = batch.run(&|| {})?;
+        let bar = crate::args::progress::labelled(IMPACTS, "impacts", model.name());
+        let run = batch.run(&|| bar.inc(1));
+        bar.finish_and_clear();
+        let (_, s) = run?;
         println!(
             "\n{} P1: {} impacts in {:.2} s{}",
             model.name(),
