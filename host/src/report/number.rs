@@ -159,6 +159,13 @@ pub fn push_milli(out: &mut Vec<u8>, v: i64) {
     }
 }
 
+/// serde_json writes a non-finite number as `null`: read as NaN, so that a result read back
+/// (`analyse merge`) is the one written.
+pub fn f64_or_nan<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    use serde::Deserialize;
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -222,11 +229,4 @@ mod tests {
             prop_assert_eq!(f(x), format!("{x}"));
         }
     }
-}
-
-/// serde_json writes a non-finite number as `null`: read as NaN, so that a result read back
-/// (`analyse merge`) is the one written.
-pub fn f64_or_nan<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-    use serde::Deserialize;
-    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
