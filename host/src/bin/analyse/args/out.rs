@@ -3,7 +3,8 @@
 //!
 //! - `--out` may be new, an empty folder, or the output of an earlier run of the same command (it
 //!   holds the marker file [`MARKER`] naming the command); anything else is refused before any
-//!   work is done, and so is an `--out` that is, or holds, one of the run's inputs.
+//!   work is done, and so is an `--out` that is, or holds, one of the run's inputs. Reusing an
+//!   earlier output is said on stderr before the work starts.
 //! - The run writes into `.NAME.partial-PID` beside `--out`. [`OutDir::commit`] swaps it into
 //!   place: the earlier run's files go with the old folder, so no file of an earlier run is left
 //!   beside the new ones. A failed run (an error, a panic) removes the partial folder, so it
@@ -224,6 +225,11 @@ fn check_reusable(dir: &Path, command: &str) -> Result<()> {
     let marker = std::fs::read_to_string(dir.join(MARKER)).unwrap_or_default();
     let want = format!("analyse {command}");
     if marker.trim() == want {
+        // Said before any work, so a run started on the wrong folder can still be stopped.
+        eprintln!(
+            "note: {}: the earlier output of `{want}` there is replaced when this run completes",
+            dir.display()
+        );
         return Ok(());
     }
     let what = match marker.trim() {
