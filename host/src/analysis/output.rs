@@ -29,6 +29,8 @@ pub struct ReportOptions {
     pub no_plots: bool,
     /// PNG resolution and the run's label for the titles.
     pub figures: FigureOptions,
+    /// How the analysis was run, recorded in `summary.json`.
+    pub provenance: Option<crate::report::provenance::Provenance>,
 }
 
 #[derive(Debug, Error)]
@@ -149,6 +151,7 @@ pub fn write_outputs_with_truth(
     let counts = counts_from_totals(&rows.totals, extra_dropped);
     let mut summary = summarise(&table, counts, &opts.trend);
     summary.truth = truth.map(|t| compare(&table, t));
+    summary.provenance.clone_from(&opts.provenance);
     write_summary(&summary, dir)?;
     files.push(dir.join("summary.json"));
 

@@ -8,6 +8,7 @@
 pub mod html;
 pub mod number;
 mod plots;
+pub mod provenance;
 pub mod stats;
 pub mod style;
 pub(crate) mod table;
@@ -87,9 +88,20 @@ pub struct Trend {
     pub fit: Option<LineFit>,
 }
 
+/// Trends fitted through fewer bins than this are reported with a warning: a line through two
+/// bin means has R² = 1 whatever the data.
+pub const MIN_TREND_BINS: usize = style::MIN_FIT_BINS;
+
 /// `summary.json`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
+    /// How the analysis was run (`report::provenance`); set by `analyse`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub provenance: Option<provenance::Provenance>,
+    /// What the numbers below cannot carry (also printed on stderr), e.g. a trend from too few
+    /// bins.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
     /// Per observable over the qualified impacts; `null` when there is no finite value.
     pub observables: BTreeMap<String, Option<Describe>>,
     /// Per observable, qualified impacts whose value is not finite (e.g. et when v1t = 0).
@@ -157,6 +169,7 @@ pub fn summarise(table: &CollisionTable, mut counts: Counts, trend: &TrendConfig
     }
     let mut fits = BTreeMap::new();
     let mut trends = BTreeMap::new();
+    let mut warnings = Vec::new();
     for (name, x, y) in TRENDS {
         let points: Vec<(f64, f64)> = rows
             .iter()
@@ -167,6 +180,14 @@ pub fn summarise(table: &CollisionTable, mut counts: Counts, trend: &TrendConfig
         let fit = (bins.len() >= style::MIN_FIT_BINS)
             .then(|| fit_line(bins.iter().map(|b| (b.x_mean, b.y_mean))))
             .flatten();
+        if (1..MIN_TREND_BINS).contains(&bins.len()) {
+            warnings.push(format!(
+                "trend {name}: {} bin(s) with at least {} impacts, fewer than {MIN_TREND_BINS}: \
+                 not fitted, drawn as points only (more impacts, or fewer --bins / --min-bin-count)",
+                bins.len(),
+                trend.min_count
+            ));
+        }
         fits.insert(name.to_string(), fit);
         trends.insert(
             name.to_string(),
@@ -179,6 +200,8 @@ pub fn summarise(table: &CollisionTable, mut counts: Counts, trend: &TrendConfig
         );
     }
     Summary {
+        provenance: None,
+        warnings,
         observables,
         non_finite,
         counts,
