@@ -328,7 +328,9 @@ fn plots_of(
 
 /// `why`, or that no impact qualified at all when none did.
 fn qualified_note(table: &CollisionTable, why: String) -> String {
-    if table.qualified().next().is_none() {
+    if table.rows.is_empty() {
+        "no impact was found".to_string()
+    } else if table.qualified().next().is_none() {
         format!(
             "no impact qualified (0 of {}; the rejection reasons are in report.txt)",
             table.rows.len()

@@ -136,9 +136,14 @@ fn report_html_is_self_contained_and_renders_headless() {
     );
     assert!(page("fr").contains("no impact qualified"), "{}", page("fr"));
     assert!(page("sim").contains("Contacts") && page("diag").contains("verdict"));
-    // Provenance: rendered from the result's `provenance` object whenever the result has one.
-    if page("sim").contains("\"provenance\"") {
-        assert!(page("sim").contains("<h2>Provenance</h2>"));
+    // Provenance: rendered from the result's `provenance` object (summary.json, diagnosis.json).
+    for (name, page) in &pages {
+        assert!(
+            page.contains("<h2>Provenance</h2>")
+                && page.contains("settings.")
+                && page.contains("analyse"),
+            "{name}: no provenance section"
+        );
     }
 
     let browser = ["chromium", "chromium-browser", "google-chrome"]

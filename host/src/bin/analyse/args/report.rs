@@ -126,8 +126,10 @@ impl ReportArgs {
     /// files on stderr.
     pub fn print(&self, written: &Written) {
         print!("{}", written.table);
-        for why in &written.not_drawn {
+        // With --no-plots none was asked for; report.txt and report.html still say why.
+        for why in written.not_drawn.iter().filter(|_| !self.no_plots) {
             eprintln!("plot not drawn: {why}");
+        }
         for w in &written.summary.warnings {
             eprintln!("warning: {w}");
         }

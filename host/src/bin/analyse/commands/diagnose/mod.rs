@@ -23,8 +23,8 @@ use rebound_host::simulation::output::Shard;
 
 use crate::args::model::{ContactArgs, EffectArgs, ParticleArgs, VelocityArgs};
 use crate::args::out::OutDir;
-use crate::args::report::FigureArgs;
 use crate::args::progress;
+use crate::args::report::FigureArgs;
 use crate::args::shard::parse_shard;
 use candidates::{Candidate, TrimmedCandidate, candidates};
 
