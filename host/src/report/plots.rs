@@ -520,7 +520,7 @@ mod tests {
         assert!(drawn.files.is_empty());
         assert_eq!(drawn.not_drawn.len(), 5);
         assert!(
-            drawn.not_drawn[0].contains("no impact qualified"),
+            drawn.not_drawn[0].contains("no impact was found"),
             "{:?}",
             drawn.not_drawn
         );
