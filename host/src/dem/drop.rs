@@ -242,9 +242,13 @@ fn impact_at_step(imp: &Impactor, start: &ImpactStart) -> (ImpactOutcome, RigidB
             let vc = v_now + omega.cross(&c.arm);
             let vn = vc.y;
             let vt = vc - up * vn;
+            let m_damp = imp
+                .material
+                .damping_mass
+                .mass(imp.mass, imp.material.density, c.r_star);
             let f = imp
                 .law
-                .force(c.overlap, c.r_star, imp.mass, &up, vn, &vt, &mut xi[id], dt);
+                .force(c.overlap, c.r_star, m_damp, &up, vn, &vt, &mut xi[id], dt);
             let mut fc = up * f.normal + f.tangential;
             if !imp.surface.is_off() {
                 let i_min = imp.inertia.min();

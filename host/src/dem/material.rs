@@ -53,6 +53,38 @@ impl NormalForce {
     }
 }
 
+/// Which mass the contact's dashpot damps with (its coefficient scales as sqrt(k_n m)).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DampingMass {
+    /// The whole body's mass, as LIGGGHTS damps a clump (the default).
+    #[default]
+    Body,
+    /// The mass of a solid sphere of the contact radius R* (a clump's touching member sphere),
+    /// at most the body's: each member damps as if it impacted alone, so a clump keeps more of its
+    /// energy.
+    Member,
+}
+
+impl DampingMass {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Body => "body",
+            Self::Member => "member",
+        }
+    }
+
+    /// The damping mass of a contact of radius `r_star` on a body of `body_mass` and `density`.
+    pub fn mass(self, body_mass: f64, density: f64, r_star: f64) -> f64 {
+        match self {
+            Self::Body => body_mass,
+            Self::Member => {
+                (density * 4.0 / 3.0 * std::f64::consts::PI * r_star.powi(3)).min(body_mass)
+            }
+        }
+    }
+}
+
 /// Everything the particle-wall contact law needs, in SI units.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ContactMaterial {
@@ -62,6 +94,8 @@ pub struct ContactMaterial {
     pub cor: f64,
     pub density: f64,
     pub normal_force: NormalForce,
+    #[serde(default)]
+    pub damping_mass: DampingMass,
 }
 
 impl Default for ContactMaterial {
@@ -74,6 +108,7 @@ impl Default for ContactMaterial {
             cor: INPUT_COR,
             density: SOLID_DENSITY,
             normal_force: NormalForce::Tensile,
+            damping_mass: DampingMass::Body,
         }
     }
 }

@@ -1,9 +1,14 @@
-//! Sim-to-real gap diagnosis: where the measured and simulated distributions differ, which
-//! candidate unmodelled effect explains the difference (its strength fitted on a calibration part
-//! of the impacts with common random numbers), and how far the gap shrinks on the held-out part.
+//! Sim-to-real gap diagnosis: where the measured and simulated distributions differ, how much of it
+//! calibrating the base model's uncertain parameters closes, which candidate unmodelled effect or
+//! model-form change explains what is left (each fitted jointly with the base parameters on a
+//! calibration part of the impacts with common random numbers), and how far the gap shrinks on the
+//! held-out part.
 
+pub mod calibrate;
 pub mod camera;
 pub mod distance;
+mod fits;
+pub mod forms;
 mod frame;
 pub mod gap;
 pub mod identify;
@@ -17,13 +22,17 @@ pub mod search;
 pub mod selfcheck;
 mod shrink;
 pub mod sims;
+mod verdict;
 
 use std::collections::BTreeMap;
 
 use serde::Serialize;
 
 use crate::collisions::CollisionRow;
+use crate::dem::material::ContactMaterial;
+use crate::dem::shape::Shape;
 use crate::effects::{ALL, Effect, Effects};
+pub use calibrate::{Calibrated, DEFAULT_CALIBRATE, Param, Value};
 pub use locate::WhereEntry;
 
 use crate::file_error::FileError;
@@ -36,7 +45,8 @@ pub enum DiagnoseError {
     Simulation(#[from] SimulationError),
     #[error(
         "{found} impacts are too few to split for a held-out check: a held-out share of {holdout} \
-         needs at least {need} ({} in each part)",
+         needs at least {need} ({} for the calibration of the base and the effects, {} held out)",
+        frame::MIN_ROWS,
         frame::MIN_ROWS
     )]
     TooFewToSplit {
@@ -86,6 +96,21 @@ pub struct Options {
     /// Particles per batch of the held-out check through the rendered lens, which runs when the
     /// set-up's observation is [`Observation::Rendered`](crate::camera::Observation::Rendered).
     pub camera_particles: u64,
+    /// Base parameters calibrated before the candidates are fitted (empty: none, and no model-form
+    /// candidates, as the diagnosis was before calibration).
+    pub calibrate: Vec<Param>,
+    /// Shape variants offered as model-form candidates: (candidate name, variant label, shape),
+    /// e.g. a coarser or finer clustering of the silhouette, a blockier superquadric.
+    pub shape_forms: Vec<(String, String, Shape)>,
+    /// The base the data were made on, when known (a self-check): the truth is simulated on it.
+    pub truth_base: Option<TruthBase>,
+}
+
+/// The hidden base of a self-check trial: its material and, if not the set-up's, its shape.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TruthBase {
+    pub material: ContactMaterial,
+    pub shape: Option<Shape>,
 }
 
 /// The fewest measured impacts a diagnosis (or a self-check trial) takes with held-out share
@@ -164,6 +189,9 @@ impl Default for Options {
             pairs: true,
             truth: None,
             camera_particles: camera::CAMERA_PARTICLES,
+            calibrate: DEFAULT_CALIBRATE.to_vec(),
+            shape_forms: Vec::new(),
+            truth_base: None,
         }
     }
 }
@@ -196,9 +224,19 @@ pub struct GapReport {
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Candidate {
+    /// An effect's name, or a model-form candidate's (`normal-force`, `damping-mass`,
+    /// `clustering`, `blockiness`).
     pub effect: String,
+    /// `effect` or `model-form`.
+    pub kind: String,
+    /// A model-form candidate's variant (e.g. `clamped`); `null` for an effect.
+    pub variant: Option<String>,
+    /// An effect's fitted strength (`null` for a model-form candidate).
     pub strength: f64,
     pub unit: String,
+    /// The base parameters fitted jointly with it (empty without calibration); intervals for the
+    /// verdict's candidate only.
+    pub parameters: Vec<Calibrated>,
     pub gap_before: f64,
     pub gap_after: f64,
     /// 1 - gap_after / gap_before on the held-out part.
@@ -246,8 +284,16 @@ pub struct Pair {
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Verdict {
-    /// An effect name, `none` or `unexplained`.
+    /// An effect or model-form name, `none` (no significant gap, or calibration alone closes it
+    /// to the noise floor) or `unexplained`.
     pub effect: String,
+    /// The base parameters of the verdict's model that moved significantly.
+    pub calibration: Vec<Calibrated>,
+    /// A calibrated parameter of the verdict's model ended on a bound of its search range.
+    pub at_bound: bool,
+    /// `unexplained`: the model-form candidate that came closest, and where the gap remains.
+    pub closest_form: Option<String>,
+    pub remaining: Option<Remaining>,
     pub strength: Option<f64>,
     pub shrink: Option<f64>,
     /// The same of the part of the held-out gap above its noise floor.
@@ -260,6 +306,51 @@ pub struct Verdict {
     /// named).
     pub rivals: Vec<Rival>,
     pub reason: String,
+}
+
+/// Where the held-out gap of the best model remains largest.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Remaining {
+    /// The model it is measured against (the best candidate, or the calibrated base).
+    pub model: String,
+    pub observable: String,
+    /// Its held-out gap (measured SDs).
+    pub gap: f64,
+    /// The quantile (impacts) or statistic (summary: mean, x50, sd) where measurement and model
+    /// differ most, and their values there.
+    pub at: String,
+    pub measured: f64,
+    pub simulated: f64,
+}
+
+/// What calibrating the base closes of the gap, held out (in-sample in summary mode).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CalibrationReport {
+    pub parameters: Vec<Calibrated>,
+    /// Held-out gap of the default base and of the calibrated one.
+    pub gap_before: f64,
+    pub gap_after: f64,
+    pub shrink: f64,
+    pub interval: [f64; 2],
+    /// The share of the gap above the held-out noise floor that calibration closes (the figure to
+    /// read: a perfect model closes all of it, but its raw shrink stays below 100 %).
+    pub excess_shrink: f64,
+    pub excess_interval: [f64; 2],
+    /// Per observable: held-out gap before and after, and the shrinks.
+    pub per_observable: BTreeMap<String, CalibratedObservable>,
+    /// p-value of the held-out gap left after calibration (permutations of the held-out part and
+    /// the calibrated batch, the gap test's max statistic).
+    pub p_value: f64,
+    /// Calibration alone closes the gap to the noise floor (p_value > alpha).
+    pub closes_gap: bool,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CalibratedObservable {
+    pub before: f64,
+    pub after: f64,
+    #[serde(flatten)]
+    pub shrink: ObservableShrink,
 }
 
 /// A candidate the data hardly separate from the verdict's effect.
@@ -285,6 +376,8 @@ pub struct Diagnosis {
     pub calibration_n: usize,
     pub holdout_n: usize,
     pub gap: GapReport,
+    /// What calibrating the base closes (`null` with `--calibrate none`).
+    pub calibration: Option<CalibrationReport>,
     #[serde(rename = "where")]
     pub where_: Vec<WhereEntry>,
     pub candidates: Vec<Candidate>,

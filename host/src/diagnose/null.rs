@@ -122,6 +122,50 @@ pub(super) fn significance(f: &Frame, base: &[CollisionRow], observed: f64, opt:
     }
 }
 
+/// The p-value of the held-out gap of `batch` (a calibrated model) by the gap test's max statistic:
+/// permutations of the held-out impacts and the batch pooled (impacts), or parametric resamples of
+/// the batch (summary, where the held-out part is the whole measurement).
+pub(super) fn holdout_p(f: &Frame, batch: &[CollisionRow], opt: &Options) -> f64 {
+    let (_, per) = gap_of(&f.holdout, &f.scale, batch, &f.names);
+    let mut r = rng(opt.seed, 8);
+    let mut hits = 0usize;
+    match &f.holdout {
+        Target::Impacts(_) => {
+            let observed = max_gap(&per).max(joint(&f.holdout_rows, batch, &f.names, &f.scale));
+            let mut pool: Vec<CollisionRow> = f.holdout_rows.iter().chain(batch).cloned().collect();
+            for _ in 0..opt.perms {
+                pool.shuffle(&mut r);
+                let (a, b) = pool.split_at(f.holdout_rows.len());
+                let t = Target::Impacts(Cols::from_rows(a, &f.names));
+                let (_, p) = gap_of(&t, &f.scale, b, &f.names);
+                hits += usize::from(max_gap(&p).max(joint(a, b, &f.names, &f.scale)) >= observed);
+            }
+        }
+        Target::Summary(_) => {
+            let observed = max_gap(&per);
+            let own = Cols::from_rows(batch, &f.names);
+            let stats: Vec<Stats> = (0..f.names.len())
+                .map(|k| {
+                    let (mean, sd, x50) = own.stats(k).unwrap_or((f64::NAN, f64::NAN, f64::NAN));
+                    Stats {
+                        mean,
+                        cv: sd / mean.abs() * 100.0,
+                        x50,
+                    }
+                })
+                .collect();
+            let t = Target::Summary(stats);
+            for _ in 0..opt.perms {
+                let pick: Vec<CollisionRow> = (0..f.n_meas)
+                    .map(|_| batch[rand::RngExt::random_range(&mut r, 0..batch.len())].clone())
+                    .collect();
+                hits += usize::from(max_gap(&gap_of(&t, &f.scale, &pick, &f.names).1) >= observed);
+            }
+        }
+    }
+    (1 + hits) as f64 / (1 + opt.perms) as f64
+}
+
 /// Bootstrap resamples of the held-out comparison, per batch: totals `total[k][b]` and
 /// per-observable gaps `per[k][b][j]`.
 pub(super) struct Boot {

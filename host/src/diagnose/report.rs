@@ -51,13 +51,28 @@ pub fn short(d: &Diagnosis) -> String {
             g.p_value.map_or(String::new(), |p| format!("  p {p:.3}"))
         );
     }
+    if let Some(c) = &d.calibration {
+        let _ = writeln!(
+            s,
+            "calibration: gap {:.3} -> {:.3}, shrink {} (above the floor {} [{}, {}]), left p = {:.3}",
+            c.gap_before,
+            c.gap_after,
+            pct(c.shrink),
+            pct(c.excess_shrink),
+            pct(c.excess_interval[0]),
+            pct(c.excess_interval[1]),
+            c.p_value
+        );
+        for p in &c.parameters {
+            let _ = writeln!(s, "  {}", super::calibrate::words(p));
+        }
+    }
     for c in d.candidates.iter().take(4) {
         let _ = writeln!(
             s,
-            "  {:20} {:>9.4} {:18} gap {:.3} -> {:.3}  shrink {} [{}, {}]; above the floor {} [{}, {}]",
+            "  {:20} {:28} gap {:.3} -> {:.3}  shrink {} [{}, {}]; above the floor {} [{}, {}]",
             c.effect,
-            c.strength,
-            c.unit,
+            strength_text(c),
             c.gap_before,
             c.gap_after,
             pct(c.shrink),
@@ -103,6 +118,110 @@ pub fn camera_line(c: &super::camera::CameraCheck) -> String {
     }
     for n in &c.notes {
         let _ = write!(s, "; {n}");
+    }
+    s
+}
+
+/// A candidate's fitted strength, or its model-form variant, with the base fitted jointly.
+fn strength_text(c: &super::Candidate) -> String {
+    let mut s = match &c.variant {
+        Some(v) => v.clone(),
+        None => format!("{:.4} {}", c.strength, c.unit),
+    };
+    let moved: Vec<String> = c
+        .parameters
+        .iter()
+        .map(|p| match &p.value {
+            super::Value::Number(x) if p.parameter == "modulus" => {
+                format!("{} {x:.3e}", p.parameter)
+            }
+            super::Value::Number(x) => format!("{} {x:.3}", p.parameter),
+            super::Value::Name(n) => format!("{} {n}", p.parameter),
+        })
+        .collect();
+    if !moved.is_empty() {
+        s += &format!(" (with {})", moved.join(", "));
+    }
+    s
+}
+
+/// What calibration closes, in words and per observable.
+fn calibration_section(c: &super::CalibrationReport, mode: &str) -> String {
+    let mut s = String::from("\n## Calibration of the base\n\n");
+    let moved: Vec<String> = c
+        .parameters
+        .iter()
+        .filter(|p| p.moved || p.at_bound)
+        .map(super::calibrate::words)
+        .collect();
+    let sample = if mode == "summary" {
+        "in-sample (summary mode: fitted and measured on the same published statistics)"
+    } else {
+        "on the held-out part"
+    };
+    let _ = writeln!(
+        s,
+        "{} closes {} [{}, {}] of the gap above the noise floor ({} of the raw gap, {:.3} -> {:.3}), {sample}; what is left is {} above the floor (p = {:.3}).\n",
+        if moved.is_empty() {
+            "Calibration (no parameter moved significantly)".to_string()
+        } else {
+            moved.join(", ")
+        },
+        pct(c.excess_shrink),
+        pct(c.excess_interval[0]),
+        pct(c.excess_interval[1]),
+        pct(c.shrink),
+        c.gap_before,
+        c.gap_after,
+        if c.closes_gap {
+            "not significantly"
+        } else {
+            "significantly"
+        },
+        c.p_value
+    );
+    s += "| parameter | value | 90 % interval | default | moved | at a bound |\n|---|---|---|---|---|---|\n";
+    let v = |x: &super::Value| match x {
+        super::Value::Number(n) => format!("{n:.4}"),
+        super::Value::Name(n) => n.clone(),
+    };
+    for p in &c.parameters {
+        let iv = p.interval.map_or_else(
+            || {
+                p.share.map_or("-".into(), |sh| {
+                    format!("better in {} of resamples", pct(sh))
+                })
+            },
+            |[lo, hi]| format!("[{lo:.4}, {hi:.4}]"),
+        );
+        let _ = writeln!(
+            s,
+            "| {} | {} | {iv} | {} | {} | {} |",
+            p.parameter,
+            v(&p.value),
+            v(&p.default),
+            if p.moved { "yes" } else { "no" },
+            if p.at_bound {
+                "**yes: not a fit**"
+            } else {
+                "no"
+            }
+        );
+    }
+    s += "\n| observable | gap before | after calibration | shrink [90 % CI] | shrink above the floor [90 % CI] |\n|---|---|---|---|---|\n";
+    for (k, o) in &c.per_observable {
+        let ci = |x: f64, i: [f64; 2]| format!("{} [{}, {}]", pct(x), pct(i[0]), pct(i[1]));
+        let above = match (o.shrink.excess_shrink, o.shrink.excess_interval) {
+            (Some(x), Some(i)) => ci(x, i),
+            _ => "- (at the floor)".into(),
+        };
+        let _ = writeln!(
+            s,
+            "| {k} | {:.3} | {:.3} | {} | {above} |",
+            o.before,
+            o.after,
+            ci(o.shrink.shrink, o.shrink.interval)
+        );
     }
     s
 }
@@ -176,19 +295,21 @@ pub fn markdown(d: &Diagnosis, figures: &[String]) -> String {
             shift
         );
     }
-    s += "\n## Candidates (held-out shrink, best first)\n\n| effect | fitted strength | gap before | gap after | shrink [90 % CI] | above the floor: before, after | shrink above the floor [90 % CI] |\n|---|---|---|---|---|---|---|\n";
+    if let Some(c) = &d.calibration {
+        s += &calibration_section(c, &d.mode);
+    }
+    s += "\n## Candidates (held-out shrink beyond the calibrated base, best first)\n\n| candidate | fitted strength or variant | gap before | gap after | shrink [90 % CI] | above the floor: before, after | shrink above the floor [90 % CI] |\n|---|---|---|---|---|---|---|\n";
     for c in d.candidates.iter().chain(&d.truth) {
         let _ = writeln!(
             s,
-            "| {}{} | {:.4} {} | {:.3} | {:.3} | {} [{}, {}] | {:.3}, {:.3} | {} [{}, {}] |",
+            "| {}{} | {} | {:.3} | {:.3} | {} [{}, {}] | {:.3}, {:.3} | {} [{}, {}] |",
             c.effect,
             if d.truth.as_ref() == Some(c) {
                 " (the truth, not ranked)"
             } else {
                 ""
             },
-            c.strength,
-            c.unit,
+            strength_text(c),
             c.gap_before,
             c.gap_after,
             pct(c.shrink),

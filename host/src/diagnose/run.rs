@@ -12,27 +12,29 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::DiagnoseError;
+use super::calibrate::{self, Point, Resampler, Search, profile};
 use super::camera::camera_check;
+use super::fits::{Fitted, Kind, fit_all};
+use super::forms::remaining;
 use super::frame::{MIN_ROWS, baseline_scales, frame, gap_of, rng};
 use super::gap::{Target, joint, total};
 use super::locate::{locate_impacts, locate_summary};
 use super::measured::Measured;
-use super::null::{bootstrap, floor_for, interval, max_gap, significance};
+use super::null::{bootstrap, floor_for, holdout_p, interval, max_gap, significance};
 use super::search::minimise;
-use super::shrink::{Judge, first_shares, rivals_text};
-use super::sims::Simulator;
+use super::shrink::{Judge, first_shares};
+use super::sims::{Base, Simulator};
+use super::verdict::{VerdictInput, verdict};
 use super::{
-    Candidate, Diagnosis, GapReport, ObservableGap, Options, Pair, RIVAL_SHARE, Rival, Samples,
-    Verdict,
+    Calibrated, CalibratedObservable, CalibrationReport, Candidate, Diagnosis, GapReport,
+    ObservableGap, Options, Pair, Param, RIVAL_SHARE, Rival, Samples,
 };
 use crate::camera::Observation;
 use crate::collisions::CollisionRow;
+use crate::dem::shape::Shape;
 use crate::effects::{Effect, Effects};
 use crate::simulation::effects::{Setup, simulate};
 use crate::simulation::rendered::expressible;
-
-/// A fitted candidate: effect, strength, calibration objective [fitted, at 0], held-out batch.
-type Fitted = (Effect, f64, [f64; 2], Arc<Vec<CollisionRow>>);
 
 /// Diagnose measurement `m` against the model `setup`.
 pub fn diagnose(
@@ -58,12 +60,17 @@ pub fn diagnose(
         eval_batch.extend(simulate(setup, &base_fx, seed_eval, opt.n_sim..n_draw)?);
     }
     let fit_batch = simulate(setup, &base_fx, seed_fit, 0..n_draw)?;
+    // Shape variants: the model-form candidates', then the truth's (a self-check on another shape).
+    let mut shapes: Vec<Shape> = opt.shape_forms.iter().map(|s| s.2.clone()).collect();
+    let n_shapes = shapes.len() + 1;
+    shapes.extend(opt.truth_base.iter().filter_map(|t| t.shape.clone()));
     let sims = Simulator::with_base(
         setup,
         base_fx,
         n_draw,
         HashMap::from([(seed_eval, eval_batch), (seed_fit, fit_batch)]),
-    );
+    )
+    .with_shapes(shapes);
     let base_eval = sims.rows(&base_fx, seed_eval)?;
     if base_eval.len() < MIN_ROWS {
         return Err(DiagnoseError::BaselineQualifies {
@@ -116,71 +123,122 @@ pub fn diagnose(
         holdout_noise_floor: holdout_floor,
     };
 
-    // Fit each candidate on the calibration part; evaluate on the held-out part.
-    let (before, before_per) = gap_of(&f.holdout, &f.scale, &base_eval, &f.names);
-    let calib_gap = |fx: &Effects| -> f64 {
-        sims.rows(fx, seed_fit).map_or(f64::INFINITY, |rows| {
+    // Calibrate the base, then fit each candidate jointly with it, on the calibration part.
+    let (before_own, before_own_per) = gap_of(&f.holdout, &f.scale, &base_eval, &f.names);
+    let obj = |b: &Base, fx: &Effects| -> f64 {
+        sims.rows_at(b, fx, seed_fit).map_or(f64::INFINITY, |rows| {
             gap_of(&f.calib, &f.scale, &rows, &f.names).0
         })
     };
-    let fit1 = |fx0: Effects, e: Effect| -> (f64, [f64; 2]) {
-        let [lo, hi] = e.spec().range;
-        let mut obj = |s: f64| calib_gap(&fx0.with(e, s));
-        let found = minimise(&mut obj, lo, hi, opt.grid, opt.refine);
-        let at0 = found.trace.first().map_or(f64::NAN, |p| p.1);
-        (found.x, [found.value, at0])
+    let search = Search {
+        grid: opt.grid,
+        refine: opt.refine,
+        own: setup.material,
     };
-    // Candidates in parallel (each fit is deterministic, so the order of work does not matter).
-    let fitted: Vec<Fitted> = opt
-        .candidates
+    let own = Point {
+        base: sims.own(),
+        fx: base_fx,
+        value: f64::NAN,
+    };
+    let fits = fit_all(&obj, &search, own, opt);
+    let cal_eval = sims.rows_at(&fits.cal.base, &base_fx, seed_eval)?;
+    let fitted: Vec<(Fitted, Arc<Vec<CollisionRow>>)> = fits
+        .fitted
         .par_iter()
-        .map(|&e| {
-            let (s, cal) = fit1(base_fx, e);
-            Ok((e, s, cal, sims.rows(&base_fx.with(e, s), seed_eval)?))
+        .map(|x| {
+            Ok((
+                x.clone(),
+                sims.rows_at(&x.point.base, &x.point.fx, seed_eval)?,
+            ))
         })
         .collect::<Result<_, DiagnoseError>>()?;
     // The known truth of a self-check, evaluated like a candidate (last batch), never ranked.
+    let truth_base = match &opt.truth_base {
+        Some(t) => Base {
+            material: t.material,
+            shape: if t.shape.is_some() { n_shapes } else { 0 },
+        },
+        None => sims.own(),
+    };
     let truth_rows = match opt.truth {
-        Some(fx) if fx != base_fx => Some((fx, sims.rows(&fx, seed_eval)?)),
+        Some(fx) if fx != base_fx || truth_base != sims.own() => {
+            Some((fx, sims.rows_at(&truth_base, &fx, seed_eval)?))
+        }
         _ => None,
     };
-    let batches: Vec<&[CollisionRow]> = std::iter::once(base_eval.as_slice())
-        .chain(fitted.iter().map(|x| x.3.as_slice()))
+    // Batches: 0 the default base, 1 the calibrated base, then the candidates, then the truth.
+    let batches: Vec<&[CollisionRow]> = [base_eval.as_slice(), cal_eval.as_slice()]
+        .into_iter()
+        .chain(fitted.iter().map(|x| x.1.as_slice()))
         .chain(truth_rows.iter().map(|x| x.1.as_slice()))
         .collect();
     let boots = bootstrap(&f, &batches, opt);
     let a2 = 0.05;
-    let judge = Judge {
+    let (before, before_per) = gap_of(&f.holdout, &f.scale, &cal_eval, &f.names);
+    let judge_own = Judge {
         boots: &boots,
-        before,
-        before_per: &before_per,
+        base: 0,
+        before: before_own,
+        before_per: &before_own_per,
         floor: holdout_floor,
         floor_per: &null.holdout_floor,
         n_hold,
         n_base: base_eval.len(),
         alpha2: a2,
     };
-    let evaluate = |k: usize, effect: String, strength: f64, unit: &str, cal: [f64; 2]| {
-        let (after, after_per) = gap_of(&f.holdout, &f.scale, batches[k], &f.names);
-        judge.candidate(
-            k,
-            &f.names,
-            batches[k].len(),
-            (after, &after_per),
-            effect,
-            strength,
-            unit,
-            cal,
+    // Candidates are judged beyond the calibrated base: calibration's share is not theirs.
+    let judge = Judge {
+        base: 1,
+        before,
+        before_per: &before_per,
+        ..judge_own
+    };
+    let evaluate =
+        |j: &Judge<'_>, k: usize, effect: String, strength: f64, unit: &str, cal: [f64; 2]| {
+            let (after, after_per) = gap_of(&f.holdout, &f.scale, batches[k], &f.names);
+            j.candidate(
+                k,
+                &f.names,
+                batches[k].len(),
+                (after, &after_per),
+                effect,
+                strength,
+                unit,
+                cal,
+            )
+        };
+    let params = &opt.calibrate;
+    let plain = |p: &Point| -> Vec<Calibrated> {
+        calibrate::report(
+            params,
+            p,
+            &setup.material,
+            &|_| ([f64::NAN; 2], false),
+            &|_| None,
         )
+        .into_iter()
+        .map(|mut c| {
+            c.interval = None;
+            c.moved = false;
+            c
+        })
+        .collect()
     };
     let mut candidates: Vec<(Candidate, usize)> = fitted
         .iter()
         .enumerate()
-        .map(|(i, (e, s, cal, _))| {
-            (
-                evaluate(i + 1, e.name().into(), *s, e.spec().unit, *cal),
-                i + 1,
-            )
+        .map(|(i, (x, _))| {
+            let (strength, unit) = match &x.kind {
+                Kind::Effect(e) => (x.point.fx.get(*e), e.spec().unit),
+                Kind::Form(..) => (f64::NAN, ""),
+            };
+            let mut c = evaluate(&judge, i + 2, x.kind.name(), strength, unit, x.calibration);
+            if let Kind::Form(_, v) = &x.kind {
+                c.kind = "model-form".into();
+                c.variant = Some(v.clone());
+            }
+            c.parameters = plain(&x.point);
+            (c, i + 2)
         })
         .collect();
     let truth = truth_rows.as_ref().map(|(fx, _)| {
@@ -189,9 +247,15 @@ pub fn diagnose(
         let (strength, unit) = active
             .first()
             .map_or((0.0, ""), |(e, s)| (*s, e.spec().unit));
+        let name = if name.is_empty() {
+            "none".into()
+        } else {
+            name.join("+")
+        };
         evaluate(
+            &judge,
             batches.len() - 1,
-            name.join("+"),
+            name,
             strength,
             unit,
             [f64::NAN; 2],
@@ -200,7 +264,7 @@ pub fn diagnose(
     candidates.sort_by(|a, b| b.0.shrink.total_cmp(&a.0.shrink));
     // Rank confidence of the top candidate and its rivals: shares of resamples where each shrinks
     // the gap most.
-    let first_shares = first_shares(&candidates, &boots.total, opt.boot);
+    let first_shares = first_shares(&candidates, &boots.total, 1, opt.boot);
     let confidence = first_shares.first().copied().unwrap_or(0.0);
     let rivals: Vec<Rival> = candidates
         .iter()
@@ -215,25 +279,111 @@ pub fn diagnose(
         })
         .collect();
 
+    // Intervals of the calibrated parameters: of the calibrated base, and of the top candidate's
+    // joint fit.
+    let res = Resampler {
+        f: &f,
+        calib_rows: &f.calib_rows,
+        boot: opt.boot,
+        seed: opt.seed,
+    };
+    let n_sim_rows = base_eval.len();
+    let fit_batch = |p: &Point| sims.rows_at(&p.base, &p.fx, seed_fit).ok();
+    let with_intervals = |p: &Point, variants: &[(Param, Vec<Point>)]| -> Vec<Calibrated> {
+        let share = |k: Param| -> Option<f64> {
+            let (_, pts) = variants.iter().find(|v| v.0 == k)?;
+            let own_v = k.get(&setup.material);
+            let d = pts.iter().find(|q| k.get(&q.base.material) == own_v)?;
+            let (a, b) = (fit_batch(p)?, fit_batch(d)?);
+            let v = res.objectives(&[a.as_slice(), b.as_slice()]);
+            Some(v.iter().filter(|x| x[0] < x[1]).count() as f64 / v.len().max(1) as f64)
+        };
+        calibrate::report(
+            params,
+            p,
+            &setup.material,
+            &|k| profile(&search, &fit_batch, &res, p, k, n_sim_rows),
+            &share,
+        )
+    };
+    let calibration = if params.is_empty() {
+        None
+    } else {
+        let c = evaluate(
+            &judge_own,
+            1,
+            "calibration".into(),
+            f64::NAN,
+            "",
+            [fits.cal.value, f64::NAN],
+        );
+        let p_after = holdout_p(&f, &cal_eval, opt);
+        Some(CalibrationReport {
+            parameters: with_intervals(&fits.cal, &fits.variants),
+            gap_before: c.gap_before,
+            gap_after: c.gap_after,
+            shrink: c.shrink,
+            interval: c.interval,
+            excess_shrink: c.excess_shrink,
+            excess_interval: c.excess_interval,
+            per_observable: c
+                .per_observable
+                .iter()
+                .map(|(k, v)| {
+                    (
+                        k.clone(),
+                        CalibratedObservable {
+                            before: v[0],
+                            after: v[1],
+                            shrink: c.per_observable_shrink[k].clone(),
+                        },
+                    )
+                })
+                .collect(),
+            p_value: p_after,
+            closes_gap: p_after > opt.alpha,
+        })
+    };
+    // The top candidate's intervals where the verdict may name it (the profiles cost simulations).
+    if let Some((top, k)) = candidates.first_mut() {
+        let nameable = gap.significant && top.shrink >= opt.min_shrink && top.interval[0] > 0.0;
+        if !params.is_empty() && nameable {
+            top.parameters = with_intervals(&fitted[*k - 2].0.point, &[]);
+        }
+    }
+
     // Pairs of the top two effects that shrink the gap.
     let mut pairs = Vec::new();
     let good: Vec<&(Candidate, usize)> = candidates
         .iter()
-        .filter(|c| c.0.shrink > 0.0)
+        .filter(|c| c.0.shrink > 0.0 && c.0.kind == "effect")
         .take(2)
         .collect();
     if opt.pairs && good.len() == 2 && gap.significant {
-        let (ea, eb) = (fitted[good[0].1 - 1].0, fitted[good[1].1 - 1].0);
-        let sa = good[0].0.strength;
-        let (sb, _) = fit1(base_fx.with(ea, sa), eb);
-        let (sa, _) = fit1(base_fx.with(eb, sb), ea);
-        let fx = base_fx.with(ea, sa).with(eb, sb);
-        let rows = sims.rows(&fx, seed_eval)?;
+        let (pa, pb) = (&fitted[good[0].1 - 2].0, &fitted[good[1].1 - 2].0);
+        let (Kind::Effect(ea), Kind::Effect(eb)) = (&pa.kind, &pb.kind) else {
+            unreachable!("pairs are of effects")
+        };
+        let (ea, eb) = (*ea, *eb);
+        // The second effect added to the first's joint fit, then the first refitted.
+        let fit1 = |p: Point, e: Effect| -> Point {
+            let [lo, hi] = e.spec().range;
+            let mut o = |s: f64| obj(&p.base, &p.fx.with(e, s));
+            let found = minimise(&mut o, lo, hi, opt.grid, opt.refine);
+            Point {
+                fx: p.fx.with(e, found.x),
+                value: found.value,
+                ..p
+            }
+        };
+        let p = fit1(fit1(pa.point, eb), ea);
+        let (sa, sb) = (p.fx.get(ea), p.fx.get(eb));
+        let rows = sims.rows_at(&p.base, &p.fx, seed_eval)?;
         let (after, _) = gap_of(&f.holdout, &f.scale, &rows, &f.names);
         let pb = &bootstrap(
             &f,
             &[
-                base_eval.as_slice(),
+                cal_eval.as_slice(),
                 rows.as_slice(),
                 batches[good[0].1],
                 batches[good[1].1],
@@ -260,53 +410,19 @@ pub fn diagnose(
         });
     }
 
-    let verdict = if !gap.significant {
-        Verdict {
-            effect: "none".into(),
-            strength: None,
-            shrink: None,
-            excess_shrink: None,
-            confidence: 1.0 - p_total,
-            rivals: Vec::new(),
-            reason: format!("no significant gap (p = {p_total:.3} > {})", opt.alpha),
-        }
-    } else {
-        match candidates.first() {
-            Some((c, _)) if c.shrink >= opt.min_shrink && c.interval[0] > 0.0 => Verdict {
-                effect: c.effect.clone(),
-                strength: Some(c.strength),
-                shrink: Some(c.shrink),
-                excess_shrink: Some(c.excess_shrink),
-                confidence,
-                reason: format!(
-                    "significant gap (p = {p_total:.3}); {} at {:.4} {} shrinks the held-out gap by {:.0} % [{:.0}, {:.0}], its part above the noise floor by {:.0} % [{:.0}, {:.0}]{}",
-                    c.effect,
-                    c.strength,
-                    c.unit,
-                    100.0 * c.shrink,
-                    100.0 * c.interval[0],
-                    100.0 * c.interval[1],
-                    100.0 * c.excess_shrink,
-                    100.0 * c.excess_interval[0],
-                    100.0 * c.excess_interval[1],
-                    rivals_text(&rivals, confidence)
-                ),
-                rivals,
-            },
-            best => Verdict {
-                effect: "unexplained".into(),
-                strength: None,
-                shrink: best.map(|c| c.0.shrink),
-                excess_shrink: best.map(|c| c.0.excess_shrink),
-                confidence,
-                rivals: Vec::new(),
-                reason: format!(
-                    "significant gap (p = {p_total:.3}) that no candidate shrinks by {:.0} % with an interval above 0",
-                    100.0 * opt.min_shrink
-                ),
-            },
-        }
+    let remaining = |k: usize, model: &str| {
+        let (_, per) = gap_of(&f.holdout, &f.scale, batches[k], &f.names);
+        remaining(&f.holdout, &f.names, batches[k], &per, model)
     };
+    let verdict = verdict(&VerdictInput {
+        gap: &gap,
+        calibration: calibration.as_ref(),
+        candidates: &candidates,
+        confidence,
+        rivals,
+        opt,
+        remaining: &remaining,
+    });
     let camera = match &setup.observation {
         Observation::Ideal | Observation::StandIn => None,
         Observation::Rendered(lens) => {
@@ -379,6 +495,7 @@ pub fn diagnose(
         },
         holdout_n: n_hold,
         gap,
+        calibration,
         where_,
         candidates: candidates.into_iter().map(|c| c.0).collect(),
         pairs,

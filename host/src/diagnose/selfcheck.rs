@@ -4,6 +4,14 @@
 //! can identify at all; the target shares are given over all trials and over the trials of
 //! identifiable effects (where a confusable partner ranking first counts as the class found), and
 //! both are printed.
+//!
+//! With a perturbed base (the default) reality is not the model: each trial first draws its hidden
+//! base ([`plan_trial`], from the seed and the trial's index alone) — the normal-force variant
+//! (each of the three with probability 1/3), the input COR and the friction off the set-up's by
+//! uniform draws within +-0.04 and +-0.1, the damping mass `member` with probability 1/4, and for a
+//! built-in multi-sphere shape with probability 1/3 another clustering of its silhouette (fill
+//! uniform in [0.5, 0.7] instead of 0.6; a superquadric: blockiness uniform in [2, 3]) — and the
+//! diagnosis, which never sees it, calibrates its own base.
 
 use std::collections::BTreeMap;
 
@@ -11,13 +19,168 @@ use rand::RngExt;
 use rand_pcg::Pcg64;
 use serde::Serialize;
 
-use super::DiagnoseError;
-use super::Options;
 use super::identify::{IdentifiabilityReport, identifiability};
 use super::measured::Measured;
 use super::run::diagnose;
+use super::{Calibrated, DiagnoseError, Diagnosis, Options, Param, TruthBase, Value};
+use crate::dem::material::{ContactMaterial, DampingMass, NormalForce};
+use crate::dem::shape::{ClumpMass, Shape, Superquadric};
 use crate::effects::Effect;
 use crate::simulation::effects::{Setup, qualified_rows, simulate};
+
+/// How a self-check trial's hidden base is drawn.
+#[derive(Clone, Debug, PartialEq)]
+pub enum BaseDraw {
+    /// The diagnosis's own base (the closed world).
+    Fixed,
+    /// Perturbed (module docs); `builtin` names a built-in multi-sphere shape whose silhouette can
+    /// be clustered again.
+    Perturbed {
+        builtin: Option<String>,
+        clump_mass: ClumpMass,
+    },
+}
+
+/// What trial t hides: an effect (or none) at a strength, on a base.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrialPlan {
+    pub hidden: Option<Effect>,
+    pub strength: f64,
+    pub material: ContactMaterial,
+    /// Another clustering's fill (built-in multi-sphere) or the blockiness (superquadric).
+    pub fill: Option<f64>,
+    pub blockiness: Option<f64>,
+}
+
+impl TrialPlan {
+    /// The hidden base in words.
+    pub fn base_label(&self, own: &ContactMaterial) -> String {
+        let m = &self.material;
+        let mut s = format!(
+            "{} cor {:.3} friction {:.3}",
+            m.normal_force.name(),
+            m.cor,
+            m.friction
+        );
+        if m.damping_mass != own.damping_mass {
+            s += &format!(" damping-mass {}", m.damping_mass.name());
+        }
+        if let Some(f) = self.fill {
+            s += &format!(" fill {f:.3}");
+        }
+        if let Some(n) = self.blockiness {
+            s += &format!(" blockiness {n:.2}");
+        }
+        s
+    }
+}
+
+/// The plan of trial `t` from the seed and `t` alone (so trials can run apart): the hidden effect
+/// of slot (t + offset) mod (k + 1) of `pool` (k: none), the offset drawn from the seed; the
+/// strength uniform over the effect's range and the base (module docs) from the trial's own stream.
+pub fn plan_trial(
+    setup: &Setup,
+    opt: &Options,
+    pool: &[Effect],
+    draw: &BaseDraw,
+    t: usize,
+) -> TrialPlan {
+    let k = pool.len();
+    let offset = Pcg64::new(u128::from(opt.seed) | (0x5e1f << 64), 0xc4ec).random_range(0..=k);
+    let mut rng = Pcg64::new(
+        u128::from(opt.seed) | (0x5e1f << 64) | (u128::from(t as u64 + 1) << 80),
+        0x7121,
+    );
+    let hidden: Option<Effect> = pool.get((t + offset) % (k + 1)).copied();
+    let strength = hidden.map_or(0.0, |e| {
+        let [lo, hi] = e.spec().range;
+        lo + (hi - lo) * rng.random::<f64>()
+    });
+    let mut material = setup.material;
+    let (mut fill, mut blockiness) = (None, None);
+    if let BaseDraw::Perturbed { builtin, .. } = draw {
+        material.normal_force = [
+            NormalForce::Tensile,
+            NormalForce::Clamped,
+            NormalForce::ClampedCorrected,
+        ][rng.random_range(0..3)];
+        material.cor = (material.cor + rng.random_range(-0.04..=0.04)).clamp(0.05, 1.0);
+        material.friction = (material.friction + rng.random_range(-0.1..=0.1)).max(0.0);
+        if rng.random::<f64>() < 0.25 {
+            material.damping_mass = match material.damping_mass {
+                DampingMass::Body => DampingMass::Member,
+                DampingMass::Member => DampingMass::Body,
+            };
+        }
+        let other_shape = rng.random::<f64>() < 1.0 / 3.0;
+        let x = rng.random::<f64>();
+        match &setup.shape {
+            Shape::Clump(_) if other_shape && builtin.is_some() => fill = Some(0.5 + 0.2 * x),
+            Shape::Superquadric(_) if other_shape => blockiness = Some(2.0 + x),
+            _ => {}
+        }
+    }
+    TrialPlan {
+        hidden,
+        strength,
+        material,
+        fill,
+        blockiness,
+    }
+}
+
+/// The hidden base's shape, when not the set-up's.
+fn plan_shape(
+    setup: &Setup,
+    plan: &TrialPlan,
+    draw: &BaseDraw,
+) -> Result<Option<Shape>, DiagnoseError> {
+    let bad = |e: String| DiagnoseError::Options(format!("self-check base: {e}"));
+    match (&setup.shape, draw, plan.fill, plan.blockiness) {
+        (
+            Shape::Clump(_),
+            BaseDraw::Perturbed {
+                builtin: Some(name),
+                clump_mass,
+            },
+            Some(fill),
+            _,
+        ) => crate::particle::resolve::reclustered(name, fill, *clump_mass)
+            .map(Some)
+            .map_err(|e| bad(e.to_string())),
+        (Shape::Superquadric(q), _, _, Some(n)) => Superquadric::new(q.a, q.b, q.c, n, n)
+            .map(|q| Some(Shape::Superquadric(q)))
+            .map_err(|e| bad(e.to_string())),
+        _ => Ok(None),
+    }
+}
+
+/// Whether each calibrated parameter of the diagnosis's model (the named candidate's joint fit,
+/// else the calibrated base) contains the hidden value: continuous ones within their interval,
+/// variants equal.
+fn coverage(d: &Diagnosis, hidden: &ContactMaterial) -> BTreeMap<String, bool> {
+    let named = d
+        .candidates
+        .first()
+        .filter(|c| c.effect == d.verdict.effect && !c.parameters.is_empty());
+    let params: Vec<Calibrated> = match (named, &d.calibration) {
+        (Some(c), _) => c.parameters.clone(),
+        (None, Some(cal)) => cal.parameters.clone(),
+        (None, None) => Vec::new(),
+    };
+    params
+        .iter()
+        .filter_map(|c| {
+            let p = Param::from_name(&c.parameter)?;
+            let inside = match (p.value(hidden), &c.value, c.interval) {
+                (Value::Number(h), _, Some([lo, hi])) => lo <= h && h <= hi,
+                (Value::Name(h), Value::Name(v), _) => h == *v,
+                _ => false,
+            };
+            Some((c.parameter.clone(), inside))
+        })
+        .collect()
+}
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Trial {
@@ -45,10 +208,18 @@ pub struct Trial {
     pub truth_shrink: Option<f64>,
     pub truth_excess_shrink: Option<f64>,
     pub p_value: f64,
+    /// The hidden base (perturbed self-check) and, per calibrated parameter, whether the
+    /// diagnosis's interval (or chosen variant) contains it.
+    pub base: String,
+    pub base_covered: BTreeMap<String, bool>,
+    /// The verdict's model's calibration as reported (what moved).
+    pub calibration: Vec<Calibrated>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct SelfCheck {
+    /// `perturbed` (each trial's hidden base drawn, module docs) or `fixed` (the closed world).
+    pub base: String,
     pub identifiability: IdentifiabilityReport,
     pub trials: Vec<Trial>,
     /// hidden -> verdict -> count.
@@ -72,6 +243,10 @@ pub struct SelfCheck {
     /// The same over the trials of identifiable effects: ranked first (the hidden effect itself,
     /// and its class: it or a confusable partner), identified, median shrinks.
     pub identifiable: Shares,
+    /// Trials whose calibrated parameters all contain the hidden base (their intervals, or the
+    /// chosen variant), and the same per parameter.
+    pub base_covered: f64,
+    pub base_covered_per: BTreeMap<String, f64>,
     pub seconds: f64,
 }
 
@@ -155,37 +330,42 @@ pub fn self_check(
     trials: usize,
     n_meas: u64,
     identifiable_only: bool,
+    draw: &BaseDraw,
 ) -> Result<SelfCheck, DiagnoseError> {
     let t0 = std::time::Instant::now();
     opt.check()?;
     let ident = identifiability(setup, opt, n_meas)?;
-    let mut rng = Pcg64::new(u128::from(opt.seed) | (0x5e1f << 64), 0xc4ec);
     let pool: Vec<Effect> = opt
         .candidates
         .iter()
         .copied()
         .filter(|e| !identifiable_only || ident.get(e.name()).is_some_and(|i| i.detectable))
         .collect();
-    let k = pool.len();
-    let offset = rng.random_range(0..=k);
     // n_meas counts qualified impacts, as a measurement reports them.
     let probe = qualified_rows(&simulate(setup, &opt.baseline, 0x0bad_5eed, 0..500)?);
     let rate = (probe.len().max(1) as f64 / 500.0).max(0.05);
     let n_draw = ((n_meas as f64 / rate).ceil() as u64).max(n_meas);
     let mut out = Vec::new();
     for t in 0..trials {
-        let slot = (t + offset) % (k + 1);
-        let hidden: Option<Effect> = pool.get(slot).copied();
-        let strength = hidden.map_or(0.0, |e| {
-            let [lo, hi] = e.spec().range;
-            lo + (hi - lo) * rng.random::<f64>()
-        });
+        let plan = plan_trial(setup, opt, &pool, draw, t);
+        let (hidden, strength) = (plan.hidden, plan.strength);
         let fx = hidden.map_or(opt.baseline, |e| opt.baseline.with(e, strength));
+        let shape = plan_shape(setup, &plan, draw)?;
+        let hidden_setup = Setup {
+            material: plan.material,
+            shape: shape.clone().unwrap_or_else(|| setup.shape.clone()),
+            ..setup.clone()
+        };
+        let perturbed = plan.material != setup.material || shape.is_some();
         let meas_seed = 0x00ff_0000_0000 + opt.seed * 1000 + t as u64;
-        let rows = qualified_rows(&simulate(setup, &fx, meas_seed, 0..n_draw)?);
+        let rows = qualified_rows(&simulate(&hidden_setup, &fx, meas_seed, 0..n_draw)?);
         let dopt = Options {
             seed: opt.seed.wrapping_add(7919 * (t as u64 + 1)),
-            truth: hidden.map(|_| fx),
+            truth: (hidden.is_some() || perturbed).then_some(fx),
+            truth_base: perturbed.then(|| TruthBase {
+                material: plan.material,
+                shape,
+            }),
             ..opt.clone()
         };
         let (d, _) = diagnose(setup, &Measured::Impacts(rows), &dopt)?;
@@ -212,6 +392,9 @@ pub fn self_check(
             truth_shrink: d.truth.as_ref().map(|c| c.shrink),
             truth_excess_shrink: d.truth.as_ref().map(|c| c.excess_shrink),
             p_value: d.gap.p_value,
+            base: plan.base_label(&setup.material),
+            base_covered: coverage(&d, &plan.material),
+            calibration: d.verdict.calibration.clone(),
         });
     }
     let mut confusion: BTreeMap<String, BTreeMap<String, usize>> = BTreeMap::new();
@@ -233,7 +416,27 @@ pub fn self_check(
         v.sort_by(f64::total_cmp);
         crate::report::stats::quantile_sorted(&v, 0.5).unwrap_or(f64::NAN)
     };
+    let mut per_param: BTreeMap<String, Vec<bool>> = BTreeMap::new();
+    for t in &out {
+        for (k, v) in &t.base_covered {
+            per_param.entry(k.clone()).or_default().push(*v);
+        }
+    }
     Ok(SelfCheck {
+        base: match draw {
+            BaseDraw::Fixed => "fixed",
+            BaseDraw::Perturbed { .. } => "perturbed",
+        }
+        .into(),
+        base_covered: share(
+            out.iter()
+                .filter(|t| !t.base_covered.is_empty())
+                .map(|t| t.base_covered.values().all(|&v| v)),
+        ),
+        base_covered_per: per_param
+            .into_iter()
+            .map(|(k, v)| (k, share(v.into_iter())))
+            .collect(),
         ranked_first_upper: share(
             out.iter()
                 .filter(|t| t.upper_half)
@@ -325,6 +528,9 @@ mod tests {
     #[test]
     fn summary_line_is_the_hand_built_one() {
         let s = SelfCheck {
+            base: "fixed".into(),
+            base_covered: f64::NAN,
+            base_covered_per: BTreeMap::new(),
             identifiability: IdentifiabilityReport {
                 n_measured: 300,
                 n_simulated: 300,

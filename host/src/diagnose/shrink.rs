@@ -9,9 +9,11 @@ use super::{Candidate, ObservableShrink, Rival};
 
 /// The baseline's side of every comparison on the held-out part.
 pub(super) struct Judge<'a> {
-    /// Bootstrap resamples per batch (0 = the baseline), resampling the held-out impacts, centred
-    /// on the point estimates.
+    /// Bootstrap resamples per batch, resampling the held-out impacts, centred on the point
+    /// estimates.
     pub boots: &'a Boot,
+    /// The batch compared against (the default base, or the calibrated one).
+    pub base: usize,
     pub before: f64,
     pub before_per: &'a [f64],
     /// Held-out noise floor of the baseline batch, in total and per observable.
@@ -43,7 +45,7 @@ impl Judge<'_> {
         let total = &self.boots.total;
         let shrinks = |fb: f64, fa: f64, pick: &dyn Fn(usize, usize) -> f64| -> Vec<f64> {
             (0..total[0].len())
-                .map(|b| 1.0 - (pick(k, b) - fa) / (pick(0, b) - fb))
+                .map(|b| 1.0 - (pick(k, b) - fa) / (pick(self.base, b) - fb))
                 .collect()
         };
         let raw = shrinks(0.0, 0.0, &|i, b| total[i][b]);
@@ -73,8 +75,11 @@ impl Judge<'_> {
             .collect();
         Candidate {
             effect,
+            kind: "effect".into(),
+            variant: None,
             strength,
             unit: unit.into(),
+            parameters: Vec::new(),
             gap_before: self.before,
             gap_after: after.0,
             shrink: 1.0 - after.0 / self.before,
@@ -91,15 +96,16 @@ impl Judge<'_> {
 }
 
 /// For each candidate (in rank order), the share of the `boot` resamples in which it shrinks the
-/// total gap most (`total[k]` are the resamples of batch k, 0 the baseline; ties go to the
-/// earlier-ranked candidate).
+/// total gap most (`total[k]` are the resamples of batch k, `base` the one compared against; ties
+/// go to the earlier-ranked candidate).
 pub(super) fn first_shares(
     candidates: &[(Candidate, usize)],
     total: &[Vec<f64>],
+    base: usize,
     boot: usize,
 ) -> Vec<f64> {
     let mut wins = vec![0usize; candidates.len()];
-    for (b, &base) in total[0].iter().enumerate().take(boot) {
+    for (b, &base) in total[base].iter().enumerate().take(boot) {
         let shrink = |k: usize| 1.0 - total[k][b] / base;
         let mut best: Option<(usize, f64)> = None;
         for (i, (_, k)) in candidates.iter().enumerate() {
@@ -149,6 +155,7 @@ mod tests {
     fn judge(boots: &Boot) -> Judge<'_> {
         Judge {
             boots,
+            base: 0,
             before: 0.3,
             before_per: &[0.5, 0.1],
             floor: 0.1,
@@ -211,7 +218,7 @@ mod tests {
         let boots = boot(vec![vec![0.3; 4], vec![0.2; 4]]);
         let c = at(&boots, 1000, 0.2);
         let cands = vec![(c.clone(), 1), (c.clone(), 2), (c, 3)];
-        let shares = first_shares(&cands, &total, 4);
+        let shares = first_shares(&cands, &total, 0, 4);
         assert_eq!(shares, vec![0.5, 0.5, 0.0]);
         let r = Rival {
             effect: "adhesion".into(),

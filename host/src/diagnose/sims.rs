@@ -1,18 +1,44 @@
-//! The simulations of one diagnosis, each done once: every (effects, seed) batch is memoised, and
-//! effects that only change the measurement (`drag`, `lens`) re-observe the baseline's DEM outcomes
-//! of the same seed instead of simulating the impacts again.
+//! The simulations of one diagnosis, each done once: every (base, effects, seed) batch is memoised
+//! (the base: the contact material, which calibration moves, and the shape variant, which the
+//! model-form candidates change), and effects that only change the measurement (`drag`, `lens`)
+//! re-observe the baseline's DEM outcomes of the same seed instead of simulating the impacts again.
 
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
 use super::DiagnoseError;
 use crate::collisions::CollisionRow;
+use crate::dem::material::ContactMaterial;
+use crate::dem::shape::Shape;
 use crate::effects::Effects;
 use crate::simulation::effects::{
     Setup, Simulated, qualified_rows, remeasure, same_impacts, simulate,
 };
 
-type Key = (u64, [u64; 8]);
+/// A base model: the contact material and the shape variant (0: the set-up's own shape, then the
+/// variants given to [`Simulator::with_shapes`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Base {
+    pub material: ContactMaterial,
+    pub shape: usize,
+}
+
+impl Base {
+    /// Every field that changes a simulation, as bits (a memo key).
+    fn bits(&self) -> [u64; 6] {
+        let m = &self.material;
+        [
+            m.cor.to_bits(),
+            m.friction.to_bits(),
+            m.particle.youngs.to_bits(),
+            m.normal_force as u64,
+            m.damping_mass as u64,
+            self.shape as u64,
+        ]
+    }
+}
+
+type Key = (u64, [u64; 8], [u64; 6]);
 
 #[derive(Debug)]
 pub struct Simulator<'a> {
@@ -21,7 +47,12 @@ pub struct Simulator<'a> {
     /// Particles drawn per batch (enough for the wanted number of qualified impacts).
     pub n_draw: u64,
     base: HashMap<u64, Vec<Simulated>>,
+    /// Shape variants after the set-up's own (index 0).
+    shapes: Vec<Shape>,
     memo: Mutex<HashMap<Key, Arc<Vec<CollisionRow>>>>,
+    /// DEM outcomes of the batches simulated without the measurement-side effects, which those
+    /// effects re-observe (on any base: a calibrated one as well as the set-up's).
+    dem: Mutex<HashMap<Key, Arc<Vec<Simulated>>>>,
 }
 
 impl<'a> Simulator<'a> {
@@ -51,13 +82,40 @@ impl<'a> Simulator<'a> {
             base_fx,
             n_draw,
             base,
+            shapes: vec![setup.shape.clone()],
             memo: Mutex::new(HashMap::new()),
+            dem: Mutex::new(HashMap::new()),
+        }
+    }
+
+    /// The same with shape variants 1, 2, ... (the model-form candidates' and a self-check's).
+    pub fn with_shapes(mut self, variants: Vec<Shape>) -> Self {
+        self.shapes.truncate(1);
+        self.shapes.extend(variants);
+        self
+    }
+
+    /// The set-up's own base: its material and shape.
+    pub fn own(&self) -> Base {
+        Base {
+            material: self.setup.material,
+            shape: 0,
         }
     }
 
     /// The qualified records of batch `seed` simulated with effects `fx`.
     pub fn rows(&self, fx: &Effects, seed: u64) -> Result<Arc<Vec<CollisionRow>>, DiagnoseError> {
-        let key = (seed, fx.bits());
+        self.rows_at(&self.own(), fx, seed)
+    }
+
+    /// The qualified records of batch `seed` simulated on `base` with effects `fx`.
+    pub fn rows_at(
+        &self,
+        base: &Base,
+        fx: &Effects,
+        seed: u64,
+    ) -> Result<Arc<Vec<CollisionRow>>, DiagnoseError> {
+        let key = (seed, fx.bits(), base.bits());
         if let Some(r) = self
             .memo
             .lock()
@@ -67,12 +125,50 @@ impl<'a> Simulator<'a> {
             return Ok(r.clone());
         }
         // Computed outside the lock: two threads asking for one batch compute equal results.
+        let own = *base == self.own();
         let rows = match self.base.get(&seed) {
-            Some(b) if *fx == self.base_fx => qualified_rows(b),
-            Some(b) if same_impacts(fx, &self.base_fx) => {
+            Some(b) if own && *fx == self.base_fx => qualified_rows(b),
+            Some(b) if own && same_impacts(fx, &self.base_fx) => {
                 qualified_rows(&remeasure(self.setup, fx, seed, b)?)
             }
-            _ => qualified_rows(&simulate(self.setup, fx, seed, 0..self.n_draw)?),
+            _ => {
+                let shape = self.shapes.get(base.shape).ok_or_else(|| {
+                    DiagnoseError::Options(format!("no shape variant {}", base.shape))
+                })?;
+                let setup = Setup {
+                    shape: shape.clone(),
+                    material: base.material,
+                    ..self.setup.clone()
+                };
+                let plain = Effects {
+                    drag: 0.0,
+                    lens: 0.0,
+                    ..*fx
+                };
+                let dem_key = (seed, plain.bits(), base.bits());
+                let known = self
+                    .dem
+                    .lock()
+                    .map_err(|_| DiagnoseError::Poisoned)?
+                    .get(&dem_key)
+                    .cloned();
+                let dem = match known {
+                    Some(d) => d,
+                    None => {
+                        let d = Arc::new(simulate(&setup, &plain, seed, 0..self.n_draw)?);
+                        self.dem
+                            .lock()
+                            .map_err(|_| DiagnoseError::Poisoned)?
+                            .insert(dem_key, d.clone());
+                        d
+                    }
+                };
+                if plain == *fx {
+                    qualified_rows(&dem)
+                } else {
+                    qualified_rows(&remeasure(&setup, fx, seed, &dem)?)
+                }
+            }
         };
         let rows = Arc::new(rows);
         self.memo

@@ -206,6 +206,17 @@ pub fn clump_spheres(name: &str) -> Result<Vec<SphereSpec>, ParticleError> {
     Ok(cache(name)?.spheres.clone())
 }
 
+/// The clump of P1, P2 or P3 clustered with another fill (sum V_spheres / V_particle at which the
+/// growth stops): a finer (higher fill) or coarser clustering of the same silhouette. Not cached.
+pub fn clump_spheres_with_fill(name: &str, fill: f64) -> Result<Vec<SphereSpec>, ParticleError> {
+    let t = target(name)?;
+    let params = ShapeParams {
+        fill,
+        ..ShapeParams::default()
+    };
+    Ok(from_silhouette(&silhouette(&t.name)?, UM_PER_PX, &params, &t.name)?.spheres)
+}
+
 /// The ellipsoid (n1 = n2 = 2) of P1, P2 or P3 (cached).
 pub fn superquadric(name: &str) -> Result<Superquadric, ParticleError> {
     Ok(cache(name)?.superquadric)

@@ -70,6 +70,55 @@ pub fn resolve_shape(
     }
 }
 
+/// The model-form variants of a `--shape` (the diagnosis's model-form candidates): for a
+/// multi-sphere body a coarser clustering (the first 60 % of its spheres, the largest, as the
+/// clustering chose them) and, for a built-in, a finer one (fill 0.75 instead of 0.6); for a
+/// superquadric blockier bodies (n1 = n2 = 3 and 4 instead of 2). Each as (candidate, variant, shape).
+pub fn form_variants(
+    name: &str,
+    shape: &Shape,
+    mass: ClumpMass,
+) -> Result<Vec<(String, String, Shape)>, ParticleError> {
+    let mut out = Vec::new();
+    match shape {
+        Shape::Clump(c) => {
+            let all = c.spheres();
+            if all.len() >= 4 {
+                let keep = (all.len() * 3).div_ceil(5);
+                out.push((
+                    "clustering".into(),
+                    format!("coarser ({keep} of {} spheres)", all.len()),
+                    Shape::Clump(Clump::with_mass(&all[..keep], mass)?),
+                ));
+            }
+            if super::builtin::target(name).is_ok() {
+                out.push((
+                    "clustering".into(),
+                    "finer (fill 0.75)".into(),
+                    reclustered(name, 0.75, mass)?,
+                ));
+            }
+        }
+        Shape::Superquadric(q) => {
+            for n in [3.0, 4.0] {
+                out.push((
+                    "blockiness".into(),
+                    format!("n1 = n2 = {n}"),
+                    Shape::Superquadric(Superquadric::new(q.a, q.b, q.c, n, n)?),
+                ));
+            }
+        }
+        _ => {}
+    }
+    Ok(out)
+}
+
+/// Built-in `name` (P1-P3) clustered with fill `fill` (see `builtin::clump_spheres_with_fill`).
+pub fn reclustered(name: &str, fill: f64, mass: ClumpMass) -> Result<Shape, ParticleError> {
+    let spheres = members(&super::builtin::clump_spheres_with_fill(name, fill)?);
+    Ok(Shape::Clump(Clump::with_mass(&spheres, mass)?))
+}
+
 /// Sphere specifications as the DEM's (centre, radius) members.
 fn members(spheres: &[SphereSpec]) -> Vec<(Vector3<f64>, f64)> {
     spheres

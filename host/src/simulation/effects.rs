@@ -121,7 +121,7 @@ pub fn plastic<'a>(base: &'a Impactor, setup: &Setup, fx: &Effects, vn: f64) -> 
     if fx.plasticity > 0.0 {
         let mut imp = base.clone();
         let cor = plastic_cor(setup.material.cor, vn, fx.plasticity);
-        imp.law = HertzLaw::new(&ContactMaterial {
+        imp.law = HertzLaw::new_tabulated(&ContactMaterial {
             cor,
             ..imp.material
         });

@@ -3,7 +3,7 @@
 use nalgebra::{UnitQuaternion, Vector3};
 use rebound_host::dem::contact::hertz;
 use rebound_host::dem::drop::{ImpactOutcome, ImpactStart, Impactor, impact};
-use rebound_host::dem::material::{ContactMaterial, Elastic, NormalForce};
+use rebound_host::dem::material::{ContactMaterial, DampingMass, Elastic, NormalForce};
 use rebound_host::dem::shape::{Clump, Shape, Sphere, Superquadric};
 
 const RIGID: Elastic = Elastic {
@@ -40,6 +40,7 @@ fn al_alloy() -> ContactMaterial {
         cor: 1.0,
         density: 2699.0,
         normal_force: NormalForce::Tensile,
+        damping_mass: DampingMass::Body,
     }
 }
 
@@ -101,6 +102,7 @@ fn alumina() -> Impactor {
         cor: 0.98,
         density: 4000.0,
         normal_force: NormalForce::Tensile,
+        damping_mass: DampingMass::Body,
     };
     Impactor::new(Shape::Sphere(Sphere { radius: 2.5e-3 }), m).unwrap()
 }

@@ -3,11 +3,11 @@
 
 use rebound_host::camera::Observation;
 use rebound_host::dem::shape::Model;
-use rebound_host::diagnose::Options;
 use rebound_host::diagnose::identify::identifiability;
 use rebound_host::diagnose::measured::Measured;
 use rebound_host::diagnose::run::diagnose;
-use rebound_host::diagnose::selfcheck::self_check;
+use rebound_host::diagnose::selfcheck::{BaseDraw, plan_trial, self_check};
+use rebound_host::diagnose::{Options, Param};
 use rebound_host::effects::{Effect, Effects};
 use rebound_host::simulation::effects::{Setup, qualified_rows, simulate};
 
@@ -30,6 +30,8 @@ fn options() -> Options {
         grid: 4,
         refine: 4,
         pairs: false,
+        // The effects alone on the model's own base: the diagnosis as it was before calibration.
+        calibrate: Vec::new(),
         ..Options::default()
     }
 }
@@ -125,7 +127,7 @@ fn no_effect_gives_none_and_the_self_check_counts_its_trials() {
         candidates: vec![Effect::SubstrateRoughness],
         ..options()
     };
-    let s = self_check(&setup(), &opt, 2, 300, false).unwrap();
+    let s = self_check(&setup(), &opt, 2, 300, false, &BaseDraw::Fixed).unwrap();
     assert_eq!(s.trials.len(), 2);
     assert_eq!(s.identifiability.effects.len(), 1);
     assert!(!s.identifiability.effects[0].reason.is_empty());
@@ -196,4 +198,89 @@ fn confusable_dissipations_are_named_as_rivals() {
         "{v:?}"
     );
     assert!(v.confidence + v.rivals.iter().map(|r| r.share).sum::<f64>() <= 1.0 + 1e-12);
+}
+
+#[test]
+fn an_input_cor_off_comes_out_as_calibration_not_as_an_effect() {
+    // "Measured" on the model's own clump with the input COR at 0.60 instead of 0.536 (as the
+    // glass substrate's own restitution): calibration must find it, with an interval that
+    // contains it and excludes the default, and no effect may take the credit.
+    let truth = rebound_host::dem::material::ContactMaterial {
+        cor: 0.60,
+        ..setup().material
+    };
+    let real = Setup {
+        material: truth,
+        ..setup()
+    };
+    let m = Measured::Impacts(qualified_rows(
+        &simulate(&real, &Effects::default(), 780, 0..600).unwrap(),
+    ));
+    let opt = Options {
+        candidates: vec![Effect::SubstrateRoughness, Effect::Plasticity],
+        calibrate: vec![Param::Cor, Param::Friction],
+        ..options()
+    };
+    let (d, _) = diagnose(&setup(), &m, &opt).unwrap();
+    assert!(d.gap.significant, "p = {}", d.gap.p_value);
+    let cal = d.calibration.as_ref().expect("calibration is reported");
+    let cor = cal
+        .parameters
+        .iter()
+        .find(|c| c.parameter == "cor")
+        .unwrap();
+    let [lo, hi] = cor.interval.unwrap();
+    assert!(lo <= 0.60 && 0.60 <= hi, "{cor:?}");
+    assert!(cor.moved && !cor.at_bound && lo > 0.536, "{cor:?}");
+    assert!(
+        cal.excess_shrink > 0.5 && cal.gap_after < cal.gap_before,
+        "{cal:?}"
+    );
+    assert!(cal.per_observable["e"].after < 0.5 * cal.per_observable["e"].before);
+    assert_eq!(d.verdict.effect, "none", "{}", d.verdict.reason);
+    assert!(d.verdict.calibration.iter().any(|c| c.parameter == "cor"));
+    assert!(
+        d.verdict.reason.contains("input COR"),
+        "{}",
+        d.verdict.reason
+    );
+    // Effects are judged beyond the calibrated base.
+    assert!(d.candidates.iter().all(|c| c.gap_before == cal.gap_after));
+}
+
+#[test]
+fn a_perturbed_base_self_check_draws_hidden_bases_and_checks_their_coverage() {
+    let opt = Options {
+        candidates: vec![Effect::SubstrateRoughness],
+        calibrate: vec![Param::Cor],
+        ..options()
+    };
+    let draw = BaseDraw::Perturbed {
+        builtin: None,
+        clump_mass: rebound_host::dem::shape::ClumpMass::SumOfSpheres,
+    };
+    // Trial plans depend on (seed, trial) alone, and the perturbed ones move the base.
+    let pool = [Effect::SubstrateRoughness];
+    let plans: Vec<_> = (0..4)
+        .map(|t| plan_trial(&setup(), &opt, &pool, &draw, t))
+        .collect();
+    assert_eq!(plans[2], plan_trial(&setup(), &opt, &pool, &draw, 2));
+    assert!(
+        plans
+            .iter()
+            .all(|p| p.material.cor != 0.536 && (p.material.cor - 0.536).abs() <= 0.04)
+    );
+    assert_eq!(
+        plan_trial(&setup(), &opt, &pool, &BaseDraw::Fixed, 1).material,
+        setup().material
+    );
+    let s = self_check(&setup(), &opt, 2, 300, false, &draw).unwrap();
+    assert_eq!(s.base, "perturbed");
+    assert_eq!(s.trials.len(), 2);
+    for t in &s.trials {
+        assert!(t.base.contains("cor 0."), "{}", t.base);
+        assert!(t.base_covered.contains_key("cor"), "{:?}", t.base_covered);
+    }
+    assert!(s.base_covered_per.contains_key("cor"));
+    assert!((0.0..=1.0).contains(&s.base_covered));
 }

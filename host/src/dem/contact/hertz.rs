@@ -96,12 +96,50 @@ pub struct ContactForce {
     pub sliding: bool,
 }
 
+/// [`alpha_clamped`] interpolated (Catmull-Rom) on a table of 512 restitutions in [0.1, 1]
+/// built once: for a law built per impact (a velocity-dependent COR), where solving the bisection
+/// each time would cost more than the impact. Within 1e-3 relative of it (the integration behind
+/// [`e_clamped`] has a stepping jitter of that order itself; unit test); outside the
+/// table the exact solution.
+pub fn alpha_clamped_tabulated(e: f64) -> f64 {
+    const N: usize = 512;
+    const LO: f64 = 0.1;
+    static TABLE: std::sync::OnceLock<Vec<f64>> = std::sync::OnceLock::new();
+    if !(LO..=1.0).contains(&e) {
+        return alpha_clamped(e);
+    }
+    let h = (1.0 - LO) / (N - 1) as f64;
+    let t = TABLE.get_or_init(|| (0..N).map(|i| alpha_clamped(LO + h * i as f64)).collect());
+    let x = (e - LO) / h;
+    let i = (x.floor() as usize).min(N - 2);
+    let u = x - i as f64;
+    let p = |k: isize| -> f64 {
+        let k = (i as isize + k).clamp(0, N as isize - 1) as usize;
+        t[k]
+    };
+    let (p0, p1, p2, p3) = (p(-1), p(0), p(1), p(2));
+    0.5 * (2.0 * p1
+        + (-p0 + p2) * u
+        + (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3) * u * u
+        + (-p0 + 3.0 * p1 - 3.0 * p2 + p3) * u * u * u)
+}
+
 impl HertzLaw {
     pub fn new(m: &ContactMaterial) -> Self {
+        Self::with_alpha(m, alpha_clamped)
+    }
+
+    /// As [`new`](Self::new) with the clamped-corrected damping from the table
+    /// ([`alpha_clamped_tabulated`]): for laws built per impact.
+    pub fn new_tabulated(m: &ContactMaterial) -> Self {
+        Self::with_alpha(m, alpha_clamped_tabulated)
+    }
+
+    fn with_alpha(m: &ContactMaterial, clamped: fn(f64) -> f64) -> Self {
         let (alpha, clamp) = match m.normal_force {
             NormalForce::Tensile => (alpha(m.cor), false),
             NormalForce::Clamped => (alpha(m.cor), true),
-            NormalForce::ClampedCorrected => (alpha_clamped(m.cor), true),
+            NormalForce::ClampedCorrected => (clamped(m.cor), true),
         };
         Self {
             e_star: m.e_star(),
@@ -171,6 +209,10 @@ mod tests {
         // The tensile law's mapping gives the clamped law a higher e (input 0.536 -> about 0.579).
         let e = e_clamped(alpha(0.536));
         assert!((e - 0.579).abs() < 0.002, "{e}");
+        for e in [0.05, 0.1013, 0.3, 0.536, 0.61, 0.9, 0.995] {
+            let (x, t) = (alpha_clamped(e), alpha_clamped_tabulated(e));
+            assert!((t - x).abs() < 1e-3 * x + 1e-6, "{e}: {t} vs {x}");
+        }
         let a = alpha_clamped(0.536);
         assert!(a > alpha(0.536));
         assert!((e_clamped(a) - 0.536).abs() < 1e-6);

@@ -11,7 +11,9 @@ use std::path::PathBuf;
 use rebound_host::camera::lens::LensConfig;
 use rebound_host::camera::{Observation, Scenario};
 use rebound_host::dem::drop::{Spread, VN_DEFAULT, VT_DEFAULT};
-use rebound_host::dem::material::{ContactMaterial, MaterialError, NormalForce};
+use rebound_host::dem::material::{
+    ContactMaterial, DampingMass, Elastic, MaterialError, NormalForce,
+};
 use rebound_host::dem::shape::{ClumpMass, Model};
 use rebound_host::effects::{Effect, Effects, parse_effect};
 
@@ -110,6 +112,19 @@ pub struct ContactArgs {
     /// them) or `voxel` (the union of the spheres, integrated on a 200-voxel grid).
     #[arg(long, value_enum, default_value_t = ClumpMassArg::Spheres)]
     pub clump_mass: ClumpMassArg,
+    /// Particle Young's modulus in Pa [default: Table 1, 1e7]
+    #[arg(long)]
+    pub modulus: Option<f64>,
+    /// The dashpot's mass: `body` (the whole body's, as LIGGGHTS damps a clump) or `member` (a
+    /// solid sphere of the contact radius: each member sphere damps as if it impacted alone).
+    #[arg(long, value_enum, default_value_t = DampingMassArg::Body)]
+    pub damping_mass: DampingMassArg,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum DampingMassArg {
+    Body,
+    Member,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -137,6 +152,14 @@ impl ContactArgs {
             },
             cor: self.cor.unwrap_or(d.cor),
             friction: self.friction.unwrap_or(d.friction),
+            particle: Elastic {
+                youngs: self.modulus.unwrap_or(d.particle.youngs),
+                ..d.particle
+            },
+            damping_mass: match self.damping_mass {
+                DampingMassArg::Body => DampingMass::Body,
+                DampingMassArg::Member => DampingMass::Member,
+            },
             ..d
         };
         material.validate()?;

@@ -9,14 +9,15 @@ use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use rebound_host::camera::Observation;
+use rebound_host::diagnose::calibrate::parse_list;
 use rebound_host::diagnose::measured::load_counted;
 use rebound_host::diagnose::report::{short, write_outputs};
 use rebound_host::diagnose::run::diagnose;
-use rebound_host::diagnose::selfcheck::self_check;
-use rebound_host::diagnose::{Options, min_measured};
+use rebound_host::diagnose::selfcheck::{BaseDraw, self_check};
+use rebound_host::diagnose::{Options, Param, min_measured};
 use rebound_host::effects::ALL;
 use rebound_host::limits;
-use rebound_host::particle::resolve::resolve_shape;
+use rebound_host::particle::resolve::{form_variants, resolve_shape};
 use rebound_host::simulation::effects::Setup;
 
 use crate::args::model::{ContactArgs, EffectArgs, ParticleArgs, VelocityArgs};
@@ -60,6 +61,11 @@ pub struct Args {
     /// Candidate effects, comma-separated [default: all].
     #[arg(long, value_parser = TrimmedCandidate, value_delimiter = ',')]
     candidates: Option<Vec<Candidate>>,
+    /// Base parameters fitted before any effect, comma-separated, named as the flags above: cor,
+    /// friction, normal-force, modulus, damping-mass; or `none` (effects alone on the given base,
+    /// no model-form candidates). Each candidate is then fitted jointly with the continuous ones.
+    #[arg(long, default_value = "cor,friction,normal-force", value_parser = parse_calibrate)]
+    calibrate: CalibrateList,
     /// Share of the measured impacts held out for the before/after check.
     #[arg(long, default_value_t = 0.3)]
     holdout: f64,
@@ -96,6 +102,26 @@ pub struct Args {
     /// Measured impacts per self-check trial.
     #[arg(long, default_value_t = 1000)]
     n_meas: u64,
+    /// Self-check: `perturbed` draws each trial's hidden base (normal-force variant, input COR,
+    /// friction, damping mass, clustering of the silhouette) from the distribution documented in
+    /// docs/validation/diagnosis.md before adding the hidden effect; `fixed` makes the data on the
+    /// diagnosis's own base (the closed world).
+    #[arg(long, value_enum, default_value_t = BaseArg::Perturbed)]
+    base: BaseArg,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum BaseArg {
+    Perturbed,
+    Fixed,
+}
+
+/// `--calibrate`'s parameters.
+#[derive(Debug, Clone, PartialEq)]
+struct CalibrateList(Vec<Param>);
+
+fn parse_calibrate(s: &str) -> Result<CalibrateList, String> {
+    parse_list(s).map(CalibrateList)
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
@@ -163,6 +189,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     a.velocities.warn_beyond_validity(&material);
     let (vn, vt) = a.velocities.spreads();
+    // Model-form candidates need calibration (`--calibrate none` is the diagnosis without them).
+    let shape_forms = if a.calibrate.0.is_empty() {
+        Vec::new()
+    } else {
+        form_variants(name, &shape, a.contact.clump_mass())?
+    };
     let setup = Setup {
         shape,
         material,
@@ -179,6 +211,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         perms: a.perms,
         baseline: a.effects.effects(),
         camera_particles: a.camera_n,
+        calibrate: a.calibrate.0.clone(),
+        shape_forms,
         ..Options::default()
     };
     opt.check()?;
@@ -223,7 +257,18 @@ fn run_self_check(
     } else {
         setup
     };
-    let s = self_check(&setup, opt, a.trials, a.n_meas, a.identifiable_only)?;
+    let draw = match a.base {
+        BaseArg::Fixed => BaseDraw::Fixed,
+        BaseArg::Perturbed => BaseDraw::Perturbed {
+            builtin: a
+                .particle
+                .shape
+                .clone()
+                .filter(|n| rebound_host::particle::builtin::target(n).is_ok()),
+            clump_mass: a.contact.clump_mass(),
+        },
+    };
+    let s = self_check(&setup, opt, a.trials, a.n_meas, a.identifiable_only, &draw)?;
     if let (Some(mut out), Some(dir)) = (out, &a.out) {
         let path = out.path()?.join("selfcheck.json");
         std::fs::write(&path, serde_json::to_string_pretty(&s)?)
