@@ -362,7 +362,7 @@ pub fn self_check(
         let dopt = Options {
             seed: opt.seed.wrapping_add(7919 * (t as u64 + 1)),
             truth: (hidden.is_some() || perturbed).then_some(fx),
-            truth_base: perturbed.then(|| TruthBase {
+            truth_base: perturbed.then_some(TruthBase {
                 material: plan.material,
                 shape,
             }),
