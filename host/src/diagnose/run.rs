@@ -421,6 +421,7 @@ pub fn diagnose(
         confidence,
         rivals,
         opt,
+        in_sample: matches!(m, Measured::Summary { .. }),
         remaining: &remaining,
     });
     let camera = match &setup.observation {

@@ -17,6 +17,8 @@ pub(super) struct VerdictInput<'a> {
     pub confidence: f64,
     pub rivals: Vec<Rival>,
     pub opt: &'a Options,
+    /// Summary mode: fits and shrinks on the same statistics.
+    pub in_sample: bool,
     /// Where the gap of batch k (named) remains.
     pub remaining: &'a dyn Fn(usize, &str) -> Option<Remaining>,
 }
@@ -64,7 +66,7 @@ pub(super) fn verdict(v: &VerdictInput<'_>) -> Verdict {
     let cal_words = |c: &CalibrationReport| {
         let moved = moved(&c.parameters);
         format!(
-            "{} closes {} % [{}, {}] of the held-out gap above its noise floor ({} % raw; {:.3} -> {:.3})",
+            "{} closes {} % [{}, {}] of the {} gap above its noise floor ({} % raw; {:.3} -> {:.3})",
             if moved.is_empty() {
                 "calibration (nothing moved significantly)".to_string()
             } else {
@@ -73,6 +75,7 @@ pub(super) fn verdict(v: &VerdictInput<'_>) -> Verdict {
             pct(c.excess_shrink),
             pct(c.excess_interval[0]),
             pct(c.excess_interval[1]),
+            if v.in_sample { "in-sample" } else { "held-out" },
             pct(c.shrink),
             c.gap_before,
             c.gap_after
