@@ -9,6 +9,16 @@
 //! ([`run_trials`] over a range of trial indices) and [`summarise`] joins any set of them into
 //! the same summary: `analyse merge` of the shards' `selfcheck.json` writes the unsharded file
 //! but for `seconds` (the shards' sum) and the provenance's command and `out`.
+//!
+//! With a perturbed base (the default) reality is not the model: each trial first draws its
+//! hidden base ([`hidden_base`], from the seed and the trial's index alone), and the diagnosis,
+//! which never sees it, calibrates its own base.
+
+mod hidden_base;
+mod merge;
+
+pub use hidden_base::{BaseDraw, HiddenBase, coverage};
+pub use merge::merge;
 
 use std::collections::BTreeMap;
 
@@ -18,11 +28,10 @@ use rand::RngExt;
 use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
 
-use super::DiagnoseError;
-use super::Options;
 use super::identify::{IdentifiabilityReport, identifiability};
 use super::measured::Measured;
 use super::run::diagnose;
+use super::{Calibrated, DiagnoseError, Options, TruthBase};
 use crate::effects::Effect;
 use crate::file_error::FileError;
 use crate::report::number::f64_or_nan;
@@ -62,6 +71,12 @@ pub struct Trial {
     pub truth_excess_shrink: Option<f64>,
     #[serde(deserialize_with = "f64_or_nan")]
     pub p_value: f64,
+    /// The hidden base (perturbed self-check) and, per calibrated parameter, whether the
+    /// diagnosis's interval (or chosen variant) contains it.
+    pub base: String,
+    pub base_covered: BTreeMap<String, bool>,
+    /// The verdict's model's calibration as reported (what moved).
+    pub calibration: Vec<Calibrated>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -76,6 +91,8 @@ pub struct SelfCheck {
     pub shard: Option<Shard>,
     /// The significance level of the shrink medians' trials.
     pub alpha: f64,
+    /// `perturbed` (each trial's hidden base drawn, [`hidden_base`]) or `fixed` (the closed world).
+    pub base: String,
     pub identifiability: IdentifiabilityReport,
     pub trials: Vec<Trial>,
     /// hidden -> verdict -> count.
@@ -99,6 +116,10 @@ pub struct SelfCheck {
     /// The same over the trials of identifiable effects: ranked first (the hidden effect itself,
     /// and its class: it or a confusable partner), identified, median shrinks.
     pub identifiable: Shares,
+    /// Trials whose calibrated parameters all contain the hidden base (their intervals, or the
+    /// chosen variant), and the same per parameter.
+    pub base_covered: f64,
+    pub base_covered_per: BTreeMap<String, f64>,
     pub seconds: f64,
 }
 
@@ -173,14 +194,29 @@ fn share(v: impl Iterator<Item = bool>) -> f64 {
 }
 
 /// What every trial shares, from the set-up, the options and the seed alone: the
-/// identifiability report, the hidden effects' pool, the rotation's offset and the impacts drawn
-/// per trial.
+/// identifiability report, the impacts drawn per trial and how trials are planned.
 #[derive(Clone, Debug)]
 pub struct Prepared {
     pub identifiability: IdentifiabilityReport,
+    n_draw: u64,
+    pub planner: Planner,
+}
+
+/// How trials are planned: the hidden effects' pool, the rotation's offset (from the seed) and
+/// how the hidden base is drawn.
+#[derive(Clone, Debug)]
+pub struct Planner {
     pool: Vec<Effect>,
     offset: usize,
-    n_draw: u64,
+    draw: BaseDraw,
+}
+
+impl Planner {
+    pub fn new(opt: &Options, pool: Vec<Effect>, draw: BaseDraw) -> Self {
+        let mut rng = Pcg64::new(u128::from(opt.seed) | (0x5e1f << 64), 0xc4ec);
+        let offset = rng.random_range(0..=pool.len());
+        Self { pool, offset, draw }
+    }
 }
 
 /// Trial t's hidden effect (None: no effect) at its strength, and the seeds of its measured data
@@ -192,6 +228,7 @@ pub struct TrialPlan {
     pub strength: f64,
     pub measured_seed: u64,
     pub diagnosis_seed: u64,
+    pub base: HiddenBase,
 }
 
 /// The shared part of a self-check whose hidden effects are all candidates, or with
@@ -202,6 +239,7 @@ pub fn prepare(
     opt: &Options,
     n_meas: u64,
     identifiable_only: bool,
+    draw: &BaseDraw,
 ) -> Result<Prepared, DiagnoseError> {
     opt.check()?;
     let ident = identifiability(setup, opt, n_meas)?;
@@ -211,25 +249,23 @@ pub fn prepare(
         .copied()
         .filter(|e| !identifiable_only || ident.get(e.name()).is_some_and(|i| i.detectable))
         .collect();
-    let mut rng = Pcg64::new(u128::from(opt.seed) | (0x5e1f << 64), 0xc4ec);
-    let offset = rng.random_range(0..=pool.len());
     // n_meas counts qualified impacts, as a measurement reports them.
     let probe = qualified_rows(&simulate(setup, &opt.baseline, 0x0bad_5eed, 0..500)?);
     let rate = (probe.len().max(1) as f64 / 500.0).max(0.05);
     let n_draw = ((n_meas as f64 / rate).ceil() as u64).max(n_meas);
     Ok(Prepared {
         identifiability: ident,
-        pool,
-        offset,
         n_draw,
+        planner: Planner::new(opt, pool, draw.clone()),
     })
 }
 
 /// Trial t hides effect (t + offset) mod (k + 1) of the k in the pool, where index k means no
-/// effect, at a strength uniform over the effect's range, drawn from trial t's own generator.
-pub fn plan_trial(prep: &Prepared, opt: &Options, t: usize) -> TrialPlan {
-    let k = prep.pool.len();
-    let hidden: Option<Effect> = prep.pool.get((t + prep.offset) % (k + 1)).copied();
+/// effect, at a strength uniform over the effect's range, and on its hidden base, both drawn
+/// from trial t's own generator.
+pub fn plan_trial(setup: &Setup, plan: &Planner, opt: &Options, t: usize) -> TrialPlan {
+    let k = plan.pool.len();
+    let hidden: Option<Effect> = plan.pool.get((t + plan.offset) % (k + 1)).copied();
     let mut rng = Pcg64::new(
         u128::from(opt.seed) | (0x5e1f << 64),
         0xc4ec ^ ((t as u128 + 1) << 64),
@@ -238,12 +274,14 @@ pub fn plan_trial(prep: &Prepared, opt: &Options, t: usize) -> TrialPlan {
         let [lo, hi] = e.spec().range;
         lo + (hi - lo) * rng.random::<f64>()
     });
+    let base = HiddenBase::draw(setup, &plan.draw, &mut rng);
     TrialPlan {
         index: t,
         hidden,
         strength,
         measured_seed: 0x00ff_0000_0000 + opt.seed * 1000 + t as u64,
         diagnosis_seed: opt.seed.wrapping_add(7919 * (t as u64 + 1)),
+        base,
     }
 }
 
@@ -257,10 +295,26 @@ pub fn run_trial(
     let ident = &prep.identifiability;
     let (hidden, strength) = (plan.hidden, plan.strength);
     let fx = hidden.map_or(opt.baseline, |e| opt.baseline.with(e, strength));
-    let rows = qualified_rows(&simulate(setup, &fx, plan.measured_seed, 0..prep.n_draw)?);
+    let shape = plan.base.shape(setup, &prep.planner.draw)?;
+    let hidden_setup = Setup {
+        material: plan.base.material,
+        shape: shape.clone().unwrap_or_else(|| setup.shape.clone()),
+        ..setup.clone()
+    };
+    let perturbed = plan.base.material != setup.material || shape.is_some();
+    let rows = qualified_rows(&simulate(
+        &hidden_setup,
+        &fx,
+        plan.measured_seed,
+        0..prep.n_draw,
+    )?);
     let dopt = Options {
         seed: plan.diagnosis_seed,
-        truth: hidden.map(|_| fx),
+        truth: (hidden.is_some() || perturbed).then_some(fx),
+        truth_base: perturbed.then_some(TruthBase {
+            material: plan.base.material,
+            shape,
+        }),
         ..opt.clone()
     };
     let (d, _) = diagnose(setup, &Measured::Impacts(rows), &dopt)?;
@@ -288,6 +342,9 @@ pub fn run_trial(
         truth_shrink: d.truth.as_ref().map(|c| c.shrink),
         truth_excess_shrink: d.truth.as_ref().map(|c| c.excess_shrink),
         p_value: d.gap.p_value,
+        base: plan.base.label(&setup.material),
+        base_covered: coverage(&d, &plan.base.material),
+        calibration: d.verdict.calibration.clone(),
     })
 }
 
@@ -301,7 +358,7 @@ pub fn run_trials(
 ) -> Result<Vec<Trial>, DiagnoseError> {
     range
         .map(|t| {
-            let trial = run_trial(setup, opt, prep, &plan_trial(prep, opt, t))?;
+            let trial = run_trial(setup, opt, prep, &plan_trial(setup, &prep.planner, opt, t))?;
             done(&trial);
             Ok(trial)
         })
@@ -315,24 +372,33 @@ pub fn self_check(
     trials: usize,
     n_meas: u64,
     identifiable_only: bool,
+    draw: &BaseDraw,
 ) -> Result<SelfCheck, DiagnoseError> {
     let t0 = std::time::Instant::now();
-    let prep = prepare(setup, opt, n_meas, identifiable_only)?;
+    let prep = prepare(setup, opt, n_meas, identifiable_only, draw)?;
     let out = run_trials(setup, opt, &prep, 0..trials, &|_| {})?;
-    let mut s = summarise(prep.identifiability, out, trials, None, opt.alpha);
+    let mut s = summarise(
+        prep.identifiability,
+        out,
+        trials,
+        None,
+        opt.alpha,
+        draw.name().into(),
+    );
     s.seconds = t0.elapsed().as_secs_f64();
     Ok(s)
 }
 
 /// The self-check of `trials` (of `planned` in all, `shard` the slice they are), with the
-/// identifiability report `ident` and the level `alpha` of the shrink medians; `seconds` is 0
-/// (the caller sets it).
+/// identifiability report `ident`, the level `alpha` of the shrink medians and the hidden bases'
+/// draw `base` (its name); `seconds` is 0 (the caller sets it).
 pub fn summarise(
     ident: IdentifiabilityReport,
     out: Vec<Trial>,
     planned: usize,
     shard: Option<Shard>,
     alpha: f64,
+    base: String,
 ) -> SelfCheck {
     let mut confusion: BTreeMap<String, BTreeMap<String, usize>> = BTreeMap::new();
     for t in &out {
@@ -353,11 +419,27 @@ pub fn summarise(
         v.sort_by(f64::total_cmp);
         crate::report::stats::quantile_sorted(&v, 0.5).unwrap_or(f64::NAN)
     };
+    let mut per_param: BTreeMap<String, Vec<bool>> = BTreeMap::new();
+    for t in &out {
+        for (k, v) in &t.base_covered {
+            per_param.entry(k.clone()).or_default().push(*v);
+        }
+    }
     SelfCheck {
         provenance: None,
         planned_trials: planned,
         shard,
         alpha,
+        base,
+        base_covered: share(
+            out.iter()
+                .filter(|t| !t.base_covered.is_empty())
+                .map(|t| t.base_covered.values().all(|&v| v)),
+        ),
+        base_covered_per: per_param
+            .into_iter()
+            .map(|(k, v)| (k, share(v.into_iter())))
+            .collect(),
         ranked_first_upper: share(
             out.iter()
                 .filter(|t| t.upper_half)
@@ -404,18 +486,6 @@ pub fn summarise(
     }
 }
 
-/// What `merge` reads of a shard's `selfcheck.json` (the shares are recomputed).
-#[derive(Deserialize)]
-struct ShardFile {
-    provenance: Option<Provenance>,
-    planned_trials: usize,
-    shard: Option<Shard>,
-    alpha: f64,
-    identifiability: IdentifiabilityReport,
-    trials: Vec<Trial>,
-    seconds: f64,
-}
-
 impl SelfCheck {
     /// Write as `path` (pretty JSON).
     pub fn write(&self, path: &Path) -> Result<(), DiagnoseError> {
@@ -423,82 +493,6 @@ impl SelfCheck {
         std::fs::write(path, text).map_err(FileError::io(path))?;
         Ok(())
     }
-}
-
-/// Join the `selfcheck.json` of shards `dirs` (all N, any order) into the unsharded self-check:
-/// the trials in order, the shares recomputed, `seconds` the shards' sum, the provenance the
-/// shards' with `command` and `out` the merge's (`Provenance::merged`).
-pub fn merge(dirs: &[&Path], command: &[String], out: &str) -> Result<SelfCheck, DiagnoseError> {
-    let bad = |m: String| DiagnoseError::Options(format!("cannot merge: {m}"));
-    let mut parts = Vec::new();
-    for d in dirs {
-        let path = d.join(SELF_CHECK_FILE);
-        let text = std::fs::read_to_string(&path).map_err(FileError::io(&path))?;
-        let f: ShardFile = serde_json::from_str(&text).map_err(FileError::json(&path))?;
-        parts.push((d, f));
-    }
-    let Some((_, first)) = parts.first() else {
-        return Err(bad("no folders given".into()));
-    };
-    let (planned, alpha, of) = (
-        first.planned_trials,
-        first.alpha,
-        first.shard.map_or(1, |s| s.of),
-    );
-    let mut seen = vec![false; of as usize];
-    for (d, f) in &parts {
-        if f.planned_trials != planned
-            || f.alpha != alpha
-            || f.identifiability != first.identifiability
-        {
-            return Err(bad(format!(
-                "{} belongs to a different self-check (trials, set-up or seed differ)",
-                d.display()
-            )));
-        }
-        let shard = f.shard.unwrap_or(Shard { k: 1, of: 1 });
-        if shard.of != of || shard.k == 0 || shard.k > of {
-            return Err(bad(format!(
-                "{}: shard {}/{} does not fit a self-check of {of} shards",
-                d.display(),
-                shard.k,
-                shard.of
-            )));
-        }
-        if std::mem::replace(&mut seen[(shard.k - 1) as usize], true) {
-            return Err(bad(format!("shard {}/{of} given twice", shard.k)));
-        }
-    }
-    if let Some(k) = seen.iter().position(|s| !s) {
-        return Err(bad(format!("shard {}/{of} is missing", k + 1)));
-    }
-    let provenances: Vec<&Provenance> = parts
-        .iter()
-        .filter_map(|(_, f)| f.provenance.as_ref())
-        .collect();
-    let provenance = match provenances.len() {
-        0 => None,
-        n if n == parts.len() => Some(Provenance::merged(&provenances, command, out).map_err(bad)?),
-        _ => {
-            return Err(bad(
-                "some shards record their provenance and some do not".into()
-            ));
-        }
-    };
-    let seconds = parts.iter().map(|(_, f)| f.seconds).sum();
-    let ident = first.identifiability.clone();
-    let mut trials: Vec<Trial> = parts.into_iter().flat_map(|(_, f)| f.trials).collect();
-    trials.sort_by_key(|t| t.index);
-    if trials.len() != planned || trials.iter().enumerate().any(|(i, t)| t.index != i) {
-        return Err(bad(format!(
-            "the shards hold {} trials, not trials 0..{planned} once each",
-            trials.len()
-        )));
-    }
-    let mut s = summarise(ident, trials, planned, None, alpha);
-    s.provenance = provenance;
-    s.seconds = seconds;
-    Ok(s)
 }
 
 /// The confusion matrix as text (rows hidden, columns verdict).
@@ -552,6 +546,9 @@ mod tests {
             planned_trials: 0,
             shard: None,
             alpha: 0.05,
+            base: "fixed".into(),
+            base_covered: f64::NAN,
+            base_covered_per: BTreeMap::new(),
             identifiability: IdentifiabilityReport {
                 n_measured: 300,
                 n_simulated: 300,

@@ -9,14 +9,17 @@ use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use rebound_host::camera::Observation;
+use rebound_host::diagnose::calibrate::parse_list;
 use rebound_host::diagnose::measured::load_counted;
 use rebound_host::diagnose::report::{short, write_outputs_with};
 use rebound_host::diagnose::run::diagnose_counted;
-use rebound_host::diagnose::selfcheck::{SELF_CHECK_FILE, prepare, run_trials, summarise};
-use rebound_host::diagnose::{Options, min_measured};
+use rebound_host::diagnose::selfcheck::{
+    BaseDraw, SELF_CHECK_FILE, prepare, run_trials, summarise,
+};
+use rebound_host::diagnose::{Options, Param, min_measured};
 use rebound_host::effects::ALL;
 use rebound_host::limits;
-use rebound_host::particle::resolve::resolve_shape;
+use rebound_host::particle::resolve::{form_variants, resolve_shape};
 use rebound_host::report::provenance::Provenance;
 use rebound_host::simulation::effects::Setup;
 use rebound_host::simulation::output::Shard;
@@ -72,6 +75,11 @@ pub struct Args {
     /// Candidate effects, comma-separated [default: all].
     #[arg(long, value_parser = TrimmedCandidate, value_delimiter = ',')]
     candidates: Option<Vec<Candidate>>,
+    /// Base parameters fitted before any effect, comma-separated, named as the flags above: cor,
+    /// friction, normal-force, modulus, damping-mass; or `none` (effects alone on the given base,
+    /// no model-form candidates). Each candidate is then fitted jointly with the continuous ones.
+    #[arg(long, default_value = "cor,friction,normal-force", value_parser = parse_calibrate)]
+    calibrate: CalibrateList,
     /// Share of the measured impacts held out for the before/after check.
     #[arg(long, default_value_t = 0.3)]
     holdout: f64,
@@ -121,6 +129,26 @@ pub struct Args {
     /// (docs/cluster.md).
     #[arg(long, value_name = "K/N|auto", value_parser = parse_shard, requires = "self_check")]
     shard: Option<Shard>,
+    /// Self-check: `perturbed` draws each trial's hidden base (normal-force variant, input COR,
+    /// friction, damping mass, clustering of the silhouette) from the distribution documented in
+    /// docs/validation/diagnosis.md before adding the hidden effect; `fixed` makes the data on the
+    /// diagnosis's own base (the closed world).
+    #[arg(long, value_enum, default_value_t = BaseArg::Perturbed)]
+    base: BaseArg,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum BaseArg {
+    Perturbed,
+    Fixed,
+}
+
+/// `--calibrate`'s parameters.
+#[derive(Debug, Clone, PartialEq)]
+struct CalibrateList(Vec<Param>);
+
+fn parse_calibrate(s: &str) -> Result<CalibrateList, String> {
+    parse_list(s).map(CalibrateList)
 }
 
 pub fn run(a: Args, provenance: Provenance) -> anyhow::Result<()> {
@@ -191,6 +219,12 @@ pub fn run(a: Args, provenance: Provenance) -> anyhow::Result<()> {
     }
     a.velocities.warn_beyond_validity(&material);
     let (vn, vt) = a.velocities.spreads();
+    // Model-form candidates need calibration (`--calibrate none` is the diagnosis without them).
+    let shape_forms = if a.calibrate.0.is_empty() {
+        Vec::new()
+    } else {
+        form_variants(name, &shape, a.contact.clump_mass())?
+    };
     let setup = Setup {
         shape,
         material,
@@ -207,6 +241,8 @@ pub fn run(a: Args, provenance: Provenance) -> anyhow::Result<()> {
         perms: a.perms,
         baseline: a.effects.effects(),
         camera_particles: a.camera_n,
+        calibrate: a.calibrate.0.clone(),
+        shape_forms,
         ..Options::default()
     };
     opt.check()?;
@@ -260,8 +296,19 @@ fn run_self_check(
     } else {
         setup
     };
+    let draw = match a.base {
+        BaseArg::Fixed => BaseDraw::Fixed,
+        BaseArg::Perturbed => BaseDraw::Perturbed {
+            builtin: a
+                .particle
+                .shape
+                .clone()
+                .filter(|n| rebound_host::particle::builtin::target(n).is_ok()),
+            clump_mass: a.contact.clump_mass(),
+        },
+    };
     let t0 = std::time::Instant::now();
-    let prep = prepare(&setup, opt, a.n_meas, a.identifiable_only)?;
+    let prep = prepare(&setup, opt, a.n_meas, a.identifiable_only, &draw)?;
     let range = a.shard.map_or(0..a.trials, |s| {
         let r = s.range(a.trials as u64);
         r.start as usize..r.end as usize
@@ -269,7 +316,14 @@ fn run_self_check(
     let bar = progress::bar((range.end - range.start) as u64, "trials");
     let trials = run_trials(&setup, opt, &prep, range, &|_| bar.inc(1));
     bar.finish_and_clear();
-    let mut s = summarise(prep.identifiability, trials?, a.trials, a.shard, opt.alpha);
+    let mut s = summarise(
+        prep.identifiability,
+        trials?,
+        a.trials,
+        a.shard,
+        opt.alpha,
+        draw.name().into(),
+    );
     s.seconds = t0.elapsed().as_secs_f64();
     s.provenance = Some(provenance);
     if let (Some(mut out), Some(dir)) = (out, &a.out) {
