@@ -585,7 +585,11 @@ pub fn words(c: &Calibrated) -> String {
     if let Some(sh) = c.share {
         s += &format!(" (better in {:.0} % of resamples)", 100.0 * sh);
     }
-    s += &format!(" instead of {}", val(&c.default));
+    if c.value == c.default {
+        s += " (the default, kept)";
+    } else {
+        s += &format!(" instead of {}", val(&c.default));
+    }
     if c.at_bound {
         s += " (AT THE BOUND of its search range: not a fit)";
     }
@@ -667,5 +671,18 @@ mod tests {
         let w = words(&c);
         assert!(w.starts_with("input COR 0.980 [0.970, 0.980] instead of 0.536"));
         assert!(w.contains("AT THE BOUND"));
+        // A variant the calibration kept is not reported as moved from itself.
+        let kept = Calibrated {
+            parameter: "normal-force".into(),
+            value: Value::Name("tensile".into()),
+            interval: None,
+            default: Value::Name("tensile".into()),
+            at_bound: false,
+            moved: false,
+            share: Some(0.4),
+        };
+        let w = words(&kept);
+        assert!(!w.contains("instead of"), "{w}");
+        assert!(w.ends_with("(the default, kept)"), "{w}");
     }
 }

@@ -23,7 +23,8 @@ pub struct ParticleArgs {
     /// Shape representation: multi-sphere or superquadric.
     #[arg(long, value_enum)]
     pub model: ModelArg,
-    /// P1, P2, P3 (Figure 3) or a clump CSV file `x,y,z,r` in metres (multi-sphere).
+    /// P1, P2, P3 (Figure 3) or a clump CSV file `x_m,y_m,z_m,r_m` (sphere centres and radii in
+    /// metres; multi-sphere).
     #[arg(long)]
     pub shape: Option<String>,
 }

@@ -75,7 +75,8 @@ pub struct FigureArgs {
     /// Resolution of the PNG figures, dots per inch (the SVGs are resolution-free).
     #[arg(long, default_value_t = rebound_host::report::style::DEFAULT_DPI)]
     pub dpi: u32,
-    /// The run's name in every figure title and in report.html [default: the --out folder's name].
+    /// The run's name in every figure title (and in report.html, where the command writes one)
+    /// [default: the --out folder's name].
     #[arg(long)]
     pub label: Option<String>,
 }

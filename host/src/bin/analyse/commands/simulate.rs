@@ -34,7 +34,7 @@ use rebound_host::report::provenance::Provenance;
 pub struct Args {
     #[command(flatten)]
     particle: ParticleArgs,
-    /// A folder of clump CSV files (`x,y,z,r`, metres): each particle draws its shape from the set
+    /// A folder of clump CSV files (`x_m,y_m,z_m,r_m`, metres): each particle draws its shape from the set
     /// (multi-sphere only).
     #[arg(long)]
     shape_set: Option<PathBuf>,
