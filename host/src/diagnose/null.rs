@@ -62,6 +62,31 @@ pub(super) fn max_gap(per: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// `batch`'s own statistics (mean, cv, x50 per observable) as a summary target: the null of
+/// summary mode compares parametric resamples of a batch with the batch itself.
+fn summary_of(batch: &[CollisionRow], names: &[&str]) -> Target {
+    let own = Cols::from_rows(batch, names);
+    Target::Summary(
+        (0..names.len())
+            .map(|k| {
+                let (mean, sd, x50) = own.stats(k).unwrap_or((f64::NAN, f64::NAN, f64::NAN));
+                Stats {
+                    mean,
+                    cv: sd / mean.abs() * 100.0,
+                    x50,
+                }
+            })
+            .collect(),
+    )
+}
+
+/// `n` impacts drawn from `batch` with replacement.
+fn resample(batch: &[CollisionRow], n: usize, r: &mut rand_pcg::Pcg64) -> Vec<CollisionRow> {
+    (0..n)
+        .map(|_| batch[rand::RngExt::random_range(r, 0..batch.len())].clone())
+        .collect()
+}
+
 /// The null of `observed` (the largest of the per-observable gaps and the joint gap): its p-value
 /// and noise floors. In impact mode the held-out floor comes from its own permutations (held-out
 /// impacts and the baseline batch pooled); in summary mode the held-out part is the whole
@@ -91,22 +116,9 @@ pub(super) fn significance(f: &Frame, base: &[CollisionRow], observed: f64, opt:
             }
         }
         Target::Summary(_) => {
-            let own = Cols::from_rows(base, &f.names);
-            let stats: Vec<Stats> = (0..f.names.len())
-                .map(|k| {
-                    let (mean, sd, x50) = own.stats(k).unwrap_or((f64::NAN, f64::NAN, f64::NAN));
-                    Stats {
-                        mean,
-                        cv: sd / mean.abs() * 100.0,
-                        x50,
-                    }
-                })
-                .collect();
-            let t = Target::Summary(stats);
+            let t = summary_of(base, &f.names);
             for _ in 0..opt.perms {
-                let pick: Vec<CollisionRow> = (0..f.n_meas)
-                    .map(|_| base[rand::RngExt::random_range(&mut r, 0..base.len())].clone())
-                    .collect();
+                let pick = resample(base, f.n_meas, &mut r);
                 let (tot, per) = gap_of(&t, &f.scale, &pick, &f.names);
                 null.push(tot);
                 null_max.push(max_gap(&per));
@@ -143,22 +155,9 @@ pub(super) fn holdout_p(f: &Frame, batch: &[CollisionRow], opt: &Options) -> f64
         }
         Target::Summary(_) => {
             let observed = max_gap(&per);
-            let own = Cols::from_rows(batch, &f.names);
-            let stats: Vec<Stats> = (0..f.names.len())
-                .map(|k| {
-                    let (mean, sd, x50) = own.stats(k).unwrap_or((f64::NAN, f64::NAN, f64::NAN));
-                    Stats {
-                        mean,
-                        cv: sd / mean.abs() * 100.0,
-                        x50,
-                    }
-                })
-                .collect();
-            let t = Target::Summary(stats);
+            let t = summary_of(batch, &f.names);
             for _ in 0..opt.perms {
-                let pick: Vec<CollisionRow> = (0..f.n_meas)
-                    .map(|_| batch[rand::RngExt::random_range(&mut r, 0..batch.len())].clone())
-                    .collect();
+                let pick = resample(batch, f.n_meas, &mut r);
                 hits += usize::from(max_gap(&gap_of(&t, &f.scale, &pick, &f.names).1) >= observed);
             }
         }

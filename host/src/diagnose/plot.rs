@@ -121,12 +121,14 @@ where
         return Ok(());
     }
     root.fill(&WHITE)?;
-    let area = root.margin((8.0 * k) as i32, 0, 0, 0).titled(
+    let (plot, side) = style::titled_with_legend(
+        root,
         &style::title(&format!("CDF of {name}"), label),
-        style::font(19.0, k),
+        19.0,
+        8.0,
+        LEGEND_W,
+        k,
     )?;
-    let (w, _) = area.dim_in_pixel();
-    let (plot, side) = area.split_horizontally(w.saturating_sub(style::px(LEGEND_W, k)));
     let mut chart = ChartBuilder::on(&plot)
         .margin(style::px(10.0, k))
         .x_label_area_size(style::px(44.0, k))
@@ -194,12 +196,14 @@ where
     let hi = d.iter().map(|x| x.hi).fold(0.0f64, f64::max);
     let pad = 0.1 * (hi - lo).max(1e-9);
     root.fill(&WHITE)?;
-    let area = root.margin((8.0 * k) as i32, 0, 0, 0).titled(
+    let (plot, side) = style::titled_with_legend(
+        root,
         &style::title(&format!("Shift function of {name}"), label),
-        style::font(19.0, k),
+        19.0,
+        8.0,
+        LEGEND_W,
+        k,
     )?;
-    let (w, _) = area.dim_in_pixel();
-    let (plot, side) = area.split_horizontally(w.saturating_sub(style::px(LEGEND_W, k)));
     let mut chart = ChartBuilder::on(&plot)
         .margin(style::px(10.0, k))
         .x_label_area_size(style::px(44.0, k))

@@ -62,11 +62,7 @@ fn panel<DB: DrawingBackend>(
         0.0
     };
     let hi = if hi > lo { hi * 1.05 } else { lo + 1.0 };
-    let area = area
-        .margin((6.0 * k) as i32, 0, 0, 0)
-        .titled(title, style::font(16.0, k))?;
-    let (w, _) = area.dim_in_pixel();
-    let (plot, side) = area.split_horizontally(w.saturating_sub(style::px(LEGEND_W, k)));
+    let (plot, side) = style::titled_with_legend(area, title, 16.0, 6.0, LEGEND_W, k)?;
     let mut chart = ChartBuilder::on(&plot)
         .margin(style::px(8.0, k))
         .x_label_area_size(style::px(36.0, k))

@@ -131,11 +131,7 @@ impl Plot {
         let title = match self {
             Plot::Cdf { title, .. } | Plot::Trend { title, .. } => title,
         };
-        let area = root
-            .margin((8.0 * k) as i32, 0, 0, 0)
-            .titled(title, style::font(20.0, k))?;
-        let (w, _) = area.dim_in_pixel();
-        let (plot, side) = area.split_horizontally(w.saturating_sub(style::px(LEGEND_W, k)));
+        let (plot, side) = style::titled_with_legend(root, title, 20.0, 8.0, LEGEND_W, k)?;
         let mut entries: Vec<(String, Mark)> = Vec::new();
         match self {
             Plot::Cdf {

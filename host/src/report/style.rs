@@ -96,6 +96,26 @@ pub enum Mark {
     Bar(RGBColor),
 }
 
+/// A plot area and the legend strip beside it.
+pub type PlotAndLegend<DB> = (DrawingArea<DB, Shift>, DrawingArea<DB, Shift>);
+
+/// `area` under `title` (font `size`, `top` px of margin above it), split into the plot and a
+/// `legend_w` px strip on its right for [`legend`]: legends sit beside the data, never on it.
+pub fn titled_with_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    size: f64,
+    top: f64,
+    legend_w: f64,
+    k: f64,
+) -> Result<PlotAndLegend<DB>, DrawingAreaErrorKind<DB::ErrorType>> {
+    let area = area
+        .margin((top * k) as i32, 0, 0, 0)
+        .titled(title, font(size, k))?;
+    let (w, _) = area.dim_in_pixel();
+    Ok(area.split_horizontally(w.saturating_sub(px(legend_w, k))))
+}
+
 /// Draw `entries` as a legend in `area` (a strip beside the plot), top to bottom.
 pub fn legend<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
